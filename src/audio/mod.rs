@@ -1,0 +1,1 @@
+//! Decoding songs and resampling them to the analysis rate.

@@ -1,0 +1,37 @@
+//! The `dance2gltf` command line: one submodule per subcommand.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod features;
+
+/// Give it a song, get a dance.
+#[derive(Debug, Parser)]
+#[command(name = "dance2gltf", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Write a song's acoustic features and temporal indexes to .npy or .csv.
+    Features(features::Args),
+}
+
+/// Parses the command line, runs the subcommand and turns any error into one
+/// message on stderr and a non-zero exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Features(args) => features::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("dance2gltf: error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
