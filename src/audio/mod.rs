@@ -1,1 +1,74 @@
 //! Decoding songs and resampling them to the analysis rate.
+//!
+//! [`load`] is the stage's entry point: any file symphonia can read (WAV, MP3,
+//! FLAC, OGG/Vorbis, AAC in MP4) becomes one mono channel at
+//! [`SAMPLE_RATE`], the rate librosa analyses at by default.
+
+mod decode;
+mod error;
+mod resample;
+pub mod synth;
+
+use std::path::Path;
+
+pub use decode::MonoDecoder;
+pub use error::{AudioError, AudioErrorKind};
+pub use resample::StreamResampler;
+
+/// The analysis sample rate in Hz (librosa's default `sr`).
+pub const SAMPLE_RATE: u32 = 22_050;
+
+/// A mono song at [`SAMPLE_RATE`], ready for analysis.
+#[derive(Debug, Clone)]
+pub struct Audio {
+    /// Samples at [`SAMPLE_RATE`], nominally within [-1, 1].
+    pub samples: Vec<f32>,
+    /// The sample rate of the file before resampling, in Hz.
+    pub source_rate: u32,
+    /// The number of channels in the file (averaged into one).
+    pub source_channels: usize,
+}
+
+impl Audio {
+    /// Wraps samples that are already mono at [`SAMPLE_RATE`] (for generated
+    /// signals and tests).
+    pub fn from_samples(samples: Vec<f32>) -> Self {
+        Self {
+            samples,
+            source_rate: SAMPLE_RATE,
+            source_channels: 1,
+        }
+    }
+
+    /// The song's length in seconds.
+    pub fn duration(&self) -> f64 {
+        self.samples.len() as f64 / f64::from(SAMPLE_RATE)
+    }
+}
+
+/// Decodes `path`, averages its channels to mono and resamples it to
+/// [`SAMPLE_RATE`], as `librosa.load(path)` does.
+///
+/// MP3 is decoded gaplessly: the encoder delay and padding that the LAME/Xing
+/// header declares are trimmed, as libsndfile (librosa's decoder) does.
+/// Decoding streams through the resampler, so memory holds only the resampled
+/// song.
+pub fn load(path: &Path) -> Result<Audio, AudioError> {
+    let mut decoder = MonoDecoder::open(path)?;
+    let source_rate = decoder.sample_rate();
+    let source_channels = decoder.channels();
+    let mut resampler = StreamResampler::new(source_rate, SAMPLE_RATE)
+        .map_err(|reason| AudioError::new(path, AudioErrorKind::Unsupported(reason)))?;
+    while let Some(chunk) = decoder.next_chunk()? {
+        resampler.push(chunk);
+    }
+    let samples = resampler.finish();
+    if samples.is_empty() {
+        return Err(AudioError::new(path, AudioErrorKind::NoSamples));
+    }
+    Ok(Audio {
+        samples,
+        source_rate,
+        source_channels,
+    })
+}

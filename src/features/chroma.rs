@@ -1,0 +1,40 @@
+//! The constant-Q chromagram (`librosa.feature.chroma_cqt`).
+
+use super::Matrix;
+use super::cqt::{BINS_PER_OCTAVE, cqt_magnitude};
+use super::tuning::estimate_tuning;
+use crate::audio::SAMPLE_RATE;
+
+/// Pitch classes, C first.
+pub const N_CHROMA: usize = 12;
+
+/// Names of the pitch classes, in column order.
+pub const PITCH_CLASSES: [&str; N_CHROMA] = [
+    "C", "C#", "D", "D#", "E", "F", "F#", "G", "G#", "A", "A#", "B",
+];
+
+/// The chromagram, frames x 12, and the tuning it was computed with, as
+/// `librosa.feature.chroma_cqt(y, sr=22050, hop_length=882)` with its
+/// defaults (7 octaves of 36 bins from C1, tuning estimated, norm inf).
+///
+/// The tuning comes from [`estimate_tuning`]; each pitch class sums the
+/// [`cqt_magnitude`] of the three bins around it in every octave (bin `b`
+/// goes to class `((b + 1) mod 36) / 3`); each frame is then divided by its
+/// largest class, unless that is below the smallest normal `f32`.
+pub fn chroma_cqt(samples: &[f32]) -> (Matrix, f64) {
+    let tuning = estimate_tuning(samples, f64::from(SAMPLE_RATE), BINS_PER_OCTAVE);
+    let cqt = cqt_magnitude(samples, tuning);
+    let per_class = BINS_PER_OCTAVE / N_CHROMA;
+    let mut chroma = Matrix::zeros(cqt.rows(), N_CHROMA);
+    for t in 0..cqt.rows() {
+        let row = chroma.row_mut(t);
+        for (b, &v) in cqt.row(t).iter().enumerate() {
+            row[((b + 1) % BINS_PER_OCTAVE) / per_class] += v;
+        }
+        let peak = row.iter().cloned().fold(0.0f32, f32::max);
+        if peak >= f32::MIN_POSITIVE {
+            row.iter_mut().for_each(|v| *v /= peak);
+        }
+    }
+    (chroma, tuning)
+}

@@ -1,0 +1,170 @@
+//! The constant-Q transform behind `librosa.feature.chroma_cqt`.
+//!
+//! librosa computes the CQT one octave at a time, from the top, halving the
+//! sample rate as it goes down. Its hop of 882 samples is only divisible by
+//! two once, so six of its seven octaves run at 11,025 Hz with FFTs of up to
+//! 32,768 points. Here every octave gets its own rate, 22,050 / 2^i Hz, so
+//! every octave's kernels fit an FFT of 1024 points; frame `t` of octave `i`
+//! is centred on sample `round(t * 882 / 2^i)` of that octave's signal. The
+//! kernels, their normalisation and sparsity are librosa's.
+
+use realfft::num_complex::Complex;
+use rustfft::FftPlanner;
+
+use super::stft::{FrameFft, hann_periodic};
+use super::{HOP, Matrix, frame_count};
+use crate::audio::{SAMPLE_RATE, StreamResampler};
+
+/// Bins per octave (`bins_per_octave` of `chroma_cqt`).
+pub const BINS_PER_OCTAVE: usize = 36;
+
+/// Octaves analysed (`n_octaves`).
+pub const N_OCTAVES: usize = 7;
+
+/// The lowest bin's frequency before tuning: C1, in Hz.
+pub const FMIN: f64 = 32.703_195_662_574_83;
+
+/// Share of each kernel's magnitude dropped to make it sparse (`sparsity`).
+pub const SPARSITY: f32 = 0.01;
+
+/// The CQT's quality factor: `1 / alpha` with the relative bandwidth
+/// `alpha = (2^(2/B) - 1) / (2^(2/B) + 1)` for `B` bins per octave
+/// (filter_scale 1).
+pub fn quality() -> f64 {
+    let r = 2f64.powf(2.0 / BINS_PER_OCTAVE as f64);
+    (r + 1.0) / (r - 1.0)
+}
+
+/// The centre frequency of bin `k` in Hz: `FMIN * 2^((tuning + k) / B)`.
+pub fn bin_frequency(k: usize, tuning: f64) -> f64 {
+    FMIN * 2f64.powf((tuning + k as f64) / BINS_PER_OCTAVE as f64)
+}
+
+/// One octave's filters in the frequency domain, each a sparse row.
+struct OctaveKernels {
+    n_fft: usize,
+    rows: Vec<Vec<(usize, Complex<f32>)>>,
+}
+
+impl OctaveKernels {
+    /// librosa's `__vqt_filter_fft` for `bins` at rate `sr`: Hann-windowed
+    /// complex exponentials of length `L_k = Q sr / f_k`, L1-normalised,
+    /// centred in a power-of-two FFT, scaled by `L_k / n_fft`, transformed,
+    /// sparsified and scaled by `sqrt(22050 / sr)` for the lowered rate.
+    fn new(bins: std::ops::Range<usize>, tuning: f64, sr: f64) -> Self {
+        let q = quality();
+        let lengths: Vec<f64> = bins
+            .clone()
+            .map(|k| q * sr / bin_frequency(k, tuning))
+            .collect();
+        let longest = lengths.iter().cloned().fold(0.0, f64::max);
+        let n_fft = (longest.log2().ceil().exp2()) as usize;
+        let fft = FftPlanner::<f64>::new().plan_fft_forward(n_fft);
+        let rate_scale = (f64::from(SAMPLE_RATE) / sr).sqrt();
+        let rows = bins
+            .zip(&lengths)
+            .map(|(k, &len)| {
+                let freq = bin_frequency(k, tuning);
+                let (start, end) = ((-len / 2.0).floor() as i64, (len / 2.0).floor() as i64);
+                let m = (end - start) as usize;
+                let window = hann_periodic(m);
+                let mut buf = vec![Complex::new(0.0f64, 0.0); n_fft];
+                let offset = (n_fft - m) / 2;
+                let mut l1 = 0.0;
+                for (i, n) in (start..end).enumerate() {
+                    let phase = 2.0 * std::f64::consts::PI * freq * n as f64 / sr;
+                    let v = Complex::from_polar(f64::from(window[i]), phase);
+                    l1 += v.norm();
+                    buf[offset + i] = v;
+                }
+                let scale = len / n_fft as f64 / l1;
+                buf.iter_mut().for_each(|v| *v *= scale);
+                fft.process(&mut buf);
+                buf.truncate(n_fft / 2 + 1);
+                sparsify(&buf)
+                    .into_iter()
+                    .map(|(j, v)| {
+                        (
+                            j,
+                            Complex::new((v.re * rate_scale) as f32, (v.im * rate_scale) as f32),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        Self { n_fft, rows }
+    }
+}
+
+/// librosa's `sparsify_rows`: keep the entries whose magnitude is at least
+/// the one where the ascending cumulative share of magnitude first reaches
+/// [`SPARSITY`].
+fn sparsify(row: &[Complex<f64>]) -> Vec<(usize, Complex<f64>)> {
+    let mags: Vec<f64> = row.iter().map(|v| v.norm()).collect();
+    let total: f64 = mags.iter().sum();
+    let mut sorted = mags.clone();
+    sorted.sort_by(f64::total_cmp);
+    let mut cumulative = 0.0;
+    let mut threshold = sorted.last().copied().unwrap_or(0.0);
+    for &m in &sorted {
+        cumulative += m / total;
+        if cumulative >= f64::from(SPARSITY) {
+            threshold = m;
+            break;
+        }
+    }
+    row.iter()
+        .enumerate()
+        .filter(|&(j, _)| mags[j] >= threshold)
+        .map(|(j, &v)| (j, v))
+        .collect()
+}
+
+/// The CQT magnitude, frames x (7 x 36) bins from C1 (shifted by `tuning`
+/// bins), as `np.abs(librosa.cqt(y, sr=22050, hop_length=882, fmin=C1,
+/// n_bins=252, bins_per_octave=36, tuning=tuning))`, including its
+/// `scale=True` division by `sqrt(L_k)`.
+pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
+    let frames = frame_count(samples.len());
+    let n_bins = BINS_PER_OCTAVE * N_OCTAVES;
+    let mut out = Matrix::zeros(frames, n_bins);
+    let q = quality();
+    let mut lowered: Option<Vec<f32>> = None;
+    for octave in 0..N_OCTAVES {
+        let factor = 1usize << octave;
+        let sr = f64::from(SAMPLE_RATE) / factor as f64;
+        let top = n_bins - BINS_PER_OCTAVE * octave;
+        let bins = top - BINS_PER_OCTAVE..top;
+        let kernels = OctaveKernels::new(bins.clone(), tuning, sr);
+        let norms: Vec<f32> = bins
+            .clone()
+            .map(|k| (1.0 / (q * f64::from(SAMPLE_RATE) / bin_frequency(k, tuning)).sqrt()) as f32)
+            .collect();
+        let signal = lowered.as_deref().unwrap_or(samples);
+        let mut fft = FrameFft::new(kernels.n_fft);
+        for t in 0..frames {
+            let centre = ((t * HOP) as f64 / factor as f64).round() as usize;
+            let spectrum = fft.centred(signal, centre, None);
+            let row = &mut out.row_mut(t)[bins.clone()];
+            for ((o, kernel), norm) in row.iter_mut().zip(&kernels.rows).zip(&norms) {
+                let acc: Complex<f32> = kernel.iter().map(|&(j, w)| w * spectrum[j]).sum();
+                *o = acc.norm() * norm;
+            }
+        }
+        if octave + 1 < N_OCTAVES {
+            lowered = Some(halve(signal));
+        }
+    }
+    out
+}
+
+/// Halves the sample rate with rubato's FFT resampler and scales by
+/// `sqrt(2)` to keep the energy, as librosa's `resample(scale=True)` does.
+fn halve(signal: &[f32]) -> Vec<f32> {
+    // A 2:1 ratio is always valid for the resampler.
+    let mut r = StreamResampler::new(2, 1).expect("a 2:1 resampler");
+    r.push(signal);
+    let mut half = r.finish();
+    half.iter_mut().for_each(|v| *v *= std::f32::consts::SQRT_2);
+    half
+}

@@ -1,0 +1,63 @@
+//! The paper's three temporal indexes (Table 2 of *Dance with Melody*).
+
+use super::beat::START_BPM;
+use super::{FPS, Matrix};
+
+/// Names of the three temporal-index columns.
+pub const NAMES: [&str; 3] = ["song_progress", "beat_onset", "beat_progress"];
+
+/// The temporal indexes, frames x 3:
+///
+/// 1. progress through the song, `t / (T - 1)`, from 0 to 1;
+/// 2. 1 on the first frame of each beat, else 0;
+/// 3. progress within the current beat, `(t - b_k) / (b_{k+1} - b_k)` for
+///    the beats `b_k <= t < b_{k+1}`, from 0 up to (not including) 1.
+///
+/// Before the first beat and after the last, the third index carries on
+/// with the median gap between beats, so it keeps cycling through the
+/// song's intro and ending. Fallback without beats (silence, or no pulse):
+/// the second index is 0 throughout and the third cycles on a grid of
+/// `bpm` (or 120 BPM if `bpm` is not positive) starting at frame 0.
+pub fn temporal_indexes(frames: usize, beats: &[usize], bpm: f64) -> Matrix {
+    let mut out = Matrix::zeros(frames, 3);
+    let span = frames.saturating_sub(1).max(1) as f64;
+    let fallback_period = 60.0 * FPS / if bpm > 0.0 { bpm } else { START_BPM };
+    let period = median_gap(beats).unwrap_or(fallback_period);
+    let anchor = beats.first().copied().unwrap_or(0);
+    let mut next = 0; // index of the first beat after frame t
+    for t in 0..frames {
+        while next < beats.len() && beats[next] <= t {
+            next += 1;
+        }
+        let phase = if next > 0 && next < beats.len() {
+            let (b0, b1) = (beats[next - 1], beats[next]);
+            (t - b0) as f64 / (b1 - b0) as f64
+        } else {
+            let origin = if next == 0 { anchor } else { beats[next - 1] } as f64;
+            ((t as f64 - origin) / period).rem_euclid(1.0)
+        };
+        let row = out.row_mut(t);
+        row[0] = (t as f64 / span) as f32;
+        row[1] = if next > 0 && beats[next - 1] == t {
+            1.0
+        } else {
+            0.0
+        };
+        row[2] = phase as f32;
+    }
+    out
+}
+
+fn median_gap(beats: &[usize]) -> Option<f64> {
+    let mut gaps: Vec<usize> = beats.windows(2).map(|w| w[1] - w[0]).collect();
+    if gaps.is_empty() {
+        return None;
+    }
+    gaps.sort_unstable();
+    let n = gaps.len();
+    Some(if n % 2 == 1 {
+        gaps[n / 2] as f64
+    } else {
+        0.5 * (gaps[n / 2 - 1] + gaps[n / 2]) as f64
+    })
+}
