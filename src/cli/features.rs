@@ -49,6 +49,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!("frames: {} at {} fps", analysis.frames(), features::FPS);
     println!("tempo: {tempo}");
     println!("beats: {}", analysis.beats.len());
+    println!(
+        "tuning: {:+.2} of a 1/36-octave bin from A440",
+        analysis.tuning
+    );
     if let Some(out) = &args.out {
         println!(
             "wrote: {} ({} x {})",

@@ -13,6 +13,10 @@ pub const PITCH_CLASSES: [&str; N_CHROMA] = [
     "C", "C#", "D", "D#", "E", "F", "F#", "G", "G#", "A", "A#", "B",
 ];
 
+/// The largest class below which a frame counts as silent and is not
+/// normalised (about -120 dB below a full-scale tone's chroma).
+pub const SILENT_FRAME: f32 = 1e-6;
+
 /// The chromagram, frames x 12, and the tuning it was computed with, as
 /// `librosa.feature.chroma_cqt(y, sr=22050, hop_length=882)` with its
 /// defaults (7 octaves of 36 bins from C1, tuning estimated, norm inf).
@@ -20,7 +24,12 @@ pub const PITCH_CLASSES: [&str; N_CHROMA] = [
 /// The tuning comes from [`estimate_tuning`]; each pitch class sums the
 /// [`cqt_magnitude`] of the three bins around it in every octave (bin `b`
 /// goes to class `((b + 1) mod 36) / 3`); each frame is then divided by its
-/// largest class, unless that is below the smallest normal `f32`.
+/// largest class. librosa skips that division only where the largest class
+/// is below the smallest normal float, which in practice means frames of
+/// exact digital silence; resampling and FFTs leave rounding noise of about
+/// 1e-9 in such frames, so here frames whose largest class is below
+/// [`SILENT_FRAME`] are left as they are instead of blowing that noise up to
+/// a full-scale chroma vector.
 pub fn chroma_cqt(samples: &[f32]) -> (Matrix, f64) {
     let tuning = estimate_tuning(samples, f64::from(SAMPLE_RATE), BINS_PER_OCTAVE);
     let cqt = cqt_magnitude(samples, tuning);
@@ -32,7 +41,7 @@ pub fn chroma_cqt(samples: &[f32]) -> (Matrix, f64) {
             row[((b + 1) % BINS_PER_OCTAVE) / per_class] += v;
         }
         let peak = row.iter().cloned().fold(0.0f32, f32::max);
-        if peak >= f32::MIN_POSITIVE {
+        if peak >= SILENT_FRAME {
             row.iter_mut().for_each(|v| *v /= peak);
         }
     }

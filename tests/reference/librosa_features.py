@@ -47,7 +47,7 @@ def main(song: str, outdir: str) -> None:
         "tuning": np.atleast_1d(librosa.estimate_tuning(y=y, sr=SR, bins_per_octave=36)),
     }
     for name, value in features.items():
-        np.save(out / f"{name}.npy", value)
+        np.save(out / f"{name}.npy", np.ascontiguousarray(value))
 
 
 if __name__ == "__main__":

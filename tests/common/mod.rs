@@ -1,0 +1,124 @@
+//! Helpers shared by the integration tests: where the dataset is, running
+//! the librosa reference script, reading .npy files, generated songs.
+#![allow(dead_code)]
+
+use std::hash::{Hash, Hasher};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The dataset folder: `DANCE2GLTF_DATA`, else `../shared/dataset` beside
+/// the repository. Panics with a clear message when it is missing, because
+/// these tests need it.
+pub fn dataset_dir() -> PathBuf {
+    let dir = std::env::var_os("DANCE2GLTF_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/dataset"));
+    assert!(
+        dir.join("DANCE_C_2").is_dir(),
+        "the dataset is missing at {}: set DANCE2GLTF_DATA to the folder holding DANCE_*",
+        dir.display()
+    );
+    dir
+}
+
+/// The song of one dataset sequence.
+pub fn dataset_song(name: &str) -> PathBuf {
+    dataset_dir().join(name).join("audio.mp3")
+}
+
+/// A scratch folder for this test binary, kept between runs.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// The Python interpreter that has librosa: `DANCE2GLTF_PYTHON`, else
+/// `python3`.
+pub fn python() -> String {
+    std::env::var("DANCE2GLTF_PYTHON").unwrap_or_else(|_| "python3".into())
+}
+
+/// Runs tests/reference/librosa_features.py on `song` (cached by the
+/// script's text and the song's path, size and mtime) and returns the
+/// folder of .npy files it wrote.
+pub fn librosa_reference(song: &Path) -> PathBuf {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/librosa_features.py");
+    let text = std::fs::read_to_string(&script).expect("reference script");
+    let meta = std::fs::metadata(song).expect("song for the reference");
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (text, song, meta.len(), meta.modified().ok()).hash(&mut h);
+    let out = scratch("librosa").join(format!("{:016x}", h.finish()));
+    if out.join("done").exists() {
+        return out;
+    }
+    let status = Command::new(python())
+        .arg(&script)
+        .arg(song)
+        .arg(&out)
+        .status()
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot run {} (set DANCE2GLTF_PYTHON to a Python with librosa 0.11): {e}",
+                python()
+            )
+        });
+    assert!(
+        status.success(),
+        "the librosa reference script failed on {}; does {} have librosa 0.11? (tests/run.sh installs it)",
+        song.display(),
+        python()
+    );
+    std::fs::write(out.join("done"), b"").expect("mark reference done");
+    out
+}
+
+/// Reads an .npy file as f64 values with its shape.
+pub fn read_npy(path: &Path) -> (Vec<u64>, Vec<f64>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let npy = npyz::NpyFile::new(&bytes[..]).expect("npy header");
+    assert!(
+        npy.order() == npyz::Order::C,
+        "{}: expected C order",
+        path.display()
+    );
+    let shape = npy.shape().to_vec();
+    let dtype = npy.dtype();
+    let values: Vec<f64> = match dtype.descr().trim_matches('\'') {
+        "<f4" => npy
+            .into_vec::<f32>()
+            .expect("f32 data")
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        "<f8" => npy.into_vec::<f64>().expect("f64 data"),
+        "<i8" => npy
+            .into_vec::<i64>()
+            .expect("i64 data")
+            .into_iter()
+            .map(|v| v as f64)
+            .collect(),
+        other => panic!("{}: unexpected dtype {other}", path.display()),
+    };
+    (shape, values)
+}
+
+/// Pearson correlation of two equally long series.
+pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+/// Writes a generated tune to `path` as a WAV file.
+pub fn write_tune(path: &Path, tune: &dance2gltf::audio::synth::Tune, channels: u16) {
+    let samples = dance2gltf::audio::synth::synthesize(tune);
+    dance2gltf::audio::synth::write_wav(path, &samples, tune.sample_rate, channels)
+        .expect("write tune");
+}
