@@ -5,8 +5,10 @@
 //!
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
+//! - [`motion`]: the dance dataset, motion features and root motion;
 //! - [`cli`]: the `dance2gltf` command line.
 
 pub mod audio;
 pub mod cli;
 pub mod features;
+pub mod motion;
