@@ -2,11 +2,26 @@
 //! root motion they leave out.
 //!
 //! - [`dataset`]: finding and loading the sequences;
-//! - [`joints`]: the 23 points, their names and the stick figure's bones.
+//! - [`joints`]: the 23 points, their names and the stick figure's bones;
+//! - [`facing`]: turning every frame to face the audience;
+//! - [`spur`]: the paper's spur removal;
+//! - [`root`]: root-motion channels and their integration back to a path;
+//! - [`target`]: the model's per-frame target and the way back to the room;
+//! - [`stats`]: normalisation statistics of the training split;
+//! - [`split`]: the training/validation split.
 
 pub mod dataset;
+pub mod facing;
 pub mod joints;
+pub mod root;
+pub mod split;
+pub mod spur;
+pub mod stats;
+pub mod target;
 
 pub use dataset::{
     DatasetError, Sequence, Style, dataset_dir, load_all, load_sequence, sequence_names,
 };
+pub use split::Part;
+pub use stats::Stats;
+pub use target::MotionFeatures;

@@ -1,0 +1,126 @@
+//! Root motion: how the dancer travels and turns, the part of the motion that
+//! the facing normalisation and the centring take out.
+//!
+//! Per frame `t` there are four channels ([`RootMotion`]): the centre's step
+//! from frame `t-1` to `t` in the dancer's own frame at `t` (forward along
+//! [`FORWARD`](super::facing::FORWARD), sideways along +X, the dancer's right),
+//! the centre's height, and the change of facing since `t-1`. Frame 0 has no
+//! step and no turn. Integrating the channels from a [`Start`] gives back the
+//! centre and the facing of every frame.
+
+use std::f64::consts::{PI, TAU};
+
+use glam::{DMat3, DVec3};
+
+use super::facing::FORWARD;
+
+/// Number of root-motion channels per frame.
+pub const CHANNELS: usize = 4;
+/// Names of the channels, in the order of [`RootMotion::to_array`].
+pub const NAMES: [&str; CHANNELS] = ["forward", "sideways", "height", "yaw-rate"];
+
+/// The root-motion channels of one frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RootMotion {
+    /// Step of the centre since the previous frame along the dancer's facing
+    /// (cm per frame).
+    pub forward: f32,
+    /// Step of the centre since the previous frame towards the dancer's right
+    /// (cm per frame).
+    pub sideways: f32,
+    /// Height of the centre: its Y (cm).
+    pub height: f32,
+    /// Turn about +Y since the previous frame (rad per frame, in (−π, π]).
+    pub yaw_rate: f32,
+}
+
+impl RootMotion {
+    /// The channels as `[forward, sideways, height, yaw_rate]`.
+    pub fn to_array(self) -> [f32; CHANNELS] {
+        [self.forward, self.sideways, self.height, self.yaw_rate]
+    }
+
+    /// The channels from `[forward, sideways, height, yaw_rate]`.
+    pub fn from_array(a: [f32; CHANNELS]) -> Self {
+        RootMotion {
+            forward: a[0],
+            sideways: a[1],
+            height: a[2],
+            yaw_rate: a[3],
+        }
+    }
+}
+
+/// Where and facing which way integration starts: the floor position of the
+/// centre (x, z in cm) and the yaw (rad) of frame 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Start {
+    /// X of the centre at frame 0 (cm).
+    pub x: f64,
+    /// Z of the centre at frame 0 (cm).
+    pub z: f64,
+    /// Yaw of frame 0 (rad), as [`facing::yaw`](super::facing::yaw) measures it.
+    pub yaw: f64,
+}
+
+/// A world trajectory: the centre and the yaw of every frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    /// The centre of mass per frame (cm, +Y up).
+    pub center: Vec<[f64; 3]>,
+    /// The yaw per frame (rad, not wrapped: it keeps counting whole turns).
+    pub yaw: Vec<f64>,
+}
+
+fn forward() -> DVec3 {
+    DVec3::from(FORWARD.map(f64::from))
+}
+
+/// An angle brought into (−π, π].
+pub fn wrap(angle: f64) -> f64 {
+    let a = (angle + PI).rem_euclid(TAU) - PI;
+    if a == -PI { PI } else { a }
+}
+
+/// The root-motion channels of a sequence from its centres (cm) and yaws (rad).
+pub fn channels(center: &[[f32; 3]], yaw: &[f64]) -> Vec<RootMotion> {
+    let pos = |i: usize| DVec3::from(center[i].map(f64::from));
+    (0..center.len().min(yaw.len()))
+        .map(|t| {
+            let height = center[t][1];
+            if t == 0 {
+                return RootMotion {
+                    height,
+                    ..RootMotion::default()
+                };
+            }
+            let step = pos(t) - pos(t - 1);
+            let local = DMat3::from_rotation_y(-yaw[t]) * DVec3::new(step.x, 0.0, step.z);
+            RootMotion {
+                forward: local.dot(forward()) as f32,
+                sideways: local.x as f32,
+                height,
+                yaw_rate: wrap(yaw[t] - yaw[t - 1]) as f32,
+            }
+        })
+        .collect()
+}
+
+/// Integrates root-motion channels from `start` into the centre and yaw of
+/// every frame; the inverse of [`channels`] (the yaw comes back unwrapped).
+pub fn integrate(channels: &[RootMotion], start: Start) -> Trajectory {
+    let mut out = Trajectory::default();
+    let (mut x, mut z, mut yaw) = (start.x, start.z, start.yaw);
+    for (t, c) in channels.iter().enumerate() {
+        if t > 0 {
+            yaw += f64::from(c.yaw_rate);
+            let local = DVec3::X * f64::from(c.sideways) + forward() * f64::from(c.forward);
+            let step = DMat3::from_rotation_y(yaw) * local;
+            x += step.x;
+            z += step.z;
+        }
+        out.center.push([x, f64::from(c.height), z]);
+        out.yaw.push(yaw);
+    }
+    out
+}

@@ -1,0 +1,110 @@
+//! Spur removal: the paper's 4-frame sliding window, which replaces a marker
+//! glitch by the linear interpolation between the frames around it.
+//!
+//! A window is 4 consecutive frames `t, t+1, t+2, t+3`. Its *deviation* is the
+//! largest distance, over the 21 joints and the two inner frames, between an
+//! inner frame's joint and the straight line from the window's previous frame
+//! (`t`) to its next frame (`t+3`), taken at 1/3 and 2/3 of the way. When the
+//! deviation exceeds [`THRESHOLD_CM`] the two inner frames are replaced by that
+//! interpolation (all 23 points, so the hand-direction points follow).
+//! Windows are repaired worst first, so a spike is cut from the windows
+//! centred on it rather than spread by a window that only ends on it.
+//!
+//! The paper measures frames by the sum of the joints' distances; here the
+//! largest joint distance is used, because a spur is one marker jumping, and
+//! in the sum a single 30 cm jump hides under the ordinary motion of the other
+//! 20 joints (that sum reaches 204 cm at its 99.99th percentile in the dataset).
+
+use super::facing::Frame;
+use super::joints::JOINTS;
+
+/// Deviation (cm) above which a window is taken for a spur.
+///
+/// Derived from the data: the 99.95th percentile of the window deviation
+/// over all 63,827 windows of the 40 sequences (facing-normalised) is
+/// 24.8 cm, rounded up to the next whole centimetre. For comparison the
+/// median is 2.0 cm and the 99.9th percentile 21.7 cm; the largest deviation
+/// in any waltz is 12.8 cm, in cha-cha 24.8 cm, in rumba 20.3 cm, and only
+/// tango exceeds the threshold (up to 49.5 cm, where the left hand jumps
+/// 70 cm in one frame). An isolated 30 cm jump of one joint gives a deviation
+/// of about 30 cm. The tests recompute this percentile from the dataset.
+pub const THRESHOLD_CM: f32 = 25.0;
+
+/// Percentile of the window deviations that [`THRESHOLD_CM`] is derived from.
+pub const THRESHOLD_PERCENTILE: f64 = 99.95;
+
+/// Number of frames in a window.
+pub const WINDOW: usize = 4;
+
+fn lerp(a: [f32; 3], b: [f32; 3], s: f32) -> [f32; 3] {
+    [
+        a[0] + (b[0] - a[0]) * s,
+        a[1] + (b[1] - a[1]) * s,
+        a[2] + (b[2] - a[2]) * s,
+    ]
+}
+
+fn distance(a: [f32; 3], b: [f32; 3]) -> f32 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Deviation (cm) of the window starting at frame `t`: the largest distance of
+/// an inner frame's joint (0 to 20) from the line between frames `t` and `t+3`.
+pub fn deviation(frames: &[Frame], t: usize) -> f32 {
+    let (first, last) = (&frames[t], &frames[t + 3]);
+    let mut worst = 0.0f32;
+    for k in 1..=2 {
+        let s = k as f32 / 3.0;
+        for j in 0..JOINTS {
+            worst = worst.max(distance(frames[t + k][j], lerp(first[j], last[j], s)));
+        }
+    }
+    worst
+}
+
+/// Deviations of every window of a sequence, window `t` covering frames
+/// `t..t+4` (empty when there are fewer than 4 frames).
+pub fn deviations(frames: &[Frame]) -> Vec<f32> {
+    (0..frames.len().saturating_sub(WINDOW - 1))
+        .map(|t| deviation(frames, t))
+        .collect()
+}
+
+/// Removes the spurs from a sequence of frames in place, with windows whose
+/// deviation exceeds `threshold` (cm; [`THRESHOLD_CM`] for the dataset).
+/// Returns the indices of the frames it replaced, sorted, each once.
+pub fn remove_spurs(frames: &mut [Frame], threshold: f32) -> Vec<usize> {
+    let mut dev = deviations(frames);
+    let mut touched = vec![false; frames.len()];
+    // Each repair zeroes its own window; the cap only guards against
+    // repairs that keep feeding each other.
+    for _ in 0..frames.len() {
+        let Some((t, &worst)) = dev
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+        else {
+            break;
+        };
+        if worst <= threshold {
+            break;
+        }
+        let (first, last) = (frames[t], frames[t + 3]);
+        for k in 1..=2 {
+            let s = k as f32 / 3.0;
+            for (j, p) in frames[t + k].iter_mut().enumerate() {
+                *p = lerp(first[j], last[j], s);
+            }
+            touched[t + k] = true;
+        }
+        // Windows sharing an inner frame with this one have changed.
+        for u in t.saturating_sub(2)..(t + 3).min(dev.len()) {
+            dev[u] = deviation(frames, u);
+        }
+    }
+    touched
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &t)| t.then_some(i))
+        .collect()
+}

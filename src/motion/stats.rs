@@ -1,0 +1,142 @@
+//! Normalisation statistics: the mean and standard deviation of every target
+//! dimension over the training split, stored with a model (as JSON) so that
+//! its outputs can be turned back into centimetres and radians.
+
+use serde::{Deserialize, Serialize};
+
+use super::dataset::Sequence;
+use super::split::Part;
+use super::spur;
+use super::target::{self, MotionFeatures, Target};
+
+/// Smallest standard deviation used to divide by; a dimension that hardly
+/// varies is only centred, not blown up.
+pub const MIN_STD: f32 = 1e-6;
+
+/// What is wrong with statistics read back from JSON.
+#[derive(Debug, thiserror::Error)]
+pub enum StatsError {
+    /// The text is not valid statistics JSON.
+    #[error("normalisation statistics: {0}")]
+    Json(#[from] serde_json::Error),
+    /// `mean` and `std` differ in length.
+    #[error("normalisation statistics: `mean` has {mean} values but `std` has {std}")]
+    Lengths {
+        /// Length of `mean`.
+        mean: usize,
+        /// Length of `std`.
+        std: usize,
+    },
+    /// A value is not finite, or a standard deviation is not positive.
+    #[error("normalisation statistics: field `{field}[{index}]` is {value}")]
+    Value {
+        /// `mean` or `std`.
+        field: &'static str,
+        /// Index of the value.
+        index: usize,
+        /// The value.
+        value: f32,
+    },
+}
+
+/// Mean and standard deviation per dimension.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Mean of each dimension.
+    pub mean: Vec<f32>,
+    /// Standard deviation of each dimension (population, at least [`MIN_STD`]).
+    pub std: Vec<f32>,
+}
+
+impl Stats {
+    /// Statistics of a set of rows, all of the same length (the dimensions).
+    /// No rows give empty statistics.
+    pub fn compute<R: AsRef<[f32]>>(rows: &[R]) -> Stats {
+        let dims = rows.first().map_or(0, |r| r.as_ref().len());
+        let n = rows.len() as f64;
+        let mut mean = vec![0.0f64; dims];
+        for row in rows {
+            for (m, &v) in mean.iter_mut().zip(row.as_ref()) {
+                *m += f64::from(v);
+            }
+        }
+        mean.iter_mut().for_each(|m| *m /= n);
+        let mut var = vec![0.0f64; dims];
+        for row in rows {
+            for ((s, &m), &v) in var.iter_mut().zip(&mean).zip(row.as_ref()) {
+                *s += (f64::from(v) - m).powi(2);
+            }
+        }
+        Stats {
+            mean: mean.iter().map(|&m| m as f32).collect(),
+            std: var
+                .iter()
+                .map(|&s| ((s / n).sqrt() as f32).max(MIN_STD))
+                .collect(),
+        }
+    }
+
+    /// Number of dimensions.
+    pub fn dims(&self) -> usize {
+        self.mean.len()
+    }
+
+    /// Normalises a row in place: `(v - mean) / std`. Extra values beyond
+    /// [`Stats::dims`] are left as they are.
+    pub fn normalise(&self, row: &mut [f32]) {
+        for ((v, &m), &s) in row.iter_mut().zip(&self.mean).zip(&self.std) {
+            *v = (*v - m) / s;
+        }
+    }
+
+    /// Undoes [`Stats::normalise`] in place: `v · std + mean`.
+    pub fn denormalise(&self, row: &mut [f32]) {
+        for ((v, &m), &s) in row.iter_mut().zip(&self.mean).zip(&self.std) {
+            *v = *v * s + m;
+        }
+    }
+
+    /// The statistics as JSON, to store with a model.
+    pub fn to_json(&self) -> String {
+        // A struct of two float vectors always serialises.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Statistics read back from [`Stats::to_json`]'s text, checked.
+    pub fn from_json(text: &str) -> Result<Stats, StatsError> {
+        let stats: Stats = serde_json::from_str(text)?;
+        if stats.mean.len() != stats.std.len() {
+            return Err(StatsError::Lengths {
+                mean: stats.mean.len(),
+                std: stats.std.len(),
+            });
+        }
+        let bad = |field, values: &[f32], ok: fn(f32) -> bool| {
+            values
+                .iter()
+                .position(|&v| !ok(v))
+                .map(|index| StatsError::Value {
+                    field,
+                    index,
+                    value: values[index],
+                })
+        };
+        if let Some(err) = bad("mean", &stats.mean, f32::is_finite)
+            .or_else(|| bad("std", &stats.std, |v| v.is_finite() && v > 0.0))
+        {
+            return Err(err);
+        }
+        Ok(stats)
+    }
+}
+
+/// Statistics of the model's target ([`target::DIMS`] values) over the
+/// training part of `sequences`, spurs removed at [`spur::THRESHOLD_CM`].
+pub fn training_stats(sequences: &[Sequence]) -> Stats {
+    let rows: Vec<Target> = sequences
+        .iter()
+        .filter(|s| Part::of(&s.name) == Part::Train)
+        .flat_map(|s| MotionFeatures::new(s, Some(spur::THRESHOLD_CM)).targets())
+        .collect();
+    Stats::compute(&rows)
+}
