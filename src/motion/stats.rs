@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::dataset::Sequence;
 use super::split::Part;
 use super::spur;
-use super::target::{self, MotionFeatures, Target};
+use super::target::{MotionFeatures, Target};
 
 /// Smallest standard deviation used to divide by; a dimension that hardly
 /// varies is only centred, not blown up.
@@ -130,7 +130,7 @@ impl Stats {
     }
 }
 
-/// Statistics of the model's target ([`target::DIMS`] values) over the
+/// Statistics of the model's target ([`DIMS`](super::target::DIMS) values) over the
 /// training part of `sequences`, spurs removed at [`spur::THRESHOLD_CM`].
 pub fn training_stats(sequences: &[Sequence]) -> Stats {
     let rows: Vec<Target> = sequences
