@@ -13,7 +13,7 @@ use super::joints::{POINTS, WAIST_LEFT, WAIST_RIGHT};
 
 /// The direction the dancer faces after normalisation (towards the audience):
 /// +Z. With waist-left to waist-right along +X and +Y up, heel to toe points
-/// along +Z in the dataset (in 99.9% of all frames; the tests check it), so
+/// along +Z in the dataset (in 99.96% of all frames; the tests check it), so
 /// the dataset's coordinates, taken with its left/right labels, are
 /// left-handed: shown in a right-handed viewer such as glTF the dancer appears
 /// mirrored unless X is negated (or left and right are swapped).

@@ -14,14 +14,14 @@ use super::dataset::{Style, parse_name};
 pub const VALIDATION_SHARE: f64 = 0.15;
 
 /// The validation sequences: `DANCE_W_6`, `DANCE_W_15`, `DANCE_W_24`,
-/// `DANCE_W_31`, `DANCE_R_5` and `DANCE_C_6`. Every other sequence trains.
+/// `DANCE_W_31`, `DANCE_C_6` and `DANCE_R_5`. Every other sequence trains.
 pub const VALIDATION: [&str; 6] = [
     "DANCE_W_6",
     "DANCE_W_15",
     "DANCE_W_24",
     "DANCE_W_31",
-    "DANCE_R_5",
     "DANCE_C_6",
+    "DANCE_R_5",
 ];
 
 /// The two parts of the split.

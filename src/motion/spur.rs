@@ -7,8 +7,9 @@
 //! (`t`) to its next frame (`t+3`), taken at 1/3 and 2/3 of the way. When the
 //! deviation exceeds [`THRESHOLD_CM`] the two inner frames are replaced by that
 //! interpolation (all 23 points, so the hand-direction points follow).
-//! Windows are repaired worst first, so a spike is cut from the windows
-//! centred on it rather than spread by a window that only ends on it.
+//! Windows are repaired worst first, choosing among the overlapping windows
+//! the repair that leaves the least deviation, so that a spike is cut by a
+//! window holding it rather than spread by a window that only ends on it.
 //!
 //! The paper measures frames by the sum of the joints' distances; here the
 //! largest joint distance is used, because a spur is one marker jumping, and
@@ -70,35 +71,70 @@ pub fn deviations(frames: &[Frame]) -> Vec<f32> {
         .collect()
 }
 
+/// Replaces the two inner frames of the window starting at `t` by the linear
+/// interpolation between its first and last frames (all 23 points).
+fn repair(frames: &mut [Frame], t: usize) {
+    let (first, last) = (frames[t], frames[t + 3]);
+    for k in 1..=2 {
+        let s = k as f32 / 3.0;
+        for (j, p) in frames[t + k].iter_mut().enumerate() {
+            *p = lerp(first[j], last[j], s);
+        }
+    }
+}
+
+/// Windows whose deviation changes when the inner frames of window `t` do.
+fn neighbours(t: usize, windows: usize) -> std::ops::Range<usize> {
+    t.saturating_sub(2)..(t + 3).min(windows)
+}
+
+/// The largest deviation around window `t` if it were repaired.
+fn peak_after_repair(frames: &mut [Frame], t: usize, windows: usize) -> f32 {
+    let saved = [frames[t + 1], frames[t + 2]];
+    repair(frames, t);
+    let peak = neighbours(t, windows)
+        .map(|u| deviation(frames, u))
+        .fold(0.0, f32::max);
+    frames[t + 1] = saved[0];
+    frames[t + 2] = saved[1];
+    peak
+}
+
 /// Removes the spurs from a sequence of frames in place, with windows whose
 /// deviation exceeds `threshold` (cm; [`THRESHOLD_CM`] for the dataset).
 /// Returns the indices of the frames it replaced, sorted, each once.
+///
+/// The worst window is dealt with first; of the windows over the threshold
+/// that share an inner frame with it, the one whose repair leaves the lowest
+/// deviation around it is repaired. So a one-frame spike is cut by a window
+/// holding it inside, not smeared by one that ends on it.
 pub fn remove_spurs(frames: &mut [Frame], threshold: f32) -> Vec<usize> {
     let mut dev = deviations(frames);
+    let windows = dev.len();
     let mut touched = vec![false; frames.len()];
     // Each repair zeroes its own window; the cap only guards against
     // repairs that keep feeding each other.
     for _ in 0..frames.len() {
-        let Some((t, &worst)) = dev
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-        else {
+        let Some((worst, &d)) = dev.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
             break;
         };
-        if worst <= threshold {
+        if d <= threshold {
             break;
         }
-        let (first, last) = (frames[t], frames[t + 3]);
-        for k in 1..=2 {
-            let s = k as f32 / 3.0;
-            for (j, p) in frames[t + k].iter_mut().enumerate() {
-                *p = lerp(first[j], last[j], s);
+        let mut best = (worst, f32::INFINITY);
+        for t in neighbours(worst, windows) {
+            if dev[t] > threshold {
+                let peak = peak_after_repair(frames, t, windows);
+                if peak < best.1 {
+                    best = (t, peak);
+                }
             }
-            touched[t + k] = true;
         }
-        // Windows sharing an inner frame with this one have changed.
-        for u in t.saturating_sub(2)..(t + 3).min(dev.len()) {
+        let t = best.0;
+        repair(frames, t);
+        touched[t + 1] = true;
+        touched[t + 2] = true;
+        for u in neighbours(t, windows) {
             dev[u] = deviation(frames, u);
         }
     }
