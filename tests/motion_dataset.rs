@@ -65,11 +65,7 @@ fn all_sequences_load_with_their_length_and_no_nan() {
         );
         let features = MotionFeatures::new(seq, Some(THRESHOLD_CM));
         assert!(
-            features
-                .targets()
-                .iter()
-                .flatten()
-                .all(|v| v.is_finite()),
+            features.targets().iter().flatten().all(|v| v.is_finite()),
             "{}",
             seq.name
         );
@@ -218,7 +214,11 @@ fn spur_removal_removes_an_injected_30_cm_spike() {
                 spiked[t][j][k] += 30.0 * dir[k];
             }
             let touched = spur::remove_spurs(&mut spiked, THRESHOLD_CM);
-            assert!(touched.contains(&t), "{} frame {t}: spike not found", seq.name);
+            assert!(
+                touched.contains(&t),
+                "{} frame {t}: spike not found",
+                seq.name
+            );
             let left = dist(spiked[t][j], clean[t][j]);
             tried += 1;
             cut += usize::from(left < 10.0);
@@ -332,8 +332,8 @@ fn root_motion_integrates_back_to_the_centre() {
         .map(|w| dist([w[0][0], 0.0, w[0][2]], [w[1][0], 0.0, w[1][2]]))
         .sum();
     for (t, (c, y)) in path.center.iter().zip(&path.yaw).enumerate() {
-        for k in 0..3 {
-            assert!((c[k] - f64::from(seq.center[t][k])).abs() < 1e-3, "frame {t}");
+        for (a, b) in c.iter().zip(seq.center[t]) {
+            assert!((a - f64::from(b)).abs() < 1e-3, "frame {t}");
         }
         assert!(root::wrap(y - yaw[t]).abs() < 1e-5, "frame {t}");
     }

@@ -11,7 +11,13 @@ use serde_json::json;
 /// A made-up frame: 23 points spread around the centre, shifted by `t`.
 fn frame(t: usize) -> Vec<[f64; 3]> {
     (0..23)
-        .map(|j| [j as f64 - 11.0 + t as f64, 100.0 - 4.0 * j as f64, 0.5 * j as f64])
+        .map(|j| {
+            [
+                j as f64 - 11.0 + t as f64,
+                100.0 - 4.0 * j as f64,
+                0.5 * j as f64,
+            ]
+        })
         .collect()
 }
 
@@ -82,7 +88,10 @@ fn a_missing_dataset_folder_is_named() {
     let err = motion::sequence_names(&missing).unwrap_err();
     assert!(matches!(err, DatasetError::DirMissing(_)));
     let message = err.to_string();
-    assert!(message.contains("nowhere") && message.contains("not found"), "{message}");
+    assert!(
+        message.contains("nowhere") && message.contains("not found"),
+        "{message}"
+    );
     assert!(message.contains("DANCE2GLTF_DATA"), "{message}");
 }
 
@@ -96,12 +105,18 @@ fn malformed_files_name_the_file_and_the_field() {
         v.as_object_mut().unwrap().remove("end_position");
     });
     let (_, message) = load_error(dir.path(), "DANCE_C_1");
-    assert!(message.contains("config.json") && message.contains("end_position"), "{message}");
+    assert!(
+        message.contains("config.json") && message.contains("end_position"),
+        "{message}"
+    );
 
     write_sequence(dir.path(), "DANCE_C_1", 4, 10);
     edit_json(&seq.join("config.json"), |v| v["end_position"] = json!(3));
     let (_, message) = load_error(dir.path(), "DANCE_C_1");
-    assert!(message.contains("config.json") && message.contains("end_position"), "{message}");
+    assert!(
+        message.contains("config.json") && message.contains("end_position"),
+        "{message}"
+    );
 
     write_sequence(dir.path(), "DANCE_C_1", 4, 10);
     edit_json(&seq.join("skeletons.json"), |v| {
@@ -109,18 +124,29 @@ fn malformed_files_name_the_file_and_the_field() {
     });
     let (err, message) = load_error(dir.path(), "DANCE_C_1");
     assert!(matches!(err, DatasetError::Json { .. }), "{err:?}");
-    assert!(message.contains("skeletons.json") && message.contains("skeletons[2]"), "{message}");
+    assert!(
+        message.contains("skeletons.json") && message.contains("skeletons[2]"),
+        "{message}"
+    );
 
     write_sequence(dir.path(), "DANCE_C_1", 4, 10);
-    edit_json(&seq.join("skeletons.json"), |v| v["center"][1][2] = json!("far"));
+    edit_json(&seq.join("skeletons.json"), |v| {
+        v["center"][1][2] = json!("far")
+    });
     let (_, message) = load_error(dir.path(), "DANCE_C_1");
-    assert!(message.contains("skeletons.json") && message.contains("center[1][2]"), "{message}");
+    assert!(
+        message.contains("skeletons.json") && message.contains("center[1][2]"),
+        "{message}"
+    );
 
     write_sequence(dir.path(), "DANCE_C_1", 4, 10);
     edit_json(&seq.join("skeletons.json"), |v| v["length"] = json!(5));
     let (err, message) = load_error(dir.path(), "DANCE_C_1");
     assert!(matches!(err, DatasetError::Invalid { .. }), "{err:?}");
-    assert!(message.contains("skeletons.json") && message.contains("`center`"), "{message}");
+    assert!(
+        message.contains("skeletons.json") && message.contains("`center`"),
+        "{message}"
+    );
 
     write_sequence(dir.path(), "DANCE_C_1", 4, 10);
     fs::write(seq.join("skeletons.json"), "{\"length\": 4, \"center\": [").unwrap();
@@ -154,7 +180,11 @@ fn the_dataset_command_summarises_per_style() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     let row = |style: &str| -> Vec<String> {
         text.lines()
@@ -185,5 +215,8 @@ fn the_dataset_command_fails_clearly_without_a_dataset() {
         .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("nowhere") && err.contains("not found"), "{err}");
+    assert!(
+        err.contains("nowhere") && err.contains("not found"),
+        "{err}"
+    );
 }

@@ -23,9 +23,8 @@ fn joint_speed_sum(seq: &Sequence) -> (f64, usize) {
     let world = seq.world_joints();
     let mut sum = 0.0;
     for pair in world.windows(2) {
-        for j in 0..JOINTS {
-            let (a, b) = (pair[0][j], pair[1][j]);
-            let d: f32 = (0..3).map(|k| (b[k] - a[k]).powi(2)).sum();
+        for (a, b) in pair[0][..JOINTS].iter().zip(&pair[1][..JOINTS]) {
+            let d: f32 = a.iter().zip(b).map(|(p, q)| (q - p).powi(2)).sum();
             sum += f64::from(d.sqrt()) * FPS;
         }
     }
