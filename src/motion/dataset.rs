@@ -95,11 +95,13 @@ pub enum DatasetError {
         source: std::io::Error,
     },
     /// A file is not valid JSON or a field has the wrong type or shape.
-    #[error("{path}: field `{field}`: {message}")]
+    #[error("{path}: {}{message}", field_prefix(field))]
     Json {
         /// The file.
         path: PathBuf,
-        /// Path of the field inside the file, like `skeletons[12][3]`.
+        /// Path of the field inside the file, like `skeletons[12][3]`
+        /// (empty when the whole file is at fault, as for a missing field,
+        /// which the message names).
         field: String,
         /// What the parser said.
         message: String,
@@ -114,6 +116,14 @@ pub enum DatasetError {
         /// What is wrong with it.
         message: String,
     },
+}
+
+fn field_prefix(field: &str) -> String {
+    if field.is_empty() {
+        String::new()
+    } else {
+        format!("field `{field}`: ")
+    }
 }
 
 /// One dance of the dataset: the song, where the dance starts in it, and the
@@ -228,7 +238,10 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, DatasetErro
     })?;
     let de = &mut serde_json::Deserializer::from_str(&text);
     serde_path_to_error::deserialize(de).map_err(|err| {
-        let field = err.path().to_string();
+        let field = match err.path().to_string() {
+            root if root == "." => String::new(),
+            field => field,
+        };
         DatasetError::Json {
             path: path.to_path_buf(),
             field,

@@ -3,7 +3,7 @@
 //!
 //! Per frame `t` there are four channels ([`RootMotion`]): the centre's step
 //! from frame `t-1` to `t` in the dancer's own frame at `t` (forward along
-//! [`FORWARD`](super::facing::FORWARD), sideways along +X, the dancer's right),
+//! [`FORWARD`], sideways along +X, the dancer's right),
 //! the centre's height, and the change of facing since `t-1`. Frame 0 has no
 //! step and no turn. Integrating the channels from a [`Start`] gives back the
 //! centre and the facing of every frame.
