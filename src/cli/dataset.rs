@@ -65,18 +65,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             style.name(),
             own.len(),
             frames,
-            frames as f64 / FPS / 60.0,
+            own.iter().map(|s| s.seconds()).sum::<f64>() / 60.0,
             tempo,
             speed / steps.max(1) as f64
         );
     }
-    let frames: usize = sequences.iter().map(|s| s.frames()).sum();
     println!(
         "{:<8} {:>9} {:>7} {:>7.1}",
         "all",
         sequences.len(),
-        frames,
-        frames as f64 / FPS / 60.0
+        sequences.iter().map(|s| s.frames()).sum::<usize>(),
+        sequences.iter().map(|s| s.seconds()).sum::<f64>() / 60.0
     );
     if tempo_missing {
         println!("* tempo: no tempo estimate available for these songs");

@@ -57,8 +57,3 @@ pub fn turn<const N: usize>(frame: &[[f32; 3]; N], angle: f64) -> [[f32; 3]; N] 
 pub fn normalise<const N: usize>(frames: &[[[f32; 3]; N]], yaws: &[f64]) -> Vec<[[f32; 3]; N]> {
     frames.iter().zip(yaws).map(|(f, &a)| turn(f, -a)).collect()
 }
-
-/// The inverse of [`normalise`]: frame `i` turned back by `yaws[i]`.
-pub fn denormalise<const N: usize>(frames: &[[[f32; 3]; N]], yaws: &[f64]) -> Vec<[[f32; 3]; N]> {
-    frames.iter().zip(yaws).map(|(f, &a)| turn(f, a)).collect()
-}

@@ -7,8 +7,8 @@
 //! (`t`) to its next frame (`t+3`), taken at 1/3 and 2/3 of the way. When the
 //! deviation exceeds [`THRESHOLD_CM`] the two inner frames are replaced by that
 //! interpolation (all 23 points, so the hand-direction points follow).
-//! Windows are repaired worst first, choosing among the overlapping windows
-//! the repair that leaves the least deviation, so that a spike is cut by a
+//! Windows are repaired worst first, choosing among the windows near it the
+//! repair that leaves the least deviation, so that a spike is cut by a
 //! window holding it rather than spread by a window that only ends on it.
 //!
 //! The paper measures frames by the sum of the joints' distances; here the
@@ -105,8 +105,8 @@ fn peak_after_repair(frames: &mut [Frame], t: usize, windows: usize) -> f32 {
 /// Returns the indices of the frames it replaced, sorted, each once.
 ///
 /// The worst window is dealt with first; of the windows over the threshold
-/// that share an inner frame with it, the one whose repair leaves the lowest
-/// deviation around it is repaired. So a one-frame spike is cut by a window
+/// that start within two frames of it, the one whose repair leaves the
+/// lowest deviation around it is repaired. So a one-frame spike is cut by a window
 /// holding it inside, not smeared by one that ends on it.
 pub fn remove_spurs(frames: &mut [Frame], threshold: f32) -> Vec<usize> {
     let mut dev = deviations(frames);
