@@ -57,3 +57,45 @@ pub fn turn<const N: usize>(frame: &[[f32; 3]; N], angle: f64) -> [[f32; 3]; N] 
 pub fn normalise<const N: usize>(frames: &[[[f32; 3]; N]], yaws: &[f64]) -> Vec<[[f32; 3]; N]> {
     frames.iter().zip(yaws).map(|(f, &a)| turn(f, -a)).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame_with_waist(left: [f32; 3], right: [f32; 3]) -> Frame {
+        let mut f = [[0.0; 3]; POINTS];
+        f[WAIST_LEFT] = left;
+        f[WAIST_RIGHT] = right;
+        f[0] = [3.0, 160.0, 4.0];
+        f
+    }
+
+    #[test]
+    fn yaw_and_normalise_lay_the_waist_line_along_x() {
+        for angle in [0.0f64, 0.7, 2.0, -1.2, 3.1] {
+            let right = [10.0 * angle.cos() as f32, 2.0, -10.0 * angle.sin() as f32];
+            let left = right.map(|v| -v);
+            let f = frame_with_waist(left, right);
+            let yaw = yaw(&f).unwrap();
+            assert!((yaw - angle).abs() < 1e-6, "{yaw} vs {angle}");
+            let n = &normalise(&[f], &[yaw])[0];
+            assert!((n[WAIST_RIGHT][0] - 10.0).abs() < 1e-5);
+            assert!(n[WAIST_RIGHT][2].abs() < 1e-5);
+            assert_eq!(n[WAIST_RIGHT][1], 2.0);
+            // Height and distance from the vertical axis are kept.
+            assert_eq!(n[0][1], 160.0);
+            assert!((n[0][0].hypot(n[0][2]) - 5.0).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn an_undefined_facing_keeps_the_previous_yaw() {
+        let turned = frame_with_waist([0.0, 0.0, 5.0], [0.0, 0.0, -5.0]);
+        let vertical = frame_with_waist([0.0, 0.0, 0.0], [0.0, 3.0, 0.0]);
+        assert_eq!(yaw(&vertical), None);
+        let y = yaws(&[vertical, turned, vertical]);
+        assert_eq!(y[0], 0.0);
+        assert!((y[1] - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(y[2], y[1]);
+    }
+}

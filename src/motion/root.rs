@@ -124,3 +124,50 @@ pub fn integrate(channels: &[RootMotion], start: Start) -> Trajectory {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_brings_angles_into_half_open_range() {
+        assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap(-PI) - PI).abs() < 1e-12);
+        assert!((wrap(TAU + 0.25) - 0.25).abs() < 1e-12);
+        assert!((wrap(-0.25) + 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn walking_ahead_while_turning_is_forward_motion() {
+        // A dancer turning 0.05 rad a frame and stepping 2 cm a frame the way
+        // they face, crossing yaw ±π on the way.
+        let (mut pos, mut yaw) = (DVec3::new(50.0, 0.0, -20.0), 3.0);
+        let (mut center, mut yaws) = (Vec::new(), Vec::new());
+        for t in 0..200 {
+            if t > 0 {
+                yaw += 0.05;
+                pos += DMat3::from_rotation_y(yaw) * forward() * 2.0;
+            }
+            center.push([pos.x as f32, 90.0 + (t % 3) as f32, pos.z as f32]);
+            yaws.push(wrap(yaw));
+        }
+        let ch = channels(&center, &yaws);
+        for c in &ch[1..] {
+            assert!((c.forward - 2.0).abs() < 1e-3, "{c:?}");
+            assert!(c.sideways.abs() < 1e-3, "{c:?}");
+            assert!((c.yaw_rate - 0.05).abs() < 1e-6, "{c:?}");
+        }
+        let start = Start {
+            x: 50.0,
+            z: -20.0,
+            yaw: 3.0,
+        };
+        let path = integrate(&ch, start);
+        for (a, b) in path.center.iter().zip(&center) {
+            for k in 0..3 {
+                assert!((a[k] - f64::from(b[k])).abs() < 1e-2, "{a:?} {b:?}");
+            }
+        }
+        assert!((path.yaw[199] - (3.0 + 199.0 * 0.05)).abs() < 1e-4);
+    }
+}

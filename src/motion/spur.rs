@@ -144,3 +144,50 @@ pub fn remove_spurs(frames: &mut [Frame], threshold: f32) -> Vec<usize> {
         .filter_map(|(i, &t)| t.then_some(i))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::joints::POINTS;
+
+    /// Every point moving along a straight line, 2 cm a frame.
+    fn straight(frames: usize) -> Vec<Frame> {
+        (0..frames)
+            .map(|t| {
+                std::array::from_fn(|j| [2.0 * t as f32 + j as f32, 10.0 * j as f32, -(t as f32)])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn clean_straight_motion_is_left_alone() {
+        let mut frames = straight(40);
+        let clean = frames.clone();
+        assert!(remove_spurs(&mut frames, THRESHOLD_CM).is_empty());
+        assert_eq!(frames, clean);
+    }
+
+    #[test]
+    fn a_30_cm_spike_is_cut_back_to_the_line() {
+        let clean = straight(40);
+        for joint in [0, 6, 20] {
+            let mut frames = clean.clone();
+            frames[17][joint][1] += 30.0;
+            let touched = remove_spurs(&mut frames, THRESHOLD_CM);
+            assert!(touched.contains(&17), "{touched:?}");
+            assert!(touched.len() <= 2, "{touched:?}");
+            for (f, c) in frames.iter().zip(&clean) {
+                for p in 0..POINTS {
+                    assert!(distance(f[p], c[p]) < 1e-4);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_spike_under_the_threshold_stays() {
+        let mut frames = straight(40);
+        frames[17][3][0] += 0.5 * THRESHOLD_CM;
+        assert!(remove_spurs(&mut frames, THRESHOLD_CM).is_empty());
+    }
+}

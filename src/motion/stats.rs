@@ -140,3 +140,38 @@ pub fn training_stats(sequences: &[Sequence]) -> Stats {
         .collect();
     Stats::compute(&rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_and_std_per_dimension() {
+        let rows = [[1.0, 10.0, 5.0], [3.0, 10.0, 7.0], [5.0, 10.0, 9.0]];
+        let stats = Stats::compute(&rows);
+        assert_eq!(stats.mean, [3.0, 10.0, 7.0]);
+        let s = (8.0f32 / 3.0).sqrt();
+        assert!((stats.std[0] - s).abs() < 1e-6 && (stats.std[2] - s).abs() < 1e-6);
+        assert_eq!(stats.std[1], MIN_STD);
+        let mut row = [5.0, 10.0, 7.0];
+        stats.normalise(&mut row);
+        assert!((row[0] - 2.0 / s).abs() < 1e-6 && row[1] == 0.0 && row[2] == 0.0);
+        stats.denormalise(&mut row);
+        assert!((row[0] - 5.0).abs() < 1e-5 && row[1] == 10.0 && row[2] == 7.0);
+    }
+
+    #[test]
+    fn json_round_trips_and_bad_json_is_refused() {
+        let stats = Stats::compute(&[[1.0, 2.0], [3.0, 6.0]]);
+        assert_eq!(Stats::from_json(&stats.to_json()).unwrap(), stats);
+        let short = r#"{"mean": [1.0, 2.0], "std": [1.0]}"#;
+        assert!(matches!(
+            Stats::from_json(short),
+            Err(StatsError::Lengths { mean: 2, std: 1 })
+        ));
+        let zero = r#"{"mean": [1.0], "std": [0.0]}"#;
+        let err = Stats::from_json(zero).unwrap_err().to_string();
+        assert!(err.contains("std[0]"), "{err}");
+        assert!(Stats::from_json(r#"{"mean": []}"#).is_err());
+    }
+}
