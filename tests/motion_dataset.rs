@@ -276,6 +276,57 @@ fn the_split_is_stratified_and_fixed() {
 }
 
 #[test]
+fn validation_frames_are_measured_against_training() {
+    // The split is by sequence, but sequences of one style may share
+    // material; measure how much: every 50th validation frame against all
+    // training frames of its style (pose features, rms distance per joint).
+    let features: Vec<(&Sequence, Vec<target::Target>)> = all()
+        .iter()
+        .map(|s| (s, MotionFeatures::new(s, None).targets()))
+        .collect();
+    for style in Style::ALL {
+        let of = |part| {
+            features
+                .iter()
+                .filter(move |(s, _)| s.style == style && Part::of(&s.name) == part)
+        };
+        let train: Vec<&target::Target> = of(Part::Train).flat_map(|(_, f)| f).collect();
+        let (mut sampled, mut copies, mut close) = (0, 0, 0);
+        for (seq, frames) in of(Part::Validation) {
+            assert!(
+                !train.is_empty(),
+                "{}: no training sequence of its style",
+                seq.name
+            );
+            for frame in frames.iter().step_by(50) {
+                let nearest = train
+                    .iter()
+                    .map(|t| {
+                        t[..target::POSE_DIMS]
+                            .iter()
+                            .zip(&frame[..target::POSE_DIMS])
+                            .map(|(a, b)| (a - b).powi(2))
+                            .sum::<f32>()
+                    })
+                    .fold(f32::INFINITY, f32::min);
+                let rms = (nearest / JOINTS as f32).sqrt();
+                sampled += 1;
+                copies += usize::from(rms < 0.1);
+                close += usize::from(rms < 1.0);
+            }
+        }
+        if sampled > 0 {
+            println!(
+                "{style}: of {sampled} sampled validation frames, {:.0}% have a training frame \
+                 within 0.1 cm rms per joint, {:.0}% within 1 cm",
+                100.0 * copies as f64 / sampled as f64,
+                100.0 * close as f64 / sampled as f64
+            );
+        }
+    }
+}
+
+#[test]
 fn training_statistics_normalise_and_round_trip() {
     let stats = stats::training_stats(all());
     assert_eq!(stats.dims(), DIMS);
