@@ -7,6 +7,11 @@
 //! of the tangos: the dataset has a single tango sequence, and it trains.
 //! The result is fixed in [`VALIDATION`] so that every user of the data (and
 //! a dataset folder missing some sequences) sees the same split.
+//!
+//! The sequences of a style share material: 94% of the sampled waltz
+//! validation frames have a training frame within 0.1 cm rms per joint (13%
+//! for cha-cha, 12% for rumba), so waltz validation says little about
+//! generalisation; the tests measure this.
 
 use super::dataset::{Style, parse_name};
 
