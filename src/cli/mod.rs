@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod dataset;
 mod demo_song;
 mod features;
 
@@ -21,6 +22,8 @@ enum Command {
     Features(features::Args),
     /// Write a synthesised dance tune with a known tempo (for demos and tests).
     DemoSong(demo_song::Args),
+    /// Summarise the dance dataset per style.
+    Dataset(dataset::Args),
 }
 
 /// Parses the command line, runs the subcommand and turns any error into one
@@ -30,6 +33,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Features(args) => features::run(args),
         Command::DemoSong(args) => demo_song::run(args),
+        Command::Dataset(args) => dataset::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
