@@ -56,12 +56,27 @@ impl Audio {
 pub fn load(path: &Path) -> Result<Audio, AudioError> {
     let mut decoder = MonoDecoder::open(path)?;
     let source_rate = decoder.sample_rate();
-    let source_channels = decoder.channels();
     let mut resampler = StreamResampler::new(source_rate, SAMPLE_RATE)
         .map_err(|reason| AudioError::new(path, AudioErrorKind::Unsupported(reason)))?;
-    while let Some(chunk) = decoder.next_chunk()? {
-        resampler.push(chunk);
-    }
+    // Decoding and resampling overlap: the decoder runs on its own thread and
+    // hands over mono chunks.
+    let (send, receive) = std::sync::mpsc::sync_channel::<Vec<f32>>(256);
+    let decoded = std::thread::scope(|scope| {
+        let worker = scope.spawn(move || -> Result<MonoDecoder, AudioError> {
+            while let Some(chunk) = decoder.next_chunk()? {
+                if send.send(chunk.to_vec()).is_err() {
+                    break;
+                }
+            }
+            Ok(decoder)
+        });
+        for chunk in receive {
+            resampler.push(&chunk);
+        }
+        worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    })?;
     let samples = resampler.finish();
     if samples.is_empty() {
         return Err(AudioError::new(path, AudioErrorKind::NoSamples));
@@ -69,6 +84,6 @@ pub fn load(path: &Path) -> Result<Audio, AudioError> {
     Ok(Audio {
         samples,
         source_rate,
-        source_channels,
+        source_channels: decoded.channels(),
     })
 }

@@ -54,7 +54,7 @@ pub fn synthesize(tune: &Tune) -> Vec<f32> {
             let t = i as f64 / sr;
             let beat_index = (t / beat).floor();
             let in_beat = t - beat_index * beat;
-            let accent = if (beat_index as usize) % tune.beats_per_bar == 0 {
+            let accent = if (beat_index as usize).is_multiple_of(tune.beats_per_bar) {
                 1.0
             } else {
                 0.6

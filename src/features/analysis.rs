@@ -72,16 +72,21 @@ pub fn analyze(audio: &Audio) -> Result<Analysis, FeatureError> {
     if samples.iter().any(|v| !v.is_finite()) {
         return Err(FeatureError::NonFinite);
     }
-    let mel_db = mel::mel_db(samples);
-    let mfcc = mfcc(&mel_db, N_MFCC);
-    let onset = onset::onset_strength(&mel_db);
-    drop(mel_db);
-    let mfcc_delta = delta::delta(&mfcc);
-    let (chroma, tuning) = chroma_cqt(samples);
-    let tempogram = tempogram(&onset, WIN);
-    let silent = onset.iter().all(|&v| v == 0.0);
-    let tempo = if silent { 0.0 } else { beat::tempo(&onset) };
-    let beats = beat::beat_track(&onset, tempo);
+    let ((mfcc, mfcc_delta, onset, tempogram, tempo, beats), (chroma, tuning)) = rayon::join(
+        || {
+            let mel_db = mel::mel_db(samples);
+            let mfcc = mfcc(&mel_db, N_MFCC);
+            let onset = onset::onset_strength(&mel_db);
+            drop(mel_db);
+            let mfcc_delta = delta::delta(&mfcc);
+            let tempogram = tempogram(&onset, WIN);
+            let silent = onset.iter().all(|&v| v == 0.0);
+            let tempo = if silent { 0.0 } else { beat::tempo(&onset) };
+            let beats = beat::beat_track(&onset, tempo);
+            (mfcc, mfcc_delta, onset, tempogram, tempo, beats)
+        },
+        || chroma_cqt(samples),
+    );
     let temporal = temporal::temporal_indexes(frame_count(samples.len()), &beats, tempo);
     Ok(Analysis {
         duration,

@@ -8,6 +8,7 @@
 //! is centred on sample `round(t * 882 / 2^i)` of that octave's signal. The
 //! kernels, their normalisation and sparsity are librosa's.
 
+use rayon::prelude::*;
 use realfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
@@ -141,16 +142,24 @@ pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
             .map(|k| (1.0 / (q * f64::from(SAMPLE_RATE) / bin_frequency(k, tuning)).sqrt()) as f32)
             .collect();
         let signal = lowered.as_deref().unwrap_or(samples);
-        let mut fft = FrameFft::new(kernels.n_fft);
-        for t in 0..frames {
-            let centre = ((t * HOP) as f64 / factor as f64).round() as usize;
-            let spectrum = fft.centred(signal, centre, None);
-            let row = &mut out.row_mut(t)[bins.clone()];
-            for ((o, kernel), norm) in row.iter_mut().zip(&kernels.rows).zip(&norms) {
-                let acc: Complex<f32> = kernel.iter().map(|&(j, w)| w * spectrum[j]).sum();
-                *o = acc.norm() * norm;
-            }
-        }
+        let rows_per_task = frames.div_ceil(rayon::current_num_threads()).max(1);
+        out.as_mut_slice()
+            .par_chunks_mut(rows_per_task * n_bins)
+            .enumerate()
+            .for_each(|(task, rows)| {
+                let mut fft = FrameFft::new(kernels.n_fft);
+                for (i, row) in rows.chunks_exact_mut(n_bins).enumerate() {
+                    let t = task * rows_per_task + i;
+                    let centre = ((t * HOP) as f64 / factor as f64).round() as usize;
+                    let spectrum = fft.centred(signal, centre, None);
+                    for ((o, kernel), norm) in
+                        row[bins.clone()].iter_mut().zip(&kernels.rows).zip(&norms)
+                    {
+                        let acc: Complex<f32> = kernel.iter().map(|&(j, w)| w * spectrum[j]).sum();
+                        *o = acc.norm() * norm;
+                    }
+                }
+            });
         if octave + 1 < N_OCTAVES {
             lowered = Some(halve(signal));
         }
@@ -163,7 +172,9 @@ pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
 fn halve(signal: &[f32]) -> Vec<f32> {
     // A 2:1 ratio is always valid for the resampler.
     let mut r = StreamResampler::new(2, 1).expect("a 2:1 resampler");
-    r.push(signal);
+    for chunk in signal.chunks(1 << 16) {
+        r.push(chunk);
+    }
     let mut half = r.finish();
     half.iter_mut().for_each(|v| *v *= std::f32::consts::SQRT_2);
     half

@@ -1,5 +1,7 @@
 //! Tuning deviation from A440 (`librosa.estimate_tuning`).
 
+use rayon::prelude::*;
+
 use super::stft::{FrameFft, N_FFT, hann_periodic};
 
 /// The hop of the tuning STFT (librosa's default, not the feature hop).
@@ -24,14 +26,28 @@ pub const PITCH_RANGE: (f64, f64) = (150.0, 4000.0);
 /// fullest bin is the answer. No peaks give 0.
 pub fn estimate_tuning(samples: &[f32], sr: f64, bins_per_octave: usize) -> f64 {
     let frames = 1 + samples.len() / TUNING_HOP;
+    let tasks = rayon::current_num_threads().max(1);
+    let per_task = frames.div_ceil(tasks).max(1);
+    let pitches: Vec<(f32, f32)> = (0..frames.div_ceil(per_task))
+        .into_par_iter()
+        .flat_map_iter(|task| {
+            let range = task * per_task..((task + 1) * per_task).min(frames);
+            frame_peaks(samples, sr, range)
+        })
+        .collect();
+    pitch_tuning(&pitches, bins_per_octave)
+}
+
+/// The interpolated (pitch, magnitude) of every counted peak in `frames`.
+fn frame_peaks(samples: &[f32], sr: f64, frames: std::ops::Range<usize>) -> Vec<(f32, f32)> {
     let window = hann_periodic(N_FFT);
     let mut fft = FrameFft::new(N_FFT);
     let bins = N_FFT / 2 + 1;
     let lo = (PITCH_RANGE.0 * N_FFT as f64 / sr).ceil() as usize;
     let hi = ((PITCH_RANGE.1 * N_FFT as f64 / sr).ceil() as usize).min(bins);
     let mut mag = vec![0.0f32; bins];
-    let mut pitches: Vec<(f32, f32)> = Vec::new();
-    for t in 0..frames {
+    let mut pitches = Vec::new();
+    for t in frames {
         let spectrum = fft.centred(samples, t * TUNING_HOP, Some(&window));
         for (m, c) in mag.iter_mut().zip(spectrum) {
             *m = c.norm();
@@ -55,7 +71,7 @@ pub fn estimate_tuning(samples: &[f32], sr: f64, bins_per_octave: usize) -> f64 
             pitches.push((pitch, mag[j] + 0.5 * shift * slope));
         }
     }
-    pitch_tuning(&pitches, bins_per_octave)
+    pitches
 }
 
 fn pitch_tuning(pitches: &[(f32, f32)], bins_per_octave: usize) -> f64 {
