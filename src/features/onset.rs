@@ -13,9 +13,9 @@ pub fn onset_strength(mel_db: &Matrix) -> Vec<f32> {
     let frames = mel_db.rows();
     let bands = mel_db.cols() as f32;
     let mut env = vec![0.0f32; frames];
-    for t in SHIFT..frames {
+    for (t, e) in env.iter_mut().enumerate().skip(SHIFT) {
         let (prev, next) = (mel_db.row(t - SHIFT), mel_db.row(t - SHIFT + 1));
-        env[t] = next
+        *e = next
             .iter()
             .zip(prev)
             .map(|(n, p)| (n - p).max(0.0))
