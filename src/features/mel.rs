@@ -142,3 +142,36 @@ pub fn mel_db(samples: &[f32]) -> Matrix {
     power_to_db(&mut m);
     m
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slaney_scale_is_linear_then_logarithmic() {
+        assert!((hz_to_mel(500.0) - 7.5).abs() < 1e-12);
+        assert!((hz_to_mel(1000.0) - 15.0).abs() < 1e-12);
+        assert!((hz_to_mel(6400.0) - 42.0).abs() < 1e-9);
+        for hz in [0.0, 440.0, 999.0, 1000.0, 4000.0, 11025.0] {
+            assert!((mel_to_hz(hz_to_mel(hz)) - hz).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn a_tone_lands_in_its_band() {
+        let samples: Vec<f32> = (0..22050)
+            .map(|i| (std::f32::consts::TAU * 1000.0 * i as f32 / 22050.0).sin())
+            .collect();
+        let m = mel_power(&samples);
+        let row = m.row(10);
+        let loudest = (0..N_MELS)
+            .max_by(|&a, &b| row[a].total_cmp(&row[b]))
+            .unwrap();
+        // 1 kHz is mel 15; the band centres are 49.91 / 129 mel apart.
+        let centre = mel_to_hz(hz_to_mel(11025.0) * (loudest + 1) as f64 / 129.0);
+        assert!(
+            (centre - 1000.0).abs() < 40.0,
+            "band {loudest} centred at {centre} Hz"
+        );
+    }
+}

@@ -61,3 +61,34 @@ fn median_gap(beats: &[usize]) -> Option<f64> {
         0.5 * (gaps[n / 2 - 1] + gaps[n / 2]) as f64
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indexes_follow_the_beats() {
+        let t = temporal_indexes(21, &[4, 8, 14], 0.0);
+        assert_eq!(t.get(0, 0), 0.0);
+        assert_eq!(t.get(20, 0), 1.0);
+        let onsets: Vec<usize> = (0..21).filter(|&r| t.get(r, 1) == 1.0).collect();
+        assert_eq!(onsets, [4, 8, 14]);
+        // Within beats: progress from the beat to the next.
+        assert_eq!(t.get(4, 2), 0.0);
+        assert_eq!(t.get(6, 2), 0.5);
+        assert!((t.get(9, 2) - 1.0 / 6.0).abs() < 1e-6);
+        // Before the first beat and after the last: the median gap (5 frames).
+        assert!((t.get(2, 2) - 0.6).abs() < 1e-6);
+        assert!((t.get(17, 2) - 0.6).abs() < 1e-6);
+        assert_eq!(t.get(19, 2), 0.0);
+    }
+
+    #[test]
+    fn no_beats_fall_back_to_the_tempo_grid() {
+        let t = temporal_indexes(30, &[], 150.0);
+        assert!((0..30).all(|r| t.get(r, 1) == 0.0));
+        // 150 BPM is 10 frames a beat.
+        assert_eq!(t.get(10, 2), 0.0);
+        assert!((t.get(13, 2) - 0.3).abs() < 1e-6);
+    }
+}
