@@ -9,6 +9,8 @@
 //! - [`output`]: writing result files all or nothing;
 //! - [`cli`]: the `dance2gltf` command line.
 
+#![warn(missing_docs)]
+
 pub mod audio;
 pub mod cli;
 pub mod features;
