@@ -5,8 +5,13 @@
 //!
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
+//! - [`retarget`]: world joint positions to an animated armature (solver,
+//!   rest pose, skinned mannequin);
+//! - [`export`]: the armature's animation to glTF 2.0 and BVH files;
 //! - [`cli`]: the `dance2gltf` command line.
 
 pub mod audio;
 pub mod cli;
+pub mod export;
 pub mod features;
+pub mod retarget;

@@ -1,0 +1,328 @@
+//! glTF 2.0 writer: the armature as a node hierarchy and a skin, the
+//! mannequin as a skinned mesh, the clip as one animation with LINEAR
+//! samplers (seconds), in metres with +Y up and the dancer facing +Z.
+//!
+//! Layout: nodes 0..22 are the bones in [`Bone::ALL`] order (node 0, `Hips`,
+//! is the root of the skeleton); the last node holds the mesh and the skin and
+//! sits at the scene's root beside `Hips`, as the spec asks of skinned meshes.
+//! The scene's `extras` carry the dance's name, song file, style, frame rate
+//! and audio offset.
+
+use std::path::Path;
+
+use glam::Mat4;
+use gltf_json as json;
+use json::validation::{Checked::Valid, USize64};
+
+use crate::retarget::mannequin::Mesh;
+use crate::retarget::{Armature, BONE_COUNT, Bone, Clip};
+
+use super::{ExportError, Metadata, check, write_atomically};
+
+/// Name of the node holding the mannequin mesh.
+pub const MESH_NODE: &str = "Mannequin";
+
+/// Name of the skin (Blender names the imported armature after it).
+pub const SKIN_NAME: &str = "Armature";
+
+/// Writes a binary glTF file.
+pub fn write_glb(path: &Path, armature: &Armature, clip: &Clip, meta: &Metadata) -> Result<(), ExportError> {
+    let (root, bin) = document(armature, clip, meta, None)?;
+    let json = root.to_vec().map_err(|e| ExportError::Gltf(e.to_string()))?;
+    let glb = gltf::binary::Glb {
+        header: gltf::binary::Header {
+            magic: *b"glTF",
+            version: 2,
+            length: 0, // to_writer computes it
+        },
+        json: json.into(),
+        bin: Some(bin.into()),
+    };
+    let bytes = glb.to_vec().map_err(|e| ExportError::Gltf(e.to_string()))?;
+    write_atomically(path, &bytes)
+}
+
+/// Writes a JSON glTF file and its buffer beside it, with the same stem and
+/// the extension `.bin`.
+pub fn write_gltf(path: &Path, armature: &Armature, clip: &Clip, meta: &Metadata) -> Result<(), ExportError> {
+    let bin_path = path.with_extension("bin");
+    let uri = bin_path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| ExportError::UnknownFormat(path.to_path_buf()))?
+        .to_string();
+    let (root, bin) = document(armature, clip, meta, Some(uri))?;
+    let json = root
+        .to_vec_pretty()
+        .map_err(|e| ExportError::Gltf(e.to_string()))?;
+    write_atomically(&bin_path, &bin)?;
+    write_atomically(path, &json)
+}
+
+/// Accumulates the binary buffer and the views and accessors into it.
+struct Builder {
+    root: json::Root,
+    bin: Vec<u8>,
+}
+
+/// How an accessor's components are stored.
+#[derive(Clone, Copy)]
+enum Data<'a> {
+    F32(&'a [f32]),
+    U8(&'a [u8]),
+    U16(&'a [u16]),
+}
+
+impl Builder {
+    /// Adds a buffer view holding `data` (4-byte aligned) and an accessor of
+    /// `count` elements of type `ty` over it; `bounds` adds min/max.
+    fn accessor(
+        &mut self,
+        data: Data,
+        ty: json::accessor::Type,
+        target: Option<json::buffer::Target>,
+        bounds: bool,
+    ) -> json::Index<json::Accessor> {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let offset = self.bin.len();
+        let (component, len) = match data {
+            Data::F32(v) => {
+                v.iter().for_each(|x| self.bin.extend(x.to_le_bytes()));
+                (json::accessor::ComponentType::F32, v.len())
+            }
+            Data::U8(v) => {
+                self.bin.extend_from_slice(v);
+                (json::accessor::ComponentType::U8, v.len())
+            }
+            Data::U16(v) => {
+                v.iter().for_each(|x| self.bin.extend(x.to_le_bytes()));
+                (json::accessor::ComponentType::U16, v.len())
+            }
+        };
+        let width = ty.multiplicity();
+        let (min, max) = match (bounds, data) {
+            (true, Data::F32(v)) => {
+                let (mut lo, mut hi) = (vec![f32::INFINITY; width], vec![f32::NEG_INFINITY; width]);
+                for chunk in v.chunks(width) {
+                    for (k, x) in chunk.iter().enumerate() {
+                        lo[k] = lo[k].min(*x);
+                        hi[k] = hi[k].max(*x);
+                    }
+                }
+                (Some(f32_values(lo)), Some(f32_values(hi)))
+            }
+            _ => (None, None),
+        };
+        let view = self.root.push(json::buffer::View {
+            buffer: json::Index::new(0),
+            byte_length: USize64::from(self.bin.len() - offset),
+            byte_offset: Some(USize64::from(offset)),
+            byte_stride: None,
+            name: None,
+            target: target.map(Valid),
+            extensions: None,
+            extras: Default::default(),
+        });
+        self.root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: None,
+            count: USize64::from(len / width),
+            component_type: Valid(json::accessor::GenericComponentType(component)),
+            extensions: None,
+            extras: Default::default(),
+            type_: Valid(ty),
+            min: min.map(json::Value::Array),
+            max: max.map(json::Value::Array),
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
+    }
+}
+
+/// JSON numbers for accessor bounds.
+fn f32_values(v: Vec<f32>) -> Vec<json::Value> {
+    v.into_iter().map(json::Value::from).collect()
+}
+
+/// Builds the glTF document and its binary buffer. `bin_uri` names the
+/// buffer's file for `.gltf`; `None` embeds it as the GLB's BIN chunk.
+pub fn document(
+    armature: &Armature,
+    clip: &Clip,
+    meta: &Metadata,
+    bin_uri: Option<String>,
+) -> Result<(json::Root, Vec<u8>), ExportError> {
+    check(clip)?;
+    let mut b = Builder {
+        root: json::Root::default(),
+        bin: Vec::new(),
+    };
+    b.root.asset.generator = Some(format!("dance2gltf {}", env!("CARGO_PKG_VERSION")));
+
+    // Bones.
+    for bone in Bone::ALL {
+        let i = bone.index();
+        let children: Vec<json::Index<json::Node>> =
+            bone.children().map(|c| json::Index::new(c.index() as u32)).collect();
+        b.root.push(json::Node {
+            name: Some(bone.name().to_string()),
+            translation: Some(armature.offsets[i].to_array()),
+            rotation: Some(json::scene::UnitQuaternion(armature.rest_local[i].to_array())),
+            children: (!children.is_empty()).then_some(children),
+            ..Default::default()
+        });
+    }
+
+    // Skin: inverse bind matrices are the inverses of the rest world transforms.
+    let rest = armature.rest_globals();
+    let ibm: Vec<f32> = rest
+        .iter()
+        .flat_map(|g| Mat4::from_rotation_translation(g.rotation, g.position).inverse().to_cols_array())
+        .collect();
+    let ibm = b.accessor(Data::F32(&ibm), json::accessor::Type::Mat4, None, false);
+    let skin = b.root.push(json::Skin {
+        extensions: None,
+        extras: Default::default(),
+        inverse_bind_matrices: Some(ibm),
+        joints: (0..BONE_COUNT as u32).map(json::Index::new).collect(),
+        name: Some(SKIN_NAME.to_string()),
+        skeleton: Some(json::Index::new(0)),
+    });
+
+    // Mannequin mesh.
+    let mesh = Mesh::mannequin(armature);
+    let flat3 = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
+    let positions = flat3(&mesh.positions);
+    let normals = flat3(&mesh.normals);
+    let joints: Vec<u8> = mesh.joints.iter().flatten().copied().collect();
+    let weights: Vec<f32> = mesh.weights.iter().flatten().copied().collect();
+    let vertex = Some(json::buffer::Target::ArrayBuffer);
+    let mut attributes = std::collections::BTreeMap::new();
+    use json::mesh::Semantic;
+    attributes.insert(
+        Valid(Semantic::Positions),
+        b.accessor(Data::F32(&positions), json::accessor::Type::Vec3, vertex, true),
+    );
+    attributes.insert(
+        Valid(Semantic::Normals),
+        b.accessor(Data::F32(&normals), json::accessor::Type::Vec3, vertex, false),
+    );
+    attributes.insert(
+        Valid(Semantic::Joints(0)),
+        b.accessor(Data::U8(&joints), json::accessor::Type::Vec4, vertex, false),
+    );
+    attributes.insert(
+        Valid(Semantic::Weights(0)),
+        b.accessor(Data::F32(&weights), json::accessor::Type::Vec4, vertex, false),
+    );
+    let indices = b.accessor(
+        Data::U16(&mesh.indices),
+        json::accessor::Type::Scalar,
+        Some(json::buffer::Target::ElementArrayBuffer),
+        false,
+    );
+    let mesh_index = b.root.push(json::Mesh {
+        extensions: None,
+        extras: Default::default(),
+        name: Some(MESH_NODE.to_string()),
+        primitives: vec![json::mesh::Primitive {
+            attributes,
+            extensions: None,
+            extras: Default::default(),
+            indices: Some(indices),
+            material: None,
+            mode: Valid(json::mesh::Mode::Triangles),
+            targets: None,
+        }],
+        weights: None,
+    });
+    let mesh_node = b.root.push(json::Node {
+        name: Some(MESH_NODE.to_string()),
+        mesh: Some(mesh_index),
+        skin: Some(skin),
+        ..Default::default()
+    });
+
+    // Animation: one shared time input, then the root's translation and every
+    // bone's rotation.
+    let times: Vec<f32> = (0..clip.poses.len())
+        .map(|k| (k as f64 / clip.fps as f64) as f32)
+        .collect();
+    let input = b.accessor(Data::F32(&times), json::accessor::Type::Scalar, None, true);
+    let mut channels = Vec::new();
+    let mut samplers = Vec::new();
+    let mut channel = |node: u32, path, output| {
+        let sampler = json::Index::push(
+            &mut samplers,
+            json::animation::Sampler {
+                extensions: None,
+                extras: Default::default(),
+                input,
+                interpolation: Valid(json::animation::Interpolation::Linear),
+                output,
+            },
+        );
+        channels.push(json::animation::Channel {
+            sampler,
+            target: json::animation::Target {
+                extensions: None,
+                extras: Default::default(),
+                node: json::Index::new(node),
+                path: Valid(path),
+            },
+            extensions: None,
+            extras: Default::default(),
+        });
+    };
+    let roots: Vec<f32> = clip.poses.iter().flat_map(|p| p.root.to_array()).collect();
+    let out = b.accessor(Data::F32(&roots), json::accessor::Type::Vec3, None, false);
+    channel(0, json::animation::Property::Translation, out);
+    for bone in Bone::ALL {
+        let q: Vec<f32> = clip
+            .poses
+            .iter()
+            .flat_map(|p| p.rotations[bone.index()].normalize().to_array())
+            .collect();
+        let out = b.accessor(Data::F32(&q), json::accessor::Type::Vec4, None, false);
+        channel(bone.index() as u32, json::animation::Property::Rotation, out);
+    }
+    b.root.push(json::Animation {
+        extensions: None,
+        extras: Default::default(),
+        channels,
+        name: Some(meta.name.clone().unwrap_or_else(|| "Dance".to_string())),
+        samplers,
+    });
+
+    let extras = serde_json::json!({
+        "name": meta.name,
+        "song": meta.song,
+        "style": meta.style,
+        "fps": clip.fps,
+        "audio_offset": meta.audio_offset,
+    });
+    let scene = b.root.push(json::Scene {
+        extensions: None,
+        extras: Some(
+            serde_json::value::to_raw_value(&extras).map_err(|e| ExportError::Gltf(e.to_string()))?,
+        ),
+        name: meta.name.clone(),
+        nodes: vec![json::Index::new(0), mesh_node],
+    });
+    b.root.scene = Some(scene);
+
+    while b.bin.len() % 4 != 0 {
+        b.bin.push(0);
+    }
+    b.root.push(json::Buffer {
+        byte_length: USize64::from(b.bin.len()),
+        name: None,
+        uri: bin_uri,
+        extensions: None,
+        extras: Default::default(),
+    });
+    Ok((b.root, b.bin))
+}

@@ -1,0 +1,130 @@
+//! Export: an armature and its animation to files that 3D tools open.
+//!
+//! - [`gltf`]: glTF 2.0, binary (`.glb`) or JSON with a `.bin` beside it
+//!   (`.gltf`), with a skinned mannequin;
+//! - [`bvh`]: Biovision hierarchy and motion (`.bvh`);
+//! - [`resample`]: change the frame rate of a clip.
+//!
+//! Every file is written to a temporary file in the target's folder and
+//! renamed into place, so an error never leaves a half-written or clobbered
+//! file behind.
+
+pub mod bvh;
+pub mod gltf;
+pub mod resample;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::retarget::{Armature, Clip};
+
+/// What the exported file says about the dance besides the motion.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Metadata {
+    /// Name of the dance (for example the dataset sequence's).
+    pub name: Option<String>,
+    /// File name of the song the dance goes with (no folder).
+    pub song: Option<String>,
+    /// Dance style, lower case (`waltz`, `tango`, `cha-cha`, `rumba`).
+    pub style: Option<String>,
+    /// Time in the song, seconds, at which the animation's first frame plays.
+    pub audio_offset: f64,
+}
+
+/// File formats the exporter writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Binary glTF 2.0.
+    Glb,
+    /// glTF 2.0 JSON, with its buffer in a `.bin` file beside it.
+    Gltf,
+    /// Biovision hierarchy.
+    Bvh,
+}
+
+impl Format {
+    /// The format named by a path's extension (`.glb`, `.gltf` or `.bvh`).
+    pub fn from_path(path: &Path) -> Result<Format, ExportError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("glb") => Ok(Format::Glb),
+            Some("gltf") => Ok(Format::Gltf),
+            Some("bvh") => Ok(Format::Bvh),
+            _ => Err(ExportError::UnknownFormat(path.to_path_buf())),
+        }
+    }
+}
+
+/// What can go wrong while exporting.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The output's extension names no format we write.
+    #[error("{0}: unknown output format (use .glb, .gltf or .bvh)")]
+    UnknownFormat(PathBuf),
+    /// The clip has no frames.
+    #[error("the animation has no frames")]
+    Empty,
+    /// The frame rate is not a positive number.
+    #[error("invalid frame rate {0}")]
+    FrameRate(f32),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Serialising the glTF document failed.
+    #[error("glTF: {0}")]
+    Gltf(String),
+}
+
+/// Writes an armature's animation to `path` in the format its extension names.
+pub fn write(
+    path: &Path,
+    armature: &Armature,
+    clip: &Clip,
+    meta: &Metadata,
+) -> Result<(), ExportError> {
+    match Format::from_path(path)? {
+        Format::Glb => gltf::write_glb(path, armature, clip, meta),
+        Format::Gltf => gltf::write_gltf(path, armature, clip, meta),
+        Format::Bvh => bvh::write(path, armature, clip),
+    }
+}
+
+/// Checks that a clip can be written.
+fn check(clip: &Clip) -> Result<(), ExportError> {
+    if clip.poses.is_empty() {
+        return Err(ExportError::Empty);
+    }
+    if !(clip.fps.is_finite() && clip.fps > 0.0) {
+        return Err(ExportError::FrameRate(clip.fps));
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it to
+/// `path`.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+    let io = |source| ExportError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".dance2gltf-")
+        .tempfile_in(dir)
+        .map_err(io)?;
+    tmp.write_all(bytes).map_err(io)?;
+    tmp.as_file().sync_all().map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}

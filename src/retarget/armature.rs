@@ -1,0 +1,476 @@
+//! The humanoid armature: bones, T-pose rest pose fitted to a motion, and
+//! forward kinematics.
+//!
+//! Every bone's rest frame has its local +Y along the bone, towards its child.
+//! The rest pose is a T-pose facing +Z with +Y up: the dancer's left is +X.
+//! Bone lengths are the medians of the motion's own joint distances, then the
+//! whole armature is scaled so that it stands [`DANCER_HEIGHT`] tall.
+
+use glam::{Mat3, Quat, Vec3};
+
+use super::{JOINT_COUNT, Motion, RetargetError, joint};
+
+/// Number of bones of the armature.
+pub const BONE_COUNT: usize = 22;
+
+/// Standing height of the armature in metres (the dancer's height in the paper).
+pub const DANCER_HEIGHT: f32 = 1.62;
+
+/// Length of the toe bone past the toe marker, as a fraction of the foot.
+const TOE_FRACTION: f32 = 0.3;
+
+/// A bone of the armature; the discriminant is its index in [`Bone::ALL`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[allow(missing_docs)]
+pub enum Bone {
+    Hips,
+    Spine,
+    Spine1,
+    Spine2,
+    Neck,
+    Head,
+    LeftShoulder,
+    LeftArm,
+    LeftForeArm,
+    LeftHand,
+    RightShoulder,
+    RightArm,
+    RightForeArm,
+    RightHand,
+    LeftUpLeg,
+    LeftLeg,
+    LeftFoot,
+    LeftToeBase,
+    RightUpLeg,
+    RightLeg,
+    RightFoot,
+    RightToeBase,
+}
+
+impl Bone {
+    /// All bones, every parent before its children.
+    pub const ALL: [Bone; BONE_COUNT] = [
+        Bone::Hips,
+        Bone::Spine,
+        Bone::Spine1,
+        Bone::Spine2,
+        Bone::Neck,
+        Bone::Head,
+        Bone::LeftShoulder,
+        Bone::LeftArm,
+        Bone::LeftForeArm,
+        Bone::LeftHand,
+        Bone::RightShoulder,
+        Bone::RightArm,
+        Bone::RightForeArm,
+        Bone::RightHand,
+        Bone::LeftUpLeg,
+        Bone::LeftLeg,
+        Bone::LeftFoot,
+        Bone::LeftToeBase,
+        Bone::RightUpLeg,
+        Bone::RightLeg,
+        Bone::RightFoot,
+        Bone::RightToeBase,
+    ];
+
+    /// Index of the bone in [`Bone::ALL`] and in every per-bone array.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The bone's name (Mixamo's, without the `mixamorig:` prefix).
+    pub fn name(self) -> &'static str {
+        match self {
+            Bone::Hips => "Hips",
+            Bone::Spine => "Spine",
+            Bone::Spine1 => "Spine1",
+            Bone::Spine2 => "Spine2",
+            Bone::Neck => "Neck",
+            Bone::Head => "Head",
+            Bone::LeftShoulder => "LeftShoulder",
+            Bone::LeftArm => "LeftArm",
+            Bone::LeftForeArm => "LeftForeArm",
+            Bone::LeftHand => "LeftHand",
+            Bone::RightShoulder => "RightShoulder",
+            Bone::RightArm => "RightArm",
+            Bone::RightForeArm => "RightForeArm",
+            Bone::RightHand => "RightHand",
+            Bone::LeftUpLeg => "LeftUpLeg",
+            Bone::LeftLeg => "LeftLeg",
+            Bone::LeftFoot => "LeftFoot",
+            Bone::LeftToeBase => "LeftToeBase",
+            Bone::RightUpLeg => "RightUpLeg",
+            Bone::RightLeg => "RightLeg",
+            Bone::RightFoot => "RightFoot",
+            Bone::RightToeBase => "RightToeBase",
+        }
+    }
+
+    /// The parent bone; `None` for the root, [`Bone::Hips`].
+    pub fn parent(self) -> Option<Bone> {
+        use Bone::*;
+        Some(match self {
+            Hips => return None,
+            Spine | LeftUpLeg | RightUpLeg => Hips,
+            Spine1 => Spine,
+            Spine2 => Spine1,
+            Neck | LeftShoulder | RightShoulder => Spine2,
+            Head => Neck,
+            LeftArm => LeftShoulder,
+            LeftForeArm => LeftArm,
+            LeftHand => LeftForeArm,
+            RightArm => RightShoulder,
+            RightForeArm => RightArm,
+            RightHand => RightForeArm,
+            LeftLeg => LeftUpLeg,
+            LeftFoot => LeftLeg,
+            LeftToeBase => LeftFoot,
+            RightLeg => RightUpLeg,
+            RightFoot => RightLeg,
+            RightToeBase => RightFoot,
+        })
+    }
+
+    /// The bones whose parent is this one.
+    pub fn children(self) -> impl Iterator<Item = Bone> {
+        Bone::ALL
+            .into_iter()
+            .filter(move |b| b.parent() == Some(self))
+    }
+
+    /// True for bones without children (they end in an End Site in BVH).
+    pub fn is_leaf(self) -> bool {
+        self.children().next().is_none()
+    }
+
+    /// The bone's orientation in the world in the T-pose, as the columns
+    /// (x, y, z) of its frame: y along the bone, x the axis the solver takes
+    /// from the body (the hip or shoulder line, a limb's bend axis).
+    pub fn rest_frame(self) -> Mat3 {
+        use Bone::*;
+        match self {
+            Hips | Spine | Spine1 | Spine2 | Neck | Head => Mat3::IDENTITY,
+            LeftShoulder | LeftArm | LeftForeArm | LeftHand => {
+                Mat3::from_cols(Vec3::NEG_Y, Vec3::X, Vec3::Z)
+            }
+            RightShoulder | RightArm | RightForeArm | RightHand => {
+                Mat3::from_cols(Vec3::Y, Vec3::NEG_X, Vec3::Z)
+            }
+            LeftUpLeg | LeftLeg | RightUpLeg | RightLeg => {
+                Mat3::from_cols(Vec3::X, Vec3::NEG_Y, Vec3::NEG_Z)
+            }
+            LeftFoot | LeftToeBase | RightFoot | RightToeBase => {
+                Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::NEG_Y)
+            }
+        }
+    }
+}
+
+/// A bone's world transform: the position of its head and its rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// Position of the bone's head, metres.
+    pub position: Vec3,
+    /// Rotation of the bone's frame.
+    pub rotation: Quat,
+}
+
+/// The skeleton the dances are retargeted to, in metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Armature {
+    /// Head of each bone in its parent's frame; for the root, its rest
+    /// position in the world.
+    pub offsets: [Vec3; BONE_COUNT],
+    /// Each bone's rest rotation relative to its parent (the root: the world).
+    pub rest_local: [Quat; BONE_COUNT],
+    /// Each bone's length along its local +Y: the distance to its children, or
+    /// for a leaf, to its end.
+    pub lengths: [f32; BONE_COUNT],
+    /// Where each of the 21 body joints sits: a bone and a point in its frame.
+    pub markers: [(Bone, Vec3); JOINT_COUNT],
+    /// Metres of armature per centimetre of input motion.
+    pub scale: f32,
+}
+
+/// Medians of a motion's proportions, in centimetres.
+struct Proportions {
+    hips: f32,
+    hip_offset: Vec3,
+    spine: f32,
+    neck: f32,
+    head_marker: Vec3,
+    head_top: f32,
+    clavicle: [f32; 2],
+    upper_arm: [f32; 2],
+    forearm: [f32; 2],
+    hand: [f32; 2],
+    thigh: [f32; 2],
+    shin: [f32; 2],
+    foot: [f32; 2],
+    heel: [Vec3; 2],
+}
+
+/// Points of one frame that are not joints themselves but anchor bones.
+pub(crate) struct Landmarks {
+    /// Midpoint of the hips: the root.
+    pub hip_mid: Vec3,
+    /// Midpoint of the shoulders: the base of the neck.
+    pub neck_base: Vec3,
+    /// Midpoint of the head markers.
+    pub head_mid: Vec3,
+}
+
+impl Landmarks {
+    /// The landmarks of one frame.
+    pub fn of(p: &[Vec3; super::POINT_COUNT]) -> Landmarks {
+        Landmarks {
+            hip_mid: (p[joint::HIP_LEFT] + p[joint::HIP_RIGHT]) * 0.5,
+            neck_base: (p[joint::SHOULDER_LEFT] + p[joint::SHOULDER_RIGHT]) * 0.5,
+            head_mid: (p[joint::HEAD_LEFT] + p[joint::HEAD_RIGHT]) * 0.5,
+        }
+    }
+}
+
+/// Orthonormal frame with y along `y` and x from `x` made perpendicular to it,
+/// as the columns (x, y, z); `None` when either is degenerate.
+pub(crate) fn frame_from(y: Vec3, x: Vec3) -> Option<Mat3> {
+    let y = y.try_normalize()?;
+    let x = (x - y * x.dot(y)).try_normalize()?;
+    Some(Mat3::from_cols(x, y, x.cross(y)))
+}
+
+/// Median of the finite values; `None` if there are none.
+fn median(mut values: Vec<f32>) -> Option<f32> {
+    values.retain(|v| v.is_finite());
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f32::total_cmp);
+    Some(values[values.len() / 2])
+}
+
+/// Median over frames of a distance between two points.
+fn median_distance(motion: &Motion, name: &'static str, f: impl Fn(&[Vec3; 23]) -> f32) -> Result<f32, RetargetError> {
+    median(motion.frames.iter().map(f).filter(|d| *d > 1e-3).collect())
+        .ok_or(RetargetError::Degenerate(name))
+}
+
+/// Component-wise median over frames of a point expressed in a frame.
+fn median_local(
+    motion: &Motion,
+    name: &'static str,
+    f: impl Fn(&[Vec3; 23]) -> Option<Vec3>,
+) -> Result<Vec3, RetargetError> {
+    let local: Vec<Vec3> = motion.frames.iter().filter_map(f).collect();
+    let axis = |a: fn(&Vec3) -> f32| {
+        median(local.iter().map(a).collect()).ok_or(RetargetError::Degenerate(name))
+    };
+    Ok(Vec3::new(axis(|v| v.x)?, axis(|v| v.y)?, axis(|v| v.z)?))
+}
+
+impl Proportions {
+    fn of(motion: &Motion) -> Result<Proportions, RetargetError> {
+        use joint::*;
+        let sides = |l: [usize; 2], r: [usize; 2], name| -> Result<[f32; 2], RetargetError> {
+            Ok([
+                median_distance(motion, name, |p| p[l[0]].distance(p[l[1]]))?,
+                median_distance(motion, name, |p| p[r[0]].distance(p[r[1]]))?,
+            ])
+        };
+        let heel = |ankle: usize, heel: usize, toe: usize| {
+            median_local(motion, "foot", move |p| {
+                let m = frame_from(
+                    p[toe] - p[ankle],
+                    (p[toe] - p[heel]).cross(p[toe] - p[ankle]),
+                )?;
+                Some(m.transpose() * (p[heel] - p[ankle]))
+            })
+        };
+        Ok(Proportions {
+            hips: median_distance(motion, "Hips", |p| {
+                Landmarks::of(p).hip_mid.distance(p[WAIST])
+            })?,
+            hip_offset: median_local(motion, "Hips", |p| {
+                let l = Landmarks::of(p);
+                let m = frame_from(p[WAIST] - l.hip_mid, p[HIP_LEFT] - p[HIP_RIGHT])?;
+                Some(m.transpose() * (p[HIP_LEFT] - l.hip_mid))
+            })?,
+            spine: median_distance(motion, "Spine", |p| {
+                Landmarks::of(p).neck_base.distance(p[WAIST])
+            })?,
+            neck: median_distance(motion, "Neck", |p| {
+                let l = Landmarks::of(p);
+                l.neck_base.distance(l.head_mid)
+            })?,
+            head_marker: median_local(motion, "Head", |p| {
+                let l = Landmarks::of(p);
+                let m = frame_from(l.head_mid - l.neck_base, p[HEAD_LEFT] - p[HEAD_RIGHT])?;
+                Some(m.transpose() * (p[HEAD_LEFT] - l.head_mid))
+            })?,
+            head_top: median_distance(motion, "Head", |p| p[HEAD_LEFT].distance(p[HEAD_RIGHT]))?,
+            clavicle: [
+                median_distance(motion, "LeftShoulder", |p| {
+                    Landmarks::of(p).neck_base.distance(p[SHOULDER_LEFT])
+                })?,
+                median_distance(motion, "RightShoulder", |p| {
+                    Landmarks::of(p).neck_base.distance(p[SHOULDER_RIGHT])
+                })?,
+            ],
+            upper_arm: sides([SHOULDER_LEFT, ELBOW_LEFT], [SHOULDER_RIGHT, ELBOW_RIGHT], "Arm")?,
+            forearm: sides([ELBOW_LEFT, WRIST_LEFT], [ELBOW_RIGHT, WRIST_RIGHT], "ForeArm")?,
+            hand: sides([WRIST_LEFT, HAND_LEFT], [WRIST_RIGHT, HAND_RIGHT], "Hand")?,
+            thigh: sides([HIP_LEFT, KNEE_LEFT], [HIP_RIGHT, KNEE_RIGHT], "UpLeg")?,
+            shin: sides([KNEE_LEFT, ANKLE_LEFT], [KNEE_RIGHT, ANKLE_RIGHT], "Leg")?,
+            foot: sides([ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT], "Foot")?,
+            heel: [
+                heel(ANKLE_LEFT, HEEL_LEFT, TOE_LEFT)?,
+                heel(ANKLE_RIGHT, HEEL_RIGHT, TOE_RIGHT)?,
+            ],
+        })
+    }
+}
+
+impl Armature {
+    /// Fits the armature to a motion (joint positions in centimetres): bone
+    /// lengths are the motion's medians, then everything is scaled so that the
+    /// T-pose stands `height` metres from its lowest foot point to the top of
+    /// its head.
+    pub fn fit(motion: &Motion, height: f32) -> Result<Armature, RetargetError> {
+        motion.validate()?;
+        let p = Proportions::of(motion)?;
+        use Bone::*;
+        let mut lengths = [0.0f32; BONE_COUNT];
+        let mut set = |b: Bone, v: f32| lengths[b.index()] = v;
+        set(Hips, p.hips);
+        for b in [Spine, Spine1, Spine2] {
+            set(b, p.spine / 3.0);
+        }
+        set(Neck, p.neck);
+        set(Head, p.head_top);
+        for (side, [sh, arm, fore, hand, up, leg, foot, toe]) in [
+            [LeftShoulder, LeftArm, LeftForeArm, LeftHand, LeftUpLeg, LeftLeg, LeftFoot, LeftToeBase],
+            [RightShoulder, RightArm, RightForeArm, RightHand, RightUpLeg, RightLeg, RightFoot, RightToeBase],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            set(sh, p.clavicle[side]);
+            set(arm, p.upper_arm[side]);
+            set(fore, p.forearm[side]);
+            set(hand, p.hand[side]);
+            set(up, p.thigh[side]);
+            set(leg, p.shin[side]);
+            set(foot, p.foot[side]);
+            set(toe, p.foot[side] * TOE_FRACTION);
+        }
+        let mut offsets = [Vec3::ZERO; BONE_COUNT];
+        let mut rest_local = [Quat::IDENTITY; BONE_COUNT];
+        for b in Bone::ALL {
+            let rest = Quat::from_mat3(&b.rest_frame());
+            match b.parent() {
+                None => rest_local[b.index()] = rest,
+                Some(parent) => {
+                    let parent_rest = Quat::from_mat3(&parent.rest_frame());
+                    rest_local[b.index()] = (parent_rest.inverse() * rest).normalize();
+                    offsets[b.index()] = Vec3::Y * lengths[parent.index()];
+                }
+            }
+        }
+        offsets[LeftUpLeg.index()] = p.hip_offset.with_z(0.0);
+        offsets[RightUpLeg.index()] = -p.hip_offset.with_z(0.0);
+
+        let heel = |h: Vec3| Vec3::new(0.0, h.y, h.z);
+        let markers = [
+            (Head, p.head_marker.with_z(0.0)),
+            (Head, -p.head_marker.with_z(0.0)),
+            (Spine, Vec3::ZERO),
+            (LeftArm, Vec3::ZERO),
+            (LeftForeArm, Vec3::ZERO),
+            (LeftHand, Vec3::ZERO),
+            (LeftHand, Vec3::Y * p.hand[0]),
+            (LeftUpLeg, Vec3::ZERO),
+            (LeftLeg, Vec3::ZERO),
+            (LeftFoot, Vec3::ZERO),
+            (LeftFoot, heel(p.heel[0])),
+            (LeftToeBase, Vec3::ZERO),
+            (RightArm, Vec3::ZERO),
+            (RightForeArm, Vec3::ZERO),
+            (RightHand, Vec3::ZERO),
+            (RightHand, Vec3::Y * p.hand[1]),
+            (RightUpLeg, Vec3::ZERO),
+            (RightLeg, Vec3::ZERO),
+            (RightFoot, Vec3::ZERO),
+            (RightFoot, heel(p.heel[1])),
+            (RightToeBase, Vec3::ZERO),
+        ];
+        let mut armature = Armature {
+            offsets,
+            rest_local,
+            lengths,
+            markers,
+            scale: 1.0,
+        };
+        // Stand the T-pose on y = 0, then scale it to the wanted height.
+        let rest = armature.rest_globals();
+        let marks = armature.marker_positions(&rest);
+        let floor = marks.iter().map(|m| m.y).fold(f32::INFINITY, f32::min);
+        let head = &rest[Head.index()];
+        let top = (head.position + head.rotation * Vec3::Y * lengths[Head.index()]).y;
+        let tall = top - floor;
+        if !(tall > 1.0) {
+            return Err(RetargetError::Degenerate("Hips"));
+        }
+        let scale = height / tall;
+        armature.offsets[Hips.index()] = Vec3::new(0.0, -floor, 0.0);
+        for o in &mut armature.offsets {
+            *o *= scale;
+        }
+        for l in &mut armature.lengths {
+            *l *= scale;
+        }
+        for (_, m) in &mut armature.markers {
+            *m *= scale;
+        }
+        armature.scale = scale;
+        Ok(armature)
+    }
+
+    /// World transforms of all bones for a root position and local rotations.
+    pub fn globals(&self, root: Vec3, local: &[Quat; BONE_COUNT]) -> [Transform; BONE_COUNT] {
+        let mut out = [Transform {
+            position: root,
+            rotation: local[0],
+        }; BONE_COUNT];
+        for b in Bone::ALL {
+            if let Some(parent) = b.parent() {
+                let p = out[parent.index()];
+                out[b.index()] = Transform {
+                    position: p.position + p.rotation * self.offsets[b.index()],
+                    rotation: p.rotation * local[b.index()],
+                };
+            }
+        }
+        out
+    }
+
+    /// World transforms of all bones in the rest pose.
+    pub fn rest_globals(&self) -> [Transform; BONE_COUNT] {
+        self.globals(self.offsets[0], &self.rest_local)
+    }
+
+    /// Positions of the 21 body joints given the bones' world transforms.
+    pub fn marker_positions(&self, globals: &[Transform; BONE_COUNT]) -> [Vec3; JOINT_COUNT] {
+        std::array::from_fn(|i| {
+            let (bone, local) = self.markers[i];
+            let g = globals[bone.index()];
+            g.position + g.rotation * local
+        })
+    }
+
+    /// The end of a bone (its head plus its length along local +Y) in the
+    /// bone's own frame.
+    pub fn tail(&self, bone: Bone) -> Vec3 {
+        Vec3::Y * self.lengths[bone.index()]
+    }
+}

@@ -1,0 +1,235 @@
+//! The solver: per frame, the root translation and each bone's rotation that
+//! bring the armature onto the input joints.
+//!
+//! A bone's rotation is its swing (its +Y onto the direction from its joint to
+//! its child's) and a twist about that direction taken from a second axis:
+//! the hip line for the pelvis, the shoulder line for the chest, the head
+//! markers for the neck, the bend plane's normal for arms and legs, the foot
+//! plane for feet and the hand-direction points for hands. Where the second
+//! axis is unreliable (a limb almost straight, so its bend plane is mostly
+//! noise) it is blended with the previous frame's axis, which keeps the twist
+//! steady; bones with no second axis of their own take the smallest swing
+//! from their parent.
+
+use glam::{Quat, Vec3};
+
+use super::armature::{Landmarks, Transform, frame_from};
+use super::{Armature, BONE_COUNT, Bone, Motion, POINT_COUNT, RetargetError, joint};
+
+/// Weight of the previous frame's twist axis for limbs and hands; the bend
+/// axis has weight sin(bend angle), so this takes over below about 15 degrees.
+const LIMB_INERTIA: f32 = 0.25;
+
+/// One frame of animation: the root's position and each bone's rotation
+/// relative to its parent (the root's: relative to the world).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Position of the root (the hips' midpoint), metres.
+    pub root: Vec3,
+    /// Local rotation of each bone, indexed like [`Bone::ALL`].
+    pub rotations: [Quat; BONE_COUNT],
+}
+
+/// An animation of the armature: poses at a fixed frame rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clip {
+    /// Frames per second.
+    pub fps: f32,
+    /// One pose per frame.
+    pub poses: Vec<Pose>,
+}
+
+impl Clip {
+    /// Duration in seconds from the first frame to the last.
+    pub fn duration(&self) -> f32 {
+        self.poses.len().saturating_sub(1) as f32 / self.fps
+    }
+
+    /// Makes every bone's quaternion have a non-negative dot product with the
+    /// previous frame's (q and -q are the same rotation; LINEAR
+    /// interpolation between keys needs the short way round).
+    pub fn make_continuous(&mut self) {
+        for i in 1..self.poses.len() {
+            let prev = self.poses[i - 1].rotations;
+            for (q, p) in self.poses[i].rotations.iter_mut().zip(prev) {
+                if q.dot(p) < 0.0 {
+                    *q = -*q;
+                }
+            }
+        }
+    }
+
+    /// World transforms of every bone at frame `i`.
+    pub fn globals(&self, armature: &Armature, i: usize) -> [Transform; BONE_COUNT] {
+        let pose = &self.poses[i];
+        armature.globals(pose.root, &pose.rotations)
+    }
+}
+
+/// Where a bone's orientation comes from in a frame.
+enum Rule {
+    /// A full frame: +Y along `y`, local X from `x` made perpendicular to it,
+    /// blended with the previous frame's X with weight `inertia`.
+    Frame { y: Vec3, x: Vec3, inertia: f32 },
+    /// +Y along `y` by the smallest rotation from where the parent carries it.
+    Swing { y: Vec3 },
+    /// No motion of its own relative to the parent.
+    Follow,
+}
+
+/// Unit normal of the plane of a three-joint chain scaled by the sine of its
+/// bend angle (so almost straight chains give a short, unreliable vector).
+fn bend(a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+    let (u, f) = (b - a, c - b);
+    let n = u.length() * f.length();
+    if n > 0.0 { u.cross(f) / n } else { Vec3::ZERO }
+}
+
+/// Unit vector, or zero.
+fn unit(v: Vec3) -> Vec3 {
+    v.normalize_or_zero()
+}
+
+/// The second axis towards a hand-direction point, if it was captured.
+fn hand_axis(p: &[Vec3; POINT_COUNT], hand: usize, dir: usize) -> Option<Vec3> {
+    p[dir].is_finite().then(|| unit(p[dir] - p[hand]))
+}
+
+fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
+    use Bone::*;
+    use joint::*;
+    let hips = unit(p[HIP_LEFT] - p[HIP_RIGHT]);
+    let shoulders = unit(p[SHOULDER_LEFT] - p[SHOULDER_RIGHT]);
+    let torso = |y, x| Rule::Frame { y, x, inertia: 0.0 };
+    let limb = |y, x| Rule::Frame {
+        y,
+        x,
+        inertia: LIMB_INERTIA,
+    };
+    let hand = |y: Vec3, x: Option<Vec3>| match x {
+        Some(x) => limb(y, x),
+        None => Rule::Swing { y },
+    };
+    match bone {
+        Hips => torso(p[WAIST] - l.hip_mid, hips),
+        Spine => torso(l.neck_base - p[WAIST], hips + shoulders),
+        Spine1 => torso(l.neck_base - p[WAIST], shoulders),
+        Neck => torso(l.head_mid - l.neck_base, p[HEAD_LEFT] - p[HEAD_RIGHT]),
+        Spine2 | Head | LeftToeBase | RightToeBase => Rule::Follow,
+        LeftShoulder => Rule::Swing {
+            y: p[SHOULDER_LEFT] - l.neck_base,
+        },
+        RightShoulder => Rule::Swing {
+            y: p[SHOULDER_RIGHT] - l.neck_base,
+        },
+        LeftArm => limb(
+            p[ELBOW_LEFT] - p[SHOULDER_LEFT],
+            bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
+        ),
+        LeftForeArm => limb(
+            p[WRIST_LEFT] - p[ELBOW_LEFT],
+            bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
+        ),
+        LeftHand => hand(
+            p[HAND_LEFT] - p[WRIST_LEFT],
+            hand_axis(p, HAND_LEFT, HAND_DIR_LEFT),
+        ),
+        RightArm => limb(
+            p[ELBOW_RIGHT] - p[SHOULDER_RIGHT],
+            bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
+        ),
+        RightForeArm => limb(
+            p[WRIST_RIGHT] - p[ELBOW_RIGHT],
+            bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
+        ),
+        RightHand => hand(
+            p[HAND_RIGHT] - p[WRIST_RIGHT],
+            hand_axis(p, HAND_RIGHT, HAND_DIR_RIGHT),
+        ),
+        LeftUpLeg => limb(
+            p[KNEE_LEFT] - p[HIP_LEFT],
+            bend(p[HIP_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
+        ),
+        LeftLeg => limb(
+            p[ANKLE_LEFT] - p[KNEE_LEFT],
+            bend(p[HIP_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
+        ),
+        LeftFoot => limb(
+            p[TOE_LEFT] - p[ANKLE_LEFT],
+            unit((p[TOE_LEFT] - p[HEEL_LEFT]).cross(p[TOE_LEFT] - p[ANKLE_LEFT])),
+        ),
+        RightUpLeg => limb(
+            p[KNEE_RIGHT] - p[HIP_RIGHT],
+            bend(p[HIP_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
+        ),
+        RightLeg => limb(
+            p[ANKLE_RIGHT] - p[KNEE_RIGHT],
+            bend(p[HIP_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
+        ),
+        RightFoot => limb(
+            p[TOE_RIGHT] - p[ANKLE_RIGHT],
+            unit((p[TOE_RIGHT] - p[HEEL_RIGHT]).cross(p[TOE_RIGHT] - p[ANKLE_RIGHT])),
+        ),
+    }
+}
+
+/// Solves a motion (centimetres) for an armature fitted to it: one pose per
+/// input frame, at the motion's frame rate, with continuous quaternions.
+pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError> {
+    motion.validate()?;
+    let mut poses = Vec::with_capacity(motion.frames.len());
+    // Each bone's world rotation in the previous frame (for the twist's inertia).
+    let mut previous: Option<[Quat; BONE_COUNT]> = None;
+    for points in &motion.frames {
+        let landmarks = Landmarks::of(points);
+        let mut world = [Quat::IDENTITY; BONE_COUNT];
+        let mut local = [Quat::IDENTITY; BONE_COUNT];
+        for bone in Bone::ALL {
+            let i = bone.index();
+            let parent = bone.parent().map_or(Quat::IDENTITY, |p| world[p.index()]);
+            // Where the parent alone would carry the bone.
+            let carried = parent * armature.rest_local[i];
+            let swing = |y: Vec3| {
+                let from = carried * Vec3::Y;
+                match y.try_normalize() {
+                    Some(y) => (Quat::from_rotation_arc(from, y) * carried).normalize(),
+                    None => carried,
+                }
+            };
+            world[i] = match rule(bone, points, &landmarks) {
+                Rule::Follow => carried,
+                Rule::Swing { y } => swing(y),
+                Rule::Frame { y, x, inertia } => {
+                    let before = previous.map_or(carried, |w| w[i]) * Vec3::X;
+                    match frame_from(y, x.reject_from_normalized(unit(y)) + before * inertia) {
+                        Some(m) => Quat::from_mat3(&m).normalize(),
+                        None => swing(y),
+                    }
+                }
+            };
+            local[i] = (parent.inverse() * world[i]).normalize();
+        }
+        previous = Some(world);
+        poses.push(Pose {
+            root: landmarks.hip_mid * armature.scale,
+            rotations: local,
+        });
+    }
+    let mut clip = Clip {
+        fps: motion.fps,
+        poses,
+    };
+    clip.make_continuous();
+    Ok(clip)
+}
+
+/// Per frame, the distance in input centimetres from each of the 21 body
+/// joints to where the solved armature puts it.
+pub fn joint_errors(armature: &Armature, clip: &Clip, motion: &Motion) -> Vec<[f32; super::JOINT_COUNT]> {
+    (0..clip.poses.len().min(motion.frames.len()))
+        .map(|i| {
+            let solved = armature.marker_positions(&clip.globals(armature, i));
+            std::array::from_fn(|j| solved[j].distance(motion.frames[i][j] * armature.scale) / armature.scale)
+        })
+        .collect()
+}
