@@ -30,7 +30,11 @@ fn all_sequences_load_with_their_length_and_no_nan() {
         let length = json["length"].as_u64().unwrap() as usize;
         assert_eq!(seq.frames(), length, "{}", seq.name);
         assert_eq!(seq.center.len(), length, "{}", seq.name);
-        assert!(seq.start_position + seq.frames() <= seq.end_position + 1, "{}", seq.name);
+        assert!(
+            seq.start_position + seq.frames() <= seq.end_position + 1,
+            "{}",
+            seq.name
+        );
         assert!(seq.audio.is_file(), "{}", seq.name);
         let world = seq.world_joints();
         assert!(

@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod export_dataset;
 mod features;
 
 /// Give it a song, get a dance.
@@ -18,6 +19,8 @@ struct Cli {
 enum Command {
     /// Write a song's acoustic features and temporal indexes to .npy or .csv.
     Features(features::Args),
+    /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
+    ExportDataset(export_dataset::Args),
 }
 
 /// Parses the command line, runs the subcommand and turns any error into one
@@ -26,6 +29,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Features(args) => features::run(args),
+        Command::ExportDataset(args) => export_dataset::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

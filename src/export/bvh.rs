@@ -74,7 +74,13 @@ pub fn to_string(armature: &Armature, clip: &Clip) -> Result<String, ExportError
     Ok(s)
 }
 
-fn hierarchy(s: &mut String, armature: &Armature, rest: &[crate::retarget::armature::Transform], bone: Bone, depth: usize) {
+fn hierarchy(
+    s: &mut String,
+    armature: &Armature,
+    rest: &[crate::retarget::armature::Transform],
+    bone: Bone,
+    depth: usize,
+) {
     let tab = "\t".repeat(depth);
     let offset = match bone.parent() {
         // The root's rest position comes with its position channels.
@@ -83,16 +89,27 @@ fn hierarchy(s: &mut String, armature: &Armature, rest: &[crate::retarget::armat
     };
     let kind = if depth == 0 { "ROOT" } else { "JOINT" };
     let _ = writeln!(s, "{tab}{kind} {}\n{tab}{{", bone.name());
-    let _ = writeln!(s, "{tab}\tOFFSET {:.6} {:.6} {:.6}", offset.x, offset.y, offset.z);
+    let _ = writeln!(
+        s,
+        "{tab}\tOFFSET {:.6} {:.6} {:.6}",
+        offset.x, offset.y, offset.z
+    );
     if depth == 0 {
-        let _ = writeln!(s, "{tab}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation");
+        let _ = writeln!(
+            s,
+            "{tab}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
+        );
     } else {
         let _ = writeln!(s, "{tab}\tCHANNELS 3 Zrotation Xrotation Yrotation");
     }
     if bone.is_leaf() {
         let g = rest[bone.index()];
         let end = g.rotation * armature.tail(bone) * CM;
-        let _ = writeln!(s, "{tab}\tEnd Site\n{tab}\t{{\n{tab}\t\tOFFSET {:.6} {:.6} {:.6}\n{tab}\t}}", end.x, end.y, end.z);
+        let _ = writeln!(
+            s,
+            "{tab}\tEnd Site\n{tab}\t{{\n{tab}\t\tOFFSET {:.6} {:.6} {:.6}\n{tab}\t}}",
+            end.x, end.y, end.z
+        );
     }
     for c in bone.children() {
         hierarchy(s, armature, rest, c, depth + 1);
@@ -109,5 +126,9 @@ fn euler_zxy(q: Quat, near: Option<Vec3>) -> Vec3 {
     let b = Vec3::new(a.x + 180.0, 180.0 - a.y, a.z + 180.0);
     let wrap = |v: Vec3| v - ((v - near) / 360.0).round() * 360.0;
     let (a, b) = (wrap(a), wrap(b));
-    if a.distance_squared(near) <= b.distance_squared(near) { a } else { b }
+    if a.distance_squared(near) <= b.distance_squared(near) {
+        a
+    } else {
+        b
+    }
 }

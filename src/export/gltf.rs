@@ -26,9 +26,16 @@ pub const MESH_NODE: &str = "Mannequin";
 pub const SKIN_NAME: &str = "Armature";
 
 /// Writes a binary glTF file.
-pub fn write_glb(path: &Path, armature: &Armature, clip: &Clip, meta: &Metadata) -> Result<(), ExportError> {
+pub fn write_glb(
+    path: &Path,
+    armature: &Armature,
+    clip: &Clip,
+    meta: &Metadata,
+) -> Result<(), ExportError> {
     let (root, bin) = document(armature, clip, meta, None)?;
-    let json = root.to_vec().map_err(|e| ExportError::Gltf(e.to_string()))?;
+    let json = root
+        .to_vec()
+        .map_err(|e| ExportError::Gltf(e.to_string()))?;
     let glb = gltf::binary::Glb {
         header: gltf::binary::Header {
             magic: *b"glTF",
@@ -44,7 +51,12 @@ pub fn write_glb(path: &Path, armature: &Armature, clip: &Clip, meta: &Metadata)
 
 /// Writes a JSON glTF file and its buffer beside it, with the same stem and
 /// the extension `.bin`.
-pub fn write_gltf(path: &Path, armature: &Armature, clip: &Clip, meta: &Metadata) -> Result<(), ExportError> {
+pub fn write_gltf(
+    path: &Path,
+    armature: &Armature,
+    clip: &Clip,
+    meta: &Metadata,
+) -> Result<(), ExportError> {
     let bin_path = path.with_extension("bin");
     let uri = bin_path
         .file_name()
@@ -165,12 +177,16 @@ pub fn document(
     // Bones.
     for bone in Bone::ALL {
         let i = bone.index();
-        let children: Vec<json::Index<json::Node>> =
-            bone.children().map(|c| json::Index::new(c.index() as u32)).collect();
+        let children: Vec<json::Index<json::Node>> = bone
+            .children()
+            .map(|c| json::Index::new(c.index() as u32))
+            .collect();
         b.root.push(json::Node {
             name: Some(bone.name().to_string()),
             translation: Some(armature.offsets[i].to_array()),
-            rotation: Some(json::scene::UnitQuaternion(armature.rest_local[i].to_array())),
+            rotation: Some(json::scene::UnitQuaternion(
+                armature.rest_local[i].to_array(),
+            )),
             children: (!children.is_empty()).then_some(children),
             ..Default::default()
         });
@@ -180,7 +196,11 @@ pub fn document(
     let rest = armature.rest_globals();
     let ibm: Vec<f32> = rest
         .iter()
-        .flat_map(|g| Mat4::from_rotation_translation(g.rotation, g.position).inverse().to_cols_array())
+        .flat_map(|g| {
+            Mat4::from_rotation_translation(g.rotation, g.position)
+                .inverse()
+                .to_cols_array()
+        })
         .collect();
     let ibm = b.accessor(Data::F32(&ibm), json::accessor::Type::Mat4, None, false);
     let skin = b.root.push(json::Skin {
@@ -204,11 +224,21 @@ pub fn document(
     use json::mesh::Semantic;
     attributes.insert(
         Valid(Semantic::Positions),
-        b.accessor(Data::F32(&positions), json::accessor::Type::Vec3, vertex, true),
+        b.accessor(
+            Data::F32(&positions),
+            json::accessor::Type::Vec3,
+            vertex,
+            true,
+        ),
     );
     attributes.insert(
         Valid(Semantic::Normals),
-        b.accessor(Data::F32(&normals), json::accessor::Type::Vec3, vertex, false),
+        b.accessor(
+            Data::F32(&normals),
+            json::accessor::Type::Vec3,
+            vertex,
+            false,
+        ),
     );
     attributes.insert(
         Valid(Semantic::Joints(0)),
@@ -216,7 +246,12 @@ pub fn document(
     );
     attributes.insert(
         Valid(Semantic::Weights(0)),
-        b.accessor(Data::F32(&weights), json::accessor::Type::Vec4, vertex, false),
+        b.accessor(
+            Data::F32(&weights),
+            json::accessor::Type::Vec4,
+            vertex,
+            false,
+        ),
     );
     let indices = b.accessor(
         Data::U16(&mesh.indices),
@@ -287,7 +322,11 @@ pub fn document(
             .flat_map(|p| p.rotations[bone.index()].normalize().to_array())
             .collect();
         let out = b.accessor(Data::F32(&q), json::accessor::Type::Vec4, None, false);
-        channel(bone.index() as u32, json::animation::Property::Rotation, out);
+        channel(
+            bone.index() as u32,
+            json::animation::Property::Rotation,
+            out,
+        );
     }
     b.root.push(json::Animation {
         extensions: None,
@@ -307,7 +346,8 @@ pub fn document(
     let scene = b.root.push(json::Scene {
         extensions: None,
         extras: Some(
-            serde_json::value::to_raw_value(&extras).map_err(|e| ExportError::Gltf(e.to_string()))?,
+            serde_json::value::to_raw_value(&extras)
+                .map_err(|e| ExportError::Gltf(e.to_string()))?,
         ),
         name: meta.name.clone(),
         nodes: vec![json::Index::new(0), mesh_node],

@@ -31,7 +31,9 @@ pub fn resample(clip: &Clip, fps: f32) -> Result<Clip, ExportError> {
             let b = &clip.poses[(i + 1).min(last)];
             Pose {
                 root: a.root.lerp(b.root, t),
-                rotations: std::array::from_fn(|j| a.rotations[j].slerp(b.rotations[j], t).normalize()),
+                rotations: std::array::from_fn(|j| {
+                    a.rotations[j].slerp(b.rotations[j], t).normalize()
+                }),
             }
         })
         .collect();

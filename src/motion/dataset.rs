@@ -176,8 +176,7 @@ pub fn parse_name(name: &str) -> Option<(Style, u32)> {
     let (letter, number) = rest.split_once('_')?;
     let mut chars = letter.chars();
     let style = Style::from_letter(chars.next()?)?;
-    if chars.next().is_some() || number.is_empty() || !number.bytes().all(|b| b.is_ascii_digit())
-    {
+    if chars.next().is_some() || number.is_empty() || !number.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
     Some((style, number.parse().ok()?))
@@ -287,7 +286,10 @@ pub fn load_sequence(dir: &Path, name: &str) -> Result<Sequence, DatasetError> {
         }
     }
     if let Some(i) = skel.center.iter().position(|p| !finite(p)) {
-        return Err(invalid(format!("center[{i}]"), "not a finite number".into()));
+        return Err(invalid(
+            format!("center[{i}]"),
+            "not a finite number".into(),
+        ));
     }
     for (i, frame) in skel.skeletons.iter().enumerate() {
         if let Some(j) = frame.iter().position(|p| !finite(p)) {

@@ -55,11 +55,7 @@ pub fn turn<const N: usize>(frame: &[[f32; 3]; N], angle: f64) -> [[f32; 3]; N] 
 /// Facing-normalised frames: frame `i` turned by `-yaws[i]`. The input is the
 /// skeletons relative to the centre of mass, as the dataset stores them.
 pub fn normalise<const N: usize>(frames: &[[[f32; 3]; N]], yaws: &[f64]) -> Vec<[[f32; 3]; N]> {
-    frames
-        .iter()
-        .zip(yaws)
-        .map(|(f, &a)| turn(f, -a))
-        .collect()
+    frames.iter().zip(yaws).map(|(f, &a)| turn(f, -a)).collect()
 }
 
 /// The inverse of [`normalise`]: frame `i` turned back by `yaws[i]`.

@@ -79,11 +79,7 @@ pub fn remove_spurs(frames: &mut [Frame], threshold: f32) -> Vec<usize> {
     // Each repair zeroes its own window; the cap only guards against
     // repairs that keep feeding each other.
     for _ in 0..frames.len() {
-        let Some((t, &worst)) = dev
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-        else {
+        let Some((t, &worst)) = dev.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
             break;
         };
         if worst <= threshold {

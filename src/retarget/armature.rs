@@ -225,7 +225,7 @@ impl Landmarks {
     /// The landmarks of one frame.
     pub fn of(p: &[Vec3; super::POINT_COUNT]) -> Landmarks {
         Landmarks {
-            hip_mid: (p[joint::HIP_LEFT] + p[joint::HIP_RIGHT]) * 0.5,
+            hip_mid: (p[joint::WAIST_LEFT] + p[joint::WAIST_RIGHT]) * 0.5,
             neck_base: (p[joint::SHOULDER_LEFT] + p[joint::SHOULDER_RIGHT]) * 0.5,
             head_mid: (p[joint::HEAD_LEFT] + p[joint::HEAD_RIGHT]) * 0.5,
         }
@@ -251,7 +251,11 @@ fn median(mut values: Vec<f32>) -> Option<f32> {
 }
 
 /// Median over frames of a distance between two points.
-fn median_distance(motion: &Motion, name: &'static str, f: impl Fn(&[Vec3; 23]) -> f32) -> Result<f32, RetargetError> {
+fn median_distance(
+    motion: &Motion,
+    name: &'static str,
+    f: impl Fn(&[Vec3; 23]) -> f32,
+) -> Result<f32, RetargetError> {
     median(motion.frames.iter().map(f).filter(|d| *d > 1e-3).collect())
         .ok_or(RetargetError::Degenerate(name))
 }
@@ -293,8 +297,8 @@ impl Proportions {
             })?,
             hip_offset: median_local(motion, "Hips", |p| {
                 let l = Landmarks::of(p);
-                let m = frame_from(p[WAIST] - l.hip_mid, p[HIP_LEFT] - p[HIP_RIGHT])?;
-                Some(m.transpose() * (p[HIP_LEFT] - l.hip_mid))
+                let m = frame_from(p[WAIST] - l.hip_mid, p[WAIST_LEFT] - p[WAIST_RIGHT])?;
+                Some(m.transpose() * (p[WAIST_LEFT] - l.hip_mid))
             })?,
             spine: median_distance(motion, "Spine", |p| {
                 Landmarks::of(p).neck_base.distance(p[WAIST])
@@ -317,10 +321,18 @@ impl Proportions {
                     Landmarks::of(p).neck_base.distance(p[SHOULDER_RIGHT])
                 })?,
             ],
-            upper_arm: sides([SHOULDER_LEFT, ELBOW_LEFT], [SHOULDER_RIGHT, ELBOW_RIGHT], "Arm")?,
-            forearm: sides([ELBOW_LEFT, WRIST_LEFT], [ELBOW_RIGHT, WRIST_RIGHT], "ForeArm")?,
+            upper_arm: sides(
+                [SHOULDER_LEFT, ELBOW_LEFT],
+                [SHOULDER_RIGHT, ELBOW_RIGHT],
+                "Arm",
+            )?,
+            forearm: sides(
+                [ELBOW_LEFT, WRIST_LEFT],
+                [ELBOW_RIGHT, WRIST_RIGHT],
+                "ForeArm",
+            )?,
             hand: sides([WRIST_LEFT, HAND_LEFT], [WRIST_RIGHT, HAND_RIGHT], "Hand")?,
-            thigh: sides([HIP_LEFT, KNEE_LEFT], [HIP_RIGHT, KNEE_RIGHT], "UpLeg")?,
+            thigh: sides([WAIST_LEFT, KNEE_LEFT], [WAIST_RIGHT, KNEE_RIGHT], "UpLeg")?,
             shin: sides([KNEE_LEFT, ANKLE_LEFT], [KNEE_RIGHT, ANKLE_RIGHT], "Leg")?,
             foot: sides([ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT], "Foot")?,
             heel: [
@@ -349,8 +361,26 @@ impl Armature {
         set(Neck, p.neck);
         set(Head, p.head_top);
         for (side, [sh, arm, fore, hand, up, leg, foot, toe]) in [
-            [LeftShoulder, LeftArm, LeftForeArm, LeftHand, LeftUpLeg, LeftLeg, LeftFoot, LeftToeBase],
-            [RightShoulder, RightArm, RightForeArm, RightHand, RightUpLeg, RightLeg, RightFoot, RightToeBase],
+            [
+                LeftShoulder,
+                LeftArm,
+                LeftForeArm,
+                LeftHand,
+                LeftUpLeg,
+                LeftLeg,
+                LeftFoot,
+                LeftToeBase,
+            ],
+            [
+                RightShoulder,
+                RightArm,
+                RightForeArm,
+                RightHand,
+                RightUpLeg,
+                RightLeg,
+                RightFoot,
+                RightToeBase,
+            ],
         ]
         .into_iter()
         .enumerate()

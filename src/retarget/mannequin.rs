@@ -73,7 +73,14 @@ impl Mesh {
         }
         let left = rest[Bone::LeftUpLeg.index()].position;
         let right = rest[Bone::RightUpLeg.index()].position;
-        mesh.capsule(armature, Bone::Hips, right, left, Vec3::Z, radius(Bone::Hips) * 0.85);
+        mesh.capsule(
+            armature,
+            Bone::Hips,
+            right,
+            left,
+            Vec3::Z,
+            radius(Bone::Hips) * 0.85,
+        );
         mesh
     }
 
@@ -81,7 +88,9 @@ impl Mesh {
     /// `side` is any direction not along the axis.
     fn capsule(&mut self, armature: &Armature, bone: Bone, a: Vec3, b: Vec3, side: Vec3, r: f32) {
         let axis = (b - a).normalize_or(Vec3::Y);
-        let e1 = side.reject_from_normalized(axis).normalize_or(axis.any_orthonormal_vector());
+        let e1 = side
+            .reject_from_normalized(axis)
+            .normalize_or(axis.any_orthonormal_vector());
         let e2 = axis.cross(e1);
         let head = armature_head(armature, bone);
         let base = self.positions.len();

@@ -19,60 +19,13 @@ pub use solver::{Clip, Pose, solve};
 
 /// Number of points per frame of a [`Motion`]: the dataset's 21 joints plus the
 /// two hand-direction points.
-pub const POINT_COUNT: usize = 23;
+pub const POINT_COUNT: usize = joint::POINTS;
 
 /// Number of body joints (points 0..=20) the armature reproduces.
-pub const JOINT_COUNT: usize = 21;
+pub const JOINT_COUNT: usize = joint::JOINTS;
 
 /// Indices of the points of one frame, in the dataset's order.
-pub mod joint {
-    /// Left side of the head.
-    pub const HEAD_LEFT: usize = 0;
-    /// Right side of the head.
-    pub const HEAD_RIGHT: usize = 1;
-    /// Mid-torso (between T10 and the sternum).
-    pub const WAIST: usize = 2;
-    /// Left shoulder.
-    pub const SHOULDER_LEFT: usize = 3;
-    /// Left elbow.
-    pub const ELBOW_LEFT: usize = 4;
-    /// Left wrist.
-    pub const WRIST_LEFT: usize = 5;
-    /// Left hand.
-    pub const HAND_LEFT: usize = 6;
-    /// Left side of the pelvis.
-    pub const HIP_LEFT: usize = 7;
-    /// Left knee.
-    pub const KNEE_LEFT: usize = 8;
-    /// Left ankle.
-    pub const ANKLE_LEFT: usize = 9;
-    /// Left heel.
-    pub const HEEL_LEFT: usize = 10;
-    /// Left toe.
-    pub const TOE_LEFT: usize = 11;
-    /// Right shoulder.
-    pub const SHOULDER_RIGHT: usize = 12;
-    /// Right elbow.
-    pub const ELBOW_RIGHT: usize = 13;
-    /// Right wrist.
-    pub const WRIST_RIGHT: usize = 14;
-    /// Right hand.
-    pub const HAND_RIGHT: usize = 15;
-    /// Right side of the pelvis.
-    pub const HIP_RIGHT: usize = 16;
-    /// Right knee.
-    pub const KNEE_RIGHT: usize = 17;
-    /// Right ankle.
-    pub const ANKLE_RIGHT: usize = 18;
-    /// Right heel.
-    pub const HEEL_RIGHT: usize = 19;
-    /// Right toe.
-    pub const TOE_RIGHT: usize = 20;
-    /// Hand-direction point near the right hand.
-    pub const HAND_DIR_RIGHT: usize = 21;
-    /// Hand-direction point near the left hand.
-    pub const HAND_DIR_LEFT: usize = 22;
-}
+pub use crate::motion::joints as joint;
 
 /// A dance as joint positions: per frame the 23 points in the dataset's order,
 /// in centimetres, +Y up, at `fps` frames per second.
@@ -111,14 +64,28 @@ impl Motion {
         Motion { frames, fps }
     }
 
+    /// Builds a motion from the dataset's points. The dataset's axes, taken
+    /// with its left and right labels, are left-handed (heel to toe points
+    /// along left x up, not along up x left); negating X makes them the
+    /// right-handed axes of glTF and BVH without swapping any labels.
+    pub fn from_dataset(frames: &[[[f32; 3]; POINT_COUNT]], fps: f32) -> Motion {
+        let mut motion = Motion::from_arrays(frames, fps);
+        for f in &mut motion.frames {
+            for p in f.iter_mut() {
+                p.x = -p.x;
+            }
+        }
+        motion
+    }
+
     /// Rotates the motion about +Y and shifts it on the floor so that in its
     /// first frame the dancer's pelvis is above the origin and faces +Z.
     pub fn facing_plus_z(&self) -> Motion {
         let Some(first) = self.frames.first() else {
             return self.clone();
         };
-        let centre = (first[joint::HIP_LEFT] + first[joint::HIP_RIGHT]) * 0.5;
-        let left = first[joint::HIP_LEFT] - first[joint::HIP_RIGHT];
+        let centre = (first[joint::WAIST_LEFT] + first[joint::WAIST_RIGHT]) * 0.5;
+        let left = first[joint::WAIST_LEFT] - first[joint::WAIST_RIGHT];
         // Forward = left x up, flattened on the floor.
         let facing = left.cross(Vec3::Y).with_y(0.0);
         let yaw = if facing.length_squared() > 1e-12 {

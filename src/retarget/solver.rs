@@ -66,13 +66,17 @@ impl Clip {
     }
 }
 
-/// Where a bone's orientation comes from in a frame.
+/// Where a bone's orientation comes from in a frame. `tail` is the input
+/// point the bone should reach: the bone's +Y aims at it from where the
+/// solved parents put the bone's head, so that length mismatches do not add up
+/// along a chain.
 enum Rule {
-    /// A full frame: +Y along `y`, local X from `x` made perpendicular to it,
-    /// blended with the previous frame's X with weight `inertia`.
-    Frame { y: Vec3, x: Vec3, inertia: f32 },
-    /// +Y along `y` by the smallest rotation from where the parent carries it.
-    Swing { y: Vec3 },
+    /// A full frame: +Y towards `tail`, local X from `x` made perpendicular to
+    /// it, blended with the previous frame's X with weight `inertia`.
+    Frame { tail: Vec3, x: Vec3, inertia: f32 },
+    /// +Y towards `tail` by the smallest rotation from where the parent
+    /// carries it.
+    Swing { tail: Vec3 },
     /// No motion of its own relative to the parent.
     Follow,
 }
@@ -98,76 +102,74 @@ fn hand_axis(p: &[Vec3; POINT_COUNT], hand: usize, dir: usize) -> Option<Vec3> {
 fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
     use Bone::*;
     use joint::*;
-    let hips = unit(p[HIP_LEFT] - p[HIP_RIGHT]);
+    let hips = unit(p[WAIST_LEFT] - p[WAIST_RIGHT]);
     let shoulders = unit(p[SHOULDER_LEFT] - p[SHOULDER_RIGHT]);
-    let torso = |y, x| Rule::Frame { y, x, inertia: 0.0 };
-    let limb = |y, x| Rule::Frame {
-        y,
+    let torso = |tail, x| Rule::Frame {
+        tail,
+        x,
+        inertia: 0.0,
+    };
+    let limb = |tail, x| Rule::Frame {
+        tail,
         x,
         inertia: LIMB_INERTIA,
     };
-    let hand = |y: Vec3, x: Option<Vec3>| match x {
-        Some(x) => limb(y, x),
-        None => Rule::Swing { y },
+    let hand = |tail: Vec3, x: Option<Vec3>| match x {
+        Some(x) => limb(tail, x),
+        None => Rule::Swing { tail },
     };
     match bone {
-        Hips => torso(p[WAIST] - l.hip_mid, hips),
-        Spine => torso(l.neck_base - p[WAIST], hips + shoulders),
-        Spine1 => torso(l.neck_base - p[WAIST], shoulders),
-        Neck => torso(l.head_mid - l.neck_base, p[HEAD_LEFT] - p[HEAD_RIGHT]),
+        Hips => torso(p[WAIST], hips),
+        Spine => torso(l.neck_base, hips + shoulders),
+        Spine1 => torso(l.neck_base, shoulders),
+        Neck => torso(l.head_mid, p[HEAD_LEFT] - p[HEAD_RIGHT]),
         Spine2 | Head | LeftToeBase | RightToeBase => Rule::Follow,
         LeftShoulder => Rule::Swing {
-            y: p[SHOULDER_LEFT] - l.neck_base,
+            tail: p[SHOULDER_LEFT],
         },
         RightShoulder => Rule::Swing {
-            y: p[SHOULDER_RIGHT] - l.neck_base,
+            tail: p[SHOULDER_RIGHT],
         },
         LeftArm => limb(
-            p[ELBOW_LEFT] - p[SHOULDER_LEFT],
+            p[ELBOW_LEFT],
             bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
         ),
         LeftForeArm => limb(
-            p[WRIST_LEFT] - p[ELBOW_LEFT],
+            p[WRIST_LEFT],
             bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
         ),
-        LeftHand => hand(
-            p[HAND_LEFT] - p[WRIST_LEFT],
-            hand_axis(p, HAND_LEFT, HAND_DIR_LEFT),
-        ),
+        LeftHand => hand(p[HAND_LEFT], hand_axis(p, HAND_LEFT, HAND_DIRECTION_B)),
         RightArm => limb(
-            p[ELBOW_RIGHT] - p[SHOULDER_RIGHT],
+            p[ELBOW_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
         ),
         RightForeArm => limb(
-            p[WRIST_RIGHT] - p[ELBOW_RIGHT],
+            p[WRIST_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
         ),
-        RightHand => hand(
-            p[HAND_RIGHT] - p[WRIST_RIGHT],
-            hand_axis(p, HAND_RIGHT, HAND_DIR_RIGHT),
-        ),
+        RightHand => hand(p[HAND_RIGHT], hand_axis(p, HAND_RIGHT, HAND_DIRECTION_A)),
         LeftUpLeg => limb(
-            p[KNEE_LEFT] - p[HIP_LEFT],
-            bend(p[HIP_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
+            p[KNEE_LEFT],
+            bend(p[WAIST_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
         ),
         LeftLeg => limb(
-            p[ANKLE_LEFT] - p[KNEE_LEFT],
-            bend(p[HIP_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
+            p[ANKLE_LEFT],
+            bend(p[WAIST_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
         ),
         LeftFoot => limb(
-            p[TOE_LEFT] - p[ANKLE_LEFT],
+            p[TOE_LEFT],
             unit((p[TOE_LEFT] - p[HEEL_LEFT]).cross(p[TOE_LEFT] - p[ANKLE_LEFT])),
         ),
         RightUpLeg => limb(
-            p[KNEE_RIGHT] - p[HIP_RIGHT],
-            bend(p[HIP_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
+            p[KNEE_RIGHT],
+            bend(p[WAIST_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
         ),
         RightLeg => limb(
-            p[ANKLE_RIGHT] - p[KNEE_RIGHT],
-            bend(p[HIP_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
+            p[ANKLE_RIGHT],
+            bend(p[WAIST_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
         ),
         RightFoot => limb(
-            p[TOE_RIGHT] - p[ANKLE_RIGHT],
+            p[TOE_RIGHT],
             unit((p[TOE_RIGHT] - p[HEEL_RIGHT]).cross(p[TOE_RIGHT] - p[ANKLE_RIGHT])),
         ),
     }
@@ -180,13 +182,19 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
     let mut poses = Vec::with_capacity(motion.frames.len());
     // Each bone's world rotation in the previous frame (for the twist's inertia).
     let mut previous: Option<[Quat; BONE_COUNT]> = None;
+    let offsets = armature.offsets.map(|o| o / armature.scale);
     for points in &motion.frames {
         let landmarks = Landmarks::of(points);
         let mut world = [Quat::IDENTITY; BONE_COUNT];
+        // Solved head positions, in input centimetres.
+        let mut head = [landmarks.hip_mid; BONE_COUNT];
         let mut local = [Quat::IDENTITY; BONE_COUNT];
         for bone in Bone::ALL {
             let i = bone.index();
             let parent = bone.parent().map_or(Quat::IDENTITY, |p| world[p.index()]);
+            if let Some(p) = bone.parent() {
+                head[i] = head[p.index()] + parent * offsets[i];
+            }
             // Where the parent alone would carry the bone.
             let carried = parent * armature.rest_local[i];
             let swing = |y: Vec3| {
@@ -198,8 +206,9 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
             };
             world[i] = match rule(bone, points, &landmarks) {
                 Rule::Follow => carried,
-                Rule::Swing { y } => swing(y),
-                Rule::Frame { y, x, inertia } => {
+                Rule::Swing { tail } => swing(tail - head[i]),
+                Rule::Frame { tail, x, inertia } => {
+                    let y = tail - head[i];
                     let before = previous.map_or(carried, |w| w[i]) * Vec3::X;
                     match frame_from(y, x.reject_from_normalized(unit(y)) + before * inertia) {
                         Some(m) => Quat::from_mat3(&m).normalize(),
@@ -225,11 +234,17 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
 
 /// Per frame, the distance in input centimetres from each of the 21 body
 /// joints to where the solved armature puts it.
-pub fn joint_errors(armature: &Armature, clip: &Clip, motion: &Motion) -> Vec<[f32; super::JOINT_COUNT]> {
+pub fn joint_errors(
+    armature: &Armature,
+    clip: &Clip,
+    motion: &Motion,
+) -> Vec<[f32; super::JOINT_COUNT]> {
     (0..clip.poses.len().min(motion.frames.len()))
         .map(|i| {
             let solved = armature.marker_positions(&clip.globals(armature, i));
-            std::array::from_fn(|j| solved[j].distance(motion.frames[i][j] * armature.scale) / armature.scale)
+            std::array::from_fn(|j| {
+                solved[j].distance(motion.frames[i][j] * armature.scale) / armature.scale
+            })
         })
         .collect()
 }

@@ -1,0 +1,66 @@
+//! Must-show 3: on every dance of the dataset the solved armature's joints
+//! stay close to the captured ones, and no bone's quaternion flips sign
+//! between frames. Prints the per-joint table that docs/export.md quotes.
+
+mod common;
+
+use dance2gltf::motion::{self, joints::NAMES};
+use dance2gltf::retarget::{
+    Armature, JOINT_COUNT, Motion, armature::DANCER_HEIGHT, solve, solver::joint_errors,
+};
+
+#[test]
+fn dataset_dances_are_reproduced_within_tolerance() {
+    let dir = common::dataset_dir();
+    let names = motion::sequence_names(&dir).unwrap();
+    assert!(!names.is_empty(), "no sequences in {}", dir.display());
+    let mut per_joint: Vec<Vec<f32>> = vec![Vec::new(); JOINT_COUNT];
+    let mut frames = 0usize;
+    println!(
+        "{:<12} {:>7} {:>9} {:>8}",
+        "sequence", "frames", "mean cm", "p95 cm"
+    );
+    for name in &names {
+        let seq = motion::load_sequence(&dir, name).unwrap();
+        let input = Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
+        let armature = Armature::fit(&input, DANCER_HEIGHT).unwrap();
+        let clip = solve(&armature, &input).unwrap();
+        assert_eq!(clip.poses.len(), input.frames.len());
+        for (i, pair) in clip.poses.windows(2).enumerate() {
+            for (b, (q0, q1)) in pair[0].rotations.iter().zip(&pair[1].rotations).enumerate() {
+                assert!(
+                    q0.dot(*q1) >= 0.0,
+                    "{name}: bone {b} flips sign at frame {}",
+                    i + 1
+                );
+                assert!(
+                    (q1.length() - 1.0).abs() < 1e-4,
+                    "{name}: bone {b} not a unit quaternion"
+                );
+            }
+        }
+        let errors = joint_errors(&armature, &clip, &input);
+        let mut all: Vec<f32> = errors.iter().flatten().copied().collect();
+        let (mean, p95, _) = common::stats(&mut all);
+        println!("{name:<12} {:>7} {mean:>9.2} {p95:>8.2}", errors.len());
+        for e in &errors {
+            for (j, v) in e.iter().enumerate() {
+                per_joint[j].push(*v);
+            }
+        }
+        frames += errors.len();
+    }
+    println!("\n| joint | mean (cm) | p95 (cm) | max (cm) |\n|---|---|---|---|");
+    for (j, values) in per_joint.iter_mut().enumerate() {
+        let (mean, p95, max) = common::stats(values);
+        println!("| {j} {} | {mean:.2} | {p95:.2} | {max:.1} |", NAMES[j]);
+    }
+    let mut all: Vec<f32> = per_joint.into_iter().flatten().collect();
+    let (mean, p95, max) = common::stats(&mut all);
+    println!(
+        "| all ({frames} frames, {} sequences) | {mean:.2} | {p95:.2} | {max:.1} |",
+        names.len()
+    );
+    assert!(mean < 2.0, "mean joint error {mean:.2} cm >= 2.0 cm");
+    assert!(p95 < 5.0, "95th percentile joint error {p95:.2} cm >= 5 cm");
+}
