@@ -104,25 +104,25 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
     use joint::*;
     let hips = unit(p[WAIST_LEFT] - p[WAIST_RIGHT]);
     let shoulders = unit(p[SHOULDER_LEFT] - p[SHOULDER_RIGHT]);
-    let torso = |tail, x| Rule::Frame {
+    let firm = |tail, x| Rule::Frame {
         tail,
         x,
         inertia: 0.0,
     };
-    let limb = |tail, x| Rule::Frame {
+    let steady = |tail, x| Rule::Frame {
         tail,
         x,
         inertia: LIMB_INERTIA,
     };
     let hand = |tail: Vec3, x: Option<Vec3>| match x {
-        Some(x) => limb(tail, x),
+        Some(x) => steady(tail, x),
         None => Rule::Swing { tail },
     };
     match bone {
-        Hips => torso(p[WAIST], hips),
-        Spine => torso(l.neck_base, hips + shoulders),
-        Spine1 => torso(l.neck_base, shoulders),
-        Neck => torso(l.head_mid, p[HEAD_LEFT] - p[HEAD_RIGHT]),
+        Hips => firm(p[WAIST], hips),
+        Spine => firm(l.neck_base, hips + shoulders),
+        Spine1 => firm(l.neck_base, shoulders),
+        Neck => firm(l.head_mid, p[HEAD_LEFT] - p[HEAD_RIGHT]),
         Spine2 | Head | LeftToeBase | RightToeBase => Rule::Follow,
         LeftShoulder => Rule::Swing {
             tail: p[SHOULDER_LEFT],
@@ -130,45 +130,45 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
         RightShoulder => Rule::Swing {
             tail: p[SHOULDER_RIGHT],
         },
-        LeftArm => limb(
+        LeftArm => steady(
             p[ELBOW_LEFT],
             bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
         ),
-        LeftForeArm => limb(
+        LeftForeArm => steady(
             p[WRIST_LEFT],
             bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
         ),
         LeftHand => hand(p[HAND_LEFT], hand_axis(p, HAND_LEFT, HAND_DIRECTION_B)),
-        RightArm => limb(
+        RightArm => steady(
             p[ELBOW_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
         ),
-        RightForeArm => limb(
+        RightForeArm => steady(
             p[WRIST_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
         ),
         RightHand => hand(p[HAND_RIGHT], hand_axis(p, HAND_RIGHT, HAND_DIRECTION_A)),
-        LeftUpLeg => limb(
+        LeftUpLeg => steady(
             p[KNEE_LEFT],
             bend(p[WAIST_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
         ),
-        LeftLeg => limb(
+        LeftLeg => steady(
             p[ANKLE_LEFT],
             bend(p[WAIST_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
         ),
-        LeftFoot => limb(
+        LeftFoot => firm(
             p[TOE_LEFT],
             unit((p[TOE_LEFT] - p[HEEL_LEFT]).cross(p[TOE_LEFT] - p[ANKLE_LEFT])),
         ),
-        RightUpLeg => limb(
+        RightUpLeg => steady(
             p[KNEE_RIGHT],
             bend(p[WAIST_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
         ),
-        RightLeg => limb(
+        RightLeg => steady(
             p[ANKLE_RIGHT],
             bend(p[WAIST_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
         ),
-        RightFoot => limb(
+        RightFoot => firm(
             p[TOE_RIGHT],
             unit((p[TOE_RIGHT] - p[HEEL_RIGHT]).cross(p[TOE_RIGHT] - p[ANKLE_RIGHT])),
         ),

@@ -1,0 +1,112 @@
+//! Must-show 1: the Khronos glTF-Validator reports no error and no warning on
+//! every kind of file we write (.glb, .gltf + .bin, at every frame rate), for
+//! a short dance and a 5-minute one.
+//!
+//! Needs node and the `gltf-validator` npm package: run
+//! `tests/setup/gltf_validator.sh` and export the `GLTF_VALIDATOR_DIR` it
+//! prints (default: `$DANCE2GLTF_TOOLS/npm`, or `~/.cache/dance2gltf/npm`).
+//! The test fails, never skips, when they are missing.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use dance2gltf::export::{self, Metadata, resample::resample};
+use dance2gltf::retarget::{Armature, armature::DANCER_HEIGHT, solve};
+
+/// Where the validator package is: $GLTF_VALIDATOR_DIR, else the default
+/// tools folder. Panics with instructions when it is not installed.
+fn validator_dir() -> PathBuf {
+    let dir = std::env::var_os("GLTF_VALIDATOR_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            let tools = std::env::var_os("DANCE2GLTF_TOOLS")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| {
+                    PathBuf::from(std::env::var_os("HOME").unwrap_or_default())
+                        .join(".cache/dance2gltf")
+                });
+            tools.join("npm")
+        });
+    assert!(
+        dir.join("node_modules/gltf-validator/package.json")
+            .is_file(),
+        "the Khronos glTF-Validator is not installed in {}: run tests/setup/gltf_validator.sh \
+         and export the GLTF_VALIDATOR_DIR it prints",
+        dir.display()
+    );
+    dir
+}
+
+/// The validator's report on one file.
+fn validate(dir: &Path, file: &Path) -> serde_json::Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validate_gltf.js");
+    let out = Command::new("node")
+        .arg(script)
+        .arg(file)
+        .env("GLTF_VALIDATOR_DIR", dir)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run node (is it installed?): {e}"));
+    assert!(
+        out.status.success(),
+        "validator failed on {}: {}",
+        file.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("validator report is JSON")
+}
+
+#[test]
+fn validator_reports_no_errors_and_no_warnings() {
+    let dir = validator_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let meta = Metadata {
+        name: Some("synthetic".into()),
+        song: Some("song.mp3".into()),
+        style: Some("waltz".into()),
+        audio_offset: 1.5,
+    };
+    // A 10-second dance and a 5-minute one, at 25 fps.
+    for (label, frames) in [("short", 250), ("five-minutes", 25 * 300)] {
+        let motion = common::synthetic_motion(frames, 25.0, 0.5);
+        let armature = Armature::fit(&motion, DANCER_HEIGHT).unwrap();
+        let clip = solve(&armature, &motion).unwrap();
+        for fps in [24.0, 25.0, 30.0, 60.0] {
+            if label == "five-minutes" && fps != 25.0 && fps != 60.0 {
+                continue;
+            }
+            let clip = resample(&clip, fps).unwrap();
+            for ext in ["glb", "gltf"] {
+                let path = tmp.path().join(format!("{label}-{fps}.{ext}"));
+                export::write(&path, &armature, &clip, &meta).unwrap();
+                let report = validate(&dir, &path);
+                let issues = &report["issues"];
+                println!(
+                    "{}: {} errors, {} warnings, {} infos, {} hints",
+                    path.file_name().unwrap().to_string_lossy(),
+                    issues["numErrors"],
+                    issues["numWarnings"],
+                    issues["numInfos"],
+                    issues["numHints"]
+                );
+                assert_eq!(
+                    issues["numErrors"],
+                    0,
+                    "{}: {:#}",
+                    path.display(),
+                    issues["messages"]
+                );
+                assert_eq!(
+                    issues["numWarnings"],
+                    0,
+                    "{}: {:#}",
+                    path.display(),
+                    issues["messages"]
+                );
+                // The validator did read the whole animation.
+                assert_eq!(report["info"]["animationCount"], 1);
+            }
+        }
+    }
+}
