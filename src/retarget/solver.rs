@@ -14,7 +14,7 @@
 use glam::{Quat, Vec3};
 
 use super::armature::{Landmarks, Transform, frame_from};
-use super::{Armature, BONE_COUNT, Bone, Motion, POINT_COUNT, RetargetError, joint};
+use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, joint};
 
 /// Weight of the previous frame's twist axis for limbs and hands; the bend
 /// axis has weight sin(bend angle), so this takes over below about 15 degrees.
@@ -177,6 +177,11 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
 
 /// Solves a motion (centimetres) for an armature fitted to it: one pose per
 /// input frame, at the motion's frame rate, with continuous quaternions.
+///
+/// Each frame is solved twice: first with the root on the hips' midpoint,
+/// then with the root moved by the mean offset of the 21 joints from their
+/// solved places, which spreads the error of bones whose captured length
+/// strays from the armature's instead of leaving it all at the chains' ends.
 pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError> {
     motion.validate()?;
     let mut poses = Vec::with_capacity(motion.frames.len());
@@ -185,42 +190,26 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
     let offsets = armature.offsets.map(|o| o / armature.scale);
     for points in &motion.frames {
         let landmarks = Landmarks::of(points);
-        let mut world = [Quat::IDENTITY; BONE_COUNT];
-        // Solved head positions, in input centimetres.
-        let mut head = [landmarks.hip_mid; BONE_COUNT];
-        let mut local = [Quat::IDENTITY; BONE_COUNT];
-        for bone in Bone::ALL {
-            let i = bone.index();
-            let parent = bone.parent().map_or(Quat::IDENTITY, |p| world[p.index()]);
-            if let Some(p) = bone.parent() {
-                head[i] = head[p.index()] + parent * offsets[i];
-            }
-            // Where the parent alone would carry the bone.
-            let carried = parent * armature.rest_local[i];
-            let swing = |y: Vec3| {
-                let from = carried * Vec3::Y;
-                match y.try_normalize() {
-                    Some(y) => (Quat::from_rotation_arc(from, y) * carried).normalize(),
-                    None => carried,
-                }
-            };
-            world[i] = match rule(bone, points, &landmarks) {
-                Rule::Follow => carried,
-                Rule::Swing { tail } => swing(tail - head[i]),
-                Rule::Frame { tail, x, inertia } => {
-                    let y = tail - head[i];
-                    let before = previous.map_or(carried, |w| w[i]) * Vec3::X;
-                    match frame_from(y, x.reject_from_normalized(unit(y)) + before * inertia) {
-                        Some(m) => Quat::from_mat3(&m).normalize(),
-                        None => swing(y),
-                    }
-                }
-            };
-            local[i] = (parent.inverse() * world[i]).normalize();
-        }
+        let (world, _) = solve_frame(
+            armature,
+            &offsets,
+            points,
+            &landmarks,
+            landmarks.hip_mid,
+            previous,
+        );
+        let solved = armature.marker_positions(
+            &armature.globals(landmarks.hip_mid * armature.scale, &to_local(&world)),
+        );
+        let shift = (0..JOINT_COUNT)
+            .map(|j| points[j] - solved[j] / armature.scale)
+            .sum::<Vec3>()
+            / JOINT_COUNT as f32;
+        let root = landmarks.hip_mid + shift;
+        let (world, local) = solve_frame(armature, &offsets, points, &landmarks, root, previous);
         previous = Some(world);
         poses.push(Pose {
-            root: landmarks.hip_mid * armature.scale,
+            root: root * armature.scale,
             rotations: local,
         });
     }
@@ -230,6 +219,58 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
     };
     clip.make_continuous();
     Ok(clip)
+}
+
+/// Local rotations from world ones.
+fn to_local(world: &[Quat; BONE_COUNT]) -> [Quat; BONE_COUNT] {
+    std::array::from_fn(|i| match Bone::ALL[i].parent() {
+        Some(p) => (world[p.index()].inverse() * world[i]).normalize(),
+        None => world[i],
+    })
+}
+
+/// Solves one frame with the root at `root` (centimetres): every bone's
+/// world and local rotation.
+fn solve_frame(
+    armature: &Armature,
+    offsets: &[Vec3; BONE_COUNT],
+    points: &[Vec3; POINT_COUNT],
+    landmarks: &Landmarks,
+    root: Vec3,
+    previous: Option<[Quat; BONE_COUNT]>,
+) -> ([Quat; BONE_COUNT], [Quat; BONE_COUNT]) {
+    let mut world = [Quat::IDENTITY; BONE_COUNT];
+    // Solved head positions, in input centimetres.
+    let mut head = [root; BONE_COUNT];
+    for bone in Bone::ALL {
+        let i = bone.index();
+        let parent = bone.parent().map_or(Quat::IDENTITY, |p| world[p.index()]);
+        if let Some(p) = bone.parent() {
+            head[i] = head[p.index()] + parent * offsets[i];
+        }
+        // Where the parent alone would carry the bone.
+        let carried = parent * armature.rest_local[i];
+        let swing = |y: Vec3| {
+            let from = carried * Vec3::Y;
+            match y.try_normalize() {
+                Some(y) => (Quat::from_rotation_arc(from, y) * carried).normalize(),
+                None => carried,
+            }
+        };
+        world[i] = match rule(bone, points, landmarks) {
+            Rule::Follow => carried,
+            Rule::Swing { tail } => swing(tail - head[i]),
+            Rule::Frame { tail, x, inertia } => {
+                let y = tail - head[i];
+                let before = previous.map_or(carried, |w| w[i]) * Vec3::X;
+                match frame_from(y, x.reject_from_normalized(unit(y)) + before * inertia) {
+                    Some(m) => Quat::from_mat3(&m).normalize(),
+                    None => swing(y),
+                }
+            }
+        };
+    }
+    (world, to_local(&world))
 }
 
 /// Per frame, the distance in input centimetres from each of the 21 body
