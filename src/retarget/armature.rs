@@ -16,8 +16,9 @@ pub const BONE_COUNT: usize = 22;
 /// Standing height of the armature in metres (the dancer's height in the paper).
 pub const DANCER_HEIGHT: f32 = 1.62;
 
-/// Length of the toe bone past the toe marker, as a fraction of the foot.
-const TOE_FRACTION: f32 = 0.3;
+/// Where the ball of the foot (the toe bone's head) sits, as a fraction of
+/// the median ankle-to-toe distance.
+const BALL_FRACTION: f32 = 0.6;
 
 /// A bone of the armature; the discriminant is its index in [`Bone::ALL`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -189,6 +190,10 @@ pub struct Armature {
     pub lengths: [f32; BONE_COUNT],
     /// Where each of the 21 body joints sits: a bone and a point in its frame.
     pub markers: [(Bone, Vec3); JOINT_COUNT],
+    /// Per side (left, right), the Foot bone's rotation relative to the
+    /// frame the solver measures from heel, ankle and toe (see
+    /// [`foot_frame`]).
+    pub foot_pitch: [Quat; 2],
     /// Metres of armature per centimetre of input motion.
     pub scale: f32,
 }
@@ -208,6 +213,8 @@ struct Proportions {
     thigh: [f32; 2],
     shin: [f32; 2],
     foot: [f32; 2],
+    foot_pitch: [Quat; 2],
+    toe: [f32; 2],
     heel: [Vec3; 2],
 }
 
@@ -238,6 +245,21 @@ pub(crate) fn frame_from(y: Vec3, x: Vec3) -> Option<Mat3> {
     let y = y.try_normalize()?;
     let x = (x - y * x.dot(y)).try_normalize()?;
     Some(Mat3::from_cols(x, y, x.cross(y)))
+}
+
+/// The frame of a foot's rigid part (0 left, 1 right) as columns (x, y, z):
+/// x normal to the heel-ankle-toe plane (the foot's lateral axis, which toe
+/// bending leaves alone), y from the heel to the ankle.
+pub fn foot_frame(p: &[Vec3; super::POINT_COUNT], side: usize) -> Option<Mat3> {
+    use joint::*;
+    let [ankle, heel, toe] = [
+        [ANKLE_LEFT, HEEL_LEFT, TOE_LEFT],
+        [ANKLE_RIGHT, HEEL_RIGHT, TOE_RIGHT],
+    ][side];
+    frame_from(
+        p[ankle] - p[heel],
+        (p[toe] - p[heel]).cross(p[toe] - p[ankle]),
+    )
 }
 
 /// Median of the finite values; `None` if there are none.
@@ -282,13 +304,48 @@ impl Proportions {
                 median_distance(motion, name, |p| p[r[0]].distance(p[r[1]]))?,
             ])
         };
-        let heel = |ankle: usize, heel: usize, toe: usize| {
-            median_local(motion, "foot", move |p| {
-                let m = frame_from(
-                    p[toe] - p[ankle],
-                    (p[toe] - p[heel]).cross(p[toe] - p[ankle]),
-                )?;
-                Some(m.transpose() * (p[heel] - p[ankle]))
+        let foot = sides([ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT], "Foot")?;
+        // The Foot bone's rotation within the heel-ankle frame: +Y towards
+        // the median direction of the toe.
+        let pitch = |side: usize| -> Result<Quat, RetargetError> {
+            let toe = median_local(motion, "Foot", |p| {
+                let m = foot_frame(p, side)?;
+                Some(
+                    m.transpose()
+                        * (p[[TOE_LEFT, TOE_RIGHT][side]] - p[[ANKLE_LEFT, ANKLE_RIGHT][side]]),
+                )
+            })?;
+            let toe = toe
+                .with_x(0.0)
+                .try_normalize()
+                .ok_or(RetargetError::Degenerate("Foot"))?;
+            Ok(Quat::from_rotation_arc(Vec3::Y, toe))
+        };
+        let foot_pitch = [pitch(0)?, pitch(1)?];
+        let toe = |side: usize| {
+            median_distance(motion, "ToeBase", |p| {
+                let [ankle, toe] = [[ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT]][side];
+                match foot_frame(p, side) {
+                    Some(m) => {
+                        let ball = p[ankle]
+                            + Quat::from_mat3(&m)
+                                * foot_pitch[side]
+                                * Vec3::Y
+                                * foot[side]
+                                * BALL_FRACTION;
+                        ball.distance(p[toe])
+                    }
+                    None => f32::NAN,
+                }
+            })
+        };
+        let heel = |side: usize| {
+            median_local(motion, "Foot", move |p| {
+                let m = Mat3::from_quat(Quat::from_mat3(&foot_frame(p, side)?) * foot_pitch[side]);
+                Some(
+                    m.transpose()
+                        * (p[[HEEL_LEFT, HEEL_RIGHT][side]] - p[[ANKLE_LEFT, ANKLE_RIGHT][side]]),
+                )
             })
         };
         Ok(Proportions {
@@ -334,11 +391,10 @@ impl Proportions {
             hand: sides([WRIST_LEFT, HAND_LEFT], [WRIST_RIGHT, HAND_RIGHT], "Hand")?,
             thigh: sides([WAIST_LEFT, KNEE_LEFT], [WAIST_RIGHT, KNEE_RIGHT], "UpLeg")?,
             shin: sides([KNEE_LEFT, ANKLE_LEFT], [KNEE_RIGHT, ANKLE_RIGHT], "Leg")?,
-            foot: sides([ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT], "Foot")?,
-            heel: [
-                heel(ANKLE_LEFT, HEEL_LEFT, TOE_LEFT)?,
-                heel(ANKLE_RIGHT, HEEL_RIGHT, TOE_RIGHT)?,
-            ],
+            toe: [toe(0)?, toe(1)?],
+            heel: [heel(0)?, heel(1)?],
+            foot,
+            foot_pitch,
         })
     }
 }
@@ -391,8 +447,8 @@ impl Armature {
             set(hand, p.hand[side]);
             set(up, p.thigh[side]);
             set(leg, p.shin[side]);
-            set(foot, p.foot[side]);
-            set(toe, p.foot[side] * TOE_FRACTION);
+            set(foot, p.foot[side] * BALL_FRACTION);
+            set(toe, p.toe[side]);
         }
         let mut offsets = [Vec3::ZERO; BONE_COUNT];
         let mut rest_local = [Quat::IDENTITY; BONE_COUNT];
@@ -423,7 +479,7 @@ impl Armature {
             (LeftLeg, Vec3::ZERO),
             (LeftFoot, Vec3::ZERO),
             (LeftFoot, heel(p.heel[0])),
-            (LeftToeBase, Vec3::ZERO),
+            (LeftToeBase, Vec3::Y * p.toe[0]),
             (RightArm, Vec3::ZERO),
             (RightForeArm, Vec3::ZERO),
             (RightHand, Vec3::ZERO),
@@ -432,13 +488,14 @@ impl Armature {
             (RightLeg, Vec3::ZERO),
             (RightFoot, Vec3::ZERO),
             (RightFoot, heel(p.heel[1])),
-            (RightToeBase, Vec3::ZERO),
+            (RightToeBase, Vec3::Y * p.toe[1]),
         ];
         let mut armature = Armature {
             offsets,
             rest_local,
             lengths,
             markers,
+            foot_pitch: p.foot_pitch,
             scale: 1.0,
         };
         // Stand the T-pose on y = 0, then scale it to the wanted height.

@@ -13,7 +13,7 @@
 
 use glam::{Quat, Vec3};
 
-use super::armature::{Landmarks, Transform, frame_from};
+use super::armature::{Landmarks, Transform, foot_frame, frame_from};
 use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, joint};
 
 /// Weight of the previous frame's twist axis for limbs and hands; the bend
@@ -77,6 +77,8 @@ enum Rule {
     /// +Y towards `tail` by the smallest rotation from where the parent
     /// carries it.
     Swing { tail: Vec3 },
+    /// A world rotation measured directly from the input.
+    Fixed(Quat),
     /// No motion of its own relative to the parent.
     Follow,
 }
@@ -99,7 +101,7 @@ fn hand_axis(p: &[Vec3; POINT_COUNT], hand: usize, dir: usize) -> Option<Vec3> {
     p[dir].is_finite().then(|| unit(p[dir] - p[hand]))
 }
 
-fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
+fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, foot_pitch: &[Quat; 2]) -> Rule {
     use Bone::*;
     use joint::*;
     let hips = unit(p[WAIST_LEFT] - p[WAIST_RIGHT]);
@@ -118,12 +120,20 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
         Some(x) => steady(tail, x),
         None => Rule::Swing { tail },
     };
+    let foot = |side: usize, toe: usize| match foot_frame(p, side) {
+        Some(m) => Rule::Fixed((Quat::from_mat3(&m) * foot_pitch[side]).normalize()),
+        None => Rule::Swing { tail: p[toe] },
+    };
     match bone {
+        LeftFoot => foot(0, TOE_LEFT),
+        RightFoot => foot(1, TOE_RIGHT),
         Hips => firm(p[WAIST], hips),
         Spine => firm(l.neck_base, hips + shoulders),
         Spine1 => firm(l.neck_base, shoulders),
         Neck => firm(l.head_mid, p[HEAD_LEFT] - p[HEAD_RIGHT]),
-        Spine2 | Head | LeftToeBase | RightToeBase => Rule::Follow,
+        Spine2 | Head => Rule::Follow,
+        LeftToeBase => Rule::Swing { tail: p[TOE_LEFT] },
+        RightToeBase => Rule::Swing { tail: p[TOE_RIGHT] },
         LeftShoulder => Rule::Swing {
             tail: p[SHOULDER_LEFT],
         },
@@ -156,10 +166,6 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
             p[ANKLE_LEFT],
             bend(p[WAIST_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
         ),
-        LeftFoot => firm(
-            p[TOE_LEFT],
-            unit((p[TOE_LEFT] - p[HEEL_LEFT]).cross(p[TOE_LEFT] - p[ANKLE_LEFT])),
-        ),
         RightUpLeg => steady(
             p[KNEE_RIGHT],
             bend(p[WAIST_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
@@ -167,10 +173,6 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks) -> Rule {
         RightLeg => steady(
             p[ANKLE_RIGHT],
             bend(p[WAIST_RIGHT], p[KNEE_RIGHT], p[ANKLE_RIGHT]),
-        ),
-        RightFoot => firm(
-            p[TOE_RIGHT],
-            unit((p[TOE_RIGHT] - p[HEEL_RIGHT]).cross(p[TOE_RIGHT] - p[ANKLE_RIGHT])),
         ),
     }
 }
@@ -257,8 +259,9 @@ fn solve_frame(
                 None => carried,
             }
         };
-        world[i] = match rule(bone, points, landmarks) {
+        world[i] = match rule(bone, points, landmarks, &armature.foot_pitch) {
             Rule::Follow => carried,
+            Rule::Fixed(q) => q,
             Rule::Swing { tail } => swing(tail - head[i]),
             Rule::Frame { tail, x, inertia } => {
                 let y = tail - head[i];
