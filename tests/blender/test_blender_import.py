@@ -1,0 +1,84 @@
+"""Must-show 4: Blender (pip's bpy 5.0.1) imports our .glb with its glTF
+importer and our .bvh with its BVH importer, and every bone's world-space head
+is within 1 cm of our forward kinematics at sampled frames."""
+
+import bpy
+import pytest
+from mathutils import Vector
+
+TOLERANCE = 0.01  # metres
+
+
+def sampled_frames(count):
+    return sorted({0, 1, count // 3, count // 2, (2 * count) // 3, count - 1})
+
+
+def blender_point(p):
+    """glTF / BVH axes (+Y up, metres) to Blender's (+Z up): (x, -z, y)."""
+    return Vector((p[0], -p[2], p[1]))
+
+
+def reset(fps):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.context.scene.render.fps = fps
+    bpy.context.scene.render.fps_base = 1.0
+
+
+def armature_object():
+    armatures = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
+    assert len(armatures) == 1, [o.name for o in bpy.context.scene.objects]
+    return armatures[0]
+
+
+def compare(arm, joints, frame_of):
+    names = joints["bones"]
+    frames = joints["frames"]
+    worst = 0.0
+    for k in sampled_frames(len(frames)):
+        bpy.context.scene.frame_set(frame_of(k))
+        for name, ours in zip(names, frames[k]):
+            bone = arm.pose.bones.get(name)
+            assert bone is not None, f"bone {name} missing; have {list(arm.pose.bones.keys())}"
+            head = arm.matrix_world @ bone.head
+            error = (head - blender_point(ours)).length
+            worst = max(worst, error)
+            assert error < TOLERANCE, f"frame {k}, {name}: {error * 100:.2f} cm off"
+    return worst
+
+
+@pytest.mark.parametrize("fps", [25, 60])
+def test_gltf_import_matches_forward_kinematics(export, fps):
+    path, joints = export("glb", fps)
+    assert joints["fps"] == fps
+    reset(fps)
+    result = bpy.ops.import_scene.gltf(filepath=str(path), bone_heuristic="BLENDER")
+    assert result == {"FINISHED"}
+    arm = armature_object()
+    assert len(arm.data.bones) == len(joints["bones"])
+    meshes = [o for o in bpy.context.scene.objects if o.type == "MESH" and o.find_armature() is arm]
+    assert meshes, "the mannequin is skinned to the armature"
+    # Each bone's tail lies on its node's +Y, towards its child.
+    spine = arm.data.bones["Spine"]
+    assert (spine.tail_local - spine.head_local).normalized().z > 0.99
+    worst = compare(arm, joints, lambda k: k)
+    print(f"glTF at {fps} fps: largest bone head difference {worst * 1000:.4f} mm")
+
+
+@pytest.mark.parametrize("fps", [25, 60])
+def test_bvh_import_matches_forward_kinematics(export, fps):
+    path, joints = export("bvh", fps)
+    reset(24)
+    result = bpy.ops.import_anim.bvh(
+        filepath=str(path),
+        global_scale=0.01,
+        update_scene_fps=True,
+        axis_forward="-Z",
+        axis_up="Y",
+    )
+    assert result == {"FINISHED"}
+    assert bpy.context.scene.render.fps == fps
+    arm = armature_object()
+    assert len(arm.data.bones) == len(joints["bones"])
+    # BVH frame k is Blender frame 1 + k.
+    worst = compare(arm, joints, lambda k: 1 + k)
+    print(f"BVH at {fps} fps: largest bone head difference {worst * 1000:.4f} mm")
