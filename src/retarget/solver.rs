@@ -20,6 +20,10 @@ use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, Retarg
 /// axis has weight sin(bend angle), so this takes over below about 15 degrees.
 const LIMB_INERTIA: f32 = 0.25;
 
+/// Solves of each frame: the first with the root on the hips' midpoint, each
+/// further one with the root moved by the mean offset of the joints.
+const PASSES: usize = 4;
+
 /// One frame of animation: the root's position and each bone's rotation
 /// relative to its parent (the root's: relative to the world).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -192,22 +196,16 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
     let offsets = armature.offsets.map(|o| o / armature.scale);
     for points in &motion.frames {
         let landmarks = Landmarks::of(points);
-        let (world, _) = solve_frame(
-            armature,
-            &offsets,
-            points,
-            &landmarks,
-            landmarks.hip_mid,
-            previous,
-        );
-        let solved = armature.marker_positions(
-            &armature.globals(landmarks.hip_mid * armature.scale, &to_local(&world)),
-        );
-        let shift = (0..JOINT_COUNT)
-            .map(|j| points[j] - solved[j] / armature.scale)
-            .sum::<Vec3>()
-            / JOINT_COUNT as f32;
-        let root = landmarks.hip_mid + shift;
+        let mut root = landmarks.hip_mid;
+        for _ in 1..PASSES {
+            let (world, _) = solve_frame(armature, &offsets, points, &landmarks, root, previous);
+            let solved = armature
+                .marker_positions(&armature.globals(root * armature.scale, &to_local(&world)));
+            root += (0..JOINT_COUNT)
+                .map(|j| points[j] - solved[j] / armature.scale)
+                .sum::<Vec3>()
+                / JOINT_COUNT as f32;
+        }
         let (world, local) = solve_frame(armature, &offsets, points, &landmarks, root, previous);
         previous = Some(world);
         poses.push(Pose {
