@@ -110,3 +110,33 @@ fn validator_reports_no_errors_and_no_warnings() {
         }
     }
 }
+
+#[test]
+fn validator_accepts_dataset_exports() {
+    let dir = validator_dir();
+    let data = common::dataset_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let seq = dance2gltf::motion::load_sequence(&data, "DANCE_W_1").unwrap();
+    let motion =
+        dance2gltf::retarget::Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
+    let armature = Armature::fit(&motion, DANCER_HEIGHT).unwrap();
+    let clip = solve(&armature, &motion).unwrap();
+    let meta = Metadata {
+        name: Some(seq.name.clone()),
+        song: Some("audio.mp3".into()),
+        style: Some("waltz".into()),
+        audio_offset: 0.0,
+    };
+    for ext in ["glb", "gltf"] {
+        let path = tmp.path().join(format!("w1.{ext}"));
+        export::write(&path, &armature, &clip, &meta).unwrap();
+        let report = validate(&dir, &path);
+        let issues = &report["issues"];
+        println!(
+            "DANCE_W_1 .{ext}: {} errors, {} warnings, {} infos, {} hints",
+            issues["numErrors"], issues["numWarnings"], issues["numInfos"], issues["numHints"]
+        );
+        assert_eq!(issues["numErrors"], 0, "{:#}", issues["messages"]);
+        assert_eq!(issues["numWarnings"], 0, "{:#}", issues["messages"]);
+    }
+}
