@@ -95,7 +95,7 @@ impl Builder {
         target: Option<json::buffer::Target>,
         bounds: bool,
     ) -> json::Index<json::Accessor> {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -354,7 +354,7 @@ pub fn document(
     });
     b.root.scene = Some(scene);
 
-    while b.bin.len() % 4 != 0 {
+    while !b.bin.len().is_multiple_of(4) {
         b.bin.push(0);
     }
     b.root.push(json::Buffer {

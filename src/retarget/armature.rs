@@ -505,7 +505,7 @@ impl Armature {
         let head = &rest[Head.index()];
         let top = (head.position + head.rotation * Vec3::Y * lengths[Head.index()]).y;
         let tall = top - floor;
-        if !(tall > 1.0) {
+        if tall.is_nan() || tall <= 1.0 {
             return Err(RetargetError::Degenerate("Hips"));
         }
         let scale = height / tall;

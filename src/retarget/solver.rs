@@ -1,15 +1,17 @@
 //! The solver: per frame, the root translation and each bone's rotation that
 //! bring the armature onto the input joints.
 //!
-//! A bone's rotation is its swing (its +Y onto the direction from its joint to
-//! its child's) and a twist about that direction taken from a second axis:
-//! the hip line for the pelvis, the shoulder line for the chest, the head
-//! markers for the neck, the bend plane's normal for arms and legs, the foot
-//! plane for feet and the hand-direction points for hands. Where the second
-//! axis is unreliable (a limb almost straight, so its bend plane is mostly
-//! noise) it is blended with the previous frame's axis, which keeps the twist
-//! steady; bones with no second axis of their own take the smallest swing
-//! from their parent.
+//! A bone's rotation is its swing (its +Y aimed, from where the solved parents
+//! put its head, at the input point its child should reach) and a twist about
+//! that direction taken from a second axis: the hip line for the pelvis, the
+//! shoulder line for the chest, the head markers for the neck, the bend
+//! plane's normal for arms and legs, and the hand-direction points (21, 22)
+//! for hands. A foot's rotation is measured whole from its heel, ankle and
+//! toe (the toe bone then bends towards the toe). Where a second axis is
+//! unreliable (a limb almost straight, so its bend plane is mostly noise) it
+//! is blended with the previous frame's axis, which keeps the twist steady;
+//! bones with no second axis of their own take the smallest swing from their
+//! parent.
 
 use glam::{Quat, Vec3};
 
