@@ -280,3 +280,21 @@ fn writers_report_errors_and_never_leave_partial_files() {
         .collect();
     assert_eq!(names.len(), 3, "{names:?}");
 }
+
+#[test]
+fn dataset_axes_become_right_handed_and_face_plus_z() {
+    // A frame mirrored in X like the dataset's, dancer turned away from +Z.
+    let mut frame = common::synthetic_motion(40, 25.0, 0.0).frames[39].map(|p| p.to_array());
+    for p in &mut frame {
+        p[0] = -p[0];
+    }
+    let motion = Motion::from_dataset(&[frame], 25.0).facing_plus_z();
+    let p = &motion.frames[0];
+    let left = p[WAIST_LEFT] - p[WAIST_RIGHT];
+    let forward = left.cross(Vec3::Y).normalize();
+    assert!(forward.abs_diff_eq(Vec3::Z, 1e-4), "faces {forward}");
+    // The toes point the way the dancer faces.
+    assert!((p[TOE_LEFT] - p[HEEL_LEFT]).z > 0.0);
+    let centre = (p[WAIST_LEFT] + p[WAIST_RIGHT]) * 0.5;
+    assert!(centre.x.abs() < 1e-4 && centre.z.abs() < 1e-4);
+}

@@ -19,7 +19,7 @@ use super::armature::{Landmarks, Transform, foot_frame, frame_from};
 use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, joint};
 
 /// Weight of the previous frame's twist axis for limbs and hands; the bend
-/// axis has weight sin(bend angle), so this takes over below about 15 degrees.
+/// axis has weight sin²(bend angle), so this takes over below 30 degrees.
 const LIMB_INERTIA: f32 = 0.25;
 
 /// Solves of each frame: the first with the root on the hips' midpoint, each
@@ -89,12 +89,18 @@ enum Rule {
     Follow,
 }
 
-/// Unit normal of the plane of a three-joint chain scaled by the sine of its
-/// bend angle (so almost straight chains give a short, unreliable vector).
+/// Unit normal of the plane of a three-joint chain scaled by the square of
+/// the sine of its bend angle, so that almost straight chains, whose plane is
+/// mostly noise, give a very short vector.
 fn bend(a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
     let (u, f) = (b - a, c - b);
     let n = u.length() * f.length();
-    if n > 0.0 { u.cross(f) / n } else { Vec3::ZERO }
+    if n > 0.0 {
+        let normal = u.cross(f) / n;
+        normal * normal.length()
+    } else {
+        Vec3::ZERO
+    }
 }
 
 /// Unit vector, or zero.
