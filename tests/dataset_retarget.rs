@@ -9,6 +9,37 @@ use dance2gltf::retarget::{
     Armature, JOINT_COUNT, Motion, armature::DANCER_HEIGHT, solve, solver::joint_errors,
 };
 
+/// Share of frames in which a thigh or an upper arm (waist-to-knee,
+/// shoulder-to-elbow) is more than 5 cm off its median length over the dance.
+fn stray_share(motion: &Motion) -> f32 {
+    use dance2gltf::retarget::joint::*;
+    let pairs = [
+        (WAIST_LEFT, KNEE_LEFT),
+        (WAIST_RIGHT, KNEE_RIGHT),
+        (SHOULDER_LEFT, ELBOW_LEFT),
+        (SHOULDER_RIGHT, ELBOW_RIGHT),
+    ];
+    let medians: Vec<f32> = pairs
+        .iter()
+        .map(|&(a, b)| {
+            let mut v: Vec<f32> = motion.frames.iter().map(|f| f[a].distance(f[b])).collect();
+            v.sort_by(f32::total_cmp);
+            v[v.len() / 2]
+        })
+        .collect();
+    let stray = motion
+        .frames
+        .iter()
+        .filter(|f| {
+            pairs
+                .iter()
+                .zip(&medians)
+                .any(|(&(a, b), m)| (f[a].distance(f[b]) - m).abs() > 5.0)
+        })
+        .count();
+    stray as f32 / motion.frames.len() as f32
+}
+
 #[test]
 fn dataset_dances_are_reproduced_within_tolerance() {
     let dir = common::dataset_dir();
@@ -44,7 +75,11 @@ fn dataset_dances_are_reproduced_within_tolerance() {
         let errors = joint_errors(&armature, &clip, &input);
         let mut all: Vec<f32> = errors.iter().flatten().copied().collect();
         let (mean, p95, _) = common::stats(&mut all);
-        println!("{name:<12} {:>7} {mean:>9.2} {p95:>8.2}", errors.len());
+        println!(
+            "{name:<12} {:>7} {mean:>9.2} {p95:>8.2} {:>8.1}",
+            errors.len(),
+            100.0 * stray_share(&input)
+        );
         for e in &errors {
             per_frame.push(e.iter().sum::<f32>() / JOINT_COUNT as f32);
             for (j, v) in e.iter().enumerate() {
