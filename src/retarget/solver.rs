@@ -26,6 +26,10 @@ const LIMB_INERTIA: f32 = 0.25;
 /// further one with the root moved by the mean offset of the joints.
 const PASSES: usize = 4;
 
+/// How far an elbow or knee moves from its captured place towards where the
+/// wrist or ankle would be reached exactly.
+const REACH: f32 = 0.3;
+
 /// One frame of animation: the root's position and each bone's rotation
 /// relative to its parent (the root's: relative to the world).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -229,6 +233,43 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
     Ok(clip)
 }
 
+/// For the first bone of an arm or a leg, the input point its chain ends at
+/// (wrist, ankle) and the chain's second bone.
+fn two_bone(bone: Bone) -> Option<(usize, Bone)> {
+    use joint::*;
+    Some(match bone {
+        Bone::LeftArm => (WRIST_LEFT, Bone::LeftForeArm),
+        Bone::RightArm => (WRIST_RIGHT, Bone::RightForeArm),
+        Bone::LeftUpLeg => (ANKLE_LEFT, Bone::LeftLeg),
+        Bone::RightUpLeg => (ANKLE_RIGHT, Bone::RightLeg),
+        _ => return None,
+    })
+}
+
+/// Where the middle joint (elbow, knee) of a two-bone chain from `start`
+/// with bone lengths `l1`, `l2` is aimed: part of the way ([`REACH`]) from
+/// the captured middle joint `mid` to the place, bent towards `mid`, from
+/// which the chain's end lands on `end` (or, out of reach, the chain points
+/// straight at it).
+fn reach(start: Vec3, mid: Vec3, end: Vec3, l1: f32, l2: f32) -> Vec3 {
+    let to_end = end - start;
+    let d = to_end.length();
+    if d <= (l1 - l2).abs() || d < 1e-6 {
+        return mid;
+    }
+    let u = to_end / d;
+    let reached = if d >= l1 + l2 {
+        start + u * l1
+    } else {
+        let Some(v) = (mid - start).reject_from_normalized(u).try_normalize() else {
+            return mid;
+        };
+        let cos = ((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d)).clamp(-1.0, 1.0);
+        start + (u * cos + v * (1.0 - cos * cos).sqrt()) * l1
+    };
+    mid.lerp(reached, REACH)
+}
+
 /// Local rotations from world ones.
 fn to_local(world: &[Quat; BONE_COUNT]) -> [Quat; BONE_COUNT] {
     std::array::from_fn(|i| match Bone::ALL[i].parent() {
@@ -270,6 +311,16 @@ fn solve_frame(
             Rule::Fixed(q) => q,
             Rule::Swing { tail } => swing(tail - head[i]),
             Rule::Frame { tail, x, inertia } => {
+                let tail = match two_bone(bone) {
+                    Some((end, child)) => reach(
+                        head[i],
+                        tail,
+                        points[end],
+                        armature.lengths[i] / armature.scale,
+                        armature.lengths[child.index()] / armature.scale,
+                    ),
+                    None => tail,
+                };
                 let y = tail - head[i];
                 let before = previous.map_or(carried, |w| w[i]) * Vec3::X;
                 match frame_from(y, x.reject_from_normalized(unit(y)) + before * inertia) {
