@@ -112,7 +112,7 @@ fn dataset_dances_are_reproduced_within_tolerance() {
     // 5 cm (docs/export.md explains why); this bound guards against it
     // getting worse.
     assert!(
-        p95 < 6.0,
-        "95th percentile over all joints and frames {p95:.2} cm >= 6 cm"
+        p95 < 5.6,
+        "95th percentile over all joints and frames {p95:.2} cm >= 5.6 cm"
     );
 }
