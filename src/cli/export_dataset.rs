@@ -2,7 +2,6 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use serde::Serialize;
 
 use crate::export::{self, Metadata, resample::FRAME_RATES};
@@ -64,7 +63,8 @@ pub fn write_joints_json(path: &Path, armature: &Armature, clip: &Clip) -> anyho
         frames,
     };
     let json = serde_json::to_vec(&doc)?;
-    std::fs::write(path, json).with_context(|| format!("writing {}", path.display()))
+    export::write_atomically(path, &json)?;
+    Ok(())
 }
 
 /// Runs the subcommand.

@@ -17,7 +17,7 @@ use json::validation::{Checked::Valid, USize64};
 use crate::retarget::mannequin::Mesh;
 use crate::retarget::{Armature, BONE_COUNT, Bone, Clip};
 
-use super::{ExportError, Metadata, check, write_atomically};
+use super::{ExportError, Metadata, check, write_all_atomically, write_atomically};
 
 /// Name of the node holding the mannequin mesh.
 pub const MESH_NODE: &str = "Mannequin";
@@ -67,8 +67,7 @@ pub fn write_gltf(
     let json = root
         .to_vec_pretty()
         .map_err(|e| ExportError::Gltf(e.to_string()))?;
-    write_atomically(&bin_path, &bin)?;
-    write_atomically(path, &json)
+    write_all_atomically(&[(&bin_path, &bin), (path, &json)])
 }
 
 /// Accumulates the binary buffer and the views and accessors into it.

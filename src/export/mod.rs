@@ -110,7 +110,29 @@ fn check(clip: &Clip) -> Result<(), ExportError> {
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it to
 /// `path`.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+    write_all_atomically(&[(path, bytes)])
+}
+
+/// Writes several files: each to a temporary file beside it first, and only
+/// when all of them are written, renames them into place, so that an error
+/// while writing leaves every target as it was.
+pub(crate) fn write_all_atomically(files: &[(&Path, &[u8])]) -> Result<(), ExportError> {
+    let mut staged = Vec::with_capacity(files.len());
+    for (path, bytes) in files {
+        staged.push((*path, stage(path, bytes)?));
+    }
+    for (path, tmp) in staged {
+        tmp.persist(path).map_err(|e| ExportError::Io {
+            path: path.to_path_buf(),
+            source: e.error,
+        })?;
+    }
+    Ok(())
+}
+
+/// A temporary file in `path`'s folder holding `bytes`.
+fn stage(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile, ExportError> {
     let io = |source| ExportError::Io {
         path: path.to_path_buf(),
         source,
@@ -132,6 +154,5 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
         tmp.as_file().set_permissions(mode).map_err(io)?;
     }
     tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    Ok(tmp)
 }
