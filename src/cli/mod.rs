@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod dataset;
 mod export_dataset;
 mod features;
 
@@ -19,6 +20,8 @@ struct Cli {
 enum Command {
     /// Write a song's acoustic features and temporal indexes to .npy or .csv.
     Features(features::Args),
+    /// Summarise the dance dataset per style.
+    Dataset(dataset::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
 }
@@ -29,6 +32,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Features(args) => features::run(args),
+        Command::Dataset(args) => dataset::run(args),
         Command::ExportDataset(args) => export_dataset::run(args),
     };
     match result {

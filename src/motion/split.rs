@@ -7,6 +7,11 @@
 //! of the tangos: the dataset has a single tango sequence, and it trains.
 //! The result is fixed in [`VALIDATION`] so that every user of the data (and
 //! a dataset folder missing some sequences) sees the same split.
+//!
+//! The sequences of a style share material: 94% of the sampled waltz
+//! validation frames have a training frame within 0.1 cm rms per joint (13%
+//! for cha-cha, 12% for rumba), so waltz validation says little about
+//! generalisation; the tests measure this.
 
 use super::dataset::{Style, parse_name};
 
@@ -14,14 +19,14 @@ use super::dataset::{Style, parse_name};
 pub const VALIDATION_SHARE: f64 = 0.15;
 
 /// The validation sequences: `DANCE_W_6`, `DANCE_W_15`, `DANCE_W_24`,
-/// `DANCE_W_31`, `DANCE_R_5` and `DANCE_C_6`. Every other sequence trains.
+/// `DANCE_W_31`, `DANCE_C_6` and `DANCE_R_5`. Every other sequence trains.
 pub const VALIDATION: [&str; 6] = [
     "DANCE_W_6",
     "DANCE_W_15",
     "DANCE_W_24",
     "DANCE_W_31",
-    "DANCE_R_5",
     "DANCE_C_6",
+    "DANCE_R_5",
 ];
 
 /// The two parts of the split.
