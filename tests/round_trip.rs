@@ -298,3 +298,64 @@ fn dataset_axes_become_right_handed_and_face_plus_z() {
     let centre = (p[WAIST_LEFT] + p[WAIST_RIGHT]) * 0.5;
     assert!(centre.x.abs() < 1e-4 && centre.z.abs() < 1e-4);
 }
+
+#[test]
+fn bad_motions_are_errors_not_panics() {
+    use dance2gltf::retarget::RetargetError;
+    let good = common::synthetic_motion(10, 25.0, 0.0);
+    let empty = Motion {
+        frames: vec![],
+        fps: 25.0,
+    };
+    assert!(matches!(
+        Armature::fit(&empty, DANCER_HEIGHT),
+        Err(RetargetError::Empty)
+    ));
+    let slow = Motion {
+        fps: 0.0,
+        ..good.clone()
+    };
+    assert!(matches!(
+        Armature::fit(&slow, DANCER_HEIGHT),
+        Err(RetargetError::FrameRate(_))
+    ));
+    assert!(matches!(
+        Armature::fit(&good, -1.0),
+        Err(RetargetError::Height(_))
+    ));
+    let mut broken = good.clone();
+    broken.frames[3][KNEE_LEFT] = Vec3::NAN;
+    assert!(matches!(
+        Armature::fit(&broken, DANCER_HEIGHT),
+        Err(RetargetError::NotFinite {
+            frame: 3,
+            point: KNEE_LEFT
+        })
+    ));
+    let armature = Armature::fit(&good, DANCER_HEIGHT).unwrap();
+    assert!(matches!(
+        solve(&armature, &broken),
+        Err(RetargetError::NotFinite { .. })
+    ));
+    // Missing hand-direction points are allowed: the hands then swing only.
+    let mut no_hands = good.clone();
+    for f in &mut no_hands.frames {
+        f[HAND_DIRECTION_A] = Vec3::NAN;
+        f[HAND_DIRECTION_B] = Vec3::NAN;
+    }
+    let clip = solve(&armature, &no_hands).unwrap();
+    assert!(
+        clip.poses
+            .iter()
+            .all(|p| p.rotations.iter().all(|q| q.is_finite()))
+    );
+    // A motion where every point sits at the same place has no bones.
+    let flat = Motion {
+        frames: vec![[Vec3::ONE; 23]; 5],
+        fps: 25.0,
+    };
+    assert!(matches!(
+        Armature::fit(&flat, DANCER_HEIGHT),
+        Err(RetargetError::Degenerate(_))
+    ));
+}

@@ -405,6 +405,9 @@ impl Armature {
     /// T-pose stands `height` metres from its lowest foot point to the top of
     /// its head.
     pub fn fit(motion: &Motion, height: f32) -> Result<Armature, RetargetError> {
+        if !(height.is_finite() && height > 0.0) {
+            return Err(RetargetError::Height(height));
+        }
         motion.validate()?;
         let p = Proportions::of(motion)?;
         use Bone::*;

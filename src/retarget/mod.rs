@@ -124,6 +124,9 @@ pub enum RetargetError {
         /// Point index.
         point: usize,
     },
+    /// The wanted standing height is not a positive number of metres.
+    #[error("invalid standing height {0} m")]
+    Height(f32),
     /// A bone has no usable length in any frame.
     #[error("bone {0} has zero length in every frame")]
     Degenerate(&'static str),
