@@ -359,3 +359,24 @@ fn bad_motions_are_errors_not_panics() {
         Err(RetargetError::Degenerate(_))
     ));
 }
+
+#[test]
+fn hands_line_up_with_their_forearms() {
+    // In the synthetic dance the hand only bends up to 0.3 rad against the
+    // forearm, while its direction point is a quarter turn from the elbow's
+    // bend axis: the fitted turn must take that quarter turn out.
+    let (_, armature, clip) = solved(300, 0.0);
+    for bone in [Bone::LeftHand, Bone::RightHand] {
+        let rest = armature.rest_local[bone.index()];
+        let worst = clip
+            .poses
+            .iter()
+            .map(|p| p.rotations[bone.index()].angle_between(rest).to_degrees())
+            .fold(0.0f32, f32::max);
+        println!(
+            "{}: largest turn from rest against the forearm {worst:.1} degrees",
+            bone.name()
+        );
+        assert!(worst < 20.0, "{} twisted {worst} degrees", bone.name());
+    }
+}

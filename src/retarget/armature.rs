@@ -194,6 +194,11 @@ pub struct Armature {
     /// frame the solver measures from heel, ankle and toe (see
     /// [`foot_frame`]).
     pub foot_pitch: [Quat; 2],
+    /// Per side (left, right), the Hand bone's turn about its own +Y relative
+    /// to the frame the solver measures from the hand-direction point: the
+    /// typical twist between that frame and the forearm's, taken out so that
+    /// a relaxed hand lines up with its forearm.
+    pub hand_turn: [Quat; 2],
     /// Metres of armature per centimetre of input motion.
     pub scale: f32,
 }
@@ -214,6 +219,7 @@ struct Proportions {
     shin: [f32; 2],
     foot: [f32; 2],
     foot_pitch: [Quat; 2],
+    hand_turn: [Quat; 2],
     toe: [f32; 2],
     heel: [Vec3; 2],
 }
@@ -293,6 +299,59 @@ fn median_local(
         median(local.iter().map(a).collect()).ok_or(RetargetError::Degenerate(name))
     };
     Ok(Vec3::new(axis(|v| v.x)?, axis(|v| v.y)?, axis(|v| v.z)?))
+}
+
+/// The typical twist of a hand (0 left, 1 right) against its forearm: the
+/// circular mean, over frames where the elbow is clearly bent, of the angle
+/// about the hand's axis from the forearm's bend axis (carried onto the hand
+/// by the smallest swing) to the hand-direction point; as the turn that takes
+/// it out. No turn when no frame qualifies.
+fn hand_turn(motion: &Motion, side: usize) -> Quat {
+    use joint::*;
+    let [shoulder, elbow, wrist, hand, dir] = [
+        [
+            SHOULDER_LEFT,
+            ELBOW_LEFT,
+            WRIST_LEFT,
+            HAND_LEFT,
+            HAND_DIRECTION_B,
+        ],
+        [
+            SHOULDER_RIGHT,
+            ELBOW_RIGHT,
+            WRIST_RIGHT,
+            HAND_RIGHT,
+            HAND_DIRECTION_A,
+        ],
+    ][side];
+    let (mut sin, mut cos) = (0.0f64, 0.0f64);
+    for p in &motion.frames {
+        let (upper, fore) = (p[elbow] - p[shoulder], p[wrist] - p[elbow]);
+        let normal = upper.cross(fore);
+        let (Some(fore_y), Some(hand_y)) =
+            (fore.try_normalize(), (p[hand] - p[wrist]).try_normalize())
+        else {
+            continue;
+        };
+        if !p[dir].is_finite() || normal.length() < 0.3 * upper.length() * fore.length() {
+            continue;
+        }
+        let carried = Quat::from_rotation_arc(fore_y, hand_y) * normal.normalize();
+        let (Some(from), Some(to)) = (
+            carried.reject_from_normalized(hand_y).try_normalize(),
+            (p[dir] - p[hand])
+                .reject_from_normalized(hand_y)
+                .try_normalize(),
+        ) else {
+            continue;
+        };
+        sin += f64::from(hand_y.dot(from.cross(to)));
+        cos += f64::from(from.dot(to));
+    }
+    if sin == 0.0 && cos == 0.0 {
+        return Quat::IDENTITY;
+    }
+    Quat::from_rotation_y(-(sin.atan2(cos) as f32))
 }
 
 impl Proportions {
@@ -395,6 +454,7 @@ impl Proportions {
             heel: [heel(0)?, heel(1)?],
             foot,
             foot_pitch,
+            hand_turn: [hand_turn(motion, 0), hand_turn(motion, 1)],
         })
     }
 }
@@ -499,6 +559,7 @@ impl Armature {
             lengths,
             markers,
             foot_pitch: p.foot_pitch,
+            hand_turn: p.hand_turn,
             scale: 1.0,
         };
         // Stand the T-pose on y = 0, then scale it to the wanted height.

@@ -82,8 +82,14 @@ impl Clip {
 /// along a chain.
 enum Rule {
     /// A full frame: +Y towards `tail`, local X from `x` made perpendicular to
-    /// it, blended with the previous frame's X with weight `inertia`.
-    Frame { tail: Vec3, x: Vec3, inertia: f32 },
+    /// it, blended with the previous frame's X with weight `inertia`; the
+    /// bone's rotation is that frame turned by `turn` about its own +Y.
+    Frame {
+        tail: Vec3,
+        x: Vec3,
+        inertia: f32,
+        turn: Quat,
+    },
     /// +Y towards `tail` by the smallest rotation from where the parent
     /// carries it.
     Swing { tail: Vec3 },
@@ -117,7 +123,7 @@ fn hand_axis(p: &[Vec3; POINT_COUNT], hand: usize, dir: usize) -> Option<Vec3> {
     p[dir].is_finite().then(|| unit(p[dir] - p[hand]))
 }
 
-fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, foot_pitch: &[Quat; 2]) -> Rule {
+fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, armature: &Armature) -> Rule {
     use Bone::*;
     use joint::*;
     let hips = unit(p[WAIST_LEFT] - p[WAIST_RIGHT]);
@@ -126,18 +132,25 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, foot_pitch: &[Quat; 
         tail,
         x,
         inertia: 0.0,
+        turn: Quat::IDENTITY,
     };
     let steady = |tail, x| Rule::Frame {
         tail,
         x,
         inertia: LIMB_INERTIA,
+        turn: Quat::IDENTITY,
     };
-    let hand = |tail: Vec3, x: Option<Vec3>| match x {
-        Some(x) => steady(tail, x),
+    let hand = |tail: Vec3, x: Option<Vec3>, side: usize| match x {
+        Some(x) => Rule::Frame {
+            tail,
+            x,
+            inertia: LIMB_INERTIA,
+            turn: armature.hand_turn[side],
+        },
         None => Rule::Swing { tail },
     };
     let foot = |side: usize, toe: usize| match foot_frame(p, side) {
-        Some(m) => Rule::Fixed((Quat::from_mat3(&m) * foot_pitch[side]).normalize()),
+        Some(m) => Rule::Fixed((Quat::from_mat3(&m) * armature.foot_pitch[side]).normalize()),
         None => Rule::Swing { tail: p[toe] },
     };
     match bone {
@@ -164,7 +177,7 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, foot_pitch: &[Quat; 
             p[WRIST_LEFT],
             bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
         ),
-        LeftHand => hand(p[HAND_LEFT], hand_axis(p, HAND_LEFT, HAND_DIRECTION_B)),
+        LeftHand => hand(p[HAND_LEFT], hand_axis(p, HAND_LEFT, HAND_DIRECTION_B), 0),
         RightArm => steady(
             p[ELBOW_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
@@ -173,7 +186,7 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, foot_pitch: &[Quat; 
             p[WRIST_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
         ),
-        RightHand => hand(p[HAND_RIGHT], hand_axis(p, HAND_RIGHT, HAND_DIRECTION_A)),
+        RightHand => hand(p[HAND_RIGHT], hand_axis(p, HAND_RIGHT, HAND_DIRECTION_A), 1),
         LeftUpLeg => steady(
             p[KNEE_LEFT],
             bend(p[WAIST_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),
@@ -306,11 +319,16 @@ fn solve_frame(
                 None => carried,
             }
         };
-        world[i] = match rule(bone, points, landmarks, &armature.foot_pitch) {
+        world[i] = match rule(bone, points, landmarks, armature) {
             Rule::Follow => carried,
             Rule::Fixed(q) => q,
             Rule::Swing { tail } => swing(tail - head[i]),
-            Rule::Frame { tail, x, inertia } => {
+            Rule::Frame {
+                tail,
+                x,
+                inertia,
+                turn,
+            } => {
                 let tail = match two_bone(bone) {
                     Some((end, child)) => reach(
                         head[i],
@@ -322,9 +340,9 @@ fn solve_frame(
                     None => tail,
                 };
                 let y = tail - head[i];
-                let before = previous.map_or(carried, |w| w[i]) * Vec3::X;
+                let before = previous.map_or(carried, |w| w[i]) * turn.inverse() * Vec3::X;
                 match frame_from(y, x.reject_from_normalized(unit(y)) + before * inertia) {
-                    Some(m) => Quat::from_mat3(&m).normalize(),
+                    Some(m) => (Quat::from_mat3(&m) * turn).normalize(),
                     None => swing(y),
                 }
             }
