@@ -6,6 +6,9 @@
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
 //! - [`motion`]: the dance dataset, motion features and root motion;
+//! - [`retarget`]: world joint positions to an animated armature (solver,
+//!   rest pose, skinned mannequin);
+//! - [`export`]: the armature's animation to glTF 2.0 and BVH files;
 //! - [`output`]: writing result files all or nothing;
 //! - [`cli`]: the `dance2gltf` command line.
 
@@ -13,6 +16,8 @@
 
 pub mod audio;
 pub mod cli;
+pub mod export;
 pub mod features;
 pub mod motion;
 pub mod output;
+pub mod retarget;

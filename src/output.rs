@@ -1,6 +1,11 @@
 //! Writing output files safely: all or nothing.
+//!
+//! Every file goes to a temporary file in its target's folder first and is
+//! renamed into place only once it (and every file written with it) is
+//! complete, so an error never leaves a half-written file or clobbers an
+//! existing one.
 
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// A file that could not be written.
@@ -14,19 +19,36 @@ pub struct OutputError {
     pub source: std::io::Error,
 }
 
-/// Writes `path` through `fill` into a temporary file in the same directory,
-/// then renames it into place. On any error the temporary file is removed
-/// and an existing file at `path` is left untouched.
-pub fn write_atomically(
-    path: &Path,
-    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), OutputError> {
+/// Writes `bytes` to `path` through a temporary file beside it.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_all_atomically(&[(path, bytes)])
+}
+
+/// Writes several files that belong together (a .gltf and its .bin): each
+/// to a temporary file beside it first, and only when all of them are
+/// written, renames them into place.
+pub fn write_all_atomically(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
+    let mut staged = Vec::with_capacity(files.len());
+    for (path, bytes) in files {
+        staged.push((*path, stage(path, bytes)?));
+    }
+    for (path, tmp) in staged {
+        tmp.persist(path).map_err(|e| OutputError {
+            path: path.to_path_buf(),
+            source: e.error,
+        })?;
+    }
+    Ok(())
+}
+
+/// A temporary file in `path`'s folder holding `bytes`, flushed to disk.
+fn stage(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile, OutputError> {
     let err = |source| OutputError {
         path: path.to_path_buf(),
         source,
     };
     let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
+        Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
     let mut tmp = tempfile::Builder::new()
@@ -34,11 +56,14 @@ pub fn write_atomically(
         .suffix(".part")
         .tempfile_in(dir)
         .map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    #[cfg(unix)]
     {
-        let mut w = BufWriter::new(tmp.as_file_mut());
-        fill(&mut w).map_err(err)?;
-        w.flush().map_err(err)?;
+        // Temporary files are private; the output is an ordinary file.
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::Permissions::from_mode(0o644);
+        tmp.as_file().set_permissions(mode).map_err(err)?;
     }
-    tmp.persist(path).map_err(|e| err(e.error))?;
-    Ok(())
+    tmp.as_file().sync_all().map_err(err)?;
+    Ok(tmp)
 }

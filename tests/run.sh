@@ -1,20 +1,18 @@
 #!/usr/bin/env bash
-# Runs the whole test suite. Installs what the tests compare against first
-# (idempotent: a second run reuses it):
-#   - a Python venv with librosa 0.11, the reference for the music features.
-# Tools go to $DANCE2GLTF_TOOLS (default ~/.cache/dance2gltf). The dataset is
-# read from $DANCE2GLTF_DATA (default ../shared/dataset beside the repository).
+# Runs the whole test suite: the Rust tests, then the Blender tests.
+#
+# Installs what the tests compare against first (idempotent: a second run
+# reuses it), into $DANCE2GLTF_TOOLS (default ~/.cache/dance2gltf):
+#   - librosa 0.11 in a venv: the reference for the music features;
+#   - the Khronos glTF-Validator from npm: checks every glTF file we write;
+#   - pip's bpy 5.0.1 with pytest in a CPython 3.11 venv: Blender's importers.
+# The dataset is read from $DANCE2GLTF_DATA (default ../shared/dataset beside
+# the repository).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools="${DANCE2GLTF_TOOLS:-$HOME/.cache/dance2gltf}"
-mkdir -p "$tools"
-
-venv="$tools/venv"
-if ! "$venv/bin/python" -c "import librosa" 2>/dev/null; then
-    python3 -m venv "$venv"
-    "$venv/bin/pip" install --quiet --upgrade pip
-    "$venv/bin/pip" install --quiet -r tests/requirements.txt
-fi
-export DANCE2GLTF_PYTHON="$venv/bin/python"
+eval "$(bash tests/setup/librosa.sh)"
+eval "$(bash tests/setup/gltf_validator.sh)"
+eval "$(bash tests/setup/blender.sh)"
 
 cargo test --release
+"$DANCE2GLTF_BLENDER_PYTHON" -m pytest -p no:cacheprovider tests/blender

@@ -102,24 +102,29 @@ pub fn write_wav(
     sample_rate: u32,
     channels: u16,
 ) -> Result<(), OutputError> {
-    write_atomically(path, |w| {
-        let spec = hound::WavSpec {
-            channels,
-            sample_rate,
-            bits_per_sample: 16,
-            sample_format: hound::SampleFormat::Int,
-        };
-        let mut bytes = std::io::Cursor::new(Vec::new());
-        {
-            let mut wav = hound::WavWriter::new(&mut bytes, spec).map_err(std::io::Error::other)?;
-            for &s in samples {
-                let v = (s.clamp(-1.0, 1.0) * 32767.0).round() as i16;
-                for _ in 0..channels {
-                    wav.write_sample(v).map_err(std::io::Error::other)?;
-                }
+    let spec = hound::WavSpec {
+        channels,
+        sample_rate,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    {
+        let mut wav = hound::WavWriter::new(&mut bytes, spec).map_err(|e| wav_error(path, e))?;
+        for &s in samples {
+            let v = (s.clamp(-1.0, 1.0) * 32767.0).round() as i16;
+            for _ in 0..channels {
+                wav.write_sample(v).map_err(|e| wav_error(path, e))?;
             }
-            wav.finalize().map_err(std::io::Error::other)?;
         }
-        w.write_all(&bytes.into_inner())
-    })
+        wav.finalize().map_err(|e| wav_error(path, e))?;
+    }
+    write_atomically(path, &bytes.into_inner())
+}
+
+fn wav_error(path: &Path, e: hound::Error) -> OutputError {
+    OutputError {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    }
 }

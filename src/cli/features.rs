@@ -1,6 +1,6 @@
 //! `dance2gltf features SONG [-o OUT.npy|OUT.csv] [--full]`.
 
-use std::io::Write;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -35,10 +35,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let width = if args.full { Width::Full } else { Width::Paper };
     let (table, names) = analysis.table(width);
     if let (Some(out), Some(format)) = (&args.out, format) {
-        output::write_atomically(out, |w| match format {
-            Format::Npy => write_npy(w, &table),
-            Format::Csv => write_csv(w, &table, &names),
-        })?;
+        let mut bytes = Vec::new();
+        match format {
+            Format::Npy => write_npy(&mut bytes, &table),
+            Format::Csv => write_csv(&mut bytes, &table, &names),
+        }
+        .with_context(|| format!("cannot encode {}", out.display()))?;
+        output::write_atomically(out, &bytes)?;
     }
     let tempo = if analysis.beats.is_empty() {
         "none (no beats found)".to_string()
@@ -85,7 +88,7 @@ impl Format {
     }
 }
 
-fn write_npy(w: &mut dyn Write, table: &Matrix) -> std::io::Result<()> {
+fn write_npy(w: &mut Vec<u8>, table: &Matrix) -> std::io::Result<()> {
     use npyz::WriterBuilder;
     let shape = [table.rows() as u64, table.cols() as u64];
     let mut writer = npyz::WriteOptions::<f32>::new()
@@ -97,7 +100,7 @@ fn write_npy(w: &mut dyn Write, table: &Matrix) -> std::io::Result<()> {
     writer.finish()
 }
 
-fn write_csv(w: &mut dyn Write, table: &Matrix, names: &[String]) -> std::io::Result<()> {
+fn write_csv(w: &mut Vec<u8>, table: &Matrix, names: &[String]) -> std::io::Result<()> {
     writeln!(w, "{}", names.join(","))?;
     for row in table.iter_rows() {
         let cells: Vec<String> = row.iter().map(|v| v.to_string()).collect();

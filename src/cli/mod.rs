@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod dataset;
 mod demo_song;
+mod export_dataset;
 mod features;
 
 /// Give it a song, get a dance.
@@ -24,6 +25,8 @@ enum Command {
     DemoSong(demo_song::Args),
     /// Summarise the dance dataset per style.
     Dataset(dataset::Args),
+    /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
+    ExportDataset(export_dataset::Args),
 }
 
 /// Parses the command line, runs the subcommand and turns any error into one
@@ -34,6 +37,7 @@ pub fn main() -> ExitCode {
         Command::Features(args) => features::run(args),
         Command::DemoSong(args) => demo_song::run(args),
         Command::Dataset(args) => dataset::run(args),
+        Command::ExportDataset(args) => export_dataset::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,21 +1,27 @@
 //! Helpers shared by the integration tests: where the dataset is, running
-//! the librosa reference script, reading .npy files, generated songs.
+//! the librosa reference script, reading .npy files, generated songs, and
+//! (in [`dance`]) synthetic dances and readers for our glTF and BVH files.
 #![allow(dead_code)]
+
+mod dance;
+pub use dance::*;
 
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The dataset folder: `DANCE2GLTF_DATA`, else `../shared/dataset` beside
-/// the repository. Panics with a clear message when it is missing, because
-/// these tests need it.
+/// The dataset folder for tests: $DANCE2GLTF_DATA, else the shared dataset
+/// beside the repository. Fails when it is missing.
 pub fn dataset_dir() -> PathBuf {
-    let dir = std::env::var_os("DANCE2GLTF_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/dataset"));
+    let dir = dance2gltf::motion::dataset_dir(None);
+    let dir = if dir.is_relative() {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(dir)
+    } else {
+        dir
+    };
     assert!(
-        dir.join("DANCE_C_2").is_dir(),
-        "the dataset is missing at {}: set DANCE2GLTF_DATA to the folder holding DANCE_*",
+        dir.join("DANCE_W_1").is_dir(),
+        "dataset not found at {}: set DANCE2GLTF_DATA to the dataset folder",
         dir.display()
     );
     dir

@@ -1,0 +1,133 @@
+//! Retargeting: world joint positions per frame in, an animated armature out.
+//!
+//! - [`armature`]: the humanoid skeleton (Mixamo bone names), its T-pose rest
+//!   pose fitted to a motion's median proportions, and forward kinematics;
+//! - [`solver`]: per frame, the root translation and every bone's rotation;
+//! - [`mannequin`]: a skinned low-poly body bound to the armature.
+//!
+//! The input is plain joint positions ([`Motion`]), so the dataset's dances
+//! and generated ones go through the same stage.
+
+pub mod armature;
+pub mod mannequin;
+pub mod solver;
+
+use glam::Vec3;
+
+pub use armature::{Armature, BONE_COUNT, Bone};
+pub use solver::{Clip, Pose, solve};
+
+/// Number of points per frame of a [`Motion`]: the dataset's 21 joints plus the
+/// two hand-direction points.
+pub const POINT_COUNT: usize = joint::POINTS;
+
+/// Number of body joints (points 0..=20) the armature reproduces.
+pub const JOINT_COUNT: usize = joint::JOINTS;
+
+/// Indices of the points of one frame, in the dataset's order.
+pub use crate::motion::joints as joint;
+
+/// A dance as joint positions: per frame the 23 points in the dataset's order,
+/// in centimetres, +Y up, at `fps` frames per second.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motion {
+    /// Points per frame.
+    pub frames: Vec<[Vec3; POINT_COUNT]>,
+    /// Frames per second.
+    pub fps: f32,
+}
+
+impl Motion {
+    /// Checks that the motion has frames, a positive frame rate and finite body
+    /// joints (the hand-direction points may be missing, as NaN).
+    pub fn validate(&self) -> Result<(), RetargetError> {
+        if self.frames.is_empty() {
+            return Err(RetargetError::Empty);
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0) {
+            return Err(RetargetError::FrameRate(self.fps));
+        }
+        for (frame, points) in self.frames.iter().enumerate() {
+            if let Some(point) = points[..JOINT_COUNT].iter().position(|p| !p.is_finite()) {
+                return Err(RetargetError::NotFinite { frame, point });
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds a motion from plain arrays (as the dataset loader gives them).
+    pub fn from_arrays(frames: &[[[f32; 3]; POINT_COUNT]], fps: f32) -> Motion {
+        let frames = frames
+            .iter()
+            .map(|f| std::array::from_fn(|i| Vec3::from_array(f[i])))
+            .collect();
+        Motion { frames, fps }
+    }
+
+    /// Builds a motion from the dataset's points. The dataset's axes, taken
+    /// with its left and right labels, are left-handed (heel to toe points
+    /// along left x up, not along up x left); negating X makes them the
+    /// right-handed axes of glTF and BVH without swapping any labels.
+    pub fn from_dataset(frames: &[[[f32; 3]; POINT_COUNT]], fps: f32) -> Motion {
+        let mut motion = Motion::from_arrays(frames, fps);
+        for f in &mut motion.frames {
+            for p in f.iter_mut() {
+                p.x = -p.x;
+            }
+        }
+        motion
+    }
+
+    /// Rotates the motion about +Y and shifts it on the floor so that in its
+    /// first frame the dancer's pelvis is above the origin and faces +Z.
+    pub fn facing_plus_z(&self) -> Motion {
+        let Some(first) = self.frames.first() else {
+            return self.clone();
+        };
+        let centre = (first[joint::WAIST_LEFT] + first[joint::WAIST_RIGHT]) * 0.5;
+        let left = first[joint::WAIST_LEFT] - first[joint::WAIST_RIGHT];
+        // Forward = left x up, flattened on the floor.
+        let facing = left.cross(Vec3::Y).with_y(0.0);
+        let yaw = if facing.length_squared() > 1e-12 {
+            facing.x.atan2(facing.z)
+        } else {
+            0.0
+        };
+        let turn = glam::Quat::from_rotation_y(-yaw);
+        let shift = Vec3::new(centre.x, 0.0, centre.z);
+        let frames = self
+            .frames
+            .iter()
+            .map(|f| std::array::from_fn(|i| turn * (f[i] - shift)))
+            .collect();
+        Motion {
+            frames,
+            fps: self.fps,
+        }
+    }
+}
+
+/// What can go wrong while retargeting.
+#[derive(Debug, thiserror::Error)]
+pub enum RetargetError {
+    /// The motion has no frames.
+    #[error("the motion has no frames")]
+    Empty,
+    /// The frame rate is not a positive number.
+    #[error("invalid frame rate {0}")]
+    FrameRate(f32),
+    /// A point is not a finite number.
+    #[error("frame {frame}, point {point}: not a finite position")]
+    NotFinite {
+        /// Frame index.
+        frame: usize,
+        /// Point index.
+        point: usize,
+    },
+    /// The wanted standing height is not a positive number of metres.
+    #[error("invalid standing height {0} m")]
+    Height(f32),
+    /// A bone has no usable length in any frame.
+    #[error("bone {0} has zero length in every frame")]
+    Degenerate(&'static str),
+}
