@@ -1,7 +1,7 @@
 //! Synthetic dances, a glTF reader that evaluates the animation, a small BVH
 //! parser, statistics.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use dance2gltf::retarget::{Motion, POINT_COUNT, joint::*};
 use glam::{Mat3, Quat, Vec3};

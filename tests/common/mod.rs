@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 mod dance;
+#[allow(unused_imports)]
 pub use dance::*;
 
 use std::hash::{Hash, Hasher};
