@@ -3,10 +3,11 @@
 //! librosa computes the CQT one octave at a time, from the top, halving the
 //! sample rate as it goes down. Its hop of 882 samples is only divisible by
 //! two once, so six of its seven octaves run at 11,025 Hz with FFTs of up to
-//! 32,768 points. Here every octave gets its own rate, 22,050 / 2^i Hz, so
-//! every octave's kernels fit an FFT of 1024 points; frame `t` of octave `i`
-//! is centred on sample `round(t * 882 / 2^i)` of that octave's signal. The
-//! kernels, their normalisation and sparsity are librosa's.
+//! 32,768 points. Here octave `i` (0 the top) runs at its own rate,
+//! 22,050 / 2^(i+1) Hz, just above twice its highest bin (4.1 kHz / 2^i), so
+//! every octave's kernels fit an FFT of 512 points; frame `t` of octave `i`
+//! is centred on sample `round(t * 882 / 2^(i+1))` of that octave's signal.
+//! The kernels, their normalisation and sparsity are librosa's.
 
 use rayon::prelude::*;
 use realfft::num_complex::Complex;
@@ -14,7 +15,7 @@ use rustfft::FftPlanner;
 
 use super::stft::{FrameFft, hann_periodic};
 use super::{HOP, Matrix, frame_count};
-use crate::audio::{SAMPLE_RATE, StreamResampler};
+use crate::audio::SAMPLE_RATE;
 
 /// Bins per octave (`bins_per_octave` of `chroma_cqt`).
 pub const BINS_PER_OCTAVE: usize = 36;
@@ -130,9 +131,9 @@ pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
     let n_bins = BINS_PER_OCTAVE * N_OCTAVES;
     let mut out = Matrix::zeros(frames, n_bins);
     let q = quality();
-    let mut lowered: Option<Vec<f32>> = None;
+    let mut signal = halve(samples);
     for octave in 0..N_OCTAVES {
-        let factor = 1usize << octave;
+        let factor = 2usize << octave;
         let sr = f64::from(SAMPLE_RATE) / factor as f64;
         let top = n_bins - BINS_PER_OCTAVE * octave;
         let bins = top - BINS_PER_OCTAVE..top;
@@ -141,7 +142,6 @@ pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
             .clone()
             .map(|k| (1.0 / (q * f64::from(SAMPLE_RATE) / bin_frequency(k, tuning)).sqrt()) as f32)
             .collect();
-        let signal = lowered.as_deref().unwrap_or(samples);
         let rows_per_task = frames.div_ceil(rayon::current_num_threads()).max(1);
         out.as_mut_slice()
             .par_chunks_mut(rows_per_task * n_bins)
@@ -151,7 +151,7 @@ pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
                 for (i, row) in rows.chunks_exact_mut(n_bins).enumerate() {
                     let t = task * rows_per_task + i;
                     let centre = ((t * HOP) as f64 / factor as f64).round() as usize;
-                    let spectrum = fft.centred(signal, centre, None);
+                    let spectrum = fft.centred(&signal, centre, None);
                     for ((o, kernel), norm) in
                         row[bins.clone()].iter_mut().zip(&kernels.rows).zip(&norms)
                     {
@@ -161,21 +161,80 @@ pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
                 }
             });
         if octave + 1 < N_OCTAVES {
-            lowered = Some(halve(signal));
+            signal = halve(&signal);
         }
     }
     out
 }
 
-/// Halves the sample rate with rubato's FFT resampler and scales by
-/// `sqrt(2)` to keep the energy, as librosa's `resample(scale=True)` does.
+/// Taps on each side of the centre of the half-band filter used to halve
+/// the rate between octaves.
+const HALF_TAPS: usize = 23;
+
+/// A half-band low-pass for 2:1 decimation: a sinc cut off at a quarter of
+/// the rate under a Blackman window, `2 * HALF_TAPS + 1` taps, unit gain at
+/// 0 Hz. Every other tap but the centre is zero. It passes what the next
+/// octave's kernels use (below 0.19 of the input rate) and stops what would
+/// alias onto it (above 0.31) by about 75 dB.
+///
+/// The signal is halved once before the top octave and once more before
+/// each octave below.
+fn half_band() -> Vec<f32> {
+    let n = 2 * HALF_TAPS + 1;
+    let taps: Vec<f64> = (0..n)
+        .map(|i| {
+            let k = i as f64 - HALF_TAPS as f64;
+            let sinc = if k == 0.0 {
+                0.5
+            } else {
+                (std::f64::consts::FRAC_PI_2 * k).sin() / (std::f64::consts::PI * k)
+            };
+            let x = std::f64::consts::TAU * i as f64 / (n - 1) as f64;
+            sinc * (0.42 - 0.5 * x.cos() + 0.08 * (2.0 * x).cos())
+        })
+        .collect();
+    let sum: f64 = taps.iter().sum();
+    taps.iter().map(|t| (t / sum) as f32).collect()
+}
+
+/// Halves the sample rate: the [`half_band`] low-pass, every second sample
+/// kept (sample `k` of the output is centred on input sample `2k`), scaled
+/// by `sqrt(2)` to keep the energy, as librosa's `resample(scale=True)`
+/// does.
 fn halve(signal: &[f32]) -> Vec<f32> {
-    // A 2:1 ratio is always valid for the resampler.
-    let mut r = StreamResampler::new(2, 1).expect("a 2:1 resampler");
-    for chunk in signal.chunks(1 << 16) {
-        r.push(chunk);
-    }
-    let mut half = r.finish();
-    half.iter_mut().for_each(|v| *v *= std::f32::consts::SQRT_2);
-    half
+    let taps = half_band();
+    // The non-zero taps beside the centre: offsets 1, 3, 5, ...
+    let side: Vec<(usize, f32)> = (1..=HALF_TAPS)
+        .step_by(2)
+        .map(|j| (j, taps[HALF_TAPS + j]))
+        .collect();
+    let centre = taps[HALF_TAPS];
+    let gain = std::f32::consts::SQRT_2;
+    let len = signal.len();
+    let at = |i: isize| {
+        if i >= 0 && (i as usize) < len {
+            signal[i as usize]
+        } else {
+            0.0
+        }
+    };
+    let output = |k: usize| -> f32 {
+        let c = 2 * k;
+        let mut acc = centre * signal[c];
+        if c >= HALF_TAPS && c + HALF_TAPS < len {
+            for &(j, w) in &side {
+                acc += w * (signal[c + j] + signal[c - j]);
+            }
+        } else {
+            for &(j, w) in &side {
+                acc += w * (at((c + j) as isize) + at(c as isize - j as isize));
+            }
+        }
+        acc * gain
+    };
+    (0..len.div_ceil(2))
+        .into_par_iter()
+        .with_min_len(1 << 15)
+        .map(output)
+        .collect()
 }
