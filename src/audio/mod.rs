@@ -54,6 +54,13 @@ impl Audio {
 /// Decoding streams through the resampler, so memory holds only the resampled
 /// song.
 pub fn load(path: &Path) -> Result<Audio, AudioError> {
+    load_with(path, |_| {})
+}
+
+/// [`load`], calling `progress` with the samples resampled so far each time
+/// more arrive, so that analysis can start before decoding ends. The prefix
+/// it sees is final: later samples only extend it.
+pub fn load_with(path: &Path, mut progress: impl FnMut(&[f32])) -> Result<Audio, AudioError> {
     let mut decoder = MonoDecoder::open(path)?;
     let source_rate = decoder.sample_rate();
     let mut resampler = StreamResampler::new(source_rate, SAMPLE_RATE)
@@ -72,6 +79,7 @@ pub fn load(path: &Path) -> Result<Audio, AudioError> {
         });
         for chunk in receive {
             resampler.push(&chunk);
+            progress(resampler.output());
         }
         worker
             .join()

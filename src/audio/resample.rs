@@ -66,6 +66,12 @@ impl StreamResampler {
         self.pending.drain(..start);
     }
 
+    /// The output so far; [`Self::finish`] only appends to it (or trims
+    /// what the final flush produced past the end).
+    pub fn output(&self) -> &[f32] {
+        &self.out
+    }
+
     /// Flushes the stream and returns every output sample.
     pub fn finish(mut self) -> Vec<f32> {
         let wanted = (self.consumed * u64::from(self.to)).div_ceil(u64::from(self.from)) as usize;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use crate::features::{self, Matrix, Width};
-use crate::{audio, output};
+use crate::output;
 
 /// Arguments of `dance2gltf features`.
 #[derive(Debug, clap::Args)]
@@ -30,8 +30,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(out) => Some(Format::of(out)?),
         None => None,
     };
-    let audio = audio::load(&args.song)?;
-    let analysis = features::analyze(&audio).with_context(|| args.song.display().to_string())?;
+    let (_, analysis) = features::analyze_file(&args.song)?;
     let width = if args.full { Width::Full } else { Width::Paper };
     let (table, names) = analysis.table(width);
     if let (Some(out), Some(format)) = (&args.out, format) {

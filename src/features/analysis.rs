@@ -1,10 +1,14 @@
 //! One call for all features of a song, and the model's input vectors.
 
-use super::chroma::{N_CHROMA, PITCH_CLASSES, chroma_cqt};
+use std::path::{Path, PathBuf};
+
+use super::chroma::{N_CHROMA, PITCH_CLASSES, chroma_tuned};
+use super::cqt::BINS_PER_OCTAVE;
 use super::mfcc::{N_MFCC, mfcc};
 use super::tempogram::{WIN, tempogram};
+use super::tuning::TuningStream;
 use super::{FPS, Matrix, beat, delta, frame_count, mel, onset, temporal};
-use crate::audio::{Audio, SAMPLE_RATE};
+use crate::audio::{Audio, AudioError, SAMPLE_RATE};
 
 /// The shortest song we analyse, in seconds: below this there is no beat to
 /// dance to (and the 9-frame delta filter would not fit).
@@ -44,7 +48,7 @@ pub struct Analysis {
     pub mfcc: Matrix,
     /// Their deltas ([`delta::delta`]).
     pub mfcc_delta: Matrix,
-    /// 12 constant-Q chroma per frame, C first ([`chroma_cqt`]).
+    /// 12 constant-Q chroma per frame, C first ([`super::chroma::chroma_cqt`]).
     pub chroma: Matrix,
     /// The tuning the chroma used, in fractions of a 1/36-octave bin.
     pub tuning: f64,
@@ -64,42 +68,111 @@ pub struct Analysis {
 /// tempogram, tempo, beats and temporal indexes, all as librosa 0.11 computes
 /// them with its defaults at hop 882.
 pub fn analyze(audio: &Audio) -> Result<Analysis, FeatureError> {
-    let samples = &audio.samples;
-    let duration = samples.len() as f64 / f64::from(SAMPLE_RATE);
-    if duration < MIN_SECONDS {
-        return Err(FeatureError::TooShort { seconds: duration });
+    Analyzer::new().finish(&audio.samples)
+}
+
+/// A song file that could not be analysed.
+#[derive(Debug, thiserror::Error)]
+pub enum SongError {
+    /// It could not be decoded.
+    #[error(transparent)]
+    Audio(#[from] AudioError),
+    /// It decoded, but cannot be analysed (too short, say).
+    #[error("{}: {source}", path.display())]
+    Features {
+        /// The song's path.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: FeatureError,
+    },
+}
+
+/// Decodes and analyses a song file, starting the analysis while the song is
+/// still being decoded (the same result as [`crate::audio::load`] then
+/// [`analyze`], sooner).
+pub fn analyze_file(path: &Path) -> Result<(Audio, Analysis), SongError> {
+    let mut analyzer = Analyzer::new();
+    let audio = crate::audio::load_with(path, |so_far| analyzer.advance(so_far))?;
+    let analysis = analyzer
+        .finish(&audio.samples)
+        .map_err(|source| SongError::Features {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    Ok((audio, analysis))
+}
+
+/// An analysis that runs while the song arrives: the frame-by-frame parts
+/// (the mel spectrogram, the tuning estimate's spectral peaks) advance with
+/// every call to [`Analyzer::advance`]; [`Analyzer::finish`] does the rest.
+pub struct Analyzer {
+    mel: mel::MelStream,
+    tuning: TuningStream,
+}
+
+impl Default for Analyzer {
+    fn default() -> Self {
+        Self::new()
     }
-    if samples.iter().any(|v| !v.is_finite()) {
-        return Err(FeatureError::NonFinite);
+}
+
+impl Analyzer {
+    /// An analysis with nothing heard yet.
+    pub fn new() -> Self {
+        Self {
+            mel: mel::MelStream::new(),
+            tuning: TuningStream::new(f64::from(SAMPLE_RATE)),
+        }
     }
-    let ((mfcc, mfcc_delta, onset, tempogram, tempo, beats), (chroma, tuning)) = rayon::join(
-        || {
-            let mel_db = mel::mel_db(samples);
-            let mfcc = mfcc(&mel_db, N_MFCC);
-            let onset = onset::onset_strength(&mel_db);
-            drop(mel_db);
-            let mfcc_delta = delta::delta(&mfcc);
-            let tempogram = tempogram(&onset, WIN);
-            let silent = onset.iter().all(|&v| v == 0.0);
-            let tempo = if silent { 0.0 } else { beat::tempo(&onset) };
-            let beats = beat::beat_track(&onset, tempo);
-            (mfcc, mfcc_delta, onset, tempogram, tempo, beats)
-        },
-        || chroma_cqt(samples),
-    );
-    let temporal = temporal::temporal_indexes(frame_count(samples.len()), &beats, tempo);
-    Ok(Analysis {
-        duration,
-        mfcc,
-        mfcc_delta,
-        chroma,
-        tuning,
-        onset,
-        tempogram,
-        tempo,
-        beats,
-        temporal,
-    })
+
+    /// Analyses the frames that `samples`, the song so far at 22,050 Hz,
+    /// now completes.
+    pub fn advance(&mut self, samples: &[f32]) {
+        self.mel.advance(samples);
+        self.tuning.advance(samples);
+    }
+
+    /// The analysis of the whole song, `samples` at 22,050 Hz.
+    pub fn finish(self, samples: &[f32]) -> Result<Analysis, FeatureError> {
+        let duration = samples.len() as f64 / f64::from(SAMPLE_RATE);
+        if duration < MIN_SECONDS {
+            return Err(FeatureError::TooShort { seconds: duration });
+        }
+        if samples.iter().any(|v| !v.is_finite()) {
+            return Err(FeatureError::NonFinite);
+        }
+        let Self { mel, tuning } = self;
+        let tuning = tuning.finish(samples, BINS_PER_OCTAVE);
+        let ((mfcc, mfcc_delta, onset, tempogram, tempo, beats), chroma) = rayon::join(
+            || {
+                let mut mel_db = mel.finish(samples);
+                mel::power_to_db(&mut mel_db);
+                let mfcc = mfcc(&mel_db, N_MFCC);
+                let onset = onset::onset_strength(&mel_db);
+                drop(mel_db);
+                let mfcc_delta = delta::delta(&mfcc);
+                let tempogram = tempogram(&onset, WIN);
+                let silent = onset.iter().all(|&v| v == 0.0);
+                let tempo = if silent { 0.0 } else { beat::tempo(&onset) };
+                let beats = beat::beat_track(&onset, tempo);
+                (mfcc, mfcc_delta, onset, tempogram, tempo, beats)
+            },
+            || chroma_tuned(samples, tuning),
+        );
+        let temporal = temporal::temporal_indexes(frame_count(samples.len()), &beats, tempo);
+        Ok(Analysis {
+            duration,
+            mfcc,
+            mfcc_delta,
+            chroma,
+            tuning,
+            onset,
+            tempogram,
+            tempo,
+            beats,
+            temporal,
+        })
+    }
 }
 
 impl Analysis {

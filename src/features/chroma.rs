@@ -32,6 +32,12 @@ pub const SILENT_FRAME: f32 = 1e-6;
 /// a full-scale chroma vector.
 pub fn chroma_cqt(samples: &[f32]) -> (Matrix, f64) {
     let tuning = estimate_tuning(samples, f64::from(SAMPLE_RATE), BINS_PER_OCTAVE);
+    (chroma_tuned(samples, tuning), tuning)
+}
+
+/// [`chroma_cqt`] with the tuning given (in fractions of a 1/36-octave bin)
+/// instead of estimated.
+pub fn chroma_tuned(samples: &[f32], tuning: f64) -> Matrix {
     let cqt = cqt_magnitude(samples, tuning);
     let per_class = BINS_PER_OCTAVE / N_CHROMA;
     let mut chroma = Matrix::zeros(cqt.rows(), N_CHROMA);
@@ -45,5 +51,5 @@ pub fn chroma_cqt(samples: &[f32]) -> (Matrix, f64) {
             row.iter_mut().for_each(|v| *v /= peak);
         }
     }
-    (chroma, tuning)
+    chroma
 }

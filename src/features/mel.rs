@@ -1,6 +1,8 @@
 //! The Slaney mel spectrogram in decibels (`librosa.feature.melspectrogram`
 //! followed by `librosa.power_to_db`).
 
+use rayon::prelude::*;
+
 use super::stft::{FrameFft, N_FFT, hann_periodic};
 use super::{HOP, Matrix, frame_count};
 use crate::audio::SAMPLE_RATE;
@@ -104,20 +106,110 @@ impl MelFilterbank {
 /// periodic Hann, centred with zero padding, hop 882) through
 /// [`MelFilterbank::slaney`].
 pub fn mel_power(samples: &[f32]) -> Matrix {
-    let frames = frame_count(samples.len());
-    let window = hann_periodic(N_FFT);
-    let bank = MelFilterbank::slaney(f64::from(SAMPLE_RATE), N_FFT, N_MELS);
-    let mut fft = FrameFft::new(N_FFT);
-    let mut power = vec![0.0f32; N_FFT / 2 + 1];
-    let mut out = Matrix::zeros(frames, N_MELS);
-    for t in 0..frames {
-        let spectrum = fft.centred(samples, t * HOP, Some(&window));
-        for (p, c) in power.iter_mut().zip(spectrum) {
-            *p = c.norm_sqr();
-        }
-        bank.apply(&power, out.row_mut(t));
+    MelStream::new().finish(samples)
+}
+
+/// [`mel_power`] computed while a song is still arriving: each call to
+/// [`MelStream::advance`] handles the frames whose window the samples so far
+/// cover; [`MelStream::finish`] does the rest.
+pub struct MelStream {
+    bank: MelFilterbank,
+    window: Vec<f32>,
+    fft: FrameFft,
+    rows: Vec<f32>,
+    done: usize,
+}
+
+impl Default for MelStream {
+    fn default() -> Self {
+        Self::new()
     }
-    out
+}
+
+impl MelStream {
+    /// A stream at 22,050 Hz with no frames yet.
+    pub fn new() -> Self {
+        Self {
+            bank: MelFilterbank::slaney(f64::from(SAMPLE_RATE), N_FFT, N_MELS),
+            window: hann_periodic(N_FFT),
+            fft: FrameFft::new(N_FFT),
+            rows: Vec::new(),
+            done: 0,
+        }
+    }
+
+    /// Computes the frames that `samples`, the song so far, now completes.
+    pub fn advance(&mut self, samples: &[f32]) {
+        let ready = complete_frames(samples.len(), HOP, N_FFT);
+        while self.done < ready {
+            self.rows.resize((self.done + 1) * N_MELS, 0.0);
+            let row = &mut self.rows[self.done * N_MELS..];
+            band_energies(
+                &mut self.fft,
+                &self.window,
+                &self.bank,
+                samples,
+                self.done * HOP,
+                row,
+            );
+            self.done += 1;
+        }
+    }
+
+    /// The power mel spectrogram of the whole song `samples`.
+    pub fn finish(self, samples: &[f32]) -> Matrix {
+        let frames = frame_count(samples.len());
+        let Self {
+            bank,
+            window,
+            mut rows,
+            done,
+            ..
+        } = self;
+        rows.resize(frames * N_MELS, 0.0);
+        if done < frames {
+            let rest = &mut rows[done * N_MELS..];
+            let per_task = (frames - done)
+                .div_ceil(rayon::current_num_threads())
+                .max(1);
+            rest.par_chunks_mut(per_task * N_MELS)
+                .enumerate()
+                .for_each(|(task, chunk)| {
+                    let mut fft = FrameFft::new(N_FFT);
+                    for (i, row) in chunk.chunks_exact_mut(N_MELS).enumerate() {
+                        let t = done + task * per_task + i;
+                        band_energies(&mut fft, &window, &bank, samples, t * HOP, row);
+                    }
+                });
+        }
+        Matrix::from_vec(frames, N_MELS, rows)
+    }
+}
+
+/// How many centred frames of `n_fft` at `hop` lie wholly within the first
+/// `available` samples (so that more samples cannot change them).
+pub fn complete_frames(available: usize, hop: usize, n_fft: usize) -> usize {
+    if available < n_fft / 2 {
+        0
+    } else {
+        (available - n_fft / 2) / hop + 1
+    }
+}
+
+fn band_energies(
+    fft: &mut FrameFft,
+    window: &[f32],
+    bank: &MelFilterbank,
+    samples: &[f32],
+    centre: usize,
+    out: &mut [f32],
+) {
+    let spectrum = fft.centred(samples, centre, Some(window));
+    let mut power = [0.0f32; N_FFT / 2 + 1];
+    for (p, c) in power.iter_mut().zip(spectrum) {
+        *p = c.norm_sqr();
+    }
+    bank.apply(&power, out);
 }
 
 /// Power to decibels in place, as `librosa.power_to_db(S, ref=1, amin=1e-10,

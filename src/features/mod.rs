@@ -25,7 +25,7 @@ pub mod tempogram;
 pub mod temporal;
 pub mod tuning;
 
-pub use analysis::{Analysis, FeatureError, Width, analyze};
+pub use analysis::{Analysis, Analyzer, FeatureError, SongError, Width, analyze, analyze_file};
 pub use matrix::Matrix;
 
 /// Frames per second of every feature: 22,050 / 882.
