@@ -28,7 +28,11 @@ fn mp3_song() {
 fn generated_wav_at_48_khz() {
     let dir = tempfile::tempdir().unwrap();
     let song = dir.path().join("tune.wav");
-    let tune = audio::synth::Tune { sample_rate: 48_000, seconds: 12.0, ..Default::default() };
+    let tune = audio::synth::Tune {
+        sample_rate: 48_000,
+        seconds: 12.0,
+        ..Default::default()
+    };
     common::write_tune(&song, &tune, 2);
     same_either_way(&song);
 }
@@ -37,7 +41,32 @@ fn generated_wav_at_48_khz() {
 fn generated_wav_at_22050_hz() {
     let dir = tempfile::tempdir().unwrap();
     let song = dir.path().join("tune.wav");
-    let tune = audio::synth::Tune { sample_rate: 22_050, seconds: 5.0, ..Default::default() };
+    let tune = audio::synth::Tune {
+        sample_rate: 22_050,
+        seconds: 5.0,
+        ..Default::default()
+    };
     common::write_tune(&song, &tune, 1);
     same_either_way(&song);
+}
+
+/// An MP3 decodes on two threads, the second half starting a few packets
+/// early; the samples must equal one decoder's from start to end.
+#[test]
+fn mp3_halves_decode_like_one_decoder() {
+    for name in ["DANCE_C_2", "DANCE_W_1", "DANCE_T_5"] {
+        let song = common::dataset_song(name);
+        let mut decoder = audio::MonoDecoder::open(&song).unwrap();
+        let mut resampler = audio::StreamResampler::new(decoder.sample_rate(), audio::SAMPLE_RATE).unwrap();
+        while let Some(chunk) = decoder.next_chunk().unwrap() {
+            resampler.push(chunk);
+        }
+        let one_decoder = resampler.finish();
+        let mut probe = audio::MonoDecoder::open(&song).unwrap();
+        assert!(probe.split().unwrap().is_some(), "{name} should decode in two halves");
+        let loaded = audio::load(&song).unwrap();
+        assert_eq!(loaded.samples.len(), one_decoder.len(), "{name}");
+        let worst = loaded.samples.iter().zip(&one_decoder).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        assert_eq!(worst, 0.0, "{name}: two-half decoding differs by up to {worst}");
+    }
 }

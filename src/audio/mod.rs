@@ -65,25 +65,54 @@ pub fn load_with(path: &Path, mut progress: impl FnMut(&[f32])) -> Result<Audio,
     let source_rate = decoder.sample_rate();
     let mut resampler = StreamResampler::new(source_rate, SAMPLE_RATE)
         .map_err(|reason| AudioError::new(path, AudioErrorKind::Unsupported(reason)))?;
-    // Decoding and resampling overlap: the decoder runs on its own thread and
-    // hands over mono chunks.
+    // Decoding and resampling overlap: the decoder runs on its own thread(s)
+    // and hands over mono chunks. An MP3 decodes as two halves at once; the
+    // second half waits in memory until the first has gone through.
     let (send, receive) = std::sync::mpsc::sync_channel::<Vec<f32>>(256);
-    let decoded = std::thread::scope(|scope| {
-        let worker = scope.spawn(move || -> Result<MonoDecoder, AudioError> {
-            while let Some(chunk) = decoder.next_chunk()? {
-                if send.send(chunk.to_vec()).is_err() {
-                    break;
-                }
+    let halves = decoder.split()?;
+    let declared_channels = decoder.channels();
+    let channels = std::thread::scope(|scope| -> Result<usize, AudioError> {
+        let mut tail = None;
+        let head = match halves {
+            Some((first, second)) => {
+                tail = Some(scope.spawn(move || {
+                    let mut samples = Vec::new();
+                    second.decode(|chunk| samples.extend_from_slice(chunk));
+                    samples
+                }));
+                scope.spawn(move || {
+                    first.decode(|chunk| {
+                        let _ = send.send(chunk.to_vec());
+                    });
+                    Ok(declared_channels)
+                })
             }
-            Ok(decoder)
-        });
+            None => scope.spawn(move || -> Result<usize, AudioError> {
+                while let Some(chunk) = decoder.next_chunk()? {
+                    if send.send(chunk.to_vec()).is_err() {
+                        break;
+                    }
+                }
+                Ok(decoder.channels())
+            }),
+        };
         for chunk in receive {
             resampler.push(&chunk);
             progress(resampler.output());
         }
-        worker
+        let channels = head
             .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
+        if let Some(tail) = tail {
+            let samples = tail
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            for chunk in samples.chunks(4096) {
+                resampler.push(chunk);
+                progress(resampler.output());
+            }
+        }
+        Ok(channels)
     })?;
     let samples = resampler.finish();
     if samples.is_empty() {
@@ -92,6 +121,6 @@ pub fn load_with(path: &Path, mut progress: impl FnMut(&[f32])) -> Result<Audio,
     Ok(Audio {
         samples,
         source_rate,
-        source_channels: decoded.channels(),
+        source_channels: channels,
     })
 }

@@ -42,10 +42,12 @@ pub fn bin_frequency(k: usize, tuning: f64) -> f64 {
     FMIN * 2f64.powf((tuning + k as f64) / BINS_PER_OCTAVE as f64)
 }
 
-/// One octave's filters in the frequency domain, each a sparse row.
+/// One octave's filters in the frequency domain. Each row keeps the span
+/// from its first to its last non-zero bin after sparsifying (the zeros
+/// between them add nothing), as `(first bin, weights)`.
 struct OctaveKernels {
     n_fft: usize,
-    rows: Vec<Vec<(usize, Complex<f32>)>>,
+    rows: Vec<(usize, Vec<Complex<f32>>)>,
 }
 
 impl OctaveKernels {
@@ -83,15 +85,15 @@ impl OctaveKernels {
                 buf.iter_mut().for_each(|v| *v *= scale);
                 fft.process(&mut buf);
                 buf.truncate(n_fft / 2 + 1);
-                sparsify(&buf)
-                    .into_iter()
-                    .map(|(j, v)| {
-                        (
-                            j,
-                            Complex::new((v.re * rate_scale) as f32, (v.im * rate_scale) as f32),
-                        )
-                    })
-                    .collect()
+                let kept = sparsify(&buf);
+                let first = kept.first().map_or(0, |&(j, _)| j);
+                let last = kept.last().map_or(0, |&(j, _)| j);
+                let mut span = vec![Complex::new(0.0f32, 0.0); last + 1 - first];
+                for (j, v) in kept {
+                    span[j - first] =
+                        Complex::new((v.re * rate_scale) as f32, (v.im * rate_scale) as f32);
+                }
+                (first, span)
             })
             .collect();
         Self { n_fft, rows }
@@ -155,8 +157,10 @@ pub fn cqt_magnitude(samples: &[f32], tuning: f64) -> Matrix {
                     for ((o, kernel), norm) in
                         row[bins.clone()].iter_mut().zip(&kernels.rows).zip(&norms)
                     {
-                        let acc: Complex<f32> = kernel.iter().map(|&(j, w)| w * spectrum[j]).sum();
-                        *o = acc.norm() * norm;
+                        let (first, weights) = kernel;
+                        let bins = &spectrum[*first..*first + weights.len()];
+                        let acc: Complex<f32> = weights.iter().zip(bins).map(|(w, x)| w * x).sum();
+                        *o = acc.norm_sqr().sqrt() * norm;
                     }
                 }
             });

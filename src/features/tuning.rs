@@ -117,7 +117,7 @@ impl PeakFinder {
                 .fft
                 .centred(samples, t * TUNING_HOP, Some(&self.window));
             for (m, c) in mag.iter_mut().zip(spectrum) {
-                *m = c.norm();
+                *m = c.norm_sqr().sqrt();
             }
             let reference = 0.1 * mag.iter().cloned().fold(0.0f32, f32::max);
             let gated = |j: usize| if mag[j] > reference { mag[j] } else { 0.0 };
