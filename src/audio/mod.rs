@@ -57,9 +57,9 @@ pub fn load(path: &Path) -> Result<Audio, AudioError> {
     load_with(path, |_| {})
 }
 
-/// [`load`], calling `progress` with the samples resampled so far each time
-/// more arrive, so that analysis can start before decoding ends. The prefix
-/// it sees is final: later samples only extend it.
+/// [`load`], calling `progress` with the samples resampled so far as more
+/// arrive while decoding is under way, so that analysis can start before it
+/// ends. The prefix it sees is final: later samples only extend it.
 pub fn load_with(path: &Path, mut progress: impl FnMut(&[f32])) -> Result<Audio, AudioError> {
     let mut decoder = MonoDecoder::open(path)?;
     let source_rate = decoder.sample_rate();
@@ -107,9 +107,10 @@ pub fn load_with(path: &Path, mut progress: impl FnMut(&[f32])) -> Result<Audio,
             let samples = tail
                 .join()
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-            for chunk in samples.chunks(4096) {
+            // No progress calls here: the decoders are done, so whatever
+            // follows can use both cores on the rest at once.
+            for chunk in samples.chunks(1 << 16) {
                 resampler.push(chunk);
-                progress(resampler.output());
             }
         }
         Ok(channels)
