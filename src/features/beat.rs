@@ -146,15 +146,8 @@ fn last_beat(cumulative: &[f64]) -> usize {
         .filter(|&i| is_peak(i))
         .map(|i| cumulative[i])
         .collect();
-    if peaks.is_empty() {
+    let Some(median) = super::median(&mut peaks) else {
         return n - 1;
-    }
-    peaks.sort_by(f64::total_cmp);
-    let m = peaks.len();
-    let median = if m % 2 == 1 {
-        peaks[m / 2]
-    } else {
-        0.5 * (peaks[m / 2 - 1] + peaks[m / 2])
     };
     let threshold = 0.5 * median;
     (0..n)

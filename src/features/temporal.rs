@@ -49,17 +49,8 @@ pub fn temporal_indexes(frames: usize, beats: &[usize], bpm: f64) -> Matrix {
 }
 
 fn median_gap(beats: &[usize]) -> Option<f64> {
-    let mut gaps: Vec<usize> = beats.windows(2).map(|w| w[1] - w[0]).collect();
-    if gaps.is_empty() {
-        return None;
-    }
-    gaps.sort_unstable();
-    let n = gaps.len();
-    Some(if n % 2 == 1 {
-        gaps[n / 2] as f64
-    } else {
-        0.5 * (gaps[n / 2 - 1] + gaps[n / 2]) as f64
-    })
+    let mut gaps: Vec<f64> = beats.windows(2).map(|w| (w[1] - w[0]) as f64).collect();
+    super::median(&mut gaps)
 }
 
 #[cfg(test)]
