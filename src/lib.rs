@@ -12,5 +12,6 @@
 pub mod audio;
 pub mod cli;
 pub mod features;
+pub mod model;
 pub mod motion;
 pub mod output;

@@ -7,6 +7,8 @@ use clap::{Parser, Subcommand};
 mod dataset;
 mod demo_song;
 mod features;
+#[cfg(feature = "train")]
+mod train;
 
 /// Give it a song, get a dance.
 #[derive(Debug, Parser)]
@@ -24,6 +26,9 @@ enum Command {
     DemoSong(demo_song::Args),
     /// Summarise the dance dataset per style.
     Dataset(dataset::Args),
+    /// Train a dance model on the dataset and write a model file.
+    #[cfg(feature = "train")]
+    Train(train::Args),
 }
 
 /// Parses the command line, runs the subcommand and turns any error into one
@@ -34,6 +39,8 @@ pub fn main() -> ExitCode {
         Command::Features(args) => features::run(args),
         Command::DemoSong(args) => demo_song::run(args),
         Command::Dataset(args) => dataset::run(args),
+        #[cfg(feature = "train")]
+        Command::Train(args) => train::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

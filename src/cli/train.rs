@@ -1,0 +1,118 @@
+//! `dance2gltf train`: trains one of the paper's three models on the dataset
+//! and writes a model file (built with the `train` feature).
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use crate::model::train::{self, Options};
+use crate::model::{ModelConfig, Variant};
+use crate::motion::{self, Style};
+
+/// Arguments of `dance2gltf train`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The dataset folder (default: $DANCE2GLTF_DATA, else ../shared/dataset).
+    #[arg(long, value_name = "DIR")]
+    pub data: Option<PathBuf>,
+    /// Style to learn: waltz, tango, cha-cha, rumba, or all (one model
+    /// conditioned on style).
+    #[arg(long, default_value = "all")]
+    pub style: String,
+    /// Model: lstm, ae (autoencoder) or ae-mask (autoencoder with masking).
+    #[arg(long, default_value = "ae-mask")]
+    pub variant: String,
+    /// Training steps to reach (a resumed run counts the checkpoint's).
+    #[arg(long, default_value_t = 2000)]
+    pub steps: usize,
+    /// The model file to write.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Seed of the run: the same seed gives the same weights.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Frames per training window.
+    #[arg(long)]
+    pub window: Option<usize>,
+    /// Units of the motion predictor's layers.
+    #[arg(long)]
+    pub hidden: Option<usize>,
+    /// Checkpoint folder (default: FILE.ckpt beside the model file).
+    #[arg(long, value_name = "DIR")]
+    pub checkpoint: Option<PathBuf>,
+    /// Steps between checkpoints.
+    #[arg(long, default_value_t = 250)]
+    pub checkpoint_every: usize,
+    /// Steps between validation measurements.
+    #[arg(long, default_value_t = 250)]
+    pub validate_every: usize,
+    /// Carry on from the checkpoint if there is one.
+    #[arg(long)]
+    pub resume: bool,
+    /// Write the loss curve to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    pub curve: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let styles = match args.style.as_str() {
+        "all" => Style::ALL.to_vec(),
+        name => vec![Style::from_name(name).with_context(|| {
+            format!("unknown style {name:?}: use waltz, tango, cha-cha, rumba or all")
+        })?],
+    };
+    let variant = Variant::from_name(&args.variant).with_context(|| {
+        format!("unknown variant {:?}: use lstm, ae or ae-mask", args.variant)
+    })?;
+    let mut config = ModelConfig::new(variant);
+    if let Some(w) = args.window {
+        config.window = w;
+    }
+    if let Some(h) = args.hidden {
+        config.hidden = h;
+    }
+    config.check().map_err(anyhow::Error::msg)?;
+    let checkpoint = args.checkpoint.unwrap_or_else(|| {
+        let mut name = args.out.clone().into_os_string();
+        name.push(".ckpt");
+        PathBuf::from(name)
+    });
+    let options = Options {
+        data: motion::dataset_dir(args.data.as_deref()),
+        styles,
+        config,
+        steps: args.steps,
+        seed: args.seed,
+        out: args.out,
+        checkpoint,
+        checkpoint_every: args.checkpoint_every,
+        validate_every: args.validate_every,
+        resume: args.resume,
+        curve: args.curve,
+        progress: !args.quiet,
+    };
+    let summary = train::run(&options)?;
+    println!(
+        "trained {} ({}) to step {} in {:.0} s ({:.0} s of training steps, {:.2} steps/s); wrote {}",
+        variant.name(),
+        args.style,
+        summary.steps,
+        summary.seconds,
+        summary.train_seconds,
+        summary.steps_run as f64 / summary.train_seconds.max(1e-9),
+        options.out.display()
+    );
+    if let Some(last) = summary.curve.last() {
+        println!("final loss {:.4} (pred {:.4})", last.loss, last.pred);
+    }
+    if summary.report.songs.is_empty() {
+        println!("no validation songs for this style: validation report empty");
+    } else {
+        print!("validation (seed 0):\n{}", summary.report.table());
+    }
+    Ok(())
+}

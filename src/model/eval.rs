@@ -1,0 +1,129 @@
+//! Validation of a model on dataset songs: the Eq. 10 metric per frame and
+//! the joint speed of the generated dance next to the real one.
+
+use anyhow::Context;
+
+use crate::audio;
+use crate::features::analyze;
+use crate::motion::target::Target;
+use crate::motion::{MotionFeatures, Sequence, Style, spur};
+
+use super::infer::dance;
+use super::loss::{joint_speed, metric_per_frame};
+use super::networks::Network;
+use super::song::SongInput;
+use super::weights::Header;
+
+/// A dataset sequence prepared for the model: the song's network input and
+/// the real dance's target frames aligned to it.
+#[derive(Clone, Debug)]
+pub struct DatasetSong {
+    /// Sequence name, like `DANCE_C_6`.
+    pub name: String,
+    /// Its style.
+    pub style: Style,
+    /// Network input for the whole song.
+    pub input: SongInput,
+    /// Music frame of the dance's first frame.
+    pub start: usize,
+    /// The real dance, in cm and radians (spurs removed), cut to the frames
+    /// the song has.
+    pub targets: Vec<Target>,
+}
+
+impl DatasetSong {
+    /// Analyses the sequence's song (about half a second) and computes its
+    /// motion features.
+    pub fn prepare(seq: &Sequence) -> anyhow::Result<DatasetSong> {
+        let song = audio::load(&seq.audio).with_context(|| format!("song of {}", seq.name))?;
+        let analysis = analyze(&song).with_context(|| format!("analysing the song of {}", seq.name))?;
+        let input = SongInput::new(&analysis, seq.style);
+        let mut targets = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM)).targets();
+        targets.truncate(input.frames.saturating_sub(seq.start_position));
+        Ok(DatasetSong {
+            name: seq.name.clone(),
+            style: seq.style,
+            input,
+            start: seq.start_position,
+            targets,
+        })
+    }
+}
+
+/// How one song was danced.
+#[derive(Clone, Debug)]
+pub struct SongScore {
+    /// Sequence name.
+    pub name: String,
+    /// Frames compared.
+    pub frames: usize,
+    /// Eq. 10 per frame: mean Euclidean distance of the 63 pose features (cm).
+    pub metric_cm: f64,
+    /// Mean joint speed relative to the pelvis of the generated dance (cm/s).
+    pub speed: f64,
+    /// The same for the real dance.
+    pub real_speed: f64,
+}
+
+/// A validation report over several songs.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// One score per song.
+    pub songs: Vec<SongScore>,
+}
+
+impl Report {
+    /// Eq. 10 per frame over all songs' frames (cm).
+    pub fn metric_cm(&self) -> f64 {
+        let frames: usize = self.songs.iter().map(|s| s.frames).sum();
+        let sum: f64 = self.songs.iter().map(|s| s.metric_cm * s.frames as f64).sum();
+        if frames == 0 { 0.0 } else { sum / frames as f64 }
+    }
+
+    /// Lowest ratio of generated to real joint speed over the songs.
+    pub fn min_speed_ratio(&self) -> f64 {
+        self.songs
+            .iter()
+            .map(|s| s.speed / s.real_speed.max(1e-9))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The report as text lines, one per song and a total.
+    pub fn table(&self) -> String {
+        let mut out = String::from("song          frames  Eq.10 cm/frame  speed cm/s  real cm/s\n");
+        for s in &self.songs {
+            out.push_str(&format!(
+                "{:<12} {:>7} {:>15.2} {:>11.1} {:>10.1}\n",
+                s.name, s.frames, s.metric_cm, s.speed, s.real_speed
+            ));
+        }
+        out.push_str(&format!(
+            "{:<12} {:>7} {:>15.2}\n",
+            "all",
+            self.songs.iter().map(|s| s.frames).sum::<usize>(),
+            self.metric_cm()
+        ));
+        out
+    }
+}
+
+/// Dances each song with a network in the song's own style (seed `seed`)
+/// and scores the dance against the real one. Songs of styles the model was
+/// not trained on are left out.
+pub fn validate(network: &Network, header: &Header, songs: &[DatasetSong], seed: u64) -> Report {
+    let device = super::device();
+    let mut scores = Vec::new();
+    for song in songs.iter().filter(|s| header.dances(s.style)) {
+        let danced = dance(network, header, &song.input, seed, &device);
+        let danced = &danced[song.start.min(danced.len())..];
+        let n = danced.len().min(song.targets.len());
+        scores.push(SongScore {
+            name: song.name.clone(),
+            frames: n,
+            metric_cm: metric_per_frame(&danced[..n], &song.targets[..n]),
+            speed: joint_speed(&danced[..n]),
+            real_speed: joint_speed(&song.targets[..n]),
+        });
+    }
+    Report { songs: scores }
+}

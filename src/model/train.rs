@@ -1,0 +1,437 @@
+//! Training (cargo feature `train`): Adam at the paper's learning rate on
+//! random windows of the training songs, with checkpoints, resume and a
+//! validation report.
+//!
+//! A run is a function of its seed: the initial weights come from
+//! `StdRng(seed)`, and the windows and initial LSTM states of step `k` from
+//! `StdRng(seed, k)`, so a run resumed from a checkpoint at step `k` carries
+//! on exactly as the uninterrupted run would.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::motion::split::Part;
+use crate::motion::stats::training_stats;
+use crate::motion::target::{DIMS, Target};
+use crate::motion::{Sequence, Stats, Style, load_all};
+
+use super::config::{ACOUSTIC_DIMS, ModelConfig};
+use super::eval::{DatasetSong, Report, validate};
+use super::loss::losses;
+use super::networks::{Network, Steps};
+use super::song::SongInput;
+use super::weights::{Header, ModelFile};
+
+/// The paper's learning rate.
+pub const LEARNING_RATE: f64 = 1e-4;
+/// The paper's batch size.
+pub const BATCH: usize = 20;
+
+/// One point of the loss curve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurvePoint {
+    /// Steps done.
+    pub step: usize,
+    /// Mean total loss (Eq. 9) over the steps since the previous point.
+    pub loss: f32,
+    /// Mean motion loss (Eq. 8) over the same steps.
+    pub pred: f32,
+    /// Mean reconstruction loss (Eq. 7), autoencoder variants only.
+    pub extr: Option<f32>,
+    /// Validation metric (Eq. 10 per frame, cm) at this step, when measured.
+    pub validation_cm: Option<f64>,
+}
+
+/// The losses of one training step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepLosses {
+    /// Eq. 9.
+    pub total: f32,
+    /// Eq. 8.
+    pub pred: f32,
+    /// Eq. 7, autoencoder variants only.
+    pub extr: Option<f32>,
+}
+
+/// A network being trained, with its optimiser and data.
+pub struct Trainer {
+    network: Network,
+    optim: ModuleOptimizer,
+    header: Header,
+    songs: Vec<DatasetSong>,
+    /// Normalised targets of each training song.
+    targets: Vec<Vec<Target>>,
+    device: Device,
+}
+
+impl Trainer {
+    /// A fresh trainer: weights from `seed`, motion normalised with `stats`.
+    /// Songs shorter than a window are left out; at least one must remain.
+    pub fn new(
+        config: ModelConfig,
+        stats: Stats,
+        styles: &[Style],
+        songs: Vec<DatasetSong>,
+        seed: u64,
+    ) -> anyhow::Result<Trainer> {
+        config.check().map_err(anyhow::Error::msg)?;
+        let device = super::device().autodiff();
+        let network = Network::new(&config, &mut StdRng::seed_from_u64(seed), &device);
+        let header = Header {
+            config,
+            stats,
+            styles: styles.iter().map(|s| s.name().to_string()).collect(),
+            steps: 0,
+            seed,
+        };
+        Trainer::with_network(network, optimiser(), header, songs, device)
+    }
+
+    fn with_network(
+        network: Network,
+        optim: ModuleOptimizer,
+        header: Header,
+        songs: Vec<DatasetSong>,
+        device: Device,
+    ) -> anyhow::Result<Trainer> {
+        let window = header.config.window;
+        let songs: Vec<DatasetSong> = songs.into_iter().filter(|s| s.targets.len() >= window).collect();
+        if songs.is_empty() {
+            bail!("no training song has a dance of at least {window} frames");
+        }
+        let targets = songs
+            .iter()
+            .map(|s| {
+                s.targets
+                    .iter()
+                    .map(|t| {
+                        let mut t = *t;
+                        header.stats.normalise(&mut t);
+                        t
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Trainer {
+            network,
+            optim,
+            header,
+            songs,
+            targets,
+            device,
+        })
+    }
+
+    /// Steps done so far.
+    pub fn steps(&self) -> usize {
+        self.header.steps
+    }
+
+    /// The header the model file will carry.
+    pub fn header(&self) -> &Header {
+        &self.header
+    }
+
+    /// One Adam step on a batch of random windows; gives the batch's losses
+    /// before the update.
+    pub fn step(&mut self) -> StepLosses {
+        let window = self.header.config.window;
+        let mut rng = step_rng(self.header.seed, self.header.steps);
+        let picks = self.pick_windows(&mut rng);
+        let inputs: Vec<(&SongInput, usize)> = picks
+            .iter()
+            .map(|&(song, k)| (&self.songs[song].input, self.songs[song].start + k))
+            .collect();
+        let steps = Steps::gather(&inputs, window, &self.device);
+        let mut motion = Vec::with_capacity(BATCH * window * DIMS);
+        let mut acoustic = Vec::with_capacity(BATCH * window * ACOUSTIC_DIMS);
+        for &(song, k) in &picks {
+            for t in 0..window {
+                motion.extend_from_slice(&self.targets[song][k + t]);
+                acoustic.extend_from_slice(self.songs[song].input.acoustic_row(self.songs[song].start + k + t));
+            }
+        }
+        let batch = picks.len();
+        let motion = Tensor::<3>::from_data(TensorData::new(motion, [batch, window, DIMS]), &self.device);
+        let acoustic = Tensor::<3>::from_data(
+            TensorData::new(acoustic, [batch, window, ACOUSTIC_DIMS]),
+            &self.device,
+        );
+        let output = self.network.forward(&steps, Some(&mut rng));
+        let l = losses(output, motion, acoustic);
+        let scalar = |t: &Tensor<1>| t.clone().into_scalar::<f32>();
+        let result = StepLosses {
+            total: scalar(&l.total),
+            pred: scalar(&l.pred),
+            extr: l.extr.as_ref().map(scalar),
+        };
+        let grads = GradientsParams::from_grads(l.total.backward(), &self.network);
+        self.network = self.optim.step(LEARNING_RATE, self.network.clone(), grads);
+        self.header.steps += 1;
+        result
+    }
+
+    /// `BATCH` windows `(song, first motion frame)`, uniform over all
+    /// window positions of all songs.
+    fn pick_windows(&self, rng: &mut StdRng) -> Vec<(usize, usize)> {
+        let window = self.header.config.window;
+        let counts: Vec<usize> = self.targets.iter().map(|t| t.len() - window + 1).collect();
+        let total: usize = counts.iter().sum();
+        (0..BATCH)
+            .map(|_| {
+                let mut at = rng.random_range(0..total);
+                let mut song = 0;
+                while at >= counts[song] {
+                    at -= counts[song];
+                    song += 1;
+                }
+                (song, at)
+            })
+            .collect()
+    }
+
+    /// The trained model as it stands.
+    pub fn model(&self) -> ModelFile {
+        ModelFile {
+            header: self.header.clone(),
+            network: self.network.valid(),
+        }
+    }
+
+    /// Validation report of the network as it stands (seed 0).
+    pub fn validate(&self, songs: &[DatasetSong]) -> Report {
+        validate(&self.network.valid(), &self.header, songs, 0)
+    }
+
+    /// Writes a checkpoint (model, optimiser state, loss curve) to `dir`.
+    pub fn save_checkpoint(&self, dir: &Path, curve: &[CurvePoint]) -> anyhow::Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        self.model().save(&dir.join("model.d2g"))?;
+        self.optim
+            .save(dir.join("optim.bpk"))
+            .map_err(|e| anyhow::anyhow!("saving the optimiser state: {e}"))?;
+        std::fs::write(dir.join("curve.json"), serde_json::to_string(curve)?)
+            .with_context(|| format!("writing {}", dir.join("curve.json").display()))?;
+        Ok(())
+    }
+
+    /// A trainer resumed from a checkpoint of [`Trainer::save_checkpoint`],
+    /// with its loss curve.
+    pub fn resume(dir: &Path, songs: Vec<DatasetSong>) -> anyhow::Result<(Trainer, Vec<CurvePoint>)> {
+        let device = super::device().autodiff();
+        let model = ModelFile::load(&dir.join("model.d2g"), &device)?;
+        let optim = optimiser()
+            .load(dir.join("optim.bpk"))
+            .map_err(|e| anyhow::anyhow!("checkpoint {}: optimiser state: {e}", dir.display()))?;
+        let curve_path = dir.join("curve.json");
+        let curve: Vec<CurvePoint> = serde_json::from_str(
+            &std::fs::read_to_string(&curve_path).with_context(|| format!("reading {}", curve_path.display()))?,
+        )
+        .with_context(|| format!("checkpoint {}: loss curve", curve_path.display()))?;
+        let trainer = Trainer::with_network(model.network.train(), optim, model.header, songs, device)?;
+        Ok((trainer, curve))
+    }
+}
+
+/// Adam as in the paper (learning rate 1e-4 applied per step), with
+/// PyTorch's epsilon.
+fn optimiser() -> ModuleOptimizer {
+    AdamConfig::new().with_epsilon(1e-8).init()
+}
+
+/// The random generator of step `step` of the run seeded `seed`.
+fn step_rng(seed: u64, step: usize) -> StdRng {
+    let mut mix = StdRng::seed_from_u64(seed ^ 0x5EED_0000_0000_0000);
+    let base: u64 = mix.random();
+    StdRng::seed_from_u64(base.wrapping_add((step as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
+}
+
+/// What `dance2gltf train` was asked to do.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Dataset folder.
+    pub data: PathBuf,
+    /// Styles to train on (all four for a style-conditioned model).
+    pub styles: Vec<Style>,
+    /// Sizes and variant.
+    pub config: ModelConfig,
+    /// Steps to reach (counting those of a resumed checkpoint).
+    pub steps: usize,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Where the model file goes.
+    pub out: PathBuf,
+    /// Checkpoint folder.
+    pub checkpoint: PathBuf,
+    /// Steps between checkpoints.
+    pub checkpoint_every: usize,
+    /// Steps between validation measurements.
+    pub validate_every: usize,
+    /// Carry on from the checkpoint if there is one.
+    pub resume: bool,
+    /// Where to write the loss curve as CSV, if anywhere.
+    pub curve: Option<PathBuf>,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    /// Steps done in total.
+    pub steps: usize,
+    /// Wall time of this invocation (s), data preparation included.
+    pub seconds: f64,
+    /// Steps done by this invocation.
+    pub steps_run: usize,
+    /// Wall time of the training steps of this invocation (s).
+    pub train_seconds: f64,
+    /// The loss curve.
+    pub curve: Vec<CurvePoint>,
+    /// Final validation report (empty without validation songs).
+    pub report: Report,
+}
+
+/// The dataset's sequences of the given styles, prepared, split into
+/// training and validation songs, with the training statistics.
+pub fn prepare_data(
+    data: &Path,
+    styles: &[Style],
+) -> anyhow::Result<(Vec<DatasetSong>, Vec<DatasetSong>, Stats)> {
+    let sequences: Vec<Sequence> = load_all(data)?
+        .into_iter()
+        .filter(|s| styles.contains(&s.style))
+        .collect();
+    if !sequences.iter().any(|s| Part::of(&s.name) == Part::Train) {
+        bail!("no training sequence of the chosen styles in {}", data.display());
+    }
+    let stats = training_stats(&sequences);
+    let mut train = Vec::new();
+    let mut valid = Vec::new();
+    for seq in &sequences {
+        let song = DatasetSong::prepare(seq)?;
+        match Part::of(&seq.name) {
+            Part::Train => train.push(song),
+            Part::Validation => valid.push(song),
+        }
+    }
+    Ok((train, valid, stats))
+}
+
+/// Runs a training as `dance2gltf train` does: prepares the data, trains
+/// (or resumes) to `options.steps`, checkpoints, writes the model and
+/// validates it.
+pub fn run(options: &Options) -> anyhow::Result<Summary> {
+    let started = Instant::now();
+    let (train_songs, valid_songs, stats) = prepare_data(&options.data, &options.styles)?;
+    let resumable = options.resume && options.checkpoint.join("model.d2g").exists();
+    let (mut trainer, mut curve) = if resumable {
+        let (trainer, curve) = Trainer::resume(&options.checkpoint, train_songs)?;
+        if trainer.header().config != options.config || trainer.header().seed != options.seed {
+            bail!(
+                "checkpoint {} is of another configuration or seed; remove it or train without --resume",
+                options.checkpoint.display()
+            );
+        }
+        (trainer, curve)
+    } else {
+        let trainer = Trainer::new(options.config.clone(), stats, &options.styles, train_songs, options.seed)?;
+        (trainer, Vec::new())
+    };
+    let first_step = trainer.steps();
+    let bar = progress_bar(options, first_step);
+    let train_started = Instant::now();
+    let mut sums = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    let mut last_validation = curve.iter().rev().find_map(|p| p.validation_cm);
+    while trainer.steps() < options.steps {
+        let l = trainer.step();
+        sums.0 += f64::from(l.total);
+        sums.1 += f64::from(l.pred);
+        sums.2 += f64::from(l.extr.unwrap_or(0.0));
+        sums.3 += 1;
+        let step = trainer.steps();
+        let validating = !valid_songs.is_empty()
+            && (step % options.validate_every.max(1) == 0 || step == options.steps);
+        if validating {
+            last_validation = Some(trainer.validate(&valid_songs).metric_cm());
+        }
+        if step % 10 == 0 || validating || step == options.steps {
+            let n = sums.3.max(1) as f64;
+            curve.push(CurvePoint {
+                step,
+                loss: (sums.0 / n) as f32,
+                pred: (sums.1 / n) as f32,
+                extr: l.extr.map(|_| (sums.2 / n) as f32),
+                validation_cm: if validating { last_validation } else { None },
+            });
+            sums = (0.0, 0.0, 0.0, 0);
+        }
+        if let Some(bar) = &bar {
+            bar.set_position(step as u64);
+            let val = last_validation.map_or("-".into(), |v| format!("{v:.1} cm"));
+            bar.set_message(format!("loss {:.4} (pred {:.4}) val {val}", l.total, l.pred));
+        }
+        if step % options.checkpoint_every.max(1) == 0 || step == options.steps {
+            trainer.save_checkpoint(&options.checkpoint, &curve)?;
+        }
+    }
+    if let Some(bar) = bar {
+        bar.finish();
+    }
+    let train_seconds = train_started.elapsed().as_secs_f64();
+    trainer.model().save(&options.out)?;
+    if let Some(path) = &options.curve {
+        write_curve(path, &curve)?;
+    }
+    let report = trainer.validate(&valid_songs);
+    Ok(Summary {
+        steps: trainer.steps(),
+        seconds: started.elapsed().as_secs_f64(),
+        steps_run: trainer.steps() - first_step,
+        train_seconds,
+        curve,
+        report,
+    })
+}
+
+fn progress_bar(options: &Options, at: usize) -> Option<indicatif::ProgressBar> {
+    if !options.progress {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(options.steps as u64);
+    let style = indicatif::ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:30}] {pos}/{len} {per_sec} eta {eta} {msg}",
+    )
+    .map(|s| s.progress_chars("=> "));
+    if let Ok(style) = style {
+        bar.set_style(style);
+    }
+    bar.set_position(at as u64);
+    bar.reset_eta();
+    Some(bar)
+}
+
+/// Writes the loss curve as CSV: step, loss, pred, extr, validation_cm.
+pub fn write_curve(path: &Path, curve: &[CurvePoint]) -> anyhow::Result<()> {
+    let mut text = String::from("step,loss,pred,extr,validation_cm\n");
+    for p in curve {
+        let opt = |v: Option<String>| v.unwrap_or_default();
+        text.push_str(&format!(
+            "{},{},{},{},{}\n",
+            p.step,
+            p.loss,
+            p.pred,
+            opt(p.extr.map(|v| v.to_string())),
+            opt(p.validation_cm.map(|v| format!("{v:.3}")))
+        ));
+    }
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}

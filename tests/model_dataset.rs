@@ -1,0 +1,65 @@
+//! The embedded models on the dataset's validation songs: no collapse to a
+//! mean pose. The generated dance moves its joints (relative to the pelvis)
+//! at least 60% as fast as the real dance to the same song, and dances to
+//! two different songs differ more than two dances to one song with
+//! different seeds.
+
+mod common;
+
+use dance2gltf::model::Dancer;
+use dance2gltf::model::eval::DatasetSong;
+use dance2gltf::model::loss::{joint_speed, metric_per_frame};
+use dance2gltf::motion::split::VALIDATION;
+use dance2gltf::motion::target::Target;
+use dance2gltf::motion::load_sequence;
+
+fn validation_songs() -> Vec<DatasetSong> {
+    let dir = common::dataset_dir();
+    VALIDATION
+        .iter()
+        .map(|name| DatasetSong::prepare(&load_sequence(&dir, name).unwrap()).unwrap())
+        .collect()
+}
+
+/// The embedded model's dance of the song over the frames of the real one.
+fn dance(song: &DatasetSong, seed: u64) -> Vec<Target> {
+    let dancer = Dancer::embedded(song.style).unwrap();
+    let all = dancer.dance_input(&song.input, seed);
+    all[song.start..song.start + song.targets.len()].to_vec()
+}
+
+#[test]
+fn validation_dances_move_and_depend_on_the_song() {
+    let songs = validation_songs();
+    let mut danced = Vec::new();
+    for song in &songs {
+        let d = dance(song, 1);
+        let (speed, real) = (joint_speed(&d), joint_speed(&song.targets));
+        println!(
+            "{}: generated {speed:.1} cm/s, real {real:.1} cm/s ({:.0}%)",
+            song.name,
+            100.0 * speed / real
+        );
+        assert!(speed >= 0.6 * real, "{}: {speed:.1} < 60% of {real:.1} cm/s", song.name);
+        danced.push(d);
+    }
+    // Every pair of validation songs against every song's two seeds.
+    for (i, song) in songs.iter().enumerate() {
+        let again = dance(song, 2);
+        let seeds = metric_per_frame(&danced[i], &again);
+        for (j, other) in songs.iter().enumerate().filter(|&(j, _)| j != i) {
+            let songs_apart = metric_per_frame(&danced[i], &danced[j]);
+            println!(
+                "{} vs {}: {songs_apart:.1} cm/frame apart; {} seed 1 vs 2: {seeds:.1}",
+                song.name, other.name, song.name
+            );
+            assert!(
+                songs_apart > seeds,
+                "{} and {} dance closer ({songs_apart:.1}) than two seeds of {} ({seeds:.1})",
+                song.name,
+                other.name,
+                song.name
+            );
+        }
+    }
+}

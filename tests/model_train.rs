@@ -1,0 +1,142 @@
+//! Training a tiny model on a generated song: the loss falls, a seed fixes
+//! the weights, a resumed run equals an uninterrupted one, and a broken
+//! model file is refused with a clear error. Needs the `train` feature.
+#![cfg(feature = "train")]
+
+mod common;
+
+use dance2gltf::audio::{self, synth};
+use dance2gltf::features::analyze;
+use dance2gltf::model::eval::DatasetSong;
+use dance2gltf::model::song::SongInput;
+use dance2gltf::model::train::Trainer;
+use dance2gltf::model::{ModelConfig, ModelError, ModelFile, Variant};
+use dance2gltf::motion::target::Target;
+use dance2gltf::motion::{Stats, Style};
+
+/// A generated 20 s song with a made-up dance that swings with the beat.
+fn data() -> (Vec<DatasetSong>, Stats) {
+    let tune = synth::Tune {
+        bpm: 120.0,
+        beats_per_bar: 4,
+        seconds: 20.0,
+        sample_rate: audio::SAMPLE_RATE,
+    };
+    let analysis = analyze(&audio::Audio::from_samples(synth::synthesize(&tune))).unwrap();
+    let input = SongInput::new(&analysis, Style::Rumba);
+    let targets: Vec<Target> = (0..input.frames)
+        .map(|t| {
+            let phase = analysis.temporal.get(t, 2) * std::f32::consts::TAU;
+            std::array::from_fn(|d| 10.0 * (phase + d as f32).sin() + d as f32)
+        })
+        .collect();
+    let stats = Stats::compute(&targets);
+    let song = DatasetSong {
+        name: "generated".into(),
+        style: Style::Rumba,
+        input,
+        start: 0,
+        targets,
+    };
+    (vec![song], stats)
+}
+
+fn tiny(variant: Variant) -> ModelConfig {
+    ModelConfig {
+        hidden: 16,
+        code_hidden: 8,
+        code: 4,
+        layers: 2,
+        window: 20,
+        ..ModelConfig::new(variant)
+    }
+}
+
+fn trainer(variant: Variant, seed: u64) -> Trainer {
+    let (songs, stats) = data();
+    Trainer::new(tiny(variant), stats, &[Style::Rumba], songs, seed).unwrap()
+}
+
+fn weights(trainer: &Trainer) -> Vec<u8> {
+    // The weights without the header; parameter ids are random, so compare
+    // what the network computes instead of the record's bytes.
+    let (songs, _) = data();
+    let model = trainer.model();
+    let dance = dance2gltf::model::infer::dance(
+        &model.network,
+        &model.header,
+        &songs[0].input,
+        3,
+        &dance2gltf::model::device(),
+    );
+    dance.iter().flatten().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+#[test]
+fn the_loss_falls_for_every_variant() {
+    for variant in Variant::ALL {
+        let mut t = trainer(variant, 7);
+        // Adam at 1e-4 is slow; 60 steps on one song are enough to see it move.
+        let losses: Vec<f32> = (0..60).map(|_| t.step().pred).collect();
+        let first: f32 = losses[..10].iter().sum::<f32>() / 10.0;
+        let last: f32 = losses[50..].iter().sum::<f32>() / 10.0;
+        println!("{}: motion loss {first:.4} -> {last:.4}", variant.name());
+        assert!(losses.iter().all(|l| l.is_finite()));
+        assert!(last < first * 0.97, "{}: {first} -> {last}", variant.name());
+    }
+}
+
+#[test]
+fn a_seed_fixes_the_weights_and_resume_carries_on_exactly() {
+    let mut a = trainer(Variant::AeMask, 11);
+    let mut b = trainer(Variant::AeMask, 11);
+    let mut c = trainer(Variant::AeMask, 12);
+    for _ in 0..6 {
+        a.step();
+        b.step();
+        c.step();
+    }
+    assert_eq!(weights(&a), weights(&b));
+    assert_ne!(weights(&a), weights(&c));
+
+    let dir = common::scratch("model_train").join("resume");
+    let _ = std::fs::remove_dir_all(&dir);
+    a.save_checkpoint(&dir, &[]).unwrap();
+    let (songs, _) = data();
+    let (mut resumed, curve) = Trainer::resume(&dir, songs).unwrap();
+    assert!(curve.is_empty());
+    assert_eq!(resumed.steps(), 6);
+    for _ in 0..4 {
+        let x = resumed.step();
+        let y = a.step();
+        assert_eq!(x, y);
+    }
+    assert_eq!(weights(&resumed), weights(&a));
+}
+
+#[test]
+fn a_model_file_round_trips_and_broken_ones_are_refused() {
+    let mut t = trainer(Variant::Lstm, 5);
+    t.step();
+    let model = t.model();
+    let bytes = model.to_bytes().unwrap();
+    let device = dance2gltf::model::device();
+    let back = ModelFile::from_bytes(&bytes, &device).unwrap();
+    assert_eq!(back.header, model.header);
+    // Misaligned copies of the file load too.
+    for offset in 1..4 {
+        let mut shifted = vec![0u8; offset];
+        shifted.extend_from_slice(&bytes);
+        ModelFile::from_bytes(&shifted[offset..], &device).unwrap();
+    }
+    let err = ModelFile::from_bytes(b"PK\x03\x04 not a model", &device).unwrap_err();
+    assert!(matches!(err, ModelError::Format(_)), "{err}");
+    assert!(err.to_string().contains("not a dance2gltf model file"), "{err}");
+    let err = ModelFile::from_bytes(&bytes[..bytes.len() / 2], &device).unwrap_err();
+    assert!(matches!(err, ModelError::Weights(_)), "{err}");
+    // Weights of another shape than the header says.
+    let mut other = t.model();
+    other.header.config.hidden = 32;
+    let err = ModelFile::from_bytes(&other.to_bytes().unwrap(), &device).unwrap_err();
+    assert!(matches!(err, ModelError::Weights(_)), "{err}");
+}
