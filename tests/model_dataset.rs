@@ -29,10 +29,8 @@ fn dance(song: &DatasetSong, seed: u64) -> Vec<Target> {
 }
 
 #[test]
-fn validation_dances_move_and_depend_on_the_song() {
-    let songs = validation_songs();
-    let mut danced = Vec::new();
-    for song in &songs {
+fn validation_dances_move_at_least_60_percent_as_fast_as_the_real_ones() {
+    for song in &validation_songs() {
         let d = dance(song, 1);
         let (speed, real) = (joint_speed(&d), joint_speed(&song.targets));
         println!(
@@ -41,21 +39,24 @@ fn validation_dances_move_and_depend_on_the_song() {
             100.0 * speed / real
         );
         assert!(speed >= 0.6 * real, "{}: {speed:.1} < 60% of {real:.1} cm/s", song.name);
-        danced.push(d);
     }
-    // Every pair of validation songs against every song's two seeds.
+}
+
+#[test]
+fn dances_to_two_songs_differ_more_than_two_seeds_of_one_song() {
+    let songs = validation_songs();
+    let danced: Vec<Vec<Target>> = songs.iter().map(|s| dance(s, 1)).collect();
     for (i, song) in songs.iter().enumerate() {
-        let again = dance(song, 2);
-        let seeds = metric_per_frame(&danced[i], &again);
+        let seeds = metric_per_frame(&danced[i], &dance(song, 2));
         for (j, other) in songs.iter().enumerate().filter(|&(j, _)| j != i) {
             let songs_apart = metric_per_frame(&danced[i], &danced[j]);
             println!(
-                "{} vs {}: {songs_apart:.1} cm/frame apart; {} seed 1 vs 2: {seeds:.1}",
+                "{} vs {}: {songs_apart:.2} cm/frame apart; {} seed 1 vs 2: {seeds:.2}",
                 song.name, other.name, song.name
             );
             assert!(
                 songs_apart > seeds,
-                "{} and {} dance closer ({songs_apart:.1}) than two seeds of {} ({seeds:.1})",
+                "{} and {} dance closer ({songs_apart:.2}) than two seeds of {} ({seeds:.2})",
                 song.name,
                 other.name,
                 song.name

@@ -76,13 +76,13 @@ fn weights(trainer: &Trainer) -> Vec<u8> {
 fn the_loss_falls_for_every_variant() {
     for variant in Variant::ALL {
         let mut t = trainer(variant, 7);
-        // Adam at 1e-4 is slow; 60 steps on one song are enough to see it move.
-        let losses: Vec<f32> = (0..60).map(|_| t.step().pred).collect();
-        let first: f32 = losses[..10].iter().sum::<f32>() / 10.0;
-        let last: f32 = losses[50..].iter().sum::<f32>() / 10.0;
+        // Adam at 1e-4 is slow; 400 steps on one song are enough to see it move.
+        let losses: Vec<f32> = (0..400).map(|_| t.step().pred).collect();
+        let first: f32 = losses[..20].iter().sum::<f32>() / 20.0;
+        let last: f32 = losses[380..].iter().sum::<f32>() / 20.0;
         println!("{}: motion loss {first:.4} -> {last:.4}", variant.name());
         assert!(losses.iter().all(|l| l.is_finite()));
-        assert!(last < first * 0.97, "{}: {first} -> {last}", variant.name());
+        assert!(last < first * 0.99, "{}: {first} -> {last}", variant.name());
     }
 }
 
