@@ -51,7 +51,10 @@ fn main() {
             t.elapsed().as_secs_f64()
         })
         .collect();
-    println!("inference, 200 s song: median {:.3} s of 5 (limit 0.3 s)", median(times));
+    println!(
+        "inference, 200 s song: median {:.3} s of 5 (limit 0.3 s)",
+        median(times)
+    );
 
     // Training steps on a generated song with a made-up dance.
     let analysis = song(60.0);
@@ -61,7 +64,10 @@ fn main() {
         .collect();
     let stats = Stats::compute(&targets);
     let python = std::env::var("DANCE2GLTF_TORCH_PYTHON").unwrap_or_else(|_| "python3".into());
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/reference/torch_train_step.py");
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/benches/reference/torch_train_step.py"
+    );
     println!("variant  window hidden  burn ms/step  torch ms/step  ratio");
     for variant in Variant::ALL {
         let config = ModelConfig::new(variant);
@@ -72,8 +78,14 @@ fn main() {
             start: 0,
             targets: targets.clone(),
         };
-        let mut trainer =
-            Trainer::new(config.clone(), stats.clone(), &[Style::Waltz], vec![song], 0).expect("trainer");
+        let mut trainer = Trainer::new(
+            config.clone(),
+            stats.clone(),
+            &[Style::Waltz],
+            vec![song],
+            0,
+        )
+        .expect("trainer");
         let times: Vec<f64> = (0..13)
             .map(|_| {
                 let t = Instant::now();
@@ -85,7 +97,13 @@ fn main() {
         let burn_ms = median(times);
         let torch = Command::new(&python)
             .arg(script)
-            .args([variant.name(), &config.window.to_string(), &config.hidden.to_string(), "20", "1"])
+            .args([
+                variant.name(),
+                &config.window.to_string(),
+                &config.hidden.to_string(),
+                "20",
+                "1",
+            ])
             .output();
         let torch_ms = torch.ok().filter(|o| o.status.success()).and_then(|o| {
             let line = String::from_utf8_lossy(&o.stdout).to_string();

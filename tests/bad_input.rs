@@ -19,13 +19,30 @@ fn dir() -> tempfile::TempDir {
 
 /// Runs `dance2gltf features SONG -o OUT.npy`; returns (success, stderr).
 fn features_cli(song: &Path, out: &Path) -> (bool, String) {
-    let output = bin().arg("features").arg(song).arg("-o").arg(out).output().expect("run");
+    let output = bin()
+        .arg("features")
+        .arg(song)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .expect("run");
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "{}: panicked: {stderr}", song.display());
+    assert!(
+        !stderr.contains("panicked"),
+        "{}: panicked: {stderr}",
+        song.display()
+    );
     if !output.status.success() {
         assert_eq!(output.status.code(), Some(1), "{stderr}");
-        assert_eq!(stderr.lines().count(), 1, "one line of error expected: {stderr}");
-        assert!(stderr.contains(&song.display().to_string()), "the error must name the file: {stderr}");
+        assert_eq!(
+            stderr.lines().count(),
+            1,
+            "one line of error expected: {stderr}"
+        );
+        assert!(
+            stderr.contains(&song.display().to_string()),
+            "the error must name the file: {stderr}"
+        );
         assert!(!out.exists(), "a failed run left {}", out.display());
     }
     (output.status.success(), stderr)
@@ -34,17 +51,31 @@ fn features_cli(song: &Path, out: &Path) -> (bool, String) {
 /// Reads back an .npy the CLI wrote and checks every value is finite.
 fn assert_finite_npy(path: &Path) -> (usize, usize) {
     let (shape, values) = common::read_npy(path);
-    assert!(values.iter().all(|v| v.is_finite()), "{}: non-finite values", path.display());
+    assert!(
+        values.iter().all(|v| v.is_finite()),
+        "{}: non-finite values",
+        path.display()
+    );
     (shape[0] as usize, shape[1] as usize)
 }
 
 fn no_leftovers(dir: &Path) {
-    let names: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
-    assert!(names.iter().all(|p| !p.to_string_lossy().contains(".part")), "temporary files left: {names:?}");
+    let names: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(
+        names.iter().all(|p| !p.to_string_lossy().contains(".part")),
+        "temporary files left: {names:?}"
+    );
 }
 
 fn tune(seconds: f64, sample_rate: u32) -> Tune {
-    Tune { seconds, sample_rate, ..Tune::default() }
+    Tune {
+        seconds,
+        sample_rate,
+        ..Tune::default()
+    }
 }
 
 #[test]
@@ -103,7 +134,10 @@ fn truncated_mp3_keeps_what_it_has() {
     assert!(ok, "{err}");
     let (frames, _) = assert_finite_npy(&out);
     // 40% of a 228 s song, at 25 frames per second.
-    assert!((frames as f64 / 25.0 - 0.4 * 228.2).abs() < 5.0, "{frames} frames");
+    assert!(
+        (frames as f64 / 25.0 - 0.4 * 228.2).abs() < 5.0,
+        "{frames} frames"
+    );
 }
 
 #[test]
@@ -133,7 +167,10 @@ fn a_tenth_of_a_second_is_too_short() {
     assert!(!ok);
     assert!(err.contains("too short (0.10 s)"), "{err}");
     let audio = audio::load(&song).unwrap();
-    assert!(matches!(features::analyze(&audio), Err(FeatureError::TooShort { .. })));
+    assert!(matches!(
+        features::analyze(&audio),
+        Err(FeatureError::TooShort { .. })
+    ));
 }
 
 #[test]
@@ -152,7 +189,10 @@ fn digital_silence_has_finite_features_and_no_beats() {
     let t = &analysis.temporal;
     assert!((0..t.rows()).all(|r| t.get(r, 1) == 0.0));
     assert_eq!(t.get(0, 2), 0.0);
-    assert!((t.get(25, 2) - 0.0).abs() < 1e-6, "one second = two beats at 120 BPM");
+    assert!(
+        (t.get(25, 2) - 0.0).abs() < 1e-6,
+        "one second = two beats at 120 BPM"
+    );
     assert!((t.get(6, 2) - 0.48).abs() < 1e-6);
     assert_eq!(t.get(t.rows() - 1, 0), 1.0);
 }
@@ -165,14 +205,21 @@ fn eight_channels_at_96_khz() {
     let audio = audio::load(&song).unwrap();
     assert_eq!(audio.source_channels, 8);
     assert_eq!(audio.source_rate, 96_000);
-    assert_eq!(audio.samples.len(), (10 * 96_000usize * 22_050).div_ceil(96_000));
+    assert_eq!(
+        audio.samples.len(),
+        (10 * 96_000usize * 22_050).div_ceil(96_000)
+    );
     let out = d.path().join("surround.npy");
     let (ok, err) = features_cli(&song, &out);
     assert!(ok, "{err}");
     let (frames, dims) = assert_finite_npy(&out);
     assert_eq!((frames, dims), (1 + audio.samples.len() / 882, 19));
     let analysis = features::analyze(&audio).unwrap();
-    assert!((analysis.tempo - 125.0).abs() < 1e-9, "tempo {}", analysis.tempo);
+    assert!(
+        (analysis.tempo - 125.0).abs() < 1e-9,
+        "tempo {}",
+        analysis.tempo
+    );
 }
 
 #[test]
@@ -180,17 +227,33 @@ fn unwritable_output_is_reported_and_existing_output_kept() {
     let d = dir();
     let song = d.path().join("tune.wav");
     common::write_tune(&song, &tune(3.0, 22_050), 1);
-    let output = bin().arg("features").arg(&song).arg("-o").arg(d.path().join("no/such/dir/out.npy")).output().unwrap();
+    let output = bin()
+        .arg("features")
+        .arg(&song)
+        .arg("-o")
+        .arg(d.path().join("no/such/dir/out.npy"))
+        .output()
+        .unwrap();
     assert_eq!(output.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(stderr.contains("cannot write") && stderr.contains("out.npy"), "{stderr}");
+    assert!(
+        stderr.contains("cannot write") && stderr.contains("out.npy"),
+        "{stderr}"
+    );
 
     // A failing run leaves an existing output file as it was.
     let out = d.path().join("keep.npy");
     std::fs::write(&out, b"precious").unwrap();
     let empty = d.path().join("empty.wav");
     std::fs::write(&empty, b"").unwrap();
-    let (ok, _) = bin().arg("features").arg(&empty).arg("-o").arg(&out).output().map(|o| (o.status.success(), ())).unwrap();
+    let (ok, _) = bin()
+        .arg("features")
+        .arg(&empty)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .map(|o| (o.status.success(), ()))
+        .unwrap();
     assert!(!ok);
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
     no_leftovers(d.path());

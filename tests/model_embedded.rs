@@ -23,11 +23,19 @@ fn every_style_dances_a_generated_song() {
         assert_eq!(dancer.style(), style);
         let dance = dancer.dance(&analysis, 1);
         assert_eq!(dance.len(), analysis.frames(), "{}", style.name());
-        assert!(dance.iter().flatten().all(|v| v.is_finite()), "{}", style.name());
+        assert!(
+            dance.iter().flatten().all(|v| v.is_finite()),
+            "{}",
+            style.name()
+        );
         assert_eq!(dance[0].len(), DIMS);
         let speed = joint_speed(&dance);
         println!("{}: joint speed {speed:.1} cm/s", style.name());
-        assert!(speed > 1.0, "{}: joints hardly move ({speed} cm/s)", style.name());
+        assert!(
+            speed > 1.0,
+            "{}: joints hardly move ({speed} cm/s)",
+            style.name()
+        );
         let world = world_joints(&dance, Default::default());
         assert_eq!(world.len(), dance.len());
         assert!(world.iter().flatten().flatten().all(|v| v.is_finite()));

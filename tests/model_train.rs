@@ -69,7 +69,11 @@ fn weights(trainer: &Trainer) -> Vec<u8> {
         3,
         &dance2gltf::model::device(),
     );
-    dance.iter().flatten().flat_map(|v| v.to_le_bytes()).collect()
+    dance
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect()
 }
 
 #[test]
@@ -131,7 +135,10 @@ fn a_model_file_round_trips_and_broken_ones_are_refused() {
     }
     let err = ModelFile::from_bytes(b"PK\x03\x04 not a model", &device).unwrap_err();
     assert!(matches!(err, ModelError::Format(_)), "{err}");
-    assert!(err.to_string().contains("not a dance2gltf model file"), "{err}");
+    assert!(
+        err.to_string().contains("not a dance2gltf model file"),
+        "{err}"
+    );
     let err = ModelFile::from_bytes(&bytes[..bytes.len() / 2], &device).unwrap_err();
     assert!(matches!(err, ModelError::Weights(_)), "{err}");
     // Weights of another shape than the header says.

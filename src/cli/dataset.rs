@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::{audio, features};
 use crate::motion::{self, Part, Sequence, Style, dataset::FPS, joints::JOINTS};
+use crate::{audio, features};
 
 /// Arguments of `dance2gltf dataset`.
 #[derive(Debug, clap::Args)]

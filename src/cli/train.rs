@@ -66,7 +66,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         })?],
     };
     let variant = Variant::from_name(&args.variant).with_context(|| {
-        format!("unknown variant {:?}: use lstm, ae or ae-mask", args.variant)
+        format!(
+            "unknown variant {:?}: use lstm, ae or ae-mask",
+            args.variant
+        )
     })?;
     let mut config = ModelConfig::new(variant);
     if let Some(w) = args.window {

@@ -100,7 +100,10 @@ impl ModelConfig {
             return Err(format!("window of {} frames is too short", self.window));
         }
         if !(self.init_noise.is_finite() && self.init_noise >= 0.0) {
-            return Err(format!("init_noise {} is not a standard deviation", self.init_noise));
+            return Err(format!(
+                "init_noise {} is not a standard deviation",
+                self.init_noise
+            ));
         }
         Ok(())
     }

@@ -5,7 +5,7 @@ use anyhow::Context;
 
 use crate::audio;
 use crate::features::analyze;
-use crate::motion::target::Target;
+use crate::motion::target::{DIMS, Target};
 use crate::motion::{MotionFeatures, Sequence, Style, spur};
 
 use super::infer::dance;
@@ -36,7 +36,8 @@ impl DatasetSong {
     /// motion features.
     pub fn prepare(seq: &Sequence) -> anyhow::Result<DatasetSong> {
         let song = audio::load(&seq.audio).with_context(|| format!("song of {}", seq.name))?;
-        let analysis = analyze(&song).with_context(|| format!("analysing the song of {}", seq.name))?;
+        let analysis =
+            analyze(&song).with_context(|| format!("analysing the song of {}", seq.name))?;
         let input = SongInput::new(&analysis, seq.style);
         let mut targets = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM)).targets();
         targets.truncate(input.frames.saturating_sub(seq.start_position));
@@ -59,6 +60,9 @@ pub struct SongScore {
     pub frames: usize,
     /// Eq. 10 per frame: mean Euclidean distance of the 63 pose features (cm).
     pub metric_cm: f64,
+    /// Eq. 10 per frame of the training mean pose held still: the score of
+    /// a model that has collapsed to the mean (cm).
+    pub mean_pose_cm: f64,
     /// Mean joint speed relative to the pelvis of the generated dance (cm/s).
     pub speed: f64,
     /// The same for the real dance.
@@ -76,8 +80,16 @@ impl Report {
     /// Eq. 10 per frame over all songs' frames (cm).
     pub fn metric_cm(&self) -> f64 {
         let frames: usize = self.songs.iter().map(|s| s.frames).sum();
-        let sum: f64 = self.songs.iter().map(|s| s.metric_cm * s.frames as f64).sum();
-        if frames == 0 { 0.0 } else { sum / frames as f64 }
+        let sum: f64 = self
+            .songs
+            .iter()
+            .map(|s| s.metric_cm * s.frames as f64)
+            .sum();
+        if frames == 0 {
+            0.0
+        } else {
+            sum / frames as f64
+        }
     }
 
     /// Lowest ratio of generated to real joint speed over the songs.
@@ -90,18 +102,27 @@ impl Report {
 
     /// The report as text lines, one per song and a total.
     pub fn table(&self) -> String {
-        let mut out = String::from("song          frames  Eq.10 cm/frame  speed cm/s  real cm/s\n");
+        let mut out = String::from(
+            "song          frames  Eq.10 cm/frame  mean pose cm/frame  speed cm/s  real cm/s\n",
+        );
         for s in &self.songs {
             out.push_str(&format!(
-                "{:<12} {:>7} {:>15.2} {:>11.1} {:>10.1}\n",
-                s.name, s.frames, s.metric_cm, s.speed, s.real_speed
+                "{:<12} {:>7} {:>15.2} {:>19.2} {:>11.1} {:>10.1}\n",
+                s.name, s.frames, s.metric_cm, s.mean_pose_cm, s.speed, s.real_speed
             ));
         }
+        let frames: usize = self.songs.iter().map(|s| s.frames).sum();
+        let mean_pose: f64 = self
+            .songs
+            .iter()
+            .map(|s| s.mean_pose_cm * s.frames as f64)
+            .sum();
         out.push_str(&format!(
-            "{:<12} {:>7} {:>15.2}\n",
+            "{:<12} {:>7} {:>15.2} {:>19.2}\n",
             "all",
-            self.songs.iter().map(|s| s.frames).sum::<usize>(),
-            self.metric_cm()
+            frames,
+            self.metric_cm(),
+            mean_pose / frames.max(1) as f64
         ));
         out
     }
@@ -117,10 +138,13 @@ pub fn validate(network: &Network, header: &Header, songs: &[DatasetSong], seed:
         let danced = dance(network, header, &song.input, seed, &device);
         let danced = &danced[song.start.min(danced.len())..];
         let n = danced.len().min(song.targets.len());
+        let mut mean = [0.0f32; DIMS];
+        mean.copy_from_slice(&header.stats.mean);
         scores.push(SongScore {
             name: song.name.clone(),
             frames: n,
             metric_cm: metric_per_frame(&danced[..n], &song.targets[..n]),
+            mean_pose_cm: metric_per_frame(&vec![mean; n], &song.targets[..n]),
             speed: joint_speed(&danced[..n]),
             real_speed: joint_speed(&song.targets[..n]),
         });

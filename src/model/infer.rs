@@ -1,6 +1,9 @@
 //! Dancing a whole song: the song is cut into windows of the model's length
-//! overlapping by half, all windows run as one batch, and the overlaps are
-//! blended with Hann weights (which sum to a constant at half overlap).
+//! overlapping by a quarter, all windows run as one batch, and each overlap
+//! is cross-faded linearly from the earlier window to the later one. A
+//! quarter rather than a half keeps the work at 1.33 rather than 2 network
+//! steps a frame, which is what makes a 200 s song take a fraction of a
+//! second.
 
 use std::path::Path;
 
@@ -73,7 +76,13 @@ impl Dancer {
 
     /// [`Dancer::dance`] for a prepared network input.
     pub fn dance_input(&self, input: &SongInput, seed: u64) -> Vec<Target> {
-        dance(&self.model.network, &self.model.header, input, seed, &self.device)
+        dance(
+            &self.model.network,
+            &self.model.header,
+            input,
+            seed,
+            &self.device,
+        )
     }
 }
 
@@ -94,22 +103,39 @@ pub fn dance(
     let len = header.config.window.min(frames);
     let starts = window_starts(frames, len);
     let windows: Vec<(&SongInput, usize)> = starts.iter().map(|&s| (input, s)).collect();
-    let steps = Steps::gather(&windows, len, device);
-    let mut rng = StdRng::seed_from_u64(seed);
-    let output = network.forward(&steps, Some(&mut rng));
-    let data = output.motion.into_data();
-    let values = data.as_slice::<f32>().unwrap_or(&[]);
+    // The windows run in CHUNKS batches on as many threads; each batch's
+    // random states come from (seed, batch), so the dance does not depend on
+    // the machine's cores.
+    let per_chunk = windows.len().div_ceil(CHUNKS);
+    let values: Vec<f32> = std::thread::scope(|scope| {
+        let handles: Vec<_> = windows
+            .chunks(per_chunk)
+            .enumerate()
+            .map(|(i, chunk)| {
+                scope.spawn(move || {
+                    let steps = Steps::gather(chunk, len, device);
+                    let mut rng = StdRng::seed_from_u64(seed.wrapping_add(i as u64));
+                    let motion = network.motion(&steps, Some(&mut rng));
+                    motion.into_data().try_to_vec::<f32>().unwrap_or_default()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
     let mut sum = vec![0.0f64; frames * DIMS];
     let mut weight = vec![0.0f64; frames];
     for (w, &start) in starts.iter().enumerate() {
         for t in 0..len {
-            let hann = (std::f64::consts::PI * (t as f64 + 0.5) / len as f64).sin().powi(2);
-            weight[start + t] += hann;
+            let fade = fade(t, len);
+            weight[start + t] += fade;
             let Some(row) = values.get((w * len + t) * DIMS..(w * len + t + 1) * DIMS) else {
                 continue;
             };
             for (s, &v) in sum[(start + t) * DIMS..].iter_mut().zip(row) {
-                *s += hann * f64::from(v);
+                *s += fade * f64::from(v);
             }
         }
     }
@@ -125,13 +151,29 @@ pub fn dance(
         .collect()
 }
 
-/// Starts of the windows of `len` frames covering `frames` frames, half
-/// overlapping, the last one ending at the last frame.
+/// Number of batches (and threads) a song's windows are split into.
+const CHUNKS: usize = 2;
+
+/// Frames a window shares with the next: a quarter of its length.
+fn overlap(len: usize) -> usize {
+    (len / 4).max(1)
+}
+
+/// Weight of frame `t` of a window of `len` frames: rising linearly over
+/// the first [`overlap`] frames, falling over the last, 1 between.
+fn fade(t: usize, len: usize) -> f64 {
+    let ramp = overlap(len) as f64;
+    let from_edge = (t.min(len - 1 - t) as f64 + 0.5) / ramp;
+    from_edge.min(1.0)
+}
+
+/// Starts of the windows of `len` frames covering `frames` frames, each
+/// overlapping the next by a quarter, the last one ending at the last frame.
 pub fn window_starts(frames: usize, len: usize) -> Vec<usize> {
     if frames <= len {
         return vec![0];
     }
-    let hop = (len / 2).max(1);
+    let hop = (len - overlap(len)).max(1);
     let last = frames - len;
     let mut starts: Vec<usize> = (0..last).step_by(hop).collect();
     starts.push(last);
@@ -140,13 +182,24 @@ pub fn window_starts(frames: usize, len: usize) -> Vec<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::window_starts;
+    use super::{fade, window_starts};
 
     #[test]
-    fn windows_cover_the_song_and_overlap_by_half() {
+    fn windows_cover_the_song_and_overlap_by_a_quarter() {
         assert_eq!(window_starts(50, 100), [0]);
         assert_eq!(window_starts(100, 100), [0]);
-        assert_eq!(window_starts(250, 100), [0, 50, 100, 150]);
-        assert_eq!(window_starts(260, 100), [0, 50, 100, 150, 160]);
+        assert_eq!(window_starts(250, 100), [0, 75, 150]);
+        assert_eq!(window_starts(260, 100), [0, 75, 150, 160]);
+    }
+
+    #[test]
+    fn the_fade_ramps_over_the_overlap_and_is_symmetric() {
+        let w: Vec<f64> = (0..100).map(|t| fade(t, 100)).collect();
+        assert!(w[0] > 0.0 && w[0] < 0.05);
+        assert!(w[..25].windows(2).all(|p| p[0] < p[1]));
+        assert!(w[25..75].iter().all(|&v| v == 1.0));
+        assert!((0..100).all(|t| w[t] == w[99 - t]));
+        // In an overlap, the two windows' weights add up to 1.
+        assert!((0..25).all(|t| (w[75 + t] + w[t] - 1.0).abs() < 1e-12));
     }
 }

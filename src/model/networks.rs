@@ -56,8 +56,12 @@ impl Steps {
                 control.extend_from_slice(c);
                 onset.push(c[BEAT_ONSET]);
             }
-            steps.acoustic.push(tensor(acoustic, [batch, ACOUSTIC_DIMS], device));
-            steps.control.push(tensor(control, [batch, CONTROL_DIMS], device));
+            steps
+                .acoustic
+                .push(tensor(acoustic, [batch, ACOUSTIC_DIMS], device));
+            steps
+                .control
+                .push(tensor(control, [batch, CONTROL_DIMS], device));
             steps.onset.push(tensor(onset, [batch, 1], device));
         }
         steps
@@ -78,8 +82,14 @@ pub fn tensor(values: Vec<f32>, shape: [usize; 2], device: &Device) -> Tensor<2>
 fn dense(rng: &mut StdRng, d_in: usize, d_out: usize, device: &Device) -> Linear {
     let bound = 1.0 / (d_in as f32).sqrt();
     Linear {
-        weight: Param::from_data(TensorData::new(uniform(rng, d_in * d_out, bound), [d_in, d_out]), device),
-        bias: Some(Param::from_data(TensorData::new(uniform(rng, d_out, bound), [d_out]), device)),
+        weight: Param::from_data(
+            TensorData::new(uniform(rng, d_in * d_out, bound), [d_in, d_out]),
+            device,
+        ),
+        bias: Some(Param::from_data(
+            TensorData::new(uniform(rng, d_out, bound), [d_out]),
+            device,
+        )),
     }
 }
 
@@ -110,11 +120,17 @@ impl LstmLayer {
                     TensorData::new(uniform(rng, d_in * 4 * hidden, bound), [d_in, 4 * hidden]),
                     device,
                 ),
-                bias: Some(Param::from_data(TensorData::new(bias, [4 * hidden]), device)),
+                bias: Some(Param::from_data(
+                    TensorData::new(bias, [4 * hidden]),
+                    device,
+                )),
             },
             recurrent: Linear {
                 weight: Param::from_data(
-                    TensorData::new(uniform(rng, hidden * 4 * hidden, bound), [hidden, 4 * hidden]),
+                    TensorData::new(
+                        uniform(rng, hidden * 4 * hidden, bound),
+                        [hidden, 4 * hidden],
+                    ),
                     device,
                 ),
                 bias: None,
@@ -262,8 +278,22 @@ impl Network {
     /// drawn from `rng`.
     pub fn new(config: &ModelConfig, rng: &mut StdRng, device: &Device) -> Network {
         let (encoder, decoder, predictor_in) = if config.variant.has_autoencoder() {
-            let encoder = Stage::new(rng, ACOUSTIC_DIMS, config.code_hidden, 1, config.code, device);
-            let decoder = Stage::new(rng, config.code, config.code_hidden, 1, ACOUSTIC_DIMS, device);
+            let encoder = Stage::new(
+                rng,
+                ACOUSTIC_DIMS,
+                config.code_hidden,
+                1,
+                config.code,
+                device,
+            );
+            let decoder = Stage::new(
+                rng,
+                config.code,
+                config.code_hidden,
+                1,
+                ACOUSTIC_DIMS,
+                device,
+            );
             (Some(encoder), Some(decoder), config.code)
         } else {
             (None, None, ACOUSTIC_DIMS)
@@ -288,6 +318,17 @@ impl Network {
     /// Runs the network over a window. `rng` draws the predictor's random
     /// initial state (zero without it).
     pub fn forward(&self, steps: &Steps, rng: Option<&mut StdRng>) -> Output {
+        self.run(steps, rng, true)
+    }
+
+    /// The predicted motion alone, `[batch, window, MOTION_DIMS]`: what
+    /// [`Network::forward`] gives without running the decoder, for
+    /// inference.
+    pub fn motion(&self, steps: &Steps, rng: Option<&mut StdRng>) -> Tensor<3> {
+        self.run(steps, rng, false).motion
+    }
+
+    fn run(&self, steps: &Steps, rng: Option<&mut StdRng>, rebuild: bool) -> Output {
         let batch = steps.batch();
         let device = steps
             .control
@@ -300,13 +341,18 @@ impl Network {
                 let states = encoder.initial_states(batch, None, &device);
                 let z = encoder.forward(steps.acoustic.clone(), &steps.control, states);
                 let z: Vec<Tensor<2>> = if self.masked {
-                    z.into_iter().zip(&steps.onset).map(|(z, m)| z * m.clone()).collect()
+                    z.into_iter()
+                        .zip(&steps.onset)
+                        .map(|(z, m)| z * m.clone())
+                        .collect()
                 } else {
                     z
                 };
-                let states = decoder.initial_states(batch, None, &device);
-                let rebuilt = decoder.forward(z.clone(), &steps.control, states);
-                (z, Some(Tensor::stack(rebuilt, 1)))
+                let rebuilt = rebuild.then(|| {
+                    let states = decoder.initial_states(batch, None, &device);
+                    Tensor::stack(decoder.forward(z.clone(), &steps.control, states), 1)
+                });
+                (z, rebuilt)
             }
             _ => (steps.acoustic.clone(), None),
         };

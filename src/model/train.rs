@@ -103,7 +103,10 @@ impl Trainer {
         device: Device,
     ) -> anyhow::Result<Trainer> {
         let window = header.config.window;
-        let songs: Vec<DatasetSong> = songs.into_iter().filter(|s| s.targets.len() >= window).collect();
+        let songs: Vec<DatasetSong> = songs
+            .into_iter()
+            .filter(|s| s.targets.len() >= window)
+            .collect();
         if songs.is_empty() {
             bail!("no training song has a dance of at least {window} frames");
         }
@@ -156,11 +159,16 @@ impl Trainer {
         for &(song, k) in &picks {
             for t in 0..window {
                 motion.extend_from_slice(&self.targets[song][k + t]);
-                acoustic.extend_from_slice(self.songs[song].input.acoustic_row(self.songs[song].start + k + t));
+                acoustic.extend_from_slice(
+                    self.songs[song]
+                        .input
+                        .acoustic_row(self.songs[song].start + k + t),
+                );
             }
         }
         let batch = picks.len();
-        let motion = Tensor::<3>::from_data(TensorData::new(motion, [batch, window, DIMS]), &self.device);
+        let motion =
+            Tensor::<3>::from_data(TensorData::new(motion, [batch, window, DIMS]), &self.device);
         let acoustic = Tensor::<3>::from_data(
             TensorData::new(acoustic, [batch, window, ACOUSTIC_DIMS]),
             &self.device,
@@ -225,7 +233,10 @@ impl Trainer {
 
     /// A trainer resumed from a checkpoint of [`Trainer::save_checkpoint`],
     /// with its loss curve.
-    pub fn resume(dir: &Path, songs: Vec<DatasetSong>) -> anyhow::Result<(Trainer, Vec<CurvePoint>)> {
+    pub fn resume(
+        dir: &Path,
+        songs: Vec<DatasetSong>,
+    ) -> anyhow::Result<(Trainer, Vec<CurvePoint>)> {
         let device = super::device().autodiff();
         let model = ModelFile::load(&dir.join("model.d2g"), &device)?;
         let optim = optimiser()
@@ -233,10 +244,12 @@ impl Trainer {
             .map_err(|e| anyhow::anyhow!("checkpoint {}: optimiser state: {e}", dir.display()))?;
         let curve_path = dir.join("curve.json");
         let curve: Vec<CurvePoint> = serde_json::from_str(
-            &std::fs::read_to_string(&curve_path).with_context(|| format!("reading {}", curve_path.display()))?,
+            &std::fs::read_to_string(&curve_path)
+                .with_context(|| format!("reading {}", curve_path.display()))?,
         )
         .with_context(|| format!("checkpoint {}: loss curve", curve_path.display()))?;
-        let trainer = Trainer::with_network(model.network.train(), optim, model.header, songs, device)?;
+        let trainer =
+            Trainer::with_network(model.network.train(), optim, model.header, songs, device)?;
         Ok((trainer, curve))
     }
 }
@@ -311,7 +324,10 @@ pub fn prepare_data(
         .filter(|s| styles.contains(&s.style))
         .collect();
     if !sequences.iter().any(|s| Part::of(&s.name) == Part::Train) {
-        bail!("no training sequence of the chosen styles in {}", data.display());
+        bail!(
+            "no training sequence of the chosen styles in {}",
+            data.display()
+        );
     }
     let stats = training_stats(&sequences);
     let mut train = Vec::new();
@@ -343,7 +359,13 @@ pub fn run(options: &Options) -> anyhow::Result<Summary> {
         }
         (trainer, curve)
     } else {
-        let trainer = Trainer::new(options.config.clone(), stats, &options.styles, train_songs, options.seed)?;
+        let trainer = Trainer::new(
+            options.config.clone(),
+            stats,
+            &options.styles,
+            train_songs,
+            options.seed,
+        )?;
         (trainer, Vec::new())
     };
     let first_step = trainer.steps();
@@ -377,10 +399,23 @@ pub fn run(options: &Options) -> anyhow::Result<Summary> {
         if let Some(bar) = &bar {
             bar.set_position(step as u64);
             let val = last_validation.map_or("-".into(), |v| format!("{v:.1} cm"));
-            bar.set_message(format!("loss {:.4} (pred {:.4}) val {val}", l.total, l.pred));
+            bar.set_message(format!(
+                "loss {:.4} (pred {:.4}) val {val}",
+                l.total, l.pred
+            ));
         }
         if step % options.checkpoint_every.max(1) == 0 || step == options.steps {
             trainer.save_checkpoint(&options.checkpoint, &curve)?;
+            if bar.as_ref().is_some_and(|b| b.is_hidden()) {
+                // No terminal to draw the bar on (a log file): a line instead.
+                let rate = (step - first_step) as f64 / train_started.elapsed().as_secs_f64();
+                let left = (options.steps - step) as f64 / rate.max(1e-9);
+                let val = last_validation.map_or("-".into(), |v| format!("{v:.1} cm"));
+                eprintln!(
+                    "step {step}/{}: loss {:.4} (pred {:.4}) val {val}, {rate:.2} steps/s, {left:.0} s left; checkpoint written",
+                    options.steps, l.total, l.pred
+                );
+            }
         }
     }
     if let Some(bar) = bar {

@@ -16,8 +16,8 @@ use rand::SeedableRng;
 use rand::rngs::StdRng;
 use serde::{Deserialize, Serialize};
 
-use crate::motion::{Stats, Style};
 use crate::motion::target::DIMS;
+use crate::motion::{Stats, Style};
 
 use super::config::ModelConfig;
 use super::networks::Network;
@@ -90,7 +90,8 @@ impl ModelFile {
         let json = serde_json::to_vec(&self.header)?;
         let mut out = Vec::with_capacity(json.len() + ALIGN * 2);
         out.extend_from_slice(MAGIC);
-        let len = u32::try_from(json.len()).map_err(|_| ModelError::Format("header too long".into()))?;
+        let len =
+            u32::try_from(json.len()).map_err(|_| ModelError::Format("header too long".into()))?;
         out.extend_from_slice(&len.to_le_bytes());
         out.extend_from_slice(&json);
         out.resize(out.len().div_ceil(ALIGN) * ALIGN, 0);
@@ -158,7 +159,16 @@ impl ModelFile {
     }
 }
 
-/// The pretrained model for a style (placeholder until models are trained).
-pub fn embedded(style: Style, _device: &Device) -> Result<ModelFile, ModelError> {
-    Err(ModelError::NoModel(style.name().into()))
+/// The pretrained model built into the binary: the LSTM-autoencoder with
+/// masking, trained by `dance2gltf train --style all` on all four styles and
+/// conditioned on the style (see docs/training.md).
+static PRETRAINED: &[u8] = include_bytes!("../../assets/models/ae-mask-all.d2g");
+
+/// The pretrained model that dances `style`, read onto `device`.
+pub fn embedded(style: Style, device: &Device) -> Result<ModelFile, ModelError> {
+    let model = ModelFile::from_bytes(PRETRAINED, device)?;
+    if !model.header.dances(style) {
+        return Err(ModelError::NoModel(style.name().into()));
+    }
+    Ok(model)
 }
