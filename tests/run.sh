@@ -17,4 +17,5 @@ if ! "$venv/bin/python" -c "import librosa" 2>/dev/null; then
 fi
 export DANCE2GLTF_PYTHON="$venv/bin/python"
 
-cargo test --release
+# `train` builds the training code, whose tests (tests/model_train.rs) need it.
+cargo test --release --features train
