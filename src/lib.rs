@@ -18,6 +18,7 @@ pub mod audio;
 pub mod cli;
 pub mod export;
 pub mod features;
+pub mod model;
 pub mod motion;
 pub mod output;
 pub mod retarget;

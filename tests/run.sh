@@ -14,5 +14,6 @@ eval "$(bash tests/setup/librosa.sh)"
 eval "$(bash tests/setup/gltf_validator.sh)"
 eval "$(bash tests/setup/blender.sh)"
 
-cargo test --release
+# `train` builds the training code, whose tests (tests/model_train.rs) need it.
+cargo test --release --features train
 "$DANCE2GLTF_BLENDER_PYTHON" -m pytest -p no:cacheprovider tests/blender

@@ -8,6 +8,8 @@ mod dataset;
 mod demo_song;
 mod export_dataset;
 mod features;
+#[cfg(feature = "train")]
+mod train;
 
 /// Give it a song, get a dance.
 #[derive(Debug, Parser)]
@@ -27,6 +29,9 @@ enum Command {
     Dataset(dataset::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
+    /// Train a dance model on the dataset and write a model file.
+    #[cfg(feature = "train")]
+    Train(train::Args),
 }
 
 /// Parses the command line, runs the subcommand and turns any error into one
@@ -38,6 +43,8 @@ pub fn main() -> ExitCode {
         Command::DemoSong(args) => demo_song::run(args),
         Command::Dataset(args) => dataset::run(args),
         Command::ExportDataset(args) => export_dataset::run(args),
+        #[cfg(feature = "train")]
+        Command::Train(args) => train::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

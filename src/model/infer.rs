@@ -1,0 +1,205 @@
+//! Dancing a whole song: the song is cut into windows of the model's length
+//! overlapping by a quarter, all windows run as one batch, and each overlap
+//! is cross-faded linearly from the earlier window to the later one. A
+//! quarter rather than a half keeps the work at 1.33 rather than 2 network
+//! steps a frame, which is what makes a 200 s song take a fraction of a
+//! second.
+
+use std::path::Path;
+
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+
+use crate::features::Analysis;
+use crate::motion::Style;
+use crate::motion::target::{DIMS, Target};
+
+use burn::tensor::Device;
+
+use super::networks::{Network, Steps};
+use super::song::SongInput;
+use super::weights::{Header, ModelError, ModelFile};
+
+/// A trained model ready to dance one style.
+#[derive(Debug)]
+pub struct Dancer {
+    model: ModelFile,
+    style: Style,
+    device: Device,
+}
+
+impl Dancer {
+    /// A dancer of `style` from a model; the model must have been trained on
+    /// that style.
+    pub fn new(model: ModelFile, style: Style) -> Result<Dancer, ModelError> {
+        if !model.header.dances(style) {
+            return Err(ModelError::NoModel(format!(
+                "{} (the model knows {})",
+                style.name(),
+                model.header.styles.join(", ")
+            )));
+        }
+        Ok(Dancer {
+            model,
+            style,
+            device: super::device(),
+        })
+    }
+
+    /// A dancer of `style` from a model file.
+    pub fn load(path: &Path, style: Style) -> Result<Dancer, ModelError> {
+        Dancer::new(ModelFile::load(path, &super::device())?, style)
+    }
+
+    /// The pretrained dancer of `style` built into the binary.
+    pub fn embedded(style: Style) -> Result<Dancer, ModelError> {
+        Dancer::new(super::weights::embedded(style, &super::device())?, style)
+    }
+
+    /// The model the dancer uses.
+    pub fn model(&self) -> &ModelFile {
+        &self.model
+    }
+
+    /// The style it dances.
+    pub fn style(&self) -> Style {
+        self.style
+    }
+
+    /// A dance for a song's analysis: one target frame (67 values, cm and
+    /// radians as in [`crate::motion::target`]) per music frame. The seed
+    /// picks the random initial state of each window, so different seeds
+    /// give different dances to the same song.
+    pub fn dance(&self, analysis: &Analysis, seed: u64) -> Vec<Target> {
+        self.dance_input(&SongInput::new(analysis, self.style), seed)
+    }
+
+    /// [`Dancer::dance`] for a prepared network input.
+    pub fn dance_input(&self, input: &SongInput, seed: u64) -> Vec<Target> {
+        dance(
+            &self.model.network,
+            &self.model.header,
+            input,
+            seed,
+            &self.device,
+        )
+    }
+}
+
+/// Dances a prepared song input with a network and its header (window and
+/// statistics): the work of [`Dancer::dance_input`], for a network that is
+/// not wrapped in a [`Dancer`] (such as one being trained).
+pub fn dance(
+    network: &Network,
+    header: &Header,
+    input: &SongInput,
+    seed: u64,
+    device: &Device,
+) -> Vec<Target> {
+    let frames = input.frames;
+    if frames == 0 {
+        return Vec::new();
+    }
+    let len = header.config.window.min(frames);
+    let starts = window_starts(frames, len);
+    let windows: Vec<(&SongInput, usize)> = starts.iter().map(|&s| (input, s)).collect();
+    // The windows run in CHUNKS batches on as many threads; each batch's
+    // random states come from (seed, batch), so the dance does not depend on
+    // the machine's cores.
+    let per_chunk = windows.len().div_ceil(CHUNKS);
+    let values: Vec<f32> = std::thread::scope(|scope| {
+        let handles: Vec<_> = windows
+            .chunks(per_chunk)
+            .enumerate()
+            .map(|(i, chunk)| {
+                scope.spawn(move || {
+                    let steps = Steps::gather(chunk, len, device);
+                    let mut rng = StdRng::seed_from_u64(seed.wrapping_add(i as u64));
+                    let motion = network.motion(&steps, Some(&mut rng));
+                    motion.into_data().try_to_vec::<f32>().unwrap_or_default()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    let mut sum = vec![0.0f64; frames * DIMS];
+    let mut weight = vec![0.0f64; frames];
+    for (w, &start) in starts.iter().enumerate() {
+        for t in 0..len {
+            let fade = fade(t, len);
+            weight[start + t] += fade;
+            let Some(row) = values.get((w * len + t) * DIMS..(w * len + t + 1) * DIMS) else {
+                continue;
+            };
+            for (s, &v) in sum[(start + t) * DIMS..].iter_mut().zip(row) {
+                *s += fade * f64::from(v);
+            }
+        }
+    }
+    (0..frames)
+        .map(|t| {
+            let mut row = [0.0f32; DIMS];
+            for (r, &s) in row.iter_mut().zip(&sum[t * DIMS..(t + 1) * DIMS]) {
+                *r = (s / weight[t]) as f32;
+            }
+            header.stats.denormalise(&mut row);
+            row
+        })
+        .collect()
+}
+
+/// Number of batches (and threads) a song's windows are split into.
+const CHUNKS: usize = 2;
+
+/// Frames a window shares with the next: a quarter of its length.
+fn overlap(len: usize) -> usize {
+    (len / 4).max(1)
+}
+
+/// Weight of frame `t` of a window of `len` frames: rising linearly over
+/// the first [`overlap`] frames, falling over the last, 1 between.
+fn fade(t: usize, len: usize) -> f64 {
+    let ramp = overlap(len) as f64;
+    let from_edge = (t.min(len - 1 - t) as f64 + 0.5) / ramp;
+    from_edge.min(1.0)
+}
+
+/// Starts of the windows of `len` frames covering `frames` frames, each
+/// overlapping the next by a quarter, the last one ending at the last frame.
+pub fn window_starts(frames: usize, len: usize) -> Vec<usize> {
+    if frames <= len {
+        return vec![0];
+    }
+    let hop = (len - overlap(len)).max(1);
+    let last = frames - len;
+    let mut starts: Vec<usize> = (0..last).step_by(hop).collect();
+    starts.push(last);
+    starts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{fade, window_starts};
+
+    #[test]
+    fn windows_cover_the_song_and_overlap_by_a_quarter() {
+        assert_eq!(window_starts(50, 100), [0]);
+        assert_eq!(window_starts(100, 100), [0]);
+        assert_eq!(window_starts(250, 100), [0, 75, 150]);
+        assert_eq!(window_starts(260, 100), [0, 75, 150, 160]);
+    }
+
+    #[test]
+    fn the_fade_ramps_over_the_overlap_and_is_symmetric() {
+        let w: Vec<f64> = (0..100).map(|t| fade(t, 100)).collect();
+        assert!(w[0] > 0.0 && w[0] < 0.05);
+        assert!(w[..25].windows(2).all(|p| p[0] < p[1]));
+        assert!(w[25..75].iter().all(|&v| v == 1.0));
+        assert!((0..100).all(|t| w[t] == w[99 - t]));
+        // In an overlap, the two windows' weights add up to 1.
+        assert!((0..25).all(|t| (w[75 + t] + w[t] - 1.0).abs() < 1e-12));
+    }
+}
