@@ -116,6 +116,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("no validation songs for this style: validation report empty");
     } else {
         print!("validation (seed 0):\n{}", summary.report.table());
+        println!(
+            "lowest generated/real joint speed over the songs: {:.0}% (no collapse needs 60%)",
+            100.0 * summary.report.min_speed_ratio()
+        );
     }
     Ok(())
 }
