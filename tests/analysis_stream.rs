@@ -57,16 +57,28 @@ fn mp3_halves_decode_like_one_decoder() {
     for name in ["DANCE_C_2", "DANCE_W_1", "DANCE_T_5"] {
         let song = common::dataset_song(name);
         let mut decoder = audio::MonoDecoder::open(&song).unwrap();
-        let mut resampler = audio::StreamResampler::new(decoder.sample_rate(), audio::SAMPLE_RATE).unwrap();
+        let mut resampler =
+            audio::StreamResampler::new(decoder.sample_rate(), audio::SAMPLE_RATE).unwrap();
         while let Some(chunk) = decoder.next_chunk().unwrap() {
             resampler.push(chunk);
         }
         let one_decoder = resampler.finish();
         let mut probe = audio::MonoDecoder::open(&song).unwrap();
-        assert!(probe.split().unwrap().is_some(), "{name} should decode in two halves");
+        assert!(
+            probe.split().unwrap().is_some(),
+            "{name} should decode in two halves"
+        );
         let loaded = audio::load(&song).unwrap();
         assert_eq!(loaded.samples.len(), one_decoder.len(), "{name}");
-        let worst = loaded.samples.iter().zip(&one_decoder).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-        assert_eq!(worst, 0.0, "{name}: two-half decoding differs by up to {worst}");
+        let worst = loaded
+            .samples
+            .iter()
+            .zip(&one_decoder)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert_eq!(
+            worst, 0.0,
+            "{name}: two-half decoding differs by up to {worst}"
+        );
     }
 }
