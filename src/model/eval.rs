@@ -79,12 +79,14 @@ pub struct Report {
 impl Report {
     /// Eq. 10 per frame over all songs' frames (cm).
     pub fn metric_cm(&self) -> f64 {
+        self.frame_weighted(|s| s.metric_cm)
+    }
+
+    /// The mean of a per-song value weighted by the songs' frames (0 without
+    /// frames).
+    fn frame_weighted(&self, value: impl Fn(&SongScore) -> f64) -> f64 {
         let frames: usize = self.songs.iter().map(|s| s.frames).sum();
-        let sum: f64 = self
-            .songs
-            .iter()
-            .map(|s| s.metric_cm * s.frames as f64)
-            .sum();
+        let sum: f64 = self.songs.iter().map(|s| value(s) * s.frames as f64).sum();
         if frames == 0 {
             0.0
         } else {
@@ -112,17 +114,12 @@ impl Report {
             ));
         }
         let frames: usize = self.songs.iter().map(|s| s.frames).sum();
-        let mean_pose: f64 = self
-            .songs
-            .iter()
-            .map(|s| s.mean_pose_cm * s.frames as f64)
-            .sum();
         out.push_str(&format!(
             "{:<12} {:>7} {:>15.2} {:>19.2}\n",
             "all",
             frames,
             self.metric_cm(),
-            mean_pose / frames.max(1) as f64
+            self.frame_weighted(|s| s.mean_pose_cm)
         ));
         out
     }
