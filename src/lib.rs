@@ -10,6 +10,8 @@
 //!   rest pose, skinned mannequin);
 //! - [`export`]: the armature's animation to glTF 2.0 and BVH files;
 //! - [`output`]: writing result files all or nothing;
+//! - [`pipeline`]: the stages in order, song file to dance, for the front
+//!   ends;
 //! - [`cli`]: the `dance2gltf` command line.
 
 #![warn(missing_docs)]
@@ -21,4 +23,5 @@ pub mod features;
 pub mod model;
 pub mod motion;
 pub mod output;
+pub mod pipeline;
 pub mod retarget;

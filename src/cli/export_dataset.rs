@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::export::{self, Metadata, resample::FRAME_RATES};
+use super::parse_fps;
+use crate::export::{self, Metadata};
 use crate::motion;
 use crate::retarget::{Armature, Bone, Clip, Motion, armature::DANCER_HEIGHT, solve};
 
@@ -27,15 +28,6 @@ pub struct Args {
     /// metres, glTF axes) as JSON, for checking other tools' imports.
     #[arg(long)]
     pub joints_json: Option<PathBuf>,
-}
-
-fn parse_fps(s: &str) -> Result<u32, String> {
-    let fps: u32 = s.parse().map_err(|e| format!("{e}"))?;
-    if FRAME_RATES.contains(&fps) {
-        Ok(fps)
-    } else {
-        Err(format!("frame rate must be one of {FRAME_RATES:?}"))
-    }
 }
 
 /// Bone head positions per frame, as `--joints-json` writes them.

@@ -1,9 +1,13 @@
-//! The `dance2gltf` command line: one submodule per subcommand.
+//! The `dance2gltf` command line: `dance2gltf SONG` ([`dance`]) and one
+//! submodule per subcommand.
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use crate::export::resample::FRAME_RATES;
+
+mod dance;
 mod dataset;
 mod demo_song;
 mod export_dataset;
@@ -11,12 +15,20 @@ mod features;
 #[cfg(feature = "train")]
 mod train;
 
-/// Give it a song, get a dance.
+/// Give it a song, get a dance: `dance2gltf song.mp3` writes song.glb.
 #[derive(Debug, Parser)]
-#[command(name = "dance2gltf", version, about)]
+#[command(
+    name = "dance2gltf",
+    version,
+    about,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    #[command(flatten)]
+    dance: dance::Args,
 }
 
 #[derive(Debug, Subcommand)]
@@ -39,12 +51,8 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Features(args) => features::run(args),
-        Command::DemoSong(args) => demo_song::run(args),
-        Command::Dataset(args) => dataset::run(args),
-        Command::ExportDataset(args) => export_dataset::run(args),
-        #[cfg(feature = "train")]
-        Command::Train(args) => train::run(args),
+        None => dance::run(cli.dance),
+        Some(command) => run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -52,5 +60,27 @@ pub fn main() -> ExitCode {
             eprintln!("dance2gltf: error: {err:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Runs a subcommand.
+fn run(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Features(args) => features::run(args),
+        Command::DemoSong(args) => demo_song::run(args),
+        Command::Dataset(args) => dataset::run(args),
+        Command::ExportDataset(args) => export_dataset::run(args),
+        #[cfg(feature = "train")]
+        Command::Train(args) => train::run(args),
+    }
+}
+
+/// Parses a `--fps` value: one of the frame rates the exporter writes.
+fn parse_fps(s: &str) -> Result<u32, String> {
+    let fps: u32 = s.parse().map_err(|e| format!("{e}"))?;
+    if FRAME_RATES.contains(&fps) {
+        Ok(fps)
+    } else {
+        Err(format!("frame rate must be one of {FRAME_RATES:?}"))
     }
 }

@@ -5,25 +5,15 @@
 //! and the Frame Time has at least 8 significant digits.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use glam::{EulerRot, Quat, Vec3};
 
 use crate::retarget::{Armature, BONE_COUNT, Bone, Clip};
 
 use super::{ExportError, check};
-use crate::output::write_atomically;
 
 /// Centimetres per metre.
 const CM: f32 = 100.0;
-
-/// Writes a clip of an armature as a BVH file.
-pub fn write(path: &Path, armature: &Armature, clip: &Clip) -> Result<(), ExportError> {
-    Ok(write_atomically(
-        path,
-        to_string(armature, clip)?.as_bytes(),
-    )?)
-}
 
 /// The bones in the order BVH lists them (depth first from the root).
 pub fn joint_order() -> Vec<Bone> {

@@ -17,8 +17,7 @@ use json::validation::{Checked::Valid, USize64};
 use crate::retarget::mannequin::Mesh;
 use crate::retarget::{Armature, BONE_COUNT, Bone, Clip};
 
-use super::{ExportError, Metadata, check};
-use crate::output::{write_all_atomically, write_atomically};
+use super::{ExportError, File, Metadata, check};
 
 /// Name of the node holding the mannequin mesh.
 pub const MESH_NODE: &str = "Mannequin";
@@ -26,13 +25,8 @@ pub const MESH_NODE: &str = "Mannequin";
 /// Name of the skin (Blender names the imported armature after it).
 pub const SKIN_NAME: &str = "Armature";
 
-/// Writes a binary glTF file.
-pub fn write_glb(
-    path: &Path,
-    armature: &Armature,
-    clip: &Clip,
-    meta: &Metadata,
-) -> Result<(), ExportError> {
+/// A binary glTF file's bytes.
+pub fn glb(armature: &Armature, clip: &Clip, meta: &Metadata) -> Result<Vec<u8>, ExportError> {
     let (root, bin) = document(armature, clip, meta, None)?;
     let json = root
         .to_vec()
@@ -41,23 +35,22 @@ pub fn write_glb(
         header: gltf::binary::Header {
             magic: *b"glTF",
             version: 2,
-            length: 0, // to_writer computes it
+            length: 0, // to_vec computes it
         },
         json: json.into(),
         bin: Some(bin.into()),
     };
-    let bytes = glb.to_vec().map_err(|e| ExportError::Gltf(e.to_string()))?;
-    Ok(write_atomically(path, &bytes)?)
+    glb.to_vec().map_err(|e| ExportError::Gltf(e.to_string()))
 }
 
-/// Writes a JSON glTF file and its buffer beside it, with the same stem and
-/// the extension `.bin`.
-pub fn write_gltf(
+/// A JSON glTF file for `path` and its buffer beside it, with the same stem
+/// and the extension `.bin`: the buffer first, then the JSON.
+pub fn gltf_files(
     path: &Path,
     armature: &Armature,
     clip: &Clip,
     meta: &Metadata,
-) -> Result<(), ExportError> {
+) -> Result<Vec<File>, ExportError> {
     let bin_path = path.with_extension("bin");
     let uri = bin_path
         .file_name()
@@ -68,7 +61,16 @@ pub fn write_gltf(
     let json = root
         .to_vec_pretty()
         .map_err(|e| ExportError::Gltf(e.to_string()))?;
-    Ok(write_all_atomically(&[(&bin_path, &bin), (path, &json)])?)
+    Ok(vec![
+        File {
+            path: bin_path,
+            bytes: bin,
+        },
+        File {
+            path: path.to_path_buf(),
+            bytes: json,
+        },
+    ])
 }
 
 /// Accumulates the binary buffer and the views and accessors into it.

@@ -77,6 +77,45 @@ pub enum ExportError {
     Gltf(String),
 }
 
+/// One output file's path and contents, rendered but not yet written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct File {
+    /// Where it goes.
+    pub path: PathBuf,
+    /// What it holds.
+    pub bytes: Vec<u8>,
+}
+
+/// Renders an armature's animation in the format `path`'s extension names:
+/// one file, or for `.gltf` the JSON and its `.bin`.
+pub fn render(
+    path: &Path,
+    armature: &Armature,
+    clip: &Clip,
+    meta: &Metadata,
+) -> Result<Vec<File>, ExportError> {
+    let file = |bytes| {
+        vec![File {
+            path: path.to_path_buf(),
+            bytes,
+        }]
+    };
+    Ok(match Format::from_path(path)? {
+        Format::Glb => file(gltf::glb(armature, clip, meta)?),
+        Format::Gltf => gltf::gltf_files(path, armature, clip, meta)?,
+        Format::Bvh => file(bvh::to_string(armature, clip)?.into_bytes()),
+    })
+}
+
+/// Writes rendered files all or nothing ([`crate::output`]).
+pub fn write_files(files: &[File]) -> Result<(), ExportError> {
+    let pairs: Vec<(&Path, &[u8])> = files
+        .iter()
+        .map(|f| (f.path.as_path(), f.bytes.as_slice()))
+        .collect();
+    Ok(crate::output::write_all_atomically(&pairs)?)
+}
+
 /// Writes an armature's animation to `path` in the format its extension names.
 pub fn write(
     path: &Path,
@@ -84,11 +123,7 @@ pub fn write(
     clip: &Clip,
     meta: &Metadata,
 ) -> Result<(), ExportError> {
-    match Format::from_path(path)? {
-        Format::Glb => gltf::write_glb(path, armature, clip, meta),
-        Format::Gltf => gltf::write_gltf(path, armature, clip, meta),
-        Format::Bvh => bvh::write(path, armature, clip),
-    }
+    write_files(&render(path, armature, clip, meta)?)
 }
 
 /// Checks that a clip can be written.

@@ -18,6 +18,7 @@ pub mod cqt;
 pub mod delta;
 mod matrix;
 pub mod mel;
+pub mod metre;
 pub mod mfcc;
 pub mod onset;
 pub mod stft;

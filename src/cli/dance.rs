@@ -1,0 +1,256 @@
+//! `dance2gltf SONG`: the main job, a song in and an animated character out.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+
+use super::parse_fps;
+use crate::export::{self, File, Format};
+use crate::motion::Style;
+use crate::pipeline::{self, Dance, Options, Stage};
+
+/// Arguments of `dance2gltf SONG`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The song: WAV, MP3, FLAC, OGG/Vorbis or AAC in MP4.
+    #[arg(required = true, value_name = "SONG")]
+    pub song: Option<PathBuf>,
+    /// Output file; its extension picks the format (.glb, .gltf with a .bin
+    /// beside it, .bvh). Default: the song's name with .glb, in the current
+    /// folder.
+    #[arg(short, long, value_name = "OUT")]
+    pub out: Option<PathBuf>,
+    /// Dance style: auto (from the tempo and metre), waltz, tango, cha-cha or
+    /// rumba.
+    #[arg(long, default_value = "auto")]
+    pub style: String,
+    /// Picks one of the model's dances to the song: the same seed gives the
+    /// same file.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
+    #[arg(long, default_value_t = 25, value_parser = parse_fps)]
+    pub fps: u32,
+    /// Output format when OUT is not given (or must agree with OUT's
+    /// extension).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+    /// Also write a BVH file beside the glTF one.
+    #[arg(long)]
+    pub bvh: bool,
+    /// Where in the song to start, in seconds.
+    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    pub start: f64,
+    /// How many seconds to dance (default: to the end of the song).
+    #[arg(long, value_name = "D")]
+    pub duration: Option<f64>,
+    /// Print a machine-readable summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar and no summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Replace output files that already exist.
+    #[arg(short, long)]
+    pub force: bool,
+}
+
+/// The output formats, as `--format` names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormatArg {
+    /// Binary glTF.
+    Glb,
+    /// glTF JSON with a .bin.
+    Gltf,
+    /// Biovision hierarchy.
+    Bvh,
+}
+
+impl FormatArg {
+    fn format(self) -> Format {
+        match self {
+            FormatArg::Glb => Format::Glb,
+            FormatArg::Gltf => Format::Gltf,
+            FormatArg::Bvh => Format::Bvh,
+        }
+    }
+
+    fn extension(self) -> &'static str {
+        match self {
+            FormatArg::Glb => "glb",
+            FormatArg::Gltf => "gltf",
+            FormatArg::Bvh => "bvh",
+        }
+    }
+}
+
+/// What `--json` prints.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    song: String,
+    files: Vec<String>,
+    duration: f64,
+    frames: usize,
+    fps: u32,
+    style: &'a str,
+    style_reason: &'a str,
+    tempo: f64,
+    beats: usize,
+    seed: u64,
+    start: f64,
+}
+
+/// Runs the main job.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let song = args.song.clone().context("no song given")?;
+    let style = match args.style.as_str() {
+        "auto" => None,
+        name => Some(Style::from_name(name).with_context(|| {
+            format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
+        })?),
+    };
+    let targets = output_paths(&args, &song)?;
+    for path in &targets {
+        check_target(path, &song, args.force)?;
+    }
+    let options = Options {
+        style,
+        seed: args.seed,
+        fps: args.fps,
+        start: args.start,
+        duration: args.duration,
+    };
+    let bar = progress_bar(args.quiet);
+    let dance = pipeline::dance_song(&song, &options, &mut |stage: Stage| {
+        bar.set_message(stage.label());
+        bar.set_position(Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0) as u64);
+    })?;
+    bar.set_message("writing");
+    bar.set_position(Stage::ALL.len() as u64);
+    let mut files: Vec<File> = Vec::new();
+    for path in &targets {
+        if !files.iter().any(|f| &f.path == path) {
+            files.extend(dance.render(path)?);
+        }
+    }
+    for file in &files {
+        check_target(&file.path, &song, args.force)?;
+    }
+    export::write_files(&files)?;
+    bar.finish_and_clear();
+    report(&args, &dance, &files)
+}
+
+/// The files to write: OUT (or the song's name in the current folder) and,
+/// with `--bvh`, a BVH beside it.
+fn output_paths(args: &Args, song: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let main = match &args.out {
+        Some(out) => {
+            let format = Format::from_path(out)?;
+            if let Some(asked) = args.format
+                && asked.format() != format
+            {
+                bail!(
+                    "{}: the extension does not match --format {}",
+                    out.display(),
+                    asked.extension()
+                );
+            }
+            out.clone()
+        }
+        None => {
+            let stem = song
+                .file_stem()
+                .with_context(|| format!("{}: not a file name", song.display()))?;
+            let ext = args.format.unwrap_or(FormatArg::Glb).extension();
+            PathBuf::from(stem).with_extension(ext)
+        }
+    };
+    let mut paths = vec![main.clone()];
+    if args.bvh && Format::from_path(&main)? != Format::Bvh {
+        paths.push(main.with_extension("bvh"));
+    }
+    Ok(paths)
+}
+
+/// Refuses an output that is the song itself, sits in a folder that does
+/// not exist, or exists already (unless `force`).
+fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
+    if let (Ok(a), Ok(b)) = (path.canonicalize(), song.canonicalize())
+        && a == b
+    {
+        bail!("{}: refusing to write over the input song", path.display());
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        bail!(
+            "cannot write {}: folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    if !force && path.exists() {
+        bail!(
+            "{}: already exists (use --force to replace it)",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr over the pipeline's stages, or a hidden one when
+/// stderr is not a terminal or `--quiet` is given.
+fn progress_bar(quiet: bool) -> ProgressBar {
+    let target = if quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bar = ProgressBar::with_draw_target(Some(Stage::ALL.len() as u64 + 1), target);
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} [{bar:20}] {pos}/{len} {msg} ({elapsed})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.enable_steady_tick(Duration::from_millis(100));
+    bar
+}
+
+/// Prints what was written: a summary, JSON, or nothing with `--quiet`.
+fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
+    let names: Vec<String> = files.iter().map(|f| f.path.display().to_string()).collect();
+    if args.json {
+        let summary = Summary {
+            song: dance.song.display().to_string(),
+            files: names,
+            duration: dance.duration,
+            frames: dance.frames(),
+            fps: args.fps,
+            style: dance.style.name(),
+            style_reason: &dance.style_reason,
+            tempo: dance.tempo,
+            beats: dance.beats,
+            seed: dance.seed,
+            start: args.start,
+        };
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if !args.quiet {
+        println!("wrote: {}", names.join(", "));
+        println!(
+            "duration: {:.2} s, {} frames at {} fps",
+            dance.duration,
+            dance.frames(),
+            args.fps
+        );
+        println!("style: {}", dance.style_reason);
+        println!("tempo: {:.1} BPM, {} beats", dance.tempo, dance.beats);
+    }
+    Ok(())
+}

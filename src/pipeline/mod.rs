@@ -1,0 +1,259 @@
+//! Song to dance: the stages run in order for the front ends (the command
+//! line and the Python module).
+//!
+//! [`dance_song`] decodes and analyses a song ([`crate::features`]), picks
+//! a style ([`style`]), lets the embedded model dance it
+//! ([`crate::model::Dancer`]), places the dance in the room
+//! ([`crate::motion::target`]) and retargets it onto a fitted armature
+//! ([`crate::retarget`]), sampled at the chosen frame rate. The result, a
+//! [`Dance`], renders to glTF or BVH with [`Dance::render`].
+
+pub mod style;
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+use crate::audio::{self, Audio, SAMPLE_RATE};
+use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
+use crate::features::{Analysis, SongError, analyze, analyze_file};
+use crate::model::{Dancer, ModelError};
+use crate::motion::{Style, target::world_joints};
+use crate::retarget::{
+    Armature, Clip, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, armature::DANCER_HEIGHT, solve,
+};
+
+/// What to make of a song.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// The style to dance, or `None` to pick one from the music
+    /// ([`style::choose`]).
+    pub style: Option<Style>,
+    /// Picks one of the model's dances to the song: the same seed gives the
+    /// same dance.
+    pub seed: u64,
+    /// Frames per second of the result: 25 (the model's) or 24, 30, 60.
+    pub fps: u32,
+    /// Where in the song the dance starts, in seconds.
+    pub start: f64,
+    /// How many seconds to dance, or `None` for the rest of the song.
+    pub duration: Option<f64>,
+}
+
+impl Default for Options {
+    /// Style from the music, seed 0, 25 fps, the whole song.
+    fn default() -> Self {
+        Options {
+            style: None,
+            seed: 0,
+            fps: 25,
+            start: 0.0,
+            duration: None,
+        }
+    }
+}
+
+/// The stages of [`dance_song`], in the order they run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Decoding the song and analysing the music.
+    Listen,
+    /// The model dancing the song.
+    Synthesise,
+    /// Fitting the armature and solving its rotations.
+    Retarget,
+}
+
+impl Stage {
+    /// Every stage, in order.
+    pub const ALL: [Stage; 3] = [Stage::Listen, Stage::Synthesise, Stage::Retarget];
+
+    /// What the stage does, for a progress display.
+    pub fn label(self) -> &'static str {
+        match self {
+            Stage::Listen => "decoding and analysing the music",
+            Stage::Synthesise => "dancing",
+            Stage::Retarget => "retargeting onto the armature",
+        }
+    }
+}
+
+/// Why a song could not be danced.
+#[derive(Debug, thiserror::Error)]
+pub enum DanceError {
+    /// The song could not be decoded or analysed.
+    #[error(transparent)]
+    Song(#[from] SongError),
+    /// The options do not fit the song or each other.
+    #[error("{0}")]
+    Options(String),
+    /// The music has no beat to dance to (silence, or no rhythm at all).
+    #[error("{}: no beat to dance to (is the song silent?)", .0.display())]
+    NoBeat(PathBuf),
+    /// The model could not be loaded.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The dance could not be retargeted.
+    #[error(transparent)]
+    Retarget(#[from] RetargetError),
+}
+
+/// A song's dance on an armature, ready to export.
+#[derive(Debug, Clone)]
+pub struct Dance {
+    /// The song it dances to.
+    pub song: PathBuf,
+    /// Seconds of music danced.
+    pub duration: f64,
+    /// The music's tempo, BPM (0 when it has no beat).
+    pub tempo: f64,
+    /// Beats found in the danced music.
+    pub beats: usize,
+    /// The style danced.
+    pub style: Style,
+    /// Why this style: the rule that picked it, or that it was asked for.
+    pub style_reason: String,
+    /// The seed the dance was made with.
+    pub seed: u64,
+    /// The dancer's skeleton, fitted to the dance.
+    pub armature: Armature,
+    /// The animation at the chosen frame rate.
+    pub clip: Clip,
+    /// What the exported files say about the dance.
+    pub meta: Metadata,
+}
+
+impl Dance {
+    /// Frames of the animation.
+    pub fn frames(&self) -> usize {
+        self.clip.poses.len()
+    }
+
+    /// The files `path` needs, in the format its extension names (`.glb`,
+    /// `.gltf` with its `.bin`, `.bvh`), rendered but not written.
+    pub fn render(&self, path: &Path) -> Result<Vec<File>, ExportError> {
+        export::render(path, &self.armature, &self.clip, &self.meta)
+    }
+
+    /// The 21 joints of the animated armature per frame, in metres in glTF's
+    /// axes (+Y up, the dancer starting at the origin facing +Z): where the
+    /// exported file puts them.
+    pub fn joints(&self) -> Vec<[Vec3; JOINT_COUNT]> {
+        (0..self.frames())
+            .map(|i| {
+                self.armature
+                    .marker_positions(&self.clip.globals(&self.armature, i))
+            })
+            .collect()
+    }
+}
+
+/// Dances a song file: every stage, calling `progress` as each one starts.
+pub fn dance_song(
+    path: &Path,
+    options: &Options,
+    progress: &mut dyn FnMut(Stage),
+) -> Result<Dance, DanceError> {
+    check(options)?;
+    progress(Stage::Listen);
+    let analysis = listen(path, options)?;
+    if analysis.beats.is_empty() {
+        return Err(DanceError::NoBeat(path.to_path_buf()));
+    }
+    let choice = match options.style {
+        Some(style) => style::Choice {
+            style,
+            reason: format!("{}, as asked", style.name()),
+        },
+        None => style::choose(&analysis),
+    };
+    progress(Stage::Synthesise);
+    let dancer = Dancer::embedded(choice.style)?;
+    let targets = dancer.dance(&analysis, options.seed);
+    progress(Stage::Retarget);
+    let frames: Vec<[[f32; 3]; POINT_COUNT]> = world_joints(&targets, Default::default())
+        .into_iter()
+        .map(|joints| {
+            // The model dances the 21 body joints; the two hand-direction
+            // points are unknown, which the solver allows.
+            std::array::from_fn(|i| joints.get(i).copied().unwrap_or([f32::NAN; 3]))
+        })
+        .collect();
+    let motion = Motion::from_dataset(&frames, crate::features::FPS as f32).facing_plus_z();
+    let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
+    let clip = solve(&armature, &motion)?;
+    let clip = export::resample::resample(&clip, options.fps as f32)
+        .map_err(|e| DanceError::Options(e.to_string()))?;
+    let meta = Metadata {
+        name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
+        song: path.file_name().map(|s| s.to_string_lossy().into_owned()),
+        style: Some(choice.style.name().to_string()),
+        audio_offset: options.start,
+    };
+    Ok(Dance {
+        song: path.to_path_buf(),
+        duration: analysis.duration,
+        tempo: analysis.tempo,
+        beats: analysis.beats.len(),
+        style: choice.style,
+        style_reason: choice.reason,
+        seed: options.seed,
+        armature,
+        clip,
+        meta,
+    })
+}
+
+/// Checks the options that do not depend on the song.
+fn check(options: &Options) -> Result<(), DanceError> {
+    if !FRAME_RATES.contains(&options.fps) {
+        return Err(DanceError::Options(format!(
+            "frame rate {} is not one of {FRAME_RATES:?}",
+            options.fps
+        )));
+    }
+    if !(options.start.is_finite() && options.start >= 0.0) {
+        return Err(DanceError::Options(format!(
+            "the start ({} s) must be a number of seconds, 0 or more",
+            options.start
+        )));
+    }
+    if let Some(d) = options.duration
+        && !(d.is_finite() && d > 0.0)
+    {
+        return Err(DanceError::Options(format!(
+            "the duration ({d} s) must be a positive number of seconds"
+        )));
+    }
+    Ok(())
+}
+
+/// Decodes and analyses the part of the song the options ask for.
+fn listen(path: &Path, options: &Options) -> Result<Analysis, DanceError> {
+    if options.start == 0.0 && options.duration.is_none() {
+        // The whole song: analysis runs while it decodes.
+        return Ok(analyze_file(path)?.1);
+    }
+    let song = audio::load(path).map_err(SongError::from)?;
+    let rate = f64::from(SAMPLE_RATE);
+    let total = song.duration();
+    if options.start >= total {
+        return Err(DanceError::Options(format!(
+            "{}: the start ({} s) is past the end of the song ({total:.2} s)",
+            path.display(),
+            options.start
+        )));
+    }
+    let from = (options.start * rate).round() as usize;
+    let to = options.duration.map_or(song.samples.len(), |d| {
+        (from + (d * rate).round() as usize).min(song.samples.len())
+    });
+    let excerpt = Audio::from_samples(song.samples[from..to].to_vec());
+    drop(song);
+    analyze(&excerpt).map_err(|source| {
+        DanceError::Song(SongError::Features {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}

@@ -1,0 +1,344 @@
+//! `dance2gltf SONG`: the whole pipeline from the command line, its outputs,
+//! and every way a user can get it wrong.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use dance2gltf::audio::synth::Tune;
+
+fn bin() -> Command {
+    Command::cargo_bin("dance2gltf").expect("the dance2gltf binary")
+}
+
+/// A folder with a 12 s, 125 BPM song in it.
+fn folder_with_song() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let song = dir.path().join("tune.wav");
+    let tune = Tune {
+        seconds: 12.0,
+        sample_rate: 22_050,
+        ..Tune::default()
+    };
+    common::write_tune(&song, &tune, 1);
+    (dir, song)
+}
+
+/// Runs the binary in `dir`; returns (exit code, stdout, stderr). Never a
+/// panic; a failure is one line of stderr.
+fn run(dir: &Path, args: &[&str]) -> (i32, String, String) {
+    let output = bin().current_dir(dir).args(args).output().expect("run");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    let code = output.status.code().expect("an exit code");
+    if code != 0 {
+        assert_eq!(code, 1, "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "one line of error: {stderr}");
+        assert!(stderr.starts_with("dance2gltf: error: "), "{stderr}");
+    }
+    (code, stdout, stderr)
+}
+
+/// The files in a folder, sorted, with no temporary files among them.
+fn files(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert!(
+        names.iter().all(|n| !n.contains(".part")),
+        "temporary files left: {names:?}"
+    );
+    names
+}
+
+#[test]
+fn a_song_becomes_a_glb_beside_where_it_runs() {
+    let (dir, _) = folder_with_song();
+    let (code, stdout, stderr) = run(dir.path(), &["tune.wav"]);
+    assert_eq!(code, 0, "{stderr}");
+    // Not a terminal: no progress bar.
+    assert!(stderr.is_empty(), "{stderr}");
+    assert!(stdout.contains("wrote: tune.glb"), "{stdout}");
+    assert!(
+        stdout.contains("duration: 12.00 s, 301 frames at 25 fps"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("tempo: 125.0 BPM"), "{stdout}");
+    assert!(stdout.contains("style: "), "{stdout}");
+    let gltf = common::read_gltf(&dir.path().join("tune.glb"));
+    assert_eq!(gltf.times.len(), 301);
+    assert!((gltf.times[300] - 12.0).abs() < 1e-4);
+    assert_eq!(gltf.extras["song"], "tune.wav");
+    assert_eq!(files(dir.path()), ["tune.glb", "tune.wav"]);
+}
+
+#[test]
+fn the_same_song_and_seed_give_the_same_bytes() {
+    let (dir, _) = folder_with_song();
+    for (out, seed) in [("a.glb", "5"), ("b.glb", "5"), ("c.glb", "6")] {
+        let (code, _, stderr) = run(dir.path(), &["tune.wav", "-o", out, "--seed", seed]);
+        assert_eq!(code, 0, "{stderr}");
+    }
+    let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+    assert!(read("a.glb") == read("b.glb"), "seed 5 twice differs");
+    assert!(
+        read("a.glb") != read("c.glb"),
+        "seeds 5 and 6 give the same file"
+    );
+}
+
+#[test]
+fn json_summary_and_every_option() {
+    let (dir, _) = folder_with_song();
+    let (code, stdout, stderr) = run(
+        dir.path(),
+        &[
+            "tune.wav",
+            "-o",
+            "out/dance.gltf",
+            "--bvh",
+            "--style",
+            "waltz",
+            "--fps",
+            "30",
+            "--start",
+            "2",
+            "--duration",
+            "6",
+            "--json",
+        ],
+    );
+    // The folder does not exist yet: refused before any work.
+    assert_eq!(code, 1);
+    assert!(stderr.contains("folder out does not exist"), "{stderr}");
+    std::fs::create_dir(dir.path().join("out")).unwrap();
+    let (code, stdout2, stderr) = run(
+        dir.path(),
+        &[
+            "tune.wav",
+            "-o",
+            "out/dance.gltf",
+            "--bvh",
+            "--style",
+            "waltz",
+            "--fps",
+            "30",
+            "--start",
+            "2",
+            "--duration",
+            "6",
+            "--json",
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.is_empty());
+    let summary: serde_json::Value = serde_json::from_str(&stdout2).expect("JSON on stdout");
+    assert_eq!(summary["style"], "waltz");
+    assert_eq!(summary["style_reason"], "waltz, as asked");
+    assert_eq!(summary["fps"], 30);
+    assert_eq!(summary["frames"], 181);
+    assert_eq!(summary["duration"], 6.0);
+    assert_eq!(summary["start"], 2.0);
+    assert_eq!(
+        summary["files"],
+        serde_json::json!(["out/dance.bin", "out/dance.gltf", "out/dance.bvh"])
+    );
+    assert_eq!(
+        files(&dir.path().join("out")),
+        ["dance.bin", "dance.bvh", "dance.gltf"]
+    );
+    let gltf = common::read_gltf(&dir.path().join("out/dance.gltf"));
+    assert_eq!(gltf.extras["audio_offset"], 2.0);
+    assert_eq!(gltf.extras["style"], "waltz");
+    let bvh = std::fs::read_to_string(dir.path().join("out/dance.bvh")).unwrap();
+    assert_eq!(common::read_bvh(&bvh).frames.len(), 181);
+
+    // --format without -o names the extension; --quiet prints nothing.
+    let (code, stdout, _) = run(dir.path(), &["tune.wav", "--format", "bvh", "--quiet"]);
+    assert_eq!(code, 0);
+    assert!(stdout.is_empty());
+    assert!(dir.path().join("tune.bvh").is_file());
+}
+
+#[test]
+fn auto_style_says_why() {
+    let (dir, _) = folder_with_song();
+    let (code, stdout, stderr) = run(dir.path(), &["tune.wav", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let reason = summary["style_reason"].as_str().unwrap();
+    assert!(
+        reason.contains("tempo 125.0 BPM") && reason.contains("beats a bar"),
+        "{reason}"
+    );
+    assert!(
+        reason.starts_with(summary["style"].as_str().unwrap()),
+        "{reason}"
+    );
+}
+
+#[test]
+fn an_existing_output_is_kept_unless_forced() {
+    let (dir, _) = folder_with_song();
+    let out = dir.path().join("tune.glb");
+    std::fs::write(&out, b"precious").unwrap();
+    let (code, _, stderr) = run(dir.path(), &["tune.wav"]);
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("tune.glb: already exists (use --force to replace it)"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    // With --bvh, an existing BVH beside it stops the run too.
+    std::fs::remove_file(&out).unwrap();
+    std::fs::write(dir.path().join("tune.bvh"), b"precious").unwrap();
+    let (code, _, stderr) = run(dir.path(), &["tune.wav", "--bvh"]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("tune.bvh: already exists"), "{stderr}");
+    assert_eq!(files(dir.path()), ["tune.bvh", "tune.wav"]);
+    // --force replaces both.
+    let (code, _, stderr) = run(dir.path(), &["tune.wav", "--bvh", "--force"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_ne!(
+        std::fs::read(dir.path().join("tune.bvh")).unwrap(),
+        b"precious"
+    );
+    assert_eq!(files(dir.path()), ["tune.bvh", "tune.glb", "tune.wav"]);
+}
+
+#[test]
+fn the_song_itself_is_never_overwritten() {
+    let (dir, song) = folder_with_song();
+    // A WAV named like the output it would make.
+    let disguised = dir.path().join("tune.glb");
+    std::fs::rename(&song, &disguised).unwrap();
+    let before = std::fs::read(&disguised).unwrap();
+    for args in [
+        &["tune.glb"][..],
+        &["tune.glb", "--force"],
+        &["tune.glb", "-o", "./tune.glb", "-f"],
+    ] {
+        let (code, _, stderr) = run(dir.path(), args);
+        assert_eq!(code, 1, "{args:?}");
+        assert!(
+            stderr.contains("refusing to write over the input song"),
+            "{stderr}"
+        );
+    }
+    assert_eq!(std::fs::read(&disguised).unwrap(), before);
+    assert_eq!(files(dir.path()), ["tune.glb"]);
+}
+
+#[test]
+fn unwritable_outputs_are_reported_and_leave_nothing() {
+    let (dir, _) = folder_with_song();
+    // A file where a folder should be, and a folder that does not exist.
+    std::fs::write(dir.path().join("file"), b"x").unwrap();
+    for out in ["file/dance.glb", "no/such/dance.glb"] {
+        let (code, _, stderr) = run(dir.path(), &["tune.wav", "-o", out]);
+        assert_eq!(code, 1);
+        assert!(
+            stderr.contains("cannot write") && stderr.contains(out),
+            "{stderr}"
+        );
+    }
+    // A folder where the output file should be: found only when renaming.
+    std::fs::create_dir(dir.path().join("taken.glb")).unwrap();
+    let (code, _, stderr) = run(dir.path(), &["tune.wav", "-o", "taken.glb", "--force"]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("taken.glb"), "{stderr}");
+    assert!(dir.path().join("taken.glb").is_dir());
+    // Bad formats and options.
+    for (args, message) in [
+        (
+            &["tune.wav", "-o", "dance.fbx"][..],
+            "unknown output format",
+        ),
+        (
+            &["tune.wav", "-o", "d.glb", "--format", "bvh"],
+            "does not match --format bvh",
+        ),
+        (&["tune.wav", "--style", "salsa"], "unknown style \"salsa\""),
+        (
+            &["tune.wav", "--start", "30"],
+            "past the end of the song (12.00 s)",
+        ),
+        (&["tune.wav", "--start", "11.5"], "too short (0.50 s)"),
+        (
+            &["tune.wav", "--duration", "0"],
+            "must be a positive number",
+        ),
+    ] {
+        let (code, _, stderr) = run(dir.path(), args);
+        assert_eq!(code, 1, "{args:?}");
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+    }
+    assert_eq!(files(dir.path()), ["file", "taken.glb", "tune.wav"]);
+}
+
+#[test]
+fn bad_songs_give_one_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, bytes: &[u8]| {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    };
+    write("empty.mp3", b"");
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let noise: Vec<u8> = (0..100_000)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 24) as u8
+        })
+        .collect();
+    write("noise.mp3", &noise);
+    write("noise.flac", &noise);
+    let blip = Tune {
+        seconds: 0.1,
+        ..Tune::default()
+    };
+    common::write_tune(&dir.path().join("blip.wav"), &blip, 2);
+    dance2gltf::audio::synth::write_wav(
+        &dir.path().join("silence.wav"),
+        &vec![0.0; 10 * 44_100],
+        44_100,
+        2,
+    )
+    .unwrap();
+    for (song, message) in [
+        ("nowhere.mp3", "no such file"),
+        ("empty.mp3", "not a recognised audio format"),
+        ("noise.mp3", "noise.mp3"),
+        ("noise.flac", "noise.flac"),
+        ("blip.wav", "too short (0.10 s)"),
+        ("silence.wav", "no beat to dance to"),
+    ] {
+        let (code, _, stderr) = run(dir.path(), &[song]);
+        assert_eq!(code, 1, "{song}");
+        assert!(stderr.contains(song), "the error names the file: {stderr}");
+        assert!(stderr.contains(message), "{song}: {stderr}");
+    }
+    let mut left = files(dir.path());
+    left.retain(|n| n.ends_with(".glb"));
+    assert!(left.is_empty(), "outputs of failed runs: {left:?}");
+}
+
+#[test]
+fn a_truncated_mp3_dances_what_it_has() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = std::fs::read(common::dataset_song("DANCE_C_2")).unwrap();
+    std::fs::write(dir.path().join("cut.mp3"), &full[..full.len() / 10]).unwrap();
+    let (code, stdout, stderr) = run(dir.path(), &["cut.mp3", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let duration = summary["duration"].as_f64().unwrap();
+    let decoded = dance2gltf::audio::load(&dir.path().join("cut.mp3")).unwrap();
+    assert_eq!(duration, decoded.duration());
+    // A tenth of the bytes of a 228 s song.
+    assert!((10.0..30.0).contains(&duration), "{duration} s");
+}
