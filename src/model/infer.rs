@@ -1,9 +1,16 @@
 //! Dancing a whole song: the song is cut into windows of the model's length
 //! overlapping by a quarter, all windows run as one batch, and each overlap
 //! is cross-faded linearly from the earlier window to the later one. A
-//! quarter rather than a half keeps the work at 1.33 rather than 2 network
-//! steps a frame, which is what makes a 200 s song take a fraction of a
-//! second.
+//! quarter rather than a half keeps the work low, which is what makes a
+//! 200 s song take a fraction of a second.
+//!
+//! Each window starts from a random state (the seed's), and the network
+//! needs some frames to settle from it: its first frames jump. So every
+//! window first runs over the [`lead_in`] frames before it (before the
+//! song's first frame, over that frame repeated), whose output is dropped.
+//! Without it the cross-fades carry those jumps, and the joints move
+//! faster across a seam than anywhere else. With it the work is
+//! (len + lead-in) / (len − overlap) = 1.67 network steps a frame.
 
 use std::path::Path;
 
@@ -102,7 +109,10 @@ pub fn dance(
     }
     let len = header.config.window.min(frames);
     let starts = window_starts(frames, len);
-    let windows: Vec<(&SongInput, usize)> = starts.iter().map(|&s| (input, s)).collect();
+    let lead = lead_in(len);
+    // In the led-in input, the window at `s` with its lead-in starts at `s`.
+    let led = input.with_lead_in(lead);
+    let windows: Vec<(&SongInput, usize)> = starts.iter().map(|&s| (&led, s)).collect();
     // The windows run in CHUNKS batches on as many threads; each batch's
     // random states come from (seed, batch), so the dance does not depend on
     // the machine's cores.
@@ -113,7 +123,7 @@ pub fn dance(
             .enumerate()
             .map(|(i, chunk)| {
                 scope.spawn(move || {
-                    let steps = Steps::gather(chunk, len, device);
+                    let steps = Steps::gather(chunk, lead + len, device);
                     let mut rng = StdRng::seed_from_u64(seed.wrapping_add(i as u64));
                     let motion = network.motion(&steps, Some(&mut rng));
                     motion.into_data().try_to_vec::<f32>().unwrap_or_default()
@@ -131,7 +141,8 @@ pub fn dance(
         for t in 0..len {
             let fade = fade(t, len);
             weight[start + t] += fade;
-            let Some(row) = values.get((w * len + t) * DIMS..(w * len + t + 1) * DIMS) else {
+            let at = w * (lead + len) + lead + t;
+            let Some(row) = values.get(at * DIMS..(at + 1) * DIMS) else {
                 continue;
             };
             for (s, &v) in sum[(start + t) * DIMS..].iter_mut().zip(row) {
@@ -157,6 +168,12 @@ const CHUNKS: usize = 2;
 /// Frames a window shares with the next: a quarter of its length.
 fn overlap(len: usize) -> usize {
     (len / 4).max(1)
+}
+
+/// Frames a window runs before its first kept frame: a quarter of its
+/// length.
+pub fn lead_in(len: usize) -> usize {
+    len / 4
 }
 
 /// Weight of frame `t` of a window of `len` frames: rising linearly over

@@ -53,6 +53,27 @@ impl SongInput {
     pub fn control_row(&self, t: usize) -> &[f32] {
         &self.control[t * CONTROL_DIMS..(t + 1) * CONTROL_DIMS]
     }
+
+    /// The same input with its first frame repeated `n` more times in
+    /// front, so that a network can run `n` frames before the song starts.
+    pub fn with_lead_in(&self, n: usize) -> SongInput {
+        if self.frames == 0 {
+            return self.clone();
+        }
+        let lead = |values: &[f32], dims: usize| {
+            let mut out = Vec::with_capacity(values.len() + n * dims);
+            for _ in 0..n {
+                out.extend_from_slice(&values[..dims]);
+            }
+            out.extend_from_slice(values);
+            out
+        };
+        SongInput {
+            frames: self.frames + n,
+            acoustic: lead(&self.acoustic, ACOUSTIC_DIMS),
+            control: lead(&self.control, CONTROL_DIMS),
+        }
+    }
 }
 
 /// Normalises each column of a row-major matrix to mean 0 and standard
@@ -86,5 +107,22 @@ mod tests {
         let var = col0.iter().map(|v| v * v).sum::<f32>() / 3.0;
         assert!((var - 1.0).abs() < 1e-5, "{var}");
         assert!(m.iter().skip(1).step_by(2).all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn a_lead_in_repeats_the_first_frame() {
+        let song = SongInput {
+            frames: 2,
+            acoustic: (0..2 * ACOUSTIC_DIMS).map(|v| v as f32).collect(),
+            control: (0..2 * CONTROL_DIMS).map(|v| -(v as f32)).collect(),
+        };
+        let led = song.with_lead_in(3);
+        assert_eq!(led.frames, 5);
+        for t in 0..4 {
+            assert_eq!(led.acoustic_row(t), song.acoustic_row(0));
+            assert_eq!(led.control_row(t), song.control_row(0));
+        }
+        assert_eq!(led.acoustic_row(4), song.acoustic_row(1));
+        assert_eq!(led.control_row(4), song.control_row(1));
     }
 }

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Times `dance2gltf SONG` (decode to .glb) against librosa computing the
+# features alone, each as a fresh process, in one run; then a 15-minute and a
+# 60-minute song for the time per minute of music and the peak memory.
+#
+#   bash benches/dance.sh [SONG.mp3]
+#
+# SONG defaults to DANCE_C_4 of the dataset (207 s). Needs the venv that
+# tests/run.sh installs (or DANCE2GLTF_PYTHON pointing at a Python with
+# librosa 0.11). Each run is repeated 3 times; the fastest counts.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+data="${DANCE2GLTF_DATA:-../shared/dataset}"
+song="${1:-$data/DANCE_C_4/audio.mp3}"
+python="${DANCE2GLTF_PYTHON:-${DANCE2GLTF_TOOLS:-$HOME/.cache/dance2gltf}/venv/bin/python}"
+[ -f "$song" ] || { echo "no song at $song (set DANCE2GLTF_DATA or pass a song)" >&2; exit 1; }
+"$python" -c "import librosa" || { echo "$python has no librosa: run tests/run.sh first" >&2; exit 1; }
+
+cargo build --release --quiet
+target="${CARGO_TARGET_DIR:-target}"
+bin="$target/release/dance2gltf"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# best_of CMD...: prints "seconds peak_kib" of the fastest of 3 runs.
+best_of() {
+    local best="" line
+    for _ in 1 2 3; do
+        line=$(/usr/bin/time -f "%e %M" "$@" 2>&1 >/dev/null | tail -n 1)
+        if [ -z "$best" ] || awk -v a="${line%% *}" -v b="${best%% *}" 'BEGIN{exit !(a<b)}'; then best=$line; fi
+    done
+    echo "$best"
+}
+
+# row LABEL "seconds peak_kib"
+row() {
+    local s kib
+    read -r s kib <<<"$2"
+    printf "%-34s %7.2f s, peak %5d MiB\n" "$1" "$s" $((kib / 1024))
+}
+
+echo "song: $song"
+ours=$(best_of "$bin" "$song" -o "$work/song.glb" --force --quiet)
+theirs=$(best_of "$python" benches/librosa_features.py "$song")
+row "dance2gltf SONG (decode to .glb):" "$ours"
+row "librosa (features only):" "$theirs"
+awk -v a="${theirs%% *}" -v b="${ours%% *}" 'BEGIN{printf "speed-up: %.1fx\n", a/b}'
+
+for minutes in 15 60; do
+    "$bin" demo-song --seconds $((minutes * 60)) --bpm 100 -o "$work/long.wav" >/dev/null
+    row "dance2gltf, $minutes-minute song:" "$(best_of "$bin" "$work/long.wav" -o "$work/long.glb" --force --quiet)"
+done
