@@ -6,6 +6,8 @@
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
 //! - [`motion`]: the dance dataset, motion features and root motion;
+//! - [`quality`]: the field's dance-quality metrics (beat alignment, FID,
+//!   foot contact) and the evaluation report of a model;
 //! - [`retarget`]: world joint positions to an animated armature (solver,
 //!   rest pose, skinned mannequin);
 //! - [`export`]: the armature's animation to glTF 2.0 and BVH files;
@@ -21,4 +23,5 @@ pub mod features;
 pub mod model;
 pub mod motion;
 pub mod output;
+pub mod quality;
 pub mod retarget;

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod dataset;
 mod demo_song;
+mod eval;
 mod export_dataset;
 mod features;
 #[cfg(feature = "train")]
@@ -27,6 +28,9 @@ enum Command {
     DemoSong(demo_song::Args),
     /// Summarise the dance dataset per style.
     Dataset(dataset::Args),
+    /// Score a model's dances on the validation songs next to the real ones
+    /// (beat alignment, FID, feet, Eq. 10) and write a Markdown report.
+    Eval(eval::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
     /// Train a dance model on the dataset and write a model file.
@@ -42,6 +46,7 @@ pub fn main() -> ExitCode {
         Command::Features(args) => features::run(args),
         Command::DemoSong(args) => demo_song::run(args),
         Command::Dataset(args) => dataset::run(args),
+        Command::Eval(args) => eval::run(args),
         Command::ExportDataset(args) => export_dataset::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),

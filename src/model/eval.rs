@@ -82,6 +82,11 @@ impl Report {
         self.frame_weighted(|s| s.metric_cm)
     }
 
+    /// Eq. 10 per frame of the mean pose over all songs' frames (cm).
+    pub fn mean_pose_cm(&self) -> f64 {
+        self.frame_weighted(|s| s.mean_pose_cm)
+    }
+
     /// The mean of a per-song value weighted by the songs' frames (0 without
     /// frames).
     fn frame_weighted(&self, value: impl Fn(&SongScore) -> f64) -> f64 {
@@ -119,7 +124,7 @@ impl Report {
             "all",
             frames,
             self.metric_cm(),
-            self.frame_weighted(|s| s.mean_pose_cm)
+            self.mean_pose_cm()
         ));
         out
     }

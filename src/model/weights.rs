@@ -164,9 +164,14 @@ impl ModelFile {
 /// conditioned on the style (see docs/training.md).
 static PRETRAINED: &[u8] = include_bytes!("../../assets/models/ae-mask-all.d2g");
 
+/// The pretrained model built into the binary, read onto `device`.
+pub fn pretrained(device: &Device) -> Result<ModelFile, ModelError> {
+    ModelFile::from_bytes(PRETRAINED, device)
+}
+
 /// The pretrained model that dances `style`, read onto `device`.
 pub fn embedded(style: Style, device: &Device) -> Result<ModelFile, ModelError> {
-    let model = ModelFile::from_bytes(PRETRAINED, device)?;
+    let model = pretrained(device)?;
     if !model.header.dances(style) {
         return Err(ModelError::NoModel(style.name().into()));
     }

@@ -1,0 +1,207 @@
+//! The feet: EDGE's physical foot contact score (PFC) and a foot-skating
+//! ratio.
+//!
+//! **PFC** ([`pfc`]): per frame, the product of the two feet's horizontal
+//! speeds (each foot the slower of its ankle and toe, m per frame) and the
+//! pelvis acceleration (m/s², its vertical part clamped at 0, so falling
+//! freely is not penalised) divided by the clip's largest; the mean over
+//! frames. A dancer whose pelvis accelerates must have a foot still on the
+//! ground to push from. EDGE reports the mean over clips × 10⁴ (30 fps, m);
+//! here 25 fps, cm converted to m. Lower is better.
+//!
+//! **Skating** ([`skating`]): a foot is *planted* in a frame when its lower
+//! point (heel or toe) is within [`PLANTED_CM`] of the floor, and *skates*
+//! when, planted, that point moves horizontally faster than
+//! [`SKATE_CM_S`]. The ratio is skating foot-frames over planted
+//! foot-frames. The floor is the motion's [`floor`].
+
+use crate::features::FPS;
+use crate::motion::joints::{ANKLE_LEFT, ANKLE_RIGHT, HEEL_LEFT, HEEL_RIGHT, TOE_LEFT, TOE_RIGHT};
+use crate::motion::joints::{WAIST_LEFT, WAIST_RIGHT};
+
+use super::Pose;
+
+/// Height (cm) over the floor below which a foot counts as planted.
+pub const PLANTED_CM: f64 = 5.0;
+
+/// Horizontal speed (cm/s) above which a planted foot skates: 1 cm a frame.
+pub const SKATE_CM_S: f64 = 25.0;
+
+/// Share of frames whose lowest foot point may lie below the floor
+/// ([`floor`] is this low quantile, robust to a few bad frames).
+pub const FLOOR_QUANTILE: f64 = 0.02;
+
+/// The heel and toe of the left and right foot.
+const FEET: [[usize; 2]; 2] = [[HEEL_LEFT, TOE_LEFT], [HEEL_RIGHT, TOE_RIGHT]];
+
+/// The floor height (cm): the [`FLOOR_QUANTILE`] quantile over frames of the
+/// lowest heel or toe; 0 without frames.
+pub fn floor(poses: &[Pose]) -> f64 {
+    let mut lowest: Vec<f64> = poses
+        .iter()
+        .map(|p| {
+            FEET.iter()
+                .flatten()
+                .map(|&j| f64::from(p[j][1]))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    if lowest.is_empty() {
+        return 0.0;
+    }
+    lowest.sort_by(f64::total_cmp);
+    let at = ((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize;
+    lowest[at]
+}
+
+/// How much the feet skate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Skating {
+    /// Share of foot-frames (two feet a frame) with the foot planted.
+    pub planted_share: f64,
+    /// Share of planted foot-frames where the foot slides faster than
+    /// [`SKATE_CM_S`] (0 without planted frames).
+    pub skating_ratio: f64,
+}
+
+/// The skating of a motion's feet (frames from the second on, as speeds
+/// need the frame before).
+pub fn skating(poses: &[Pose]) -> Skating {
+    let floor = floor(poses);
+    let (mut planted, mut skating, mut total) = (0usize, 0usize, 0usize);
+    for w in poses.windows(2) {
+        for foot in FEET {
+            total += 1;
+            let lower = *foot
+                .iter()
+                .min_by(|&&a, &&b| w[1][a][1].total_cmp(&w[1][b][1]))
+                .unwrap_or(&foot[0]);
+            if f64::from(w[1][lower][1]) - floor > PLANTED_CM {
+                continue;
+            }
+            planted += 1;
+            let (a, b) = (w[0][lower], w[1][lower]);
+            let speed = f64::from((b[0] - a[0]).hypot(b[2] - a[2])) * FPS;
+            if speed > SKATE_CM_S {
+                skating += 1;
+            }
+        }
+    }
+    Skating {
+        planted_share: if total == 0 {
+            0.0
+        } else {
+            planted as f64 / total as f64
+        },
+        skating_ratio: if planted == 0 {
+            0.0
+        } else {
+            skating as f64 / planted as f64
+        },
+    }
+}
+
+/// EDGE's physical foot contact score of one clip (not yet × 10⁴); 0 for a
+/// clip under three frames or whose pelvis never accelerates.
+pub fn pfc(poses: &[Pose]) -> f64 {
+    if poses.len() < 3 {
+        return 0.0;
+    }
+    // Differences in cm first (exact for exact positions), then metres.
+    let cm = |p: [f32; 3]| p.map(f64::from);
+    let root = |p: &Pose| {
+        let (l, r) = (cm(p[WAIST_LEFT]), cm(p[WAIST_RIGHT]));
+        [
+            0.5 * (l[0] + r[0]),
+            0.5 * (l[1] + r[1]),
+            0.5 * (l[2] + r[2]),
+        ]
+    };
+    let horizontal = |a: [f32; 3], b: [f32; 3]| {
+        let (a, b) = (cm(a), cm(b));
+        (b[0] - a[0]).hypot(b[2] - a[2]) / 100.0
+    };
+    let mut accel = Vec::with_capacity(poses.len() - 2);
+    let mut feet = Vec::with_capacity(poses.len() - 2);
+    for w in poses.windows(3) {
+        let (r0, r1, r2) = (root(&w[0]), root(&w[1]), root(&w[2]));
+        let mut a: [f64; 3] =
+            std::array::from_fn(|k| (r2[k] - 2.0 * r1[k] + r0[k]) / 100.0 * FPS * FPS);
+        a[1] = a[1].max(0.0);
+        accel.push((a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt());
+        let foot = |ankle: usize, toe: usize| {
+            horizontal(w[1][ankle], w[2][ankle]).min(horizontal(w[1][toe], w[2][toe]))
+        };
+        feet.push(foot(ANKLE_LEFT, TOE_LEFT) * foot(ANKLE_RIGHT, TOE_RIGHT));
+    }
+    let max = accel.iter().copied().fold(0.0, f64::max);
+    if max <= 0.0 {
+        return 0.0;
+    }
+    accel
+        .iter()
+        .zip(&feet)
+        .map(|(a, f)| a / max * f)
+        .sum::<f64>()
+        / accel.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::joints::JOINTS;
+
+    /// A figure whose joints all sit at height `y` (cm) and move `dx` cm a
+    /// frame along x, with the pelvis joints lifted by `lift(t)` cm.
+    fn moving(frames: usize, y: f32, dx: f32, lift: impl Fn(usize) -> f32) -> Vec<Pose> {
+        (0..frames)
+            .map(|t| {
+                let mut p = [[dx * t as f32, y, 0.0]; JOINTS];
+                p[WAIST_LEFT][1] = 90.0 + lift(t);
+                p[WAIST_RIGHT][1] = 90.0 + lift(t);
+                p
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_foot_sliding_while_planted_skates_all_the_time() {
+        // On the floor, 2 cm a frame = 50 cm/s.
+        let s = skating(&moving(50, 0.0, 2.0, |_| 0.0));
+        assert_eq!(s.planted_share, 1.0);
+        assert_eq!(s.skating_ratio, 1.0);
+        // Slower than the threshold: planted, not skating.
+        let s = skating(&moving(50, 0.0, 0.5, |_| 0.0));
+        assert_eq!((s.planted_share, s.skating_ratio), (1.0, 0.0));
+    }
+
+    #[test]
+    fn a_lifted_sliding_foot_does_not_skate() {
+        let mut poses = moving(40, 0.0, 0.0, |_| 0.0);
+        for (t, p) in poses.iter_mut().enumerate() {
+            // The right foot glides 10 cm over the floor, 2 cm a frame; the
+            // left stays put on the floor.
+            for j in [HEEL_RIGHT, TOE_RIGHT] {
+                p[j] = [2.0 * t as f32, 10.0, 0.0];
+            }
+        }
+        let s = skating(&poses);
+        assert!((s.planted_share - 0.5).abs() < 1e-12);
+        assert_eq!(s.skating_ratio, 0.0);
+        assert_eq!(floor(&poses), 0.0);
+    }
+
+    #[test]
+    fn pfc_is_zero_with_a_still_foot_and_the_speed_product_without() {
+        // Steady motion: no pelvis acceleration at all.
+        assert_eq!(pfc(&moving(20, 0.0, 1.0, |_| 0.0)), 0.0);
+        // The pelvis bounces up and down (alternating accelerations, the
+        // downward ones clamped to 0) while both feet slide 1 cm a frame:
+        // frames with upward acceleration score (0.01 m)² · 1, the others 0.
+        let bounce = |t: usize| if t % 2 == 0 { 0.0 } else { 1.0 };
+        let score = pfc(&moving(22, 0.0, 1.0, bounce));
+        assert!((score - 0.5e-4).abs() < 1e-12, "{score}");
+        // The same bounce with feet that do not move: a perfect score of 0.
+        assert_eq!(pfc(&moving(22, 0.0, 0.0, bounce)), 0.0);
+    }
+}
