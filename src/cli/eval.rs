@@ -152,7 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.out.join("speed.png"),
         plot::song_bars(
             "speed.png",
-            "Mean joint speed (cm/s) per song",
+            "Joint speed relative to the pelvis (cm/s) per song",
             &names,
             &real,
             &generated,

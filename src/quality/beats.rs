@@ -144,21 +144,32 @@ pub fn alignment(from: &[usize], to: &[usize]) -> f64 {
     total / from.len() as f64
 }
 
-/// The smoothed mean joint speed (as for Bailando's kinematic beats) at
-/// the music beats, over its mean over the whole dance: below 1 when the
-/// dance slows down on the beats, as BAS rewards, above 1 when it speeds up
-/// on them; 1 without beats or motion.
-pub fn speed_at_beats(poses: &[Pose], music_beats: &[usize]) -> f64 {
+/// The smoothed mean joint speed (as for Bailando's kinematic beats) `k`
+/// frames after the music beats, for `k` from `-radius` to `radius`, each
+/// over its mean over the whole dance: the dance's speed around a beat. A
+/// value below 1 at `k = 0` means the dance slows down on the beats, as BAS
+/// rewards; 1 (no change) where there are no beats or no motion.
+pub fn beat_profile(poses: &[Pose], music_beats: &[usize], radius: usize) -> Vec<f64> {
     let envelope = gaussian_smooth(&mean_joint_speed(poses), SMOOTH_FRAMES);
-    let at: Vec<f64> = music_beats
-        .iter()
-        .filter_map(|&b| envelope.get(b).copied())
-        .collect();
     let mean = envelope.iter().sum::<f64>() / envelope.len().max(1) as f64;
-    if at.is_empty() || mean <= 0.0 {
-        return 1.0;
-    }
-    at.iter().sum::<f64>() / at.len() as f64 / mean
+    (-(radius as isize)..=radius as isize)
+        .map(|k| {
+            let at: Vec<f64> = music_beats
+                .iter()
+                .filter_map(|&b| envelope.get(usize::try_from(b as isize + k).ok()?).copied())
+                .collect();
+            if at.is_empty() || mean <= 0.0 {
+                1.0
+            } else {
+                at.iter().sum::<f64>() / at.len() as f64 / mean
+            }
+        })
+        .collect()
+}
+
+/// [`beat_profile`] on the beats themselves.
+pub fn speed_at_beats(poses: &[Pose], music_beats: &[usize]) -> f64 {
+    beat_profile(poses, music_beats, 0)[0]
 }
 
 /// Bailando's beat alignment score of a dance to music beats (frame
@@ -247,6 +258,11 @@ mod tests {
         assert!(speed_at_beats(&dance, &on_minima) < 0.75);
         assert!(speed_at_beats(&dance, &on_maxima) > 1.25);
         assert_eq!(speed_at_beats(&dance, &[]), 1.0);
+        // Around beats on the minima, the speed peaks half a period away.
+        let profile = beat_profile(&dance, &on_minima, 5);
+        assert_eq!(profile.len(), 11);
+        assert!((profile[0] - speed_at_beats(&dance, &on_maxima)).abs() < 1e-12);
+        assert!(profile[5] < profile[3] && profile[3] < profile[1]);
     }
 
     #[test]

@@ -55,14 +55,14 @@ pub fn jerk(poses: &[Pose]) -> f64 {
     let joints = poses[0].len();
     let mut total = 0.0;
     for w in poses.windows(4) {
-        for j in 0..joints {
-            let d: f64 = (0..3)
+        for (((a, b), c), d) in w[0].iter().zip(&w[1]).zip(&w[2]).zip(&w[3]) {
+            let third: f64 = (0..3)
                 .map(|k| {
-                    let x = |i: usize| f64::from(w[i][j][k]) / 100.0;
-                    (x(3) - 3.0 * x(2) + 3.0 * x(1) - x(0)).powi(2)
+                    let x = |p: &[f32; 3]| f64::from(p[k]) / 100.0;
+                    (x(d) - 3.0 * x(c) + 3.0 * x(b) - x(a)).powi(2)
                 })
                 .sum();
-            total += d.sqrt() * FPS * FPS * FPS;
+            total += third.sqrt() * FPS * FPS * FPS;
         }
     }
     total / ((poses.len() - 3) * joints) as f64

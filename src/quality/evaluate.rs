@@ -22,8 +22,8 @@ use crate::motion::{MotionFeatures, Part, Sequence, load_all, spur};
 
 use super::Pose;
 use super::beats::{
-    SMOOTH_FRAMES, bas_bailando, bas_fact, gaussian_smooth, kinematic_beats, mean_joint_speed,
-    speed_at_beats,
+    SMOOTH_FRAMES, bas_bailando, bas_fact, beat_profile, gaussian_smooth, kinematic_beats,
+    mean_joint_speed, speed_at_beats,
 };
 use super::body::{bone_variation, jerk};
 use super::feet::{floor, pfc, skating};
@@ -32,6 +32,9 @@ use super::geometric::{Scale, geometric_features};
 
 /// Length of the clips the feature distributions are made of: 10 s.
 pub const CLIP_FRAMES: usize = 250;
+
+/// Frames either side of a beat the beat profile spans.
+pub const PROFILE_RADIUS: usize = 6;
 
 /// PFC is reported × 10⁴, as EDGE does.
 pub const PFC_SCALE: f64 = 1e4;
@@ -68,12 +71,11 @@ impl MotionQuality {
     /// The measures of a dance: its target frames (for the joint speed), its
     /// world joints and the music beats as frames of the dance.
     pub fn of(targets: &[Target], poses: &[Pose], beats: &[usize]) -> MotionQuality {
-        let minutes = poses.len() as f64 / crate::features::FPS / 60.0;
         let skate = skating(poses);
         let bones = bone_variation(poses);
         MotionQuality {
             joint_speed_cm_s: joint_speed(targets),
-            kinematic_beats_per_min: kinematic_beats(poses).len() as f64 / minutes.max(1e-9),
+            kinematic_beats_per_min: beat_rate(poses),
             bas_bailando: bas_bailando(poses, beats),
             bas_fact: bas_fact(poses, beats),
             speed_at_beats: speed_at_beats(poses, beats),
@@ -105,6 +107,18 @@ impl MotionQuality {
             jerk_m_s3: m(|q| q.jerk_m_s3),
         }
     }
+}
+
+/// The dances' speed around the music beats ([`beat_profile`]), averaged
+/// over the songs.
+#[derive(Clone, Debug, Serialize)]
+pub struct BeatProfile {
+    /// Frames from the beat, from −[`PROFILE_RADIUS`] to +[`PROFILE_RADIUS`].
+    pub offsets: Vec<isize>,
+    /// Speed over the mean speed, generated dances.
+    pub generated: Vec<f64>,
+    /// The same, real dances.
+    pub real: Vec<f64>,
 }
 
 /// One validation song.
@@ -175,6 +189,12 @@ pub struct MatchRow {
     pub real_wins: usize,
 }
 
+/// Kinematic beats per minute of a dance.
+fn beat_rate(poses: &[Pose]) -> f64 {
+    let minutes = poses.len() as f64 / crate::features::FPS / 60.0;
+    kinematic_beats(poses).len() as f64 / minutes.max(1e-9)
+}
+
 /// The paper's matching experiment, by Bailando's BAS: is a song's own dance
 /// better aligned with it than a dance made for another song of its style?
 #[derive(Clone, Debug, Serialize)]
@@ -185,6 +205,11 @@ pub struct Matching {
     pub generated_share: f64,
     /// Share of pairs the real own dance wins.
     pub real_share: f64,
+    /// Kinematic beats per minute of the generated own dances, over the
+    /// pairs' common lengths (BAS grows with the number of kinematic beats).
+    pub generated_own_beats_per_min: f64,
+    /// The same for the generated dances of the other songs.
+    pub generated_other_beats_per_min: f64,
     /// Per validation song.
     pub songs: Vec<MatchRow>,
 }
@@ -219,6 +244,8 @@ pub struct Evaluation {
     pub generated: MotionQuality,
     /// Means over the songs, real.
     pub real: MotionQuality,
+    /// Speed around the beats.
+    pub beat_profile: BeatProfile,
     /// FID and diversity.
     pub distribution: Distribution,
     /// The matching experiment.
@@ -327,6 +354,8 @@ pub fn evaluate(
     let mut rows = Vec::new();
     let mut curves = Vec::new();
     let mut generated_poses: HashMap<String, Vec<Pose>> = HashMap::new();
+    let width = 2 * PROFILE_RADIUS + 1;
+    let (mut profile_generated, mut profile_real) = (vec![0.0; width], vec![0.0; width]);
     for (seq, score) in validation.iter().zip(&report.songs) {
         progress(&format!("dancing {}", seq.name));
         let p = &prepared[&seq.name];
@@ -343,6 +372,16 @@ pub fn evaluate(
             generated: MotionQuality::of(&targets, &poses, &p.beats),
             real: MotionQuality::of(&p.song.targets, &p.real, &p.beats),
         });
+        let add = |sum: &mut [f64], poses: &[Pose]| {
+            for (s, v) in sum
+                .iter_mut()
+                .zip(beat_profile(poses, &p.beats, PROFILE_RADIUS))
+            {
+                *s += v / validation.len() as f64;
+            }
+        };
+        add(&mut profile_generated, &poses);
+        add(&mut profile_real, &p.real);
         curves.push(Curve {
             name: seq.name.clone(),
             generated: gaussian_smooth(&mean_joint_speed(&poses), SMOOTH_FRAMES),
@@ -386,6 +425,11 @@ pub fn evaluate(
         mean_pose_cm: report.mean_pose_cm(),
         generated: summary(|r| &r.generated),
         real: summary(|r| &r.real),
+        beat_profile: BeatProfile {
+            offsets: (-(PROFILE_RADIUS as isize)..=PROFILE_RADIUS as isize).collect(),
+            generated: profile_generated,
+            real: profile_real,
+        },
         songs: rows,
         distribution,
         matching,
@@ -458,6 +502,7 @@ fn matching(
 ) -> anyhow::Result<Matching> {
     let mut others_generated: HashMap<String, Vec<Pose>> = generated.clone();
     let mut rows = Vec::new();
+    let (mut own_rate, mut other_rate) = (0.0, 0.0);
     for seq in validation {
         let others: Vec<&Sequence> = sequences
             .iter()
@@ -486,6 +531,8 @@ fn matching(
             let other_generated = &others_generated[&o.name];
             let n = own.real.len().min(other.real.len());
             let beats: Vec<usize> = own.beats.iter().copied().filter(|&b| b < n).collect();
+            own_rate += beat_rate(&own_generated[..n]);
+            other_rate += beat_rate(&other_generated[..n]);
             if bas_bailando(&own_generated[..n], &beats)
                 > bas_bailando(&other_generated[..n], &beats)
             {
@@ -509,6 +556,8 @@ fn matching(
         pairs,
         generated_share: share(rows.iter().map(|r| r.generated_wins).sum()),
         real_share: share(rows.iter().map(|r| r.real_wins).sum()),
+        generated_own_beats_per_min: own_rate / pairs.max(1) as f64,
+        generated_other_beats_per_min: other_rate / pairs.max(1) as f64,
         songs: rows,
     })
 }

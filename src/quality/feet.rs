@@ -198,7 +198,7 @@ mod tests {
         // The pelvis bounces up and down (alternating accelerations, the
         // downward ones clamped to 0) while both feet slide 1 cm a frame:
         // frames with upward acceleration score (0.01 m)² · 1, the others 0.
-        let bounce = |t: usize| if t % 2 == 0 { 0.0 } else { 1.0 };
+        let bounce = |t: usize| if t.is_multiple_of(2) { 0.0 } else { 1.0 };
         let score = pfc(&moving(22, 0.0, 1.0, bounce));
         assert!((score - 0.5e-4).abs() < 1e-12, "{score}");
         // The same bounce with feet that do not move: a perfect score of 0.

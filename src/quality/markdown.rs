@@ -39,7 +39,9 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
     let _ = writeln!(
         md,
         "Model: {}; every dance generated with seed {}, next to the real dance on the \
-         same songs ({} validation songs, {} frames at 25 fps). Made by\n\n```\n{command}\n```\n",
+         same songs ({} validation songs, {} frames at 25 fps). Made by\n\n```\n{command}\n```\n\n\
+         (from a source checkout, `cargo run --release --` in place of `dance2gltf`); run it \
+         again to measure other weights (`--model FILE`).\n",
         eval.model,
         eval.seed,
         eval.songs.len(),
@@ -163,6 +165,26 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
         d.clips, d.clip_seconds, d.reference_clips
     );
 
+    let bp = &eval.beat_profile;
+    let _ = writeln!(
+        md,
+        "Speed around the music beats (smoothed mean joint speed k frames after a beat over the \
+         dance's mean speed; mean over the songs; 1 frame = 40 ms):\n"
+    );
+    let _ = write!(md, "| k |");
+    for k in &bp.offsets {
+        let _ = write!(md, " {k:+} |");
+    }
+    let _ = writeln!(md, "\n|---|{}", "---|".repeat(bp.offsets.len()));
+    for (who, values) in [("generated", &bp.generated), ("real", &bp.real)] {
+        let _ = write!(md, "| {who} |");
+        for v in values {
+            let _ = write!(md, " {v:.3} |");
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(md);
+
     let _ = writeln!(md, "## What the numbers say\n");
     for line in observations(eval) {
         let _ = writeln!(md, "- {line}");
@@ -216,7 +238,7 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
     );
     let _ = writeln!(
         md,
-        "Mean joint speed over the first {:.0} s of each song (Bailando's smoothed envelope, whose \
+        "Mean joint speed in the room over the first {:.0} s of each song (Bailando's smoothed envelope, whose \
          minima are the kinematic beats), real above, generated below, each on its own scale; the \
          grey lines are the music's beats.\n",
         figures.curve_seconds
@@ -255,10 +277,18 @@ fn observations(eval: &Evaluation) -> Vec<String> {
         }
     ));
     out.push(format!(
-        "Beat alignment (Bailando): {:.4} generated, {:.4} real. A still figure's speed envelope \
-         is noise whose minima fall anywhere, so a score near the real one does not by itself \
-         mean the dance follows the beat; the matching experiment tests that.",
-        g.bas_bailando, r.bas_bailando
+        "Beat alignment (Bailando): {:.4} generated, {:.4} real (FACT's: {:.4} and {:.4}).{}",
+        g.bas_bailando,
+        r.bas_bailando,
+        g.bas_fact,
+        r.bas_fact,
+        if ratio < 0.3 {
+            " For a near-still figure the kinematic beats are the minima of a tiny speed \
+             envelope, so the score alone says little; the matching experiment and the speed \
+             around the beats show whether the motion follows the music."
+        } else {
+            ""
+        }
     ));
     if let (Some(gk), Some(rk), Some(gg), Some(rg)) = (
         d.fid_k.generated,
@@ -274,28 +304,62 @@ fn observations(eval: &Evaluation) -> Vec<String> {
             gg / rg.max(1e-9)
         ));
     }
-    out.push(format!(
+    let m = &eval.matching;
+    let mut matching = format!(
         "Matching: the own dance is better aligned with its song in {:.0}% of {} pairs \
-         (real dances: {:.0}%; chance is about 50%).{}",
-        100.0 * eval.matching.generated_share,
-        eval.matching.pairs,
-        100.0 * eval.matching.real_share,
-        if eval.matching.generated_share < 0.3 && g.speed_at_beats > 1.0 {
-            format!(
-                " Below chance: the generated dance is {:.0}% faster than its mean on its own \
-                 song's beats, so its speed minima avoid them; a dance made for another song \
-                 does not react to these beats and scores by chance.",
-                100.0 * (g.speed_at_beats - 1.0)
-            )
-        } else {
-            String::new()
-        }
-    ));
+         (real dances: {:.0}%; chance is about 50%).",
+        100.0 * m.generated_share,
+        m.pairs,
+        100.0 * m.real_share
+    );
+    if m.generated_share < 0.4 {
+        let _ = write!(
+            matching,
+            " Below chance. Over the pairs' lengths the own generated dances have {:.1} \
+             kinematic beats a minute, the other songs' {:.1}, so the count of minima does not \
+             explain it.",
+            m.generated_own_beats_per_min, m.generated_other_beats_per_min,
+        );
+        let bp = &eval.beat_profile;
+        let extreme = |better: fn(f64, f64) -> bool| {
+            let mut at = 0;
+            for (i, &v) in bp.generated.iter().enumerate() {
+                if better(v, bp.generated[at]) {
+                    at = i;
+                }
+            }
+            (bp.offsets[at], bp.generated[at])
+        };
+        let (kmax, vmax) = extreme(|a, b| a > b);
+        let (kmin, vmin) = extreme(|a, b| a < b);
+        let _ = write!(
+            matching,
+            " Around their own song's beats the generated dances are fastest {kmax:+} frames \
+             from the beat ({vmax:.3} of their mean speed) and slowest at {kmin:+} \
+             ({vmin:.3}){}",
+            if kmax.abs() <= 2 {
+                ": a speed peak at the beat keeps the minima, BAS's kinematic beats, off it, \
+                 while a dance made for other music lands on these beats by chance."
+            } else {
+                "."
+            }
+        );
+    }
+    out.push(matching);
     out.push(format!(
         "Feet: skating ratio {:.3} generated, {:.3} real; PFC {:.3} against {:.3}. Ballroom \
          dancers glide their feet over the floor, so the real dances skate by this definition \
-         too.",
-        g.skating_ratio, r.skating_ratio, g.pfc, r.pfc
+         too.{}",
+        g.skating_ratio,
+        r.skating_ratio,
+        g.pfc,
+        r.pfc,
+        if ratio < 0.3 {
+            " Feet that hardly move score near 0 on both, so here the low generated values \
+             say nothing good about the feet."
+        } else {
+            ""
+        }
     ));
     out.push(format!(
         "Bones: the generated joints stretch their bones by {:.2} cm ({:.2}%) on average, the \

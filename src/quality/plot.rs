@@ -166,7 +166,7 @@ pub fn speed_over_time(
             let top = if top > 0.0 { top * 1.1 } else { 1.0 };
             let mut chart = ChartBuilder::on(panel)
                 .caption(
-                    format!("{song}, {who}: mean joint speed (cm/s), beats in grey"),
+                    format!("{song}, {who}: mean joint speed in the room (cm/s), beats in grey"),
                     (FAMILY, 16),
                 )
                 .margin(10)
