@@ -83,6 +83,13 @@ fn eval_reports_every_metric_generated_next_to_real() {
         }
     }
     assert!(number(&json, "eq10_cm") > 0.0);
+    let profile = &json["beat_profile"];
+    assert_eq!(profile["offsets"].as_array().unwrap().len(), 13);
+    for who in ["generated", "real"] {
+        let values = profile[who].as_array().unwrap();
+        assert_eq!(values.len(), 13);
+        assert!(values.iter().all(|v| v.as_f64().unwrap() > 0.0));
+    }
 
     // The real validation dances are far nearer the training dances than
     // anything else: FID of real against the reference a small fraction of
