@@ -10,6 +10,7 @@ use crate::export::resample::FRAME_RATES;
 mod dance;
 mod dataset;
 mod demo_song;
+mod eval;
 mod export_dataset;
 mod features;
 #[cfg(feature = "train")]
@@ -39,6 +40,9 @@ enum Command {
     DemoSong(demo_song::Args),
     /// Summarise the dance dataset per style.
     Dataset(dataset::Args),
+    /// Score a model's dances on the validation songs next to the real ones
+    /// (beat alignment, FID, feet, Eq. 10) and write a Markdown report.
+    Eval(eval::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
     /// Train a dance model on the dataset and write a model file.
@@ -69,6 +73,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Features(args) => features::run(args),
         Command::DemoSong(args) => demo_song::run(args),
         Command::Dataset(args) => dataset::run(args),
+        Command::Eval(args) => eval::run(args),
         Command::ExportDataset(args) => export_dataset::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),
