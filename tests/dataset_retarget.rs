@@ -108,11 +108,8 @@ fn dataset_dances_are_reproduced_within_tolerance() {
         frame_p95 < 5.0,
         "95th percentile of the per-frame joint error {frame_p95:.2} cm >= 5 cm"
     );
-    // The pooled 95th percentile over every joint of every frame is above
-    // 5 cm (docs/export.md explains why); this bound guards against it
-    // getting worse.
     assert!(
-        p95 < 5.6,
-        "95th percentile over all joints and frames {p95:.2} cm >= 5.6 cm"
+        p95 < 5.0,
+        "95th percentile over all joints and frames {p95:.2} cm >= 5 cm"
     );
 }

@@ -12,8 +12,13 @@
 //! is blended with the previous frame's axis, which keeps the twist steady;
 //! bones with no second axis of their own take the smallest swing from their
 //! parent.
+//!
+//! That rule-based pose is then refined by a least-squares fit: a few
+//! Gauss-Newton steps on the root's position and every bone's rotation that
+//! lower the summed squared distance from the 21 joints to the input, with a
+//! prior that holds each bone near its rule rotation (see [`refine`]).
 
-use glam::{Quat, Vec3};
+use glam::{Mat3, Quat, Vec3};
 
 use super::armature::{Landmarks, Transform, foot_frame, frame_from};
 use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, joint};
@@ -22,13 +27,17 @@ use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, Retarg
 /// axis has weight sin²(bend angle), so this takes over below 30 degrees.
 const LIMB_INERTIA: f32 = 0.25;
 
-/// Solves of each frame: the first with the root on the hips' midpoint, each
-/// further one with the root moved by the mean offset of the joints.
-const PASSES: usize = 4;
+/// Gauss-Newton steps that refine each frame's rule-based pose.
+const REFINE_STEPS: usize = 6;
 
-/// How far an elbow or knee moves from its captured place towards where the
-/// wrist or ankle would be reached exactly.
-const REACH: f32 = 0.3;
+/// Weight of a bone's turn away from its rule-based rotation in the
+/// refinement's cost, in square centimetres per square radian: turning a
+/// bone by 0.1 rad costs as much as moving one joint 0.55 cm off its input.
+const RULE_PRIOR: f32 = 30.0;
+
+/// Unknowns of the refinement: the root's translation and, per bone, a
+/// rotation vector applied to its world rotation.
+const UNKNOWNS: usize = 3 + 3 * BONE_COUNT;
 
 /// One frame of animation: the root's position and each bone's rotation
 /// relative to its parent (the root's: relative to the world).
@@ -209,33 +218,30 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, armature: &Armature)
 /// Solves a motion (centimetres) for an armature fitted to it: one pose per
 /// input frame, at the motion's frame rate, with continuous quaternions.
 ///
-/// Each frame is solved twice: first with the root on the hips' midpoint,
-/// then with the root moved by the mean offset of the 21 joints from their
-/// solved places, which spreads the error of bones whose captured length
-/// strays from the armature's instead of leaving it all at the chains' ends.
+/// Each frame is first solved by the rules (root on the hips' midpoint, each
+/// bone aimed at its input point), then refined by a least-squares fit of
+/// the 21 joints (see `refine`).
 pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError> {
     motion.validate()?;
+    let rig = Rig::of(armature);
     let mut poses = Vec::with_capacity(motion.frames.len());
     // Each bone's world rotation in the previous frame (for the twist's inertia).
     let mut previous: Option<[Quat; BONE_COUNT]> = None;
-    let offsets = armature.offsets.map(|o| o / armature.scale);
     for points in &motion.frames {
         let landmarks = Landmarks::of(points);
-        let mut root = landmarks.hip_mid;
-        for _ in 1..PASSES {
-            let (world, _) = solve_frame(armature, &offsets, points, &landmarks, root, previous);
-            let solved = armature
-                .marker_positions(&armature.globals(root * armature.scale, &to_local(&world)));
-            root += (0..JOINT_COUNT)
-                .map(|j| points[j] - solved[j] / armature.scale)
-                .sum::<Vec3>()
-                / JOINT_COUNT as f32;
-        }
-        let (world, local) = solve_frame(armature, &offsets, points, &landmarks, root, previous);
-        previous = Some(world);
+        let world = solve_frame(armature, &rig, points, &landmarks, previous);
+        let solved = refine(
+            &rig,
+            points,
+            WorldPose {
+                root: landmarks.hip_mid,
+                world,
+            },
+        );
+        previous = Some(solved.world);
         poses.push(Pose {
-            root: root * armature.scale,
-            rotations: local,
+            root: solved.root * armature.scale,
+            rotations: to_local(&solved.world),
         });
     }
     let mut clip = Clip {
@@ -246,41 +252,208 @@ pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError
     Ok(clip)
 }
 
-/// For the first bone of an arm or a leg, the input point its chain ends at
-/// (wrist, ankle) and the chain's second bone.
-fn two_bone(bone: Bone) -> Option<(usize, Bone)> {
-    use joint::*;
-    Some(match bone {
-        Bone::LeftArm => (WRIST_LEFT, Bone::LeftForeArm),
-        Bone::RightArm => (WRIST_RIGHT, Bone::RightForeArm),
-        Bone::LeftUpLeg => (ANKLE_LEFT, Bone::LeftLeg),
-        Bone::RightUpLeg => (ANKLE_RIGHT, Bone::RightLeg),
-        _ => return None,
+/// The armature's geometry in input centimetres.
+struct Rig {
+    /// Head of each bone in its parent's frame.
+    offsets: [Vec3; BONE_COUNT],
+    /// Each of the 21 joints: its bone and its place in that bone's frame.
+    markers: [(Bone, Vec3); JOINT_COUNT],
+}
+
+impl Rig {
+    fn of(armature: &Armature) -> Rig {
+        Rig {
+            offsets: armature.offsets.map(|o| o / armature.scale),
+            markers: armature.markers.map(|(b, m)| (b, m / armature.scale)),
+        }
+    }
+}
+
+/// A pose while it is solved, in input centimetres: the root's position and
+/// each bone's world rotation.
+#[derive(Clone, Copy)]
+struct WorldPose {
+    root: Vec3,
+    world: [Quat; BONE_COUNT],
+}
+
+impl WorldPose {
+    /// Each bone's head.
+    fn heads(&self, rig: &Rig) -> [Vec3; BONE_COUNT] {
+        let mut head = [self.root; BONE_COUNT];
+        for bone in Bone::ALL {
+            if let Some(p) = bone.parent() {
+                head[bone.index()] =
+                    head[p.index()] + self.world[p.index()] * rig.offsets[bone.index()];
+            }
+        }
+        head
+    }
+
+    /// Where the pose puts the 21 joints, given its bones' heads.
+    fn joints(&self, rig: &Rig, head: &[Vec3; BONE_COUNT]) -> [Vec3; JOINT_COUNT] {
+        rig.markers
+            .map(|(b, m)| head[b.index()] + self.world[b.index()] * m)
+    }
+
+    /// Bone `k`'s turn from its rotation in `rule`, as a rotation vector.
+    fn turn_from(&self, rule: &[Quat; BONE_COUNT], k: usize) -> Vec3 {
+        let q = self.world[k] * rule[k].inverse();
+        if q.w < 0.0 { -q } else { q }.to_scaled_axis()
+    }
+
+    /// The refinement's cost: the summed squared distance from the 21 joints
+    /// to the input points, plus [`RULE_PRIOR`] times each bone's squared
+    /// turn from its rotation in `rule`.
+    fn cost(&self, rig: &Rig, points: &[Vec3; POINT_COUNT], rule: &[Quat; BONE_COUNT]) -> f32 {
+        let joints = self.joints(rig, &self.heads(rig));
+        let fit: f32 = (0..JOINT_COUNT)
+            .map(|j| joints[j].distance_squared(points[j]))
+            .sum();
+        let turns: f32 = (0..BONE_COUNT)
+            .map(|k| self.turn_from(rule, k).length_squared())
+            .sum();
+        fit + RULE_PRIOR * turns
+    }
+}
+
+/// Refines a frame's rule-based pose by Gauss-Newton steps on the root's
+/// position and every bone's rotation, lowering [`WorldPose::cost`]; a step
+/// that does not lower it is not taken.
+///
+/// The least-squares fit spreads the error of bones whose captured length
+/// strays from the armature's over the neighbouring joints (an elbow or knee
+/// moves off its input so that the wrist or ankle comes closer, the pelvis
+/// shifts and tilts towards the legs) instead of leaving it all at the
+/// chains' ends. The prior keeps the pose near the rules where the joints
+/// hardly tell poses apart (the three spine bones bending against each
+/// other), and keeps the twists: turning a bone about its own +Y moves no
+/// joint unless the bone carries a point off that axis (the hip joints, the
+/// head markers, the heel), so the other bones keep the twist their rule
+/// gave them.
+fn refine(rig: &Rig, points: &[Vec3; POINT_COUNT], mut pose: WorldPose) -> WorldPose {
+    let rule = pose.world;
+    let mut cost = pose.cost(rig, points, &rule);
+    for _ in 0..REFINE_STEPS {
+        let Some(next) = gauss_newton_step(rig, points, &pose, &rule) else {
+            break;
+        };
+        let next_cost = next.cost(rig, points, &rule);
+        if next_cost >= cost {
+            break;
+        }
+        (pose, cost) = (next, next_cost);
+    }
+    pose
+}
+
+/// The matrix that takes a rotation vector ω to ω × `s`: how a point at `s`
+/// from a bone's head moves when the bone turns by ω.
+fn turning(s: Vec3) -> Mat3 {
+    Mat3::from_cols(
+        Vec3::new(0.0, -s.z, s.y),
+        Vec3::new(s.z, 0.0, -s.x),
+        Vec3::new(-s.y, s.x, 0.0),
+    )
+}
+
+/// Adds `m` to the 3×3 block of `normal` at rows `row..row + 3` and columns
+/// `col..col + 3`.
+fn add_block(normal: &mut [[f64; UNKNOWNS]; UNKNOWNS], row: usize, col: usize, m: Mat3) {
+    for u in 0..3 {
+        for v in 0..3 {
+            normal[row + u][col + v] += f64::from(m.col(v)[u]);
+        }
+    }
+}
+
+/// One Gauss-Newton step on [`WorldPose::cost`] from `pose`; `None` if the
+/// normal equations cannot be solved.
+///
+/// A joint's place is the root plus, for each bone on its path from the
+/// root, the segment that bone carries (to the next bone's head, or to the
+/// joint itself), so its derivative by a bone's rotation vector is
+/// [`turning`] of that segment; a bone's turn from its rule rotation has,
+/// to first order, the identity as derivative.
+fn gauss_newton_step(
+    rig: &Rig,
+    points: &[Vec3; POINT_COUNT],
+    pose: &WorldPose,
+    rule: &[Quat; BONE_COUNT],
+) -> Option<WorldPose> {
+    let head = pose.heads(rig);
+    let joints = pose.joints(rig, &head);
+    let mut normal = [[0.0f64; UNKNOWNS]; UNKNOWNS];
+    let mut gradient = [0.0f64; UNKNOWNS];
+    let mut add_gradient = |row: usize, g: Vec3| {
+        for u in 0..3 {
+            gradient[row + u] += f64::from(g[u]);
+        }
+    };
+    // Per joint, the column of each block of its Jacobian and the block.
+    let mut blocks: Vec<(usize, Mat3)> = Vec::with_capacity(BONE_COUNT + 1);
+    for (j, &(bone, _)) in rig.markers.iter().enumerate() {
+        blocks.clear();
+        blocks.push((0, Mat3::IDENTITY));
+        let mut end = joints[j];
+        let mut on_path = Some(bone);
+        while let Some(b) = on_path {
+            blocks.push((3 + 3 * b.index(), turning(end - head[b.index()])));
+            end = head[b.index()];
+            on_path = b.parent();
+        }
+        let residual = points[j] - joints[j];
+        for &(row, a) in &blocks {
+            add_gradient(row, a.transpose() * residual);
+            for &(col, b) in &blocks {
+                add_block(&mut normal, row, col, a.transpose() * b);
+            }
+        }
+    }
+    for k in 0..BONE_COUNT {
+        let row = 3 + 3 * k;
+        add_gradient(row, -RULE_PRIOR * pose.turn_from(rule, k));
+        add_block(
+            &mut normal,
+            row,
+            row,
+            Mat3::from_diagonal(Vec3::splat(RULE_PRIOR)),
+        );
+    }
+    let step = cholesky_solve(&mut normal, gradient)?;
+    let v = |i: usize| Vec3::new(step[i] as f32, step[i + 1] as f32, step[i + 2] as f32);
+    Some(WorldPose {
+        root: pose.root + v(0),
+        world: std::array::from_fn(|k| {
+            (Quat::from_scaled_axis(v(3 + 3 * k)) * pose.world[k]).normalize()
+        }),
     })
 }
 
-/// Where the middle joint (elbow, knee) of a two-bone chain from `start`
-/// with bone lengths `l1`, `l2` is aimed: part of the way ([`REACH`]) from
-/// the captured middle joint `mid` to the place, bent towards `mid`, from
-/// which the chain's end lands on `end` (or, out of reach, the chain points
-/// straight at it).
-fn reach(start: Vec3, mid: Vec3, end: Vec3, l1: f32, l2: f32) -> Vec3 {
-    let to_end = end - start;
-    let d = to_end.length();
-    if d <= (l1 - l2).abs() || d < 1e-6 {
-        return mid;
+/// Solves `a x = b` for a symmetric positive definite `a` by its Cholesky
+/// factorisation (which overwrites `a`'s lower triangle); `None` if `a` is
+/// not positive definite.
+fn cholesky_solve(
+    a: &mut [[f64; UNKNOWNS]; UNKNOWNS],
+    mut b: [f64; UNKNOWNS],
+) -> Option<[f64; UNKNOWNS]> {
+    for j in 0..UNKNOWNS {
+        let d = a[j][j] - (0..j).map(|k| a[j][k] * a[j][k]).sum::<f64>();
+        if d <= 0.0 {
+            return None;
+        }
+        a[j][j] = d.sqrt();
+        for i in j + 1..UNKNOWNS {
+            a[i][j] = (a[i][j] - (0..j).map(|k| a[i][k] * a[j][k]).sum::<f64>()) / a[j][j];
+        }
     }
-    let u = to_end / d;
-    let reached = if d >= l1 + l2 {
-        start + u * l1
-    } else {
-        let Some(v) = (mid - start).reject_from_normalized(u).try_normalize() else {
-            return mid;
-        };
-        let cos = ((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d)).clamp(-1.0, 1.0);
-        start + (u * cos + v * (1.0 - cos * cos).sqrt()) * l1
-    };
-    mid.lerp(reached, REACH)
+    for i in 0..UNKNOWNS {
+        b[i] = (b[i] - (0..i).map(|k| a[i][k] * b[k]).sum::<f64>()) / a[i][i];
+    }
+    for i in (0..UNKNOWNS).rev() {
+        b[i] = (b[i] - (i + 1..UNKNOWNS).map(|k| a[k][i] * b[k]).sum::<f64>()) / a[i][i];
+    }
+    Some(b)
 }
 
 /// Local rotations from world ones.
@@ -291,24 +464,23 @@ fn to_local(world: &[Quat; BONE_COUNT]) -> [Quat; BONE_COUNT] {
     })
 }
 
-/// Solves one frame with the root at `root` (centimetres): every bone's
-/// world and local rotation.
+/// Solves one frame by the rules, with the root on the hips' midpoint:
+/// every bone's world rotation.
 fn solve_frame(
     armature: &Armature,
-    offsets: &[Vec3; BONE_COUNT],
+    rig: &Rig,
     points: &[Vec3; POINT_COUNT],
     landmarks: &Landmarks,
-    root: Vec3,
     previous: Option<[Quat; BONE_COUNT]>,
-) -> ([Quat; BONE_COUNT], [Quat; BONE_COUNT]) {
+) -> [Quat; BONE_COUNT] {
     let mut world = [Quat::IDENTITY; BONE_COUNT];
     // Solved head positions, in input centimetres.
-    let mut head = [root; BONE_COUNT];
+    let mut head = [landmarks.hip_mid; BONE_COUNT];
     for bone in Bone::ALL {
         let i = bone.index();
         let parent = bone.parent().map_or(Quat::IDENTITY, |p| world[p.index()]);
         if let Some(p) = bone.parent() {
-            head[i] = head[p.index()] + parent * offsets[i];
+            head[i] = head[p.index()] + parent * rig.offsets[i];
         }
         // Where the parent alone would carry the bone.
         let carried = parent * armature.rest_local[i];
@@ -329,16 +501,6 @@ fn solve_frame(
                 inertia,
                 turn,
             } => {
-                let tail = match two_bone(bone) {
-                    Some((end, child)) => reach(
-                        head[i],
-                        tail,
-                        points[end],
-                        armature.lengths[i] / armature.scale,
-                        armature.lengths[child.index()] / armature.scale,
-                    ),
-                    None => tail,
-                };
                 let y = tail - head[i];
                 let before = previous.map_or(carried, |w| w[i]) * turn.inverse() * Vec3::X;
                 match frame_from(y, x.reject_from_normalized(unit(y)) + before * inertia) {
@@ -348,7 +510,7 @@ fn solve_frame(
             }
         };
     }
-    (world, to_local(&world))
+    world
 }
 
 /// Per frame, the distance in input centimetres from each of the 21 body
