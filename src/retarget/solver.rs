@@ -16,7 +16,7 @@
 //! That rule-based pose is then refined by a least-squares fit: a few
 //! Gauss-Newton steps on the root's position and every bone's rotation that
 //! lower the summed squared distance from the 21 joints to the input, with a
-//! prior that holds each bone near its rule rotation (see [`refine`]).
+//! prior that holds each bone near its rule rotation.
 
 use glam::{Mat3, Quat, Vec3};
 
@@ -261,6 +261,7 @@ struct Rig {
 }
 
 impl Rig {
+    /// The armature's offsets and joint places, divided by its scale.
     fn of(armature: &Armature) -> Rig {
         Rig {
             offsets: armature.offsets.map(|o| o / armature.scale),
