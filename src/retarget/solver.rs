@@ -19,6 +19,7 @@
 //! prior that holds each bone near its rule rotation.
 
 use glam::{Mat3, Quat, Vec3};
+use rayon::prelude::*;
 
 use super::armature::{Landmarks, Transform, foot_frame, frame_from};
 use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, joint};
@@ -224,26 +225,31 @@ fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, armature: &Armature)
 pub fn solve(armature: &Armature, motion: &Motion) -> Result<Clip, RetargetError> {
     motion.validate()?;
     let rig = Rig::of(armature);
-    let mut poses = Vec::with_capacity(motion.frames.len());
-    // Each bone's world rotation in the previous frame (for the twist's inertia).
+    // The rules run in order (a twist leans on the previous frame's); the
+    // refinements are independent and run in parallel.
+    let mut rules = Vec::with_capacity(motion.frames.len());
     let mut previous: Option<[Quat; BONE_COUNT]> = None;
     for points in &motion.frames {
         let landmarks = Landmarks::of(points);
         let world = solve_frame(armature, &rig, points, &landmarks, previous);
-        let solved = refine(
-            &rig,
-            points,
-            WorldPose {
-                root: landmarks.hip_mid,
-                world,
-            },
-        );
-        previous = Some(solved.world);
-        poses.push(Pose {
-            root: solved.root * armature.scale,
-            rotations: to_local(&solved.world),
+        previous = Some(world);
+        rules.push(WorldPose {
+            root: landmarks.hip_mid,
+            world,
         });
     }
+    let poses = motion
+        .frames
+        .par_iter()
+        .zip(rules)
+        .map(|(points, rule)| {
+            let solved = refine(&rig, points, rule);
+            Pose {
+                root: solved.root * armature.scale,
+                rotations: to_local(&solved.world),
+            }
+        })
+        .collect();
     let mut clip = Clip {
         fps: motion.fps,
         poses,
