@@ -24,4 +24,6 @@ pub mod model;
 pub mod motion;
 pub mod output;
 pub mod pipeline;
+#[cfg(feature = "python")]
+pub mod python;
 pub mod retarget;

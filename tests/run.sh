@@ -5,7 +5,8 @@
 # reuses it), into $DANCE2GLTF_TOOLS (default ~/.cache/dance2gltf):
 #   - librosa 0.11 in a venv: the reference for the music features;
 #   - the Khronos glTF-Validator from npm: checks every glTF file we write;
-#   - pip's bpy 5.0.1 with pytest in a CPython 3.11 venv: Blender's importers.
+#   - pip's bpy 5.0.1 with pytest and maturin in a CPython 3.11 venv:
+#     Blender's importers, and the build of the Blender extension.
 # The dataset is read from $DANCE2GLTF_DATA (default ../shared/dataset beside
 # the repository).
 set -euo pipefail
@@ -16,4 +17,7 @@ eval "$(bash tests/setup/blender.sh)"
 
 # `train` builds the training code, whose tests (tests/model_train.rs) need it.
 cargo test --release --features train
+# The Blender extension zip with the dance2gltf wheel (the `python` feature)
+# inside, which the Blender tests install.
+"$DANCE2GLTF_BLENDER_PYTHON" blender_addon/build.py
 "$DANCE2GLTF_BLENDER_PYTHON" -m pytest -p no:cacheprovider tests/blender

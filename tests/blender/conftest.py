@@ -1,5 +1,7 @@
-"""Fixtures for the Blender import tests: the dance2gltf binary, the dataset
-folder, and one exported dance (.glb, .bvh and its bone positions).
+"""Fixtures for the Blender tests: the dance2gltf binary, the dataset
+folder, one exported dance (.glb, .bvh and its bone positions), a generated
+song, and the extension zip installed into a clean Blender user folder
+(which also provides the dance2gltf Python module).
 
 Run with the Python that tests/setup/blender.sh prepares (bpy 5.0.1 and
 pytest on CPython 3.11):
@@ -11,6 +13,11 @@ Environment:
                    build under $CARGO_TARGET_DIR or target/)
   DANCE2GLTF_DATA  the dataset folder (default: ../shared/dataset beside the
                    repository)
+  DANCE2GLTF_ADDON_ZIP  the extension zip (default: the one
+                   blender_addon/build.py put in blender/ under
+                   $CARGO_TARGET_DIR or target/)
+  DANCE2GLTF_ARTEFACTS  where the tests keep their renders (default:
+                   blender-artefacts/ under $CARGO_TARGET_DIR or target/)
 """
 
 import json
@@ -29,10 +36,16 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 SEQUENCE = "DANCE_W_24"
 
 
+TARGET = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or REPO / "target")
+EXTENSION = "dance_from_music"
+SONG_SECONDS = 8.0
+SONG_BPM = 120.0
+
+
 def _binary() -> pathlib.Path:
     if os.environ.get("DANCE2GLTF_BIN"):
         return pathlib.Path(os.environ["DANCE2GLTF_BIN"])
-    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    target = TARGET
     for profile in ("release", "debug"):
         candidate = target / profile / "dance2gltf"
         if candidate.is_file():
@@ -79,3 +92,65 @@ def export(binary, dataset, tmp_path_factory):
         return done[(ext, fps)]
 
     return run
+
+
+@pytest.fixture(scope="session")
+def addon_zip() -> pathlib.Path:
+    if os.environ.get("DANCE2GLTF_ADDON_ZIP"):
+        return pathlib.Path(os.environ["DANCE2GLTF_ADDON_ZIP"])
+    found = sorted((TARGET / "blender").glob(f"{EXTENSION}-*.zip"))
+    assert found, (
+        f"no extension zip in {TARGET / 'blender'}: build it with "
+        "python blender_addon/build.py (tests/run.sh does)"
+    )
+    return found[-1]
+
+
+@pytest.fixture(scope="session")
+def extension(addon_zip):
+    """Installs and enables the extension zip in the clean user folder;
+    returns its Python package name."""
+    import addon_utils
+    import bpy
+
+    result = bpy.ops.extensions.package_install_files(
+        filepath=str(addon_zip), repo="user_default", enable_on_install=True
+    )
+    assert result == {"FINISHED"}
+    package = f"bl_ext.user_default.{EXTENSION}"
+    loaded_default, loaded_state = addon_utils.check(package)
+    assert loaded_state, f"{package} is not enabled"
+    return package
+
+
+@pytest.fixture(scope="session")
+def d2g(extension):
+    """The dance2gltf module, from the wheel the extension bundles."""
+    import dance2gltf
+
+    return dance2gltf
+
+
+@pytest.fixture(scope="session")
+def song(binary, tmp_path_factory) -> pathlib.Path:
+    """An 8 s dance tune at 120 BPM, 4 beats a bar."""
+    path = tmp_path_factory.mktemp("song") / "tune.wav"
+    subprocess.run(
+        [str(binary), "demo-song", "-o", str(path), "--bpm", str(SONG_BPM),
+         "--seconds", str(SONG_SECONDS)],
+        check=True,
+    )
+    return path
+
+
+@pytest.fixture(scope="session")
+def dance(d2g, song):
+    """The module's dance to the song at 25 fps."""
+    return d2g.synthesize(str(song), fps=25)
+
+
+@pytest.fixture(scope="session")
+def artefacts() -> pathlib.Path:
+    path = pathlib.Path(os.environ.get("DANCE2GLTF_ARTEFACTS") or TARGET / "blender-artefacts")
+    path.mkdir(parents=True, exist_ok=True)
+    return path

@@ -1,0 +1,152 @@
+"""The add-on's operators: import a dance from a song, and transfer a dance
+onto another armature."""
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
+from bpy_extras.io_utils import ImportHelper
+
+from . import core, scene
+
+STYLE_ITEMS = [
+    ("auto", "Auto", "Pick the style from the music's tempo and metre"),
+    ("waltz", "Waltz", ""),
+    ("tango", "Tango", ""),
+    ("cha-cha", "Cha-cha", ""),
+    ("rumba", "Rumba", ""),
+]
+
+PRESET_ITEMS = [
+    ("AUTO", "Auto", "The preset that maps the most bones"),
+    ("MIXAMO", "Mixamo", "Mixamo names with any prefix (mixamorig:Hips)"),
+    ("RIGIFY", "Rigify", "A generated Rigify rig's deform bones (DEF-spine)"),
+    ("VRM", "VRM", "VRM humanoid bone names (hips, leftUpperArm)"),
+]
+
+
+class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
+    """Dance to a song: a dancing armature with its action, the frame range
+    and the song in the sequencer"""
+
+    bl_idname = "import_scene.dance_from_music"
+    bl_label = "Dance from Music"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filter_glob: StringProperty(
+        default=";".join(f"*{e}" for e in core.SONG_EXTENSIONS), options={"HIDDEN"}
+    )
+    style: EnumProperty(name="Style", items=STYLE_ITEMS, default="auto")
+    seed: IntProperty(name="Seed", description="The same seed gives the same dance", min=0)
+    use_scene_fps: BoolProperty(
+        name="Use Scene Frame Rate",
+        description="Dance at the scene's frame rate (24, 25, 30 or 60); "
+        "otherwise at 25 and set the scene to it",
+        default=True,
+    )
+    add_mesh: BoolProperty(name="Add Mannequin", description="Add the skinned mannequin mesh", default=True)
+
+    def invoke(self, context, event):
+        if self.filepath:
+            return self.execute(context)
+        return ImportHelper.invoke(self, context, event)
+
+    def execute(self, context):
+        fps = core.dance_fps(scene.scene_fps(context.scene), self.use_scene_fps)
+        options = {"style": self.style, "seed": self.seed, "fps": fps}
+        if bpy.app.background or context.window is None:
+            return self._run_now(context, options)
+        return self._start(context, options)
+
+    def _run_now(self, context, options):
+        import dance2gltf
+
+        try:
+            dance = dance2gltf.synthesize(self.filepath, **options)
+        except Exception as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        return self._finish(context, dance)
+
+    def _finish(self, context, dance):
+        if not self.use_scene_fps:
+            scene.set_fps(context.scene, dance.fps)
+        armature = scene.add_dance(context, dance, self.add_mesh)
+        self.report({"INFO"}, f"{armature.name}: {dance.style}, {dance.tempo:.1f} BPM, {dance.frames} frames")
+        return {"FINISHED"}
+
+    def _start(self, context, options):
+        self._job = core.DanceJob(self.filepath, **options)
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.progress_begin(0, 100)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def _stop(self, context):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        context.workspace.status_text_set(None)
+
+    def modal(self, context, event):
+        if event.type == "ESC":
+            self._stop(context)
+            self.report({"INFO"}, "Dance from Music cancelled")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        job = self._job
+        context.window_manager.progress_update(100 * job.fraction)
+        context.workspace.status_text_set(f"Dance from Music: {job.stage} (Esc to cancel)")
+        if not job.done:
+            return {"PASS_THROUGH"}
+        self._stop(context)
+        if job.error is not None:
+            self.report({"ERROR"}, str(job.error))
+            return {"CANCELLED"}
+        return self._finish(context, job.dance)
+
+
+class DANCE_OT_transfer(bpy.types.Operator):
+    """Transfer a dance armature's motion to the active armature by bone
+    names"""
+
+    bl_idname = "pose.dance_transfer"
+    bl_label = "Transfer Dance"
+    bl_options = {"REGISTER", "UNDO"}
+
+    source: StringProperty(
+        name="Dance", description="The dance armature (default: the scene's only one)"
+    )
+    preset: EnumProperty(name="Bone Names", items=PRESET_ITEMS, default="AUTO")
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == "ARMATURE"
+
+    def execute(self, context):
+        target = context.active_object
+        if self.source:
+            source = bpy.data.objects.get(self.source)
+        else:
+            found = [a for a in scene.dance_armatures(context.scene) if a is not target]
+            source = found[0] if len(found) == 1 else None
+        if source is None or source is target or source.type != "ARMATURE":
+            self.report({"ERROR"}, "Choose the dance armature to transfer from")
+            return {"CANCELLED"}
+        if not (source.animation_data and source.animation_data.action):
+            self.report({"ERROR"}, f"{source.name} has no action")
+            return {"CANCELLED"}
+        try:
+            missing = scene.transfer(context, source, target, self.preset)
+        except ValueError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        if missing:
+            self.report({"WARNING"}, f"Bones not mapped onto {target.name}: {', '.join(missing)}")
+        else:
+            self.report({"INFO"}, f"Dance transferred onto {target.name}")
+        return {"FINISHED"}
+
+
+classes = (DANCE_OT_import_song, DANCE_OT_transfer)

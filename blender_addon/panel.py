@@ -1,0 +1,57 @@
+"""The "Dance" sidebar panel of the 3D viewport and the settings it keeps
+on the scene."""
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, IntProperty, PointerProperty, StringProperty
+
+from .operators import PRESET_ITEMS, STYLE_ITEMS
+
+
+class DanceSettings(bpy.types.PropertyGroup):
+    """What the panel's buttons pass to the operators."""
+
+    song: StringProperty(name="Song", subtype="FILE_PATH")
+    style: EnumProperty(name="Style", items=STYLE_ITEMS, default="auto")
+    seed: IntProperty(name="Seed", min=0)
+    use_scene_fps: BoolProperty(name="Use Scene Frame Rate", default=True)
+    add_mesh: BoolProperty(name="Add Mannequin", default=True)
+    source: PointerProperty(
+        name="Dance", type=bpy.types.Object, poll=lambda self, obj: obj.type == "ARMATURE"
+    )
+    preset: EnumProperty(name="Bone Names", items=PRESET_ITEMS, default="AUTO")
+
+
+class VIEW3D_PT_dance(bpy.types.Panel):
+    """Dance from a song, and transfer a dance to the active armature."""
+
+    bl_label = "Dance"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Dance"
+
+    def draw(self, context):
+        settings = context.scene.dance_settings
+        layout = self.layout
+        layout.prop(settings, "song")
+        layout.prop(settings, "style")
+        layout.prop(settings, "seed")
+        layout.prop(settings, "use_scene_fps")
+        layout.prop(settings, "add_mesh")
+        row = layout.row()
+        row.enabled = bool(settings.song)
+        op = row.operator("import_scene.dance_from_music", text="Dance", icon="SOUND")
+        op.filepath = bpy.path.abspath(settings.song)
+        op.style = settings.style
+        op.seed = settings.seed
+        op.use_scene_fps = settings.use_scene_fps
+        op.add_mesh = settings.add_mesh
+        layout.separator()
+        layout.label(text="Transfer to the active armature")
+        layout.prop(settings, "source")
+        layout.prop(settings, "preset")
+        op = layout.operator("pose.dance_transfer", icon="ARMATURE_DATA")
+        op.source = settings.source.name if settings.source else ""
+        op.preset = settings.preset
+
+
+classes = (DanceSettings, VIEW3D_PT_dance)

@@ -1,0 +1,252 @@
+//! The Python `Dance` class: a [`Dance`] with its animation as numpy arrays
+//! and its file writers.
+
+use std::path::PathBuf;
+
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray2, PyArray3};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use super::errors::{from_export, internal, run_detached};
+use crate::export::{self, Format};
+use crate::pipeline::Dance;
+use crate::retarget::{BONE_COUNT, Bone, JOINT_COUNT};
+
+/// A song's dance on an armature, from ``synthesize``.
+///
+/// Positions are in metres in glTF's axes (+Y up, the dancer starting at the
+/// origin facing +Z); quaternions are (x, y, z, w), as glTF stores them.
+#[pyclass(name = "Dance", module = "dance2gltf", frozen)]
+pub struct PyDance {
+    dance: Dance,
+}
+
+impl PyDance {
+    /// Wraps a dance.
+    pub fn new(dance: Dance) -> Self {
+        PyDance { dance }
+    }
+
+    /// Renders the dance for `path` (its extension picks the format, which
+    /// must be one of `formats`) and writes it, all or nothing.
+    fn save(&self, py: Python<'_>, path: PathBuf, formats: &[Format], what: &str) -> PyResult<()> {
+        match Format::from_path(&path) {
+            Ok(format) if formats.contains(&format) => {}
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "{}: {what}",
+                    path.display()
+                )));
+            }
+        }
+        run_detached(py, || {
+            let files = self.dance.render(&path).map_err(from_export)?;
+            export::write_files(&files).map_err(from_export)
+        })
+    }
+}
+
+#[pymethods]
+impl PyDance {
+    /// The 21 body joints per frame: a frames x 21 x 3 float32 array, metres.
+    #[getter]
+    fn joints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let flat: Vec<f32> = self
+            .dance
+            .joints()
+            .iter()
+            .flat_map(|frame| frame.iter().flat_map(|p| p.to_array()))
+            .collect();
+        array3(py, (self.dance.frames(), JOINT_COUNT, 3), flat)
+    }
+
+    /// Each bone's rotation relative to its parent (the root's: to the
+    /// world) per frame, as glTF animates its nodes: a frames x bones x 4
+    /// float32 array of (x, y, z, w) quaternions.
+    #[getter]
+    fn rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let flat: Vec<f32> = self
+            .dance
+            .clip
+            .poses
+            .iter()
+            .flat_map(|pose| pose.rotations.iter().flat_map(|q| q.to_array()))
+            .collect();
+        array3(py, (self.dance.frames(), BONE_COUNT, 4), flat)
+    }
+
+    /// The root bone's (Hips') head per frame: a frames x 3 float32 array,
+    /// metres.
+    #[getter]
+    fn root_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let flat: Vec<f32> = self
+            .dance
+            .clip
+            .poses
+            .iter()
+            .flat_map(|pose| pose.root.to_array())
+            .collect();
+        array2(py, (self.dance.frames(), 3), flat)
+    }
+
+    /// Every bone's rest rotation relative to its parent: a bones x 4 float32
+    /// array of (x, y, z, w) quaternions (the rest pose is a T-pose facing
+    /// +Z).
+    #[getter]
+    fn rest_rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let flat: Vec<f32> = self
+            .dance
+            .armature
+            .rest_local
+            .iter()
+            .flat_map(|q| q.to_array())
+            .collect();
+        array2(py, (BONE_COUNT, 4), flat)
+    }
+
+    /// Every bone's head in its parent's frame (the root's: its rest
+    /// position in the world): a bones x 3 float32 array, metres.
+    #[getter]
+    fn offsets<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let flat: Vec<f32> = self
+            .dance
+            .armature
+            .offsets
+            .iter()
+            .flat_map(|v| v.to_array())
+            .collect();
+        array2(py, (BONE_COUNT, 3), flat)
+    }
+
+    /// The bones' names (Mixamo's, without a prefix), parents first.
+    #[getter]
+    fn bone_names(&self) -> Vec<&'static str> {
+        Bone::ALL.map(Bone::name).to_vec()
+    }
+
+    /// Each bone's parent's index in ``bone_names``; None for the root.
+    #[getter]
+    fn parents(&self) -> Vec<Option<usize>> {
+        Bone::ALL.map(|b| b.parent().map(Bone::index)).to_vec()
+    }
+
+    /// Where each of the 21 joints sits: (bone name, (x, y, z) in the
+    /// bone's frame, metres).
+    #[getter]
+    fn markers(&self) -> Vec<(&'static str, [f32; 3])> {
+        self.dance
+            .armature
+            .markers
+            .iter()
+            .map(|(bone, at)| (bone.name(), at.to_array()))
+            .collect()
+    }
+
+    /// Frames per second.
+    #[getter]
+    fn fps(&self) -> f32 {
+        self.dance.clip.fps
+    }
+
+    /// Number of frames.
+    #[getter]
+    fn frames(&self) -> usize {
+        self.dance.frames()
+    }
+
+    /// The style danced (``waltz``, ``tango``, ``cha-cha`` or ``rumba``).
+    #[getter]
+    fn style(&self) -> &'static str {
+        self.dance.style.name()
+    }
+
+    /// Why this style was danced.
+    #[getter]
+    fn style_reason(&self) -> &str {
+        &self.dance.style_reason
+    }
+
+    /// The music's tempo, BPM.
+    #[getter]
+    fn tempo(&self) -> f64 {
+        self.dance.tempo
+    }
+
+    /// Seconds of music danced.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.dance.duration
+    }
+
+    /// Time in the song, seconds, at which the first frame plays.
+    #[getter]
+    fn start(&self) -> f64 {
+        self.dance.meta.audio_offset
+    }
+
+    /// Number of beats in the danced music.
+    #[getter]
+    fn beats(&self) -> usize {
+        self.dance.beats
+    }
+
+    /// The seed the dance was made with.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.dance.seed
+    }
+
+    /// The song danced to.
+    #[getter]
+    fn song(&self) -> PathBuf {
+        self.dance.song.clone()
+    }
+
+    /// Writes the dance with a skinned mannequin as glTF 2.0: binary for a
+    /// ``.glb`` path, JSON with a ``.bin`` beside it for ``.gltf``.
+    ///
+    /// Raises ValueError for another extension and OSError when the file
+    /// cannot be written.
+    fn save_gltf(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        self.save(
+            py,
+            path,
+            &[Format::Glb, Format::Gltf],
+            "a glTF file name ends in .glb or .gltf",
+        )
+    }
+
+    /// Writes the dance as BVH (centimetres, +Y up).
+    ///
+    /// Raises ValueError for a path not ending in ``.bvh`` and OSError when
+    /// the file cannot be written.
+    fn save_bvh(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        self.save(py, path, &[Format::Bvh], "a BVH file name ends in .bvh")
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<dance2gltf.Dance {}: {}, {} frames at {} fps, {:.1} BPM>",
+            self.dance.song.display(),
+            self.dance.style.name(),
+            self.dance.frames(),
+            self.dance.clip.fps,
+            self.dance.tempo
+        )
+    }
+}
+
+/// A flat vector as a float32 array of shape `shape`.
+fn array2(py: Python<'_>, shape: (usize, usize), flat: Vec<f32>) -> PyResult<Bound<'_, PyArray2<f32>>> {
+    Ok(Array2::from_shape_vec(shape, flat).map_err(internal)?.into_pyarray(py))
+}
+
+/// A flat vector as a float32 array of shape `shape`.
+fn array3(
+    py: Python<'_>,
+    shape: (usize, usize, usize),
+    flat: Vec<f32>,
+) -> PyResult<Bound<'_, PyArray3<f32>>> {
+    Ok(Array3::from_shape_vec(shape, flat).map_err(internal)?.into_pyarray(py))
+}

@@ -1,0 +1,144 @@
+//! The `dance2gltf` Python module (the `python` feature, built with
+//! maturin): a thin front end over [`crate::features`] and
+//! [`crate::pipeline`].
+//!
+//! - `analyze(path)`: the music features as numpy arrays, with tempo and
+//!   beats;
+//! - `synthesize(path, style="auto", seed=0, fps=25, ...)`: a [`Dance`]
+//!   ([`dance::PyDance`]) with its joints, rotations and file writers.
+//!
+//! Every call releases the GIL while it works, and every failure is an
+//! ordinary Python exception ([`errors`]), never a panic.
+
+mod dance;
+mod errors;
+
+use std::path::PathBuf;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::features::{FPS, Matrix, analyze_file};
+use crate::motion::Style;
+use crate::pipeline::{self, Options, Stage};
+use dance::PyDance;
+use errors::{from_dance, from_song, run_detached};
+
+/// The Python module `dance2gltf`.
+#[pymodule]
+fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("STYLES", Style::ALL.map(Style::name).to_vec())?;
+    m.add("FRAME_RATES", crate::export::resample::FRAME_RATES.to_vec())?;
+    m.add("STAGES", Stage::ALL.map(Stage::label).to_vec())?;
+    m.add_function(wrap_pyfunction!(analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(synthesize, m)?)?;
+    m.add_class::<PyDance>()?;
+    Ok(())
+}
+
+/// Analyses a song file (WAV, MP3, FLAC, OGG/Vorbis, AAC in MP4).
+///
+/// Returns a dict of the features at 25 frames per second: ``mfcc``
+/// (frames x 20), ``mfcc_delta`` (frames x 20), ``chroma`` (frames x 12),
+/// ``onset`` (frames), ``tempogram`` (frames x 384), ``temporal``
+/// (frames x 3) as float32 arrays; ``beats`` (beat frames, int64),
+/// ``tempo`` (BPM), ``tuning``, ``duration`` (seconds) and ``fps``.
+///
+/// Raises FileNotFoundError for a missing file, OSError for an unreadable
+/// one and ValueError for audio that cannot be decoded or analysed.
+#[pyfunction]
+fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let (_, a) = run_detached(py, || analyze_file(&path).map_err(from_song))?;
+    let out = PyDict::new(py);
+    out.set_item("mfcc", matrix(py, &a.mfcc)?)?;
+    out.set_item("mfcc_delta", matrix(py, &a.mfcc_delta)?)?;
+    out.set_item("chroma", matrix(py, &a.chroma)?)?;
+    out.set_item("onset", PyArray1::from_vec(py, a.onset))?;
+    out.set_item("tempogram", matrix(py, &a.tempogram)?)?;
+    out.set_item("temporal", matrix(py, &a.temporal)?)?;
+    let beats: Vec<i64> = a.beats.iter().map(|&b| b as i64).collect();
+    out.set_item("beats", PyArray1::from_vec(py, beats))?;
+    out.set_item("tempo", a.tempo)?;
+    out.set_item("tuning", a.tuning)?;
+    out.set_item("duration", a.duration)?;
+    out.set_item("fps", FPS)?;
+    Ok(out)
+}
+
+/// Dances a song: analyses it, picks a style (``"auto"``: from its tempo and
+/// metre) unless one is given (``waltz``, ``tango``, ``cha-cha``,
+/// ``rumba``), lets the model dance it with ``seed`` and retargets the
+/// dance onto an armature at ``fps`` frames per second (24, 25, 30 or 60).
+/// ``start`` and ``duration`` (seconds) pick a part of the song.
+///
+/// ``progress``, if given, is called as each stage starts with the stage's
+/// index, the number of stages and what it does.
+///
+/// Raises FileNotFoundError for a missing file, OSError for an unreadable
+/// one, ValueError for audio that cannot be danced or bad options.
+#[pyfunction]
+#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None))]
+#[allow(clippy::too_many_arguments)]
+fn synthesize(
+    py: Python<'_>,
+    path: PathBuf,
+    style: &str,
+    seed: i128,
+    fps: i64,
+    start: f64,
+    duration: Option<f64>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<PyDance> {
+    let options = Options {
+        style: parse_style(style)?,
+        seed: u64::try_from(seed)
+            .map_err(|_| PyValueError::new_err("seed must be an integer from 0 to 2**64 - 1"))?,
+        fps: u32::try_from(fps)
+            .map_err(|_| PyValueError::new_err("fps must be one of 24, 25, 30 or 60"))?,
+        start,
+        duration,
+    };
+    let dance = run_detached(py, || {
+        pipeline::dance_song(&path, &options, &mut |stage| {
+            if let Some(callback) = &progress {
+                report(callback, stage);
+            }
+        })
+        .map_err(from_dance)
+    })?;
+    Ok(PyDance::new(dance))
+}
+
+/// The style a name asks for: `None` for `"auto"`.
+fn parse_style(name: &str) -> PyResult<Option<Style>> {
+    if name.eq_ignore_ascii_case("auto") {
+        return Ok(None);
+    }
+    Style::from_name(name).map(Some).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba"
+        ))
+    })
+}
+
+/// Calls a progress callback with the GIL held; an exception it raises is
+/// reported as unraisable (the work goes on).
+fn report(callback: &Py<PyAny>, stage: Stage) {
+    let index = Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0);
+    Python::attach(|py| {
+        if let Err(e) = callback.call1(py, (index, Stage::ALL.len(), stage.label())) {
+            e.write_unraisable(py, Some(callback.bind(py)));
+        }
+    });
+}
+
+/// A feature matrix as a frames x dimensions float32 array.
+fn matrix<'py>(py: Python<'py>, m: &Matrix) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    Ok(Array2::from_shape_vec((m.rows(), m.cols()), m.as_slice().to_vec())
+        .map_err(errors::internal)?
+        .into_pyarray(py))
+}

@@ -1,0 +1,72 @@
+"""The extension's Blender-free core: frame bookkeeping, bone-name presets
+and the retargeting rotations."""
+
+import importlib.util
+import pathlib
+
+import numpy as np
+
+_spec = importlib.util.spec_from_file_location(
+    "dance_addon_core", pathlib.Path(__file__).resolve().parents[2] / "blender_addon" / "core.py"
+)
+core = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(core)
+
+OURS = ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "LeftArm", "LeftForeArm", "RightUpLeg", "RightToeBase"]
+
+
+def test_frame_rate_and_range():
+    assert core.dance_fps(30.0, True) == 30
+    assert core.dance_fps(29.97, True) == 25
+    assert core.dance_fps(60.0, False) == 25
+    assert core.frame_range(201, 25, 25) == (0, 200)
+    assert core.frame_range(201, 25, 30) == (0, 240)
+    assert core.sound_start_frame(2.0, 25) == -50
+
+
+def test_presets():
+    mixamo = [f"mixamorig1:{b}" for b in OURS[:-1]]
+    mapping, missing = core.map_bones(OURS, mixamo, "MIXAMO")
+    assert mapping["LeftForeArm"] == "mixamorig1:LeftForeArm" and missing == ["RightToeBase"]
+    assert core.map_bones(["Hips"], ["mixamorigHips"], "MIXAMO")[0] == {"Hips": "mixamorigHips"}
+    rigify = ["DEF-spine", "DEF-spine.001", "DEF-spine.006", "DEF-upper_arm.L", "DEF-upper_arm.L.001", "DEF-toe.R", "ORG-spine"]
+    mapping, _ = core.map_bones(OURS, rigify, "AUTO")
+    assert mapping == {"Hips": "DEF-spine", "Spine": "DEF-spine.001", "Head": "DEF-spine.006",
+                       "LeftArm": "DEF-upper_arm.L", "RightToeBase": "DEF-toe.R"}
+    vrm = ["hips", "spine", "chest", "upperChest", "neck", "head", "leftUpperArm", "leftLowerArm", "rightUpperLeg", "rightToes"]
+    mapping, missing = core.map_bones(OURS, vrm, "AUTO")
+    assert not missing and mapping["Spine2"] == "upperChest" and mapping["LeftForeArm"] == "leftLowerArm"
+
+
+def rotation(axis, degrees):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    a = np.radians(degrees)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(a) * k + (1 - np.cos(a)) * k @ k
+
+
+def test_retarget_pose_turns_bones_as_the_source_does():
+    rest = {"root": rotation([1, 0, 0], 90), "mid": rotation([0, 0, 1], 30), "tip": rotation([0, 1, 1], 45)}
+    parents = {"root": None, "mid": "root", "tip": "mid"}
+    delta = {"a": rotation([0, 0, 1], 20), "c": rotation([1, 1, 0], 50)}
+    mapping = {"a": "root", "c": "tip"}
+    basis = core.retarget_pose(delta, rest, parents, mapping)
+    # Forward kinematics of the keyed bases gives the wanted world rotations.
+    posed = {}
+    for bone, parent in parents.items():
+        inherited = rest[bone] if parent is None else posed[parent] @ rest[parent].T @ rest[bone]
+        posed[bone] = inherited @ basis[bone]
+    assert np.allclose(posed["root"], delta["a"] @ rest["root"])
+    assert np.allclose(posed["tip"], delta["c"] @ rest["tip"])
+    assert np.allclose(basis["mid"], np.eye(3))
+
+
+def test_matrix_to_quaternion():
+    for axis, degrees in (([1, 0, 0], 170), ([0, 1, 0], 179), ([0, 0, 1], 200), ([1, 2, 3], 10)):
+        w, x, y, z = core.matrix_to_quat_wxyz(rotation(axis, degrees))
+        back = np.array([
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ])
+        assert np.allclose(back, rotation(axis, degrees))

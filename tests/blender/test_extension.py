@@ -1,0 +1,217 @@
+"""The Blender extension, installed from its zip into a clean user folder:
+the import operator (armature, action, sound strip, frame range), renders,
+joint positions against the Python module, the transfer onto a
+Mixamo-named armature, and a bad song's error."""
+
+import math
+import pathlib
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Vector
+
+from conftest import SONG_SECONDS
+
+TOLERANCE = 0.01  # metres
+# What the shipped model's small moves still clear, well above float noise.
+TRAVEL = 0.01  # metres the hips move
+SWING = 2.0  # degrees an upper arm turns
+
+
+def reset(fps=25):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.fps = fps
+    scene.render.fps_base = 1.0
+    return scene
+
+
+def blender_point(p):
+    """glTF axes (+Y up, metres) to Blender's (+Z up): (x, -z, y)."""
+    return Vector((p[0], -p[2], p[1]))
+
+
+def import_song(song, **options):
+    result = bpy.ops.import_scene.dance_from_music(filepath=str(song), **options)
+    assert result == {"FINISHED"}
+    (arm,) = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
+    return arm
+
+
+def action_keys(action, obj):
+    """Frames of all keys of the object's action (Blender 5.0 channelbags)."""
+    from bpy_extras import anim_utils
+
+    bag = anim_utils.action_get_channelbag_for_slot(action, obj.animation_data.action_slot)
+    assert bag is not None and len(bag.fcurves) > 0
+    return sorted({k.co.x for fc in bag.fcurves for k in fc.keyframe_points})
+
+
+def test_zip_installs_and_enables(extension, d2g):
+    assert extension in bpy.context.preferences.addons
+    user = pathlib.Path(bpy.utils.resource_path("USER")).resolve()
+    assert pathlib.Path(d2g.__file__).resolve().is_relative_to(user), (
+        f"dance2gltf comes from {d2g.__file__}, not the extension's wheel"
+    )
+    assert hasattr(bpy.types, "DANCE_OT_import_song")
+    assert hasattr(bpy.types, "VIEW3D_PT_dance")
+    entries = bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
+    assert any(f.__module__.startswith(extension) for f in entries), "File > Import entry"
+
+
+@pytest.mark.parametrize("fps", [25, 30])
+def test_import_operator(extension, song, fps):
+    scene = reset(fps)
+    arm = import_song(song, style="auto", seed=0, use_scene_fps=True, add_mesh=True)
+    names = {b.name for b in arm.data.bones}
+    assert {"Hips", "Spine", "Head", "LeftArm", "RightForeArm", "LeftFoot", "RightToeBase"} <= names
+    assert len(names) == 22
+    meshes = [o for o in scene.objects if o.type == "MESH" and o.find_armature() is arm]
+    assert meshes, "the mannequin is skinned to the armature"
+    action = arm.animation_data.action
+    keys = action_keys(action, arm)
+    assert keys[0] == pytest.approx(0, abs=1e-3)
+    # Keys at the scene's frame rate across the whole song.
+    assert keys[-1] == pytest.approx(SONG_SECONDS * fps, abs=2)
+    assert np.allclose(np.diff(keys), 1, atol=1e-3)
+    assert (scene.frame_start, scene.frame_end) == (0, round(keys[-1]))
+    assert scene.render.fps == fps
+    strips = list(scene.sequence_editor.strips)
+    assert len(strips) == 1 and strips[0].type == "SOUND"
+    assert pathlib.Path(bpy.path.abspath(strips[0].sound.filepath)) == song
+    assert strips[0].frame_start == 0
+    assert strips[0].frame_final_duration == pytest.approx(SONG_SECONDS * fps, abs=2)
+
+
+def test_import_without_mesh_at_the_models_rate(extension, song):
+    scene = reset(24)
+    arm = import_song(song, use_scene_fps=False, add_mesh=False)
+    assert scene.render.fps == 25
+    assert not [o for o in scene.objects if o.type == "MESH"]
+    assert action_keys(arm.animation_data.action, arm)[-1] == pytest.approx(SONG_SECONDS * 25, abs=2)
+
+
+def test_bones_match_the_modules_joints(extension, song, dance):
+    reset(25)
+    arm = import_song(song)
+    joints = dance.joints
+    worst = 0.0
+    for k in sorted({0, 1, dance.frames // 3, dance.frames // 2, dance.frames - 1}):
+        bpy.context.scene.frame_set(k)
+        for j, (bone, local) in enumerate(dance.markers):
+            pose = arm.matrix_world @ arm.pose.bones[bone].matrix
+            ours = pose @ blender_point(local)
+            error = (ours - blender_point(joints[k, j])).length
+            worst = max(worst, error)
+            assert error < TOLERANCE, f"frame {k}, joint {j} on {bone}: {error * 100:.2f} cm off"
+    print(f"largest joint difference {worst * 1000:.3f} mm")
+
+
+def render(scene, frame, path):
+    scene.frame_set(frame)
+    scene.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True)
+    image = bpy.data.images.load(str(path))
+    pixels = np.array(image.pixels[:]).reshape(image.size[1], image.size[0], 4)
+    bpy.data.images.remove(image)
+    return pixels
+
+
+def test_render_shows_the_dance(extension, song, dance, artefacts):
+    scene = reset(25)
+    import_song(song)
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(camera)
+    camera.location = (0, -5.5, 0.9)
+    camera.rotation_euler = (math.radians(90), 0, 0)
+    scene.camera = camera
+    scene.render.engine = "BLENDER_WORKBENCH"
+    scene.render.film_transparent = True
+    scene.render.resolution_x, scene.render.resolution_y = 160, 240
+    scene.render.resolution_percentage = 100
+    mid = (scene.frame_start + scene.frame_end) // 2
+    beat = round(60.0 / dance.tempo * 25)
+    a = render(scene, mid, artefacts / "dance-mid.png")
+    b = render(scene, mid + beat, artefacts / "dance-mid-plus-a-beat.png")
+    print(f"renders in {artefacts}")
+    figure = a[..., 3] > 0.5
+    share = figure.mean()
+    assert 0.02 < share < 0.5, f"the figure covers {share:.1%} of the frame"
+    changed = (np.abs(a - b).max(axis=2) > 0.1).sum()
+    assert changed > 20, f"{changed} pixels differ a beat apart"
+
+
+def mixamo_armature(source, offset):
+    """A Mixamo-named copy of the dance armature's rest pose, 10 % taller,
+    with Blender's default bone rolls (so its bones' frames differ from the
+    source's), standing at ``offset``."""
+    scene = bpy.context.scene
+    obj = bpy.data.objects.new("Mixamo", bpy.data.armatures.new("Mixamo"))
+    scene.collection.objects.link(obj)
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.object.mode_set(mode="EDIT")
+    for bone in sorted(source.data.bones, key=lambda b: len(b.parent_recursive)):
+        edit = obj.data.edit_bones.new(f"mixamorig:{bone.name}")
+        edit.head = source.matrix_world @ bone.head_local * 1.1
+        edit.tail = source.matrix_world @ bone.tail_local * 1.1
+        if bone.parent:
+            edit.parent = obj.data.edit_bones[f"mixamorig:{bone.parent.name}"]
+    bpy.ops.object.mode_set(mode="OBJECT")
+    obj.location = offset
+    return obj
+
+
+def direction(obj, bone):
+    pose = obj.pose.bones[bone]
+    return ((obj.matrix_world @ pose.tail) - (obj.matrix_world @ pose.head)).normalized()
+
+
+def test_transfer_to_a_mixamo_armature(extension, song):
+    scene = reset(25)
+    source = import_song(song, add_mesh=False)
+    target = mixamo_armature(source, (1.5, 0, 0))
+    bpy.context.view_layer.objects.active = target
+    result = bpy.ops.pose.dance_transfer(preset="MIXAMO")
+    assert result == {"FINISHED"}
+    keys = action_keys(target.animation_data.action, target)
+    assert keys[0] == scene.frame_start and keys[-1] == scene.frame_end
+    hips, arms, worst = [], [], 0.0
+    for frame in range(scene.frame_start, scene.frame_end + 1, 5):
+        scene.frame_set(frame)
+        hips.append(np.array(target.matrix_world @ target.pose.bones["mixamorig:Hips"].head))
+        arms.append(np.array(direction(target, "mixamorig:LeftArm")))
+        for name in ("Spine", "LeftArm", "LeftForeArm", "RightArm", "RightUpLeg", "LeftLeg", "Head"):
+            angle = direction(source, name).angle(direction(target, f"mixamorig:{name}"))
+            worst = max(worst, angle)
+    print(f"largest bone direction difference {math.degrees(worst):.3f} degrees")
+    assert math.degrees(worst) < 1.0
+    hips, arms = np.array(hips), np.array(arms)
+    travel = np.linalg.norm(hips - hips[0], axis=1).max()
+    swing = np.degrees(np.arccos(np.clip(arms @ arms[0], -1, 1))).max()
+    print(f"hips travel {travel * 100:.2f} cm, left arm swings {swing:.2f} degrees")
+    assert travel > TRAVEL, travel
+    assert swing > SWING, swing
+
+
+def test_unreadable_song_is_an_error_and_changes_nothing(extension, tmp_path):
+    scene = reset(24)
+    bpy.ops.mesh.primitive_cube_add()
+    broken = tmp_path / "broken.mp3"
+    broken.write_bytes(b"ID3 this is not an mp3" * 10)
+
+    def state():
+        return (
+            sorted(o.name for o in bpy.data.objects),
+            len(bpy.data.actions),
+            scene.frame_start,
+            scene.frame_end,
+            scene.render.fps,
+            scene.sequence_editor is not None,
+        )
+
+    before = state()
+    for options in ({}, {"use_scene_fps": False}):
+        with pytest.raises(RuntimeError, match="broken.mp3"):
+            bpy.ops.import_scene.dance_from_music(filepath=str(broken), **options)
+        assert state() == before

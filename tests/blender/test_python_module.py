@@ -1,0 +1,117 @@
+"""The dance2gltf Python module (the wheel the extension bundles): features,
+dances, file writers, the GIL released while it works, and every error an
+ordinary Python exception."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from conftest import SONG_BPM, SONG_SECONDS
+
+
+def test_analyze_gives_the_features(d2g, song):
+    a = d2g.analyze(str(song))
+    frames = a["mfcc"].shape[0]
+    assert abs(frames - SONG_SECONDS * 25) <= 2
+    shapes = {"mfcc": 20, "mfcc_delta": 20, "chroma": 12, "tempogram": 384, "temporal": 3}
+    for name, cols in shapes.items():
+        assert a[name].shape == (frames, cols), name
+        assert a[name].dtype == np.float32
+        assert np.isfinite(a[name]).all()
+    assert a["onset"].shape == (frames,)
+    assert abs(a["tempo"] - SONG_BPM) < 3, a["tempo"]
+    beats = a["beats"]
+    assert beats.dtype == np.int64 and len(beats) >= SONG_SECONDS * SONG_BPM / 60 - 3
+    assert np.all(np.diff(beats) > 0) and beats[-1] < frames
+    assert a["fps"] == 25 and abs(a["duration"] - SONG_SECONDS) < 0.01
+
+
+def test_synthesize_gives_a_dance(d2g, dance):
+    assert dance.fps == 25
+    frames = dance.frames
+    assert abs(frames - SONG_SECONDS * 25) <= 2
+    assert dance.joints.shape == (frames, 21, 3) and dance.joints.dtype == np.float32
+    assert dance.rotations.shape == (frames, 22, 4)
+    assert np.allclose(np.linalg.norm(dance.rotations, axis=2), 1, atol=1e-4)
+    assert dance.root_positions.shape == (frames, 3)
+    assert len(dance.bone_names) == 22 and dance.bone_names[0] == "Hips"
+    assert dance.parents[0] is None and all(p < i for i, p in enumerate(dance.parents) if p is not None)
+    assert len(dance.markers) == 21
+    assert dance.style in d2g.STYLES
+    assert abs(dance.tempo - SONG_BPM) < 3
+    assert abs(dance.duration - SONG_SECONDS) < 0.01
+    # A standing figure: the head well above the toes, in metres, +Y up.
+    head_height = dance.joints[:, :2, 1].mean() - dance.joints[:, [11, 20], 1].mean()
+    assert 1.2 < head_height < 2.0, head_height
+
+
+def test_options(d2g, song, dance):
+    again = d2g.synthesize(str(song), seed=0)
+    assert np.array_equal(again.joints, dance.joints), "the same seed gives the same dance"
+    fast = d2g.synthesize(str(song), style="tango", seed=3, fps=30, start=1.0, duration=4.0)
+    assert fast.style == "tango" and fast.fps == 30 and fast.start == 1.0
+    assert abs(fast.frames - 4.0 * 30) <= 3
+
+
+def test_progress_and_the_gil_is_released(d2g, song):
+    stages = []
+    ticks = 0
+    worker = threading.Thread(
+        target=lambda: d2g.synthesize(str(song), progress=lambda i, n, label: stages.append((i, n, label)))
+    )
+    started = time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.005)
+    took = time.perf_counter() - started
+    assert [s[0] for s in stages] == [0, 1, 2] and all(s[1] == 3 for s in stages)
+    assert [s[2] for s in stages] == list(d2g.STAGES)
+    # With the GIL held this thread could not tick while Rust works.
+    assert ticks > 0.25 * took / 0.005, (ticks, took)
+
+
+def test_save_gltf_and_bvh(dance, tmp_path):
+    glb = tmp_path / "dance.glb"
+    dance.save_gltf(str(glb))
+    assert glb.read_bytes()[:4] == b"glTF"
+    gltf = tmp_path / "dance.gltf"
+    dance.save_gltf(gltf)
+    assert (tmp_path / "dance.bin").is_file()
+    bvh = tmp_path / "dance.bvh"
+    dance.save_bvh(bvh)
+    assert bvh.read_text().startswith("HIERARCHY")
+
+
+def test_errors_are_ordinary_exceptions(d2g, song, dance, tmp_path):
+    broken = tmp_path / "broken.wav"
+    broken.write_bytes(b"RIFF\x10\x00\x00\x00WAVEnot really audio at all")
+    short = tmp_path / "short.wav"
+    short.write_bytes(b"")
+    cases = [
+        (FileNotFoundError, lambda: d2g.synthesize(str(tmp_path / "missing.wav"))),
+        (FileNotFoundError, lambda: d2g.analyze(tmp_path / "missing.mp3")),
+        (ValueError, lambda: d2g.synthesize(str(broken))),
+        (ValueError, lambda: d2g.analyze(str(broken))),
+        (ValueError, lambda: d2g.synthesize(str(short))),
+        (OSError, lambda: d2g.synthesize(str(tmp_path))),
+        (ValueError, lambda: d2g.synthesize(str(song), style="disco")),
+        (ValueError, lambda: d2g.synthesize(str(song), fps=23)),
+        (ValueError, lambda: d2g.synthesize(str(song), seed=-1)),
+        (ValueError, lambda: d2g.synthesize(str(song), start=100.0)),
+        (ValueError, lambda: d2g.synthesize(str(song), duration=-1.0)),
+        (ValueError, lambda: dance.save_gltf(str(tmp_path / "dance.txt"))),
+        (ValueError, lambda: dance.save_bvh(str(tmp_path / "dance.glb"))),
+        (OSError, lambda: dance.save_gltf(str(tmp_path / "no" / "such" / "dir.glb"))),
+        (OSError, lambda: dance.save_bvh(str(tmp_path / "no" / "dir.bvh"))),
+    ]
+    for expected, call in cases:
+        try:
+            call()
+        except BaseException as e:  # a PanicException is a BaseException
+            assert isinstance(e, expected), f"{type(e).__name__}: {e}"
+            assert str(e), "the message says what is wrong"
+        else:
+            pytest.fail(f"no {expected.__name__} raised")
