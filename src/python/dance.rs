@@ -34,10 +34,7 @@ impl PyDance {
         match Format::from_path(&path) {
             Ok(format) if formats.contains(&format) => {}
             _ => {
-                return Err(PyValueError::new_err(format!(
-                    "{}: {what}",
-                    path.display()
-                )));
+                return Err(PyValueError::new_err(format!("{}: {what}", path.display())));
             }
         }
         run_detached(py, || {
@@ -238,8 +235,14 @@ impl PyDance {
 }
 
 /// A flat vector as a float32 array of shape `shape`.
-fn array2(py: Python<'_>, shape: (usize, usize), flat: Vec<f32>) -> PyResult<Bound<'_, PyArray2<f32>>> {
-    Ok(Array2::from_shape_vec(shape, flat).map_err(internal)?.into_pyarray(py))
+fn array2(
+    py: Python<'_>,
+    shape: (usize, usize),
+    flat: Vec<f32>,
+) -> PyResult<Bound<'_, PyArray2<f32>>> {
+    Ok(Array2::from_shape_vec(shape, flat)
+        .map_err(internal)?
+        .into_pyarray(py))
 }
 
 /// A flat vector as a float32 array of shape `shape`.
@@ -248,5 +251,7 @@ fn array3(
     shape: (usize, usize, usize),
     flat: Vec<f32>,
 ) -> PyResult<Bound<'_, PyArray3<f32>>> {
-    Ok(Array3::from_shape_vec(shape, flat).map_err(internal)?.into_pyarray(py))
+    Ok(Array3::from_shape_vec(shape, flat)
+        .map_err(internal)?
+        .into_pyarray(py))
 }

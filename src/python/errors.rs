@@ -4,13 +4,16 @@
 //! | error | exception |
 //! |---|---|
 //! | missing song | `FileNotFoundError` |
+//! | a folder given as the song | `IsADirectoryError` |
 //! | unreadable song, unwritable output | `OSError` |
 //! | undecodable or too short audio, no beat, bad options or output name | `ValueError` |
 //! | anything else (the model, a bug) | `RuntimeError` |
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyIsADirectoryError, PyOSError, PyRuntimeError, PyValueError,
+};
 use pyo3::prelude::*;
 
 use crate::audio::{AudioError, AudioErrorKind};
@@ -46,7 +49,9 @@ pub fn internal(e: impl std::fmt::Display) -> PyErr {
 pub fn from_dance(e: DanceError) -> PyErr {
     match e {
         DanceError::Song(e) => from_song(e),
-        e @ (DanceError::Options(_) | DanceError::NoBeat(_)) => PyValueError::new_err(e.to_string()),
+        e @ (DanceError::Options(_) | DanceError::NoBeat(_)) => {
+            PyValueError::new_err(e.to_string())
+        }
         e @ (DanceError::Model(_) | DanceError::Retarget(_)) => internal(e),
     }
 }
@@ -63,6 +68,7 @@ fn from_audio(e: AudioError) -> PyErr {
     let message = e.to_string();
     match e.kind {
         AudioErrorKind::NotFound => PyFileNotFoundError::new_err(message),
+        _ if e.path.is_dir() => PyIsADirectoryError::new_err(message),
         AudioErrorKind::Io(_) => PyOSError::new_err(message),
         AudioErrorKind::Unsupported(_) | AudioErrorKind::Corrupt(_) | AudioErrorKind::NoSamples => {
             PyValueError::new_err(message)

@@ -138,7 +138,9 @@ fn report(callback: &Py<PyAny>, stage: Stage) {
 
 /// A feature matrix as a frames x dimensions float32 array.
 fn matrix<'py>(py: Python<'py>, m: &Matrix) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    Ok(Array2::from_shape_vec((m.rows(), m.cols()), m.as_slice().to_vec())
-        .map_err(errors::internal)?
-        .into_pyarray(py))
+    Ok(
+        Array2::from_shape_vec((m.rows(), m.cols()), m.as_slice().to_vec())
+            .map_err(errors::internal)?
+            .into_pyarray(py),
+    )
 }

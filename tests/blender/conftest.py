@@ -39,7 +39,7 @@ SEQUENCE = "DANCE_W_24"
 TARGET = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or REPO / "target")
 EXTENSION = "dance_from_music"
 SONG_SECONDS = 8.0
-SONG_BPM = 120.0
+SONG_BPM = 125.0
 
 
 def _binary() -> pathlib.Path:
@@ -110,8 +110,8 @@ def addon_zip() -> pathlib.Path:
 def extension(addon_zip):
     """Installs and enables the extension zip in the clean user folder;
     returns its Python package name."""
-    import addon_utils
     import bpy
+    import addon_utils
 
     result = bpy.ops.extensions.package_install_files(
         filepath=str(addon_zip), repo="user_default", enable_on_install=True
@@ -133,7 +133,7 @@ def d2g(extension):
 
 @pytest.fixture(scope="session")
 def song(binary, tmp_path_factory) -> pathlib.Path:
-    """An 8 s dance tune at 120 BPM, 4 beats a bar."""
+    """An 8 s dance tune at 125 BPM, 4 beats a bar."""
     path = tmp_path_factory.mktemp("song") / "tune.wav"
     subprocess.run(
         [str(binary), "demo-song", "-o", str(path), "--bpm", str(SONG_BPM),

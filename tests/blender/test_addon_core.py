@@ -70,3 +70,16 @@ def test_matrix_to_quaternion():
             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
         ])
         assert np.allclose(back, rotation(axis, degrees))
+
+
+def test_dance_job_runs_in_the_background(d2g, song):
+    job = core.DanceJob(str(song), style="waltz", seed=1, fps=30)
+    seen = set()
+    while not job.done:
+        seen.add(job.stage)
+    assert job.error is None and job.dance.style == "waltz" and job.dance.fps == 30
+    assert job.fraction == 2 / 3 and job.stage == d2g.STAGES[-1]
+    broken = core.DanceJob(str(song.with_name("missing.wav")))
+    while not broken.done:
+        pass
+    assert isinstance(broken.error, FileNotFoundError) and broken.dance is None

@@ -54,7 +54,8 @@ def test_zip_installs_and_enables(extension, d2g):
     assert pathlib.Path(d2g.__file__).resolve().is_relative_to(user), (
         f"dance2gltf comes from {d2g.__file__}, not the extension's wheel"
     )
-    assert hasattr(bpy.types, "DANCE_OT_import_song")
+    assert hasattr(bpy.types, "IMPORT_SCENE_OT_dance_from_music")
+    assert hasattr(bpy.types, "POSE_OT_dance_transfer")
     assert hasattr(bpy.types, "VIEW3D_PT_dance")
     entries = bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
     assert any(f.__module__.startswith(extension) for f in entries), "File > Import entry"
@@ -100,8 +101,10 @@ def test_bones_match_the_modules_joints(extension, song, dance):
     for k in sorted({0, 1, dance.frames // 3, dance.frames // 2, dance.frames - 1}):
         bpy.context.scene.frame_set(k)
         for j, (bone, local) in enumerate(dance.markers):
+            # The importer keeps each node's own axes as its bone's (the
+            # BLENDER heuristic), so a point in the bone's frame carries over.
             pose = arm.matrix_world @ arm.pose.bones[bone].matrix
-            ours = pose @ blender_point(local)
+            ours = pose @ Vector(local)
             error = (ours - blender_point(joints[k, j])).length
             worst = max(worst, error)
             assert error < TOLERANCE, f"frame {k}, joint {j} on {bone}: {error * 100:.2f} cm off"
@@ -137,9 +140,11 @@ def test_render_shows_the_dance(extension, song, dance, artefacts):
     print(f"renders in {artefacts}")
     figure = a[..., 3] > 0.5
     share = figure.mean()
-    assert 0.02 < share < 0.5, f"the figure covers {share:.1%} of the frame"
+    print(f"the figure covers {share:.1%} of the frame")
+    assert 0.02 < share < 0.5, share
     changed = (np.abs(a - b).max(axis=2) > 0.1).sum()
-    assert changed > 20, f"{changed} pixels differ a beat apart"
+    print(f"{changed} pixels differ a beat apart")
+    assert changed > 0.005 * a.shape[0] * a.shape[1], changed
 
 
 def mixamo_armature(source, offset):

@@ -96,7 +96,7 @@ def test_errors_are_ordinary_exceptions(d2g, song, dance, tmp_path):
         (ValueError, lambda: d2g.synthesize(str(broken))),
         (ValueError, lambda: d2g.analyze(str(broken))),
         (ValueError, lambda: d2g.synthesize(str(short))),
-        (OSError, lambda: d2g.synthesize(str(tmp_path))),
+        (IsADirectoryError, lambda: d2g.synthesize(str(tmp_path))),
         (ValueError, lambda: d2g.synthesize(str(song), style="disco")),
         (ValueError, lambda: d2g.synthesize(str(song), fps=23)),
         (ValueError, lambda: d2g.synthesize(str(song), seed=-1)),
