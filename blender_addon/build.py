@@ -18,7 +18,6 @@ import zipfile
 
 ADDON = pathlib.Path(__file__).resolve().parent
 REPO = ADDON.parent
-FILES = ("__init__.py", "core.py", "operators.py", "panel.py", "scene.py")
 
 # Wheel platform tags to Blender's platform names.
 PLATFORMS = (
@@ -72,8 +71,9 @@ def main():
     archive = out / f"dance_from_music-{version}-{platform.replace('-', '_')}.zip"
     with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("blender_manifest.toml", manifest(platform, wheel))
-        for name in FILES:
-            z.write(ADDON / name, name)
+        for source in sorted(ADDON.glob("*.py")):
+            if source.name != "build.py":
+                z.write(source, source.name)
         z.write(wheel, f"wheels/{wheel.name}")
     print(archive)
 

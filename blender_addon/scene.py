@@ -86,7 +86,7 @@ def transfer(context, source, target, preset):
     bones = sorted(target.data.bones, key=lambda b: len(b.parent_recursive))
     tgt_rest = {b.name: np.array(b.matrix_local.to_3x3().normalized()) for b in bones}
     tgt_parents = {b.name: b.parent.name if b.parent else None for b in bones}
-    root = source.data.bones[0].name
+    root = next(b.name for b in source.data.bones if b.parent is None)
     src_root_rest = np.array(source.matrix_world @ source.data.bones[root].head_local)
     tgt_root = mapping.get(root)
     scale = 1.0

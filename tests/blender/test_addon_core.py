@@ -3,6 +3,7 @@ and the retargeting rotations."""
 
 import importlib.util
 import pathlib
+import time
 
 import numpy as np
 
@@ -74,12 +75,11 @@ def test_matrix_to_quaternion():
 
 def test_dance_job_runs_in_the_background(d2g, song):
     job = core.DanceJob(str(song), style="waltz", seed=1, fps=30)
-    seen = set()
     while not job.done:
-        seen.add(job.stage)
+        time.sleep(0.01)
     assert job.error is None and job.dance.style == "waltz" and job.dance.fps == 30
     assert job.fraction == 2 / 3 and job.stage == d2g.STAGES[-1]
     broken = core.DanceJob(str(song.with_name("missing.wav")))
     while not broken.done:
-        pass
+        time.sleep(0.01)
     assert isinstance(broken.error, FileNotFoundError) and broken.dance is None
