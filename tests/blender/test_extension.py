@@ -1,8 +1,9 @@
 """The Blender extension, installed from its zip into a clean user folder:
 the import operator (armature, action, sound strip, frame range), renders,
-joint positions against the Python module, the transfer onto a
-Mixamo-named armature, and a bad song's error."""
+joint positions against the Python module, the transfer onto Mixamo-,
+Rigify- and VRM-named armatures, and a bad song's error."""
 
+import importlib
 import math
 import pathlib
 
@@ -147,21 +148,22 @@ def test_render_shows_the_dance(extension, song, dance, artefacts):
     assert changed > 0.005 * a.shape[0] * a.shape[1], changed
 
 
-def mixamo_armature(source, offset):
-    """A Mixamo-named copy of the dance armature's rest pose, 10 % taller,
-    with Blender's default bone rolls (so its bones' frames differ from the
-    source's), standing at ``offset``."""
+def rig_armature(source, rename, offset):
+    """A copy of the dance armature's rest pose with each bone renamed by
+    ``rename`` (our name to the rig's), 10 % taller, with Blender's default
+    bone rolls (so its bones' frames differ from the source's), standing at
+    ``offset``."""
     scene = bpy.context.scene
-    obj = bpy.data.objects.new("Mixamo", bpy.data.armatures.new("Mixamo"))
+    obj = bpy.data.objects.new("Rig", bpy.data.armatures.new("Rig"))
     scene.collection.objects.link(obj)
     bpy.context.view_layer.objects.active = obj
     bpy.ops.object.mode_set(mode="EDIT")
     for bone in sorted(source.data.bones, key=lambda b: len(b.parent_recursive)):
-        edit = obj.data.edit_bones.new(f"mixamorig:{bone.name}")
+        edit = obj.data.edit_bones.new(rename(bone.name))
         edit.head = source.matrix_world @ bone.head_local * 1.1
         edit.tail = source.matrix_world @ bone.tail_local * 1.1
         if bone.parent:
-            edit.parent = obj.data.edit_bones[f"mixamorig:{bone.parent.name}"]
+            edit.parent = obj.data.edit_bones[rename(bone.parent.name)]
     bpy.ops.object.mode_set(mode="OBJECT")
     obj.location = offset
     return obj
@@ -172,26 +174,40 @@ def direction(obj, bone):
     return ((obj.matrix_world @ pose.tail) - (obj.matrix_world @ pose.head)).normalized()
 
 
-def test_transfer_to_a_mixamo_armature(extension, song):
+def rig_names(extension, preset):
+    """Our bone names to a rig's, for each preset of the transfer."""
+    if preset == "MIXAMO":
+        return lambda name: f"mixamorig:{name}"
+    core = importlib.import_module(f"{extension}.core")
+    return {"RIGIFY": core._RIGIFY, "VRM": core._VRM}[preset].get
+
+
+@pytest.mark.parametrize("preset", ["MIXAMO", "RIGIFY", "VRM"])
+def test_transfer_to_a_rig(extension, song, preset):
     scene = reset(25)
     source = import_song(song, add_mesh=False)
-    target = mixamo_armature(source, (1.5, 0, 0))
+    rename = rig_names(extension, preset)
+    target = rig_armature(source, rename, (1.5, 0, 0))
     bpy.context.view_layer.objects.active = target
-    result = bpy.ops.pose.dance_transfer(preset="MIXAMO")
+    # The mapping is found by name alone: AUTO picks the preset.
+    result = bpy.ops.pose.dance_transfer(preset="AUTO" if preset != "MIXAMO" else preset)
     assert result == {"FINISHED"}
     keys = action_keys(target.animation_data.action, target)
     assert keys[0] == scene.frame_start and keys[-1] == scene.frame_end
-    hips, arms, worst = [], [], 0.0
+    hips, source_hips, arms, worst = [], [], [], 0.0
     for frame in range(scene.frame_start, scene.frame_end + 1, 5):
         scene.frame_set(frame)
-        hips.append(np.array(target.matrix_world @ target.pose.bones["mixamorig:Hips"].head))
-        arms.append(np.array(direction(target, "mixamorig:LeftArm")))
+        hips.append(np.array(target.matrix_world @ target.pose.bones[rename("Hips")].head))
+        source_hips.append(np.array(source.matrix_world @ source.pose.bones["Hips"].head))
+        arms.append(np.array(direction(target, rename("LeftArm"))))
         for name in ("Spine", "LeftArm", "LeftForeArm", "RightArm", "RightUpLeg", "LeftLeg", "Head"):
-            angle = direction(source, name).angle(direction(target, f"mixamorig:{name}"))
+            angle = direction(source, name).angle(direction(target, rename(name)))
             worst = max(worst, angle)
     print(f"largest bone direction difference {math.degrees(worst):.3f} degrees")
     assert math.degrees(worst) < 1.0
-    hips, arms = np.array(hips), np.array(arms)
+    hips, source_hips, arms = np.array(hips), np.array(source_hips), np.array(arms)
+    # The hips follow the dancer's, scaled to the rig's 10 % larger size.
+    assert np.allclose(hips - hips[0], 1.1 * (source_hips - source_hips[0]), atol=1e-3)
     travel = np.linalg.norm(hips - hips[0], axis=1).max()
     swing = np.degrees(np.arccos(np.clip(arms @ arms[0], -1, 1))).max()
     print(f"hips travel {travel * 100:.2f} cm, left arm swings {swing:.2f} degrees")
