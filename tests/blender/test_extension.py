@@ -94,6 +94,15 @@ def test_import_without_mesh_at_the_models_rate(extension, song):
     assert action_keys(arm.animation_data.action, arm)[-1] == pytest.approx(SONG_SECONDS * 25, abs=2)
 
 
+def test_invoke_with_a_song_runs_at_once_in_background_mode(extension, song):
+    # The panel's button invokes the operator with the song already chosen;
+    # without a window (background mode) it dances synchronously.
+    scene = reset(25)
+    result = bpy.ops.import_scene.dance_from_music("INVOKE_DEFAULT", filepath=str(song))
+    assert result == {"FINISHED"}
+    assert [o.type for o in scene.objects].count("ARMATURE") == 1
+
+
 def test_bones_match_the_modules_joints(extension, song, dance):
     reset(25)
     arm = import_song(song)
@@ -213,6 +222,27 @@ def test_transfer_to_a_rig(extension, song, preset):
     print(f"hips travel {travel * 100:.2f} cm, left arm swings {swing:.2f} degrees")
     assert travel > TRAVEL, travel
     assert swing > SWING, swing
+
+
+def test_transfer_reports_the_bones_it_could_not_map(extension, song, capfd):
+    reset(25)
+    source = import_song(song, add_mesh=False)
+    toes = ("LeftToeBase", "RightToeBase")
+    target = rig_armature(source, lambda name: f"mixamorig:{name}", (1.5, 0, 0))
+    bpy.context.view_layer.objects.active = target
+    bpy.ops.object.mode_set(mode="EDIT")
+    for name in toes:
+        target.data.edit_bones.remove(target.data.edit_bones[f"mixamorig:{name}"])
+    bpy.ops.object.mode_set(mode="OBJECT")
+    capfd.readouterr()
+    assert bpy.ops.pose.dance_transfer() == {"FINISHED"}
+    out = capfd.readouterr()
+    assert "not mapped" in out.out + out.err and all(t in out.out + out.err for t in toes)
+    # An armature with none of our names cannot take the dance.
+    stranger = rig_armature(source, lambda name: f"bone_{name.lower()}_x", (-1.5, 0, 0))
+    bpy.context.view_layer.objects.active = stranger
+    with pytest.raises(RuntimeError, match="no bone"):
+        bpy.ops.pose.dance_transfer(source=source.name, preset="VRM")
 
 
 def test_unreadable_song_is_an_error_and_changes_nothing(extension, tmp_path):
