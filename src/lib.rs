@@ -14,7 +14,9 @@
 //! - [`output`]: writing result files all or nothing;
 //! - [`pipeline`]: the stages in order, song file to dance, for the front
 //!   ends;
-//! - [`cli`]: the `dance2gltf` command line.
+//! - [`cli`]: the `dance2gltf` command line;
+//! - `python` (cargo feature `python`): the `dance2gltf` Python module, which
+//!   the Blender add-on in `blender_addon/` bundles.
 
 #![warn(missing_docs)]
 
@@ -26,5 +28,7 @@ pub mod model;
 pub mod motion;
 pub mod output;
 pub mod pipeline;
+#[cfg(feature = "python")]
+pub mod python;
 pub mod quality;
 pub mod retarget;
