@@ -8,6 +8,7 @@
 # SONG defaults to DANCE_C_4 of the dataset (207 s). Needs the venv that
 # tests/run.sh installs (or DANCE2GLTF_PYTHON pointing at a Python with
 # librosa 0.11). Each run is repeated 3 times; the fastest counts.
+# DANCE2GLTF_BIN times an already built binary instead of building one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data="${DANCE2GLTF_DATA:-../shared/dataset}"
@@ -16,9 +17,12 @@ python="${DANCE2GLTF_PYTHON:-${DANCE2GLTF_TOOLS:-$HOME/.cache/dance2gltf}/venv/b
 [ -f "$song" ] || { echo "no song at $song (set DANCE2GLTF_DATA or pass a song)" >&2; exit 1; }
 "$python" -c "import librosa" || { echo "$python has no librosa: run tests/run.sh first" >&2; exit 1; }
 
-cargo build --release --quiet
-target="${CARGO_TARGET_DIR:-target}"
-bin="$target/release/dance2gltf"
+if [ -n "${DANCE2GLTF_BIN:-}" ]; then
+    bin="$DANCE2GLTF_BIN"
+else
+    cargo build --release --quiet
+    bin="${CARGO_TARGET_DIR:-target}/release/dance2gltf"
+fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 

@@ -28,8 +28,10 @@ use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, Retarg
 /// axis has weight sin²(bend angle), so this takes over below 30 degrees.
 const LIMB_INERTIA: f32 = 0.25;
 
-/// Gauss-Newton steps that refine each frame's rule-based pose.
-const REFINE_STEPS: usize = 6;
+/// Gauss-Newton steps that refine each frame's rule-based pose. One step
+/// takes the dataset's pooled 95th percentile from 5.32 to 4.57 cm; six
+/// reach 4.51 cm in six times the time (`docs/export.md`).
+const REFINE_STEPS: usize = 1;
 
 /// Weight of a bone's turn away from its rule-based rotation in the
 /// refinement's cost, in square centimetres per square radian: turning a
