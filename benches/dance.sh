@@ -26,15 +26,7 @@ fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-# best_of CMD...: prints "seconds peak_kib" of the fastest of 3 runs.
-best_of() {
-    local best="" line
-    for _ in 1 2 3; do
-        line=$(/usr/bin/time -f "%e %M" "$@" 2>&1 >/dev/null | tail -n 1)
-        if [ -z "$best" ] || awk -v a="${line%% *}" -v b="${best%% *}" 'BEGIN{exit !(a<b)}'; then best=$line; fi
-    done
-    echo "$best"
-}
+source benches/lib.sh
 
 # row LABEL "seconds peak_kib"
 row() {

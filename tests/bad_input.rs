@@ -100,16 +100,8 @@ fn empty_file_is_refused() {
 #[test]
 fn random_bytes_give_an_error_or_finite_features() {
     let d = dir();
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
     for (i, ext) in ["wav", "mp3", "ogg", "flac", "bin"].iter().enumerate() {
-        let bytes: Vec<u8> = (0..200_000)
-            .map(|_| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 24) as u8
-            })
-            .collect();
+        let bytes = common::noise_bytes(0x9e37_79b9_7f4a_7c15 + i as u64, 200_000);
         let song = d.path().join(format!("noise{i}.{ext}"));
         std::fs::write(&song, bytes).unwrap();
         let out = d.path().join(format!("noise{i}.npy"));

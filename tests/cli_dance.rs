@@ -94,46 +94,27 @@ fn the_same_song_and_seed_give_the_same_bytes() {
 #[test]
 fn json_summary_and_every_option() {
     let (dir, _) = folder_with_song();
-    let (code, stdout, stderr) = run(
-        dir.path(),
-        &[
-            "tune.wav",
-            "-o",
-            "out/dance.gltf",
-            "--bvh",
-            "--style",
-            "waltz",
-            "--fps",
-            "30",
-            "--start",
-            "2",
-            "--duration",
-            "6",
-            "--json",
-        ],
-    );
+    let every_option = [
+        "tune.wav",
+        "-o",
+        "out/dance.gltf",
+        "--bvh",
+        "--style",
+        "waltz",
+        "--fps",
+        "30",
+        "--start",
+        "2",
+        "--duration",
+        "6",
+        "--json",
+    ];
+    let (code, stdout, stderr) = run(dir.path(), &every_option);
     // The folder does not exist yet: refused before any work.
     assert_eq!(code, 1);
     assert!(stderr.contains("folder out does not exist"), "{stderr}");
     std::fs::create_dir(dir.path().join("out")).unwrap();
-    let (code, stdout2, stderr) = run(
-        dir.path(),
-        &[
-            "tune.wav",
-            "-o",
-            "out/dance.gltf",
-            "--bvh",
-            "--style",
-            "waltz",
-            "--fps",
-            "30",
-            "--start",
-            "2",
-            "--duration",
-            "6",
-            "--json",
-        ],
-    );
+    let (code, stdout2, stderr) = run(dir.path(), &every_option);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.is_empty());
     let summary: serde_json::Value = serde_json::from_str(&stdout2).expect("JSON on stdout");
@@ -287,15 +268,7 @@ fn bad_songs_give_one_clear_error() {
         std::fs::write(dir.path().join(name), bytes).unwrap();
     };
     write("empty.mp3", b"");
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let noise: Vec<u8> = (0..100_000)
-        .map(|_| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 24) as u8
-        })
-        .collect();
+    let noise = common::noise_bytes(0x2545_f491_4f6c_dd1d, 100_000);
     write("noise.mp3", &noise);
     write("noise.flac", &noise);
     let blip = Tune {

@@ -129,3 +129,17 @@ pub fn write_tune(path: &Path, tune: &dance2gltf::audio::synth::Tune, channels: 
     dance2gltf::audio::synth::write_wav(path, &samples, tune.sample_rate, channels)
         .expect("write tune");
 }
+
+/// `len` pseudo-random bytes (xorshift from `seed`), for files that are no
+/// audio format at all.
+pub fn noise_bytes(seed: u64, len: usize) -> Vec<u8> {
+    let mut state = seed.max(1);
+    (0..len)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 24) as u8
+        })
+        .collect()
+}
