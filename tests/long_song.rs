@@ -43,13 +43,14 @@ fn an_hour_of_music_has_no_seams() {
         }
     }
     let speeds: Vec<f64> = dance.windows(2).map(joint_speed).collect();
-    let (seam, inside): (Vec<(usize, f64)>, Vec<(usize, f64)>) = speeds
-        .iter()
-        .copied()
-        .enumerate()
-        .partition(|&(t, _)| covered[t] > 1 || covered[t + 1] > 1);
-    let seam: Vec<f64> = seam.into_iter().map(|(_, s)| s).collect();
-    let inside: Vec<f64> = inside.into_iter().map(|(_, s)| s).collect();
+    let is_seam = |t: usize| covered[t] > 1 || covered[t + 1] > 1;
+    let pick = |seam: bool| -> Vec<f64> {
+        (0..speeds.len())
+            .filter(|&t| is_seam(t) == seam)
+            .map(|t| speeds[t])
+            .collect()
+    };
+    let (seam, inside) = (pick(true), pick(false));
     println!(
         "{} windows; joint speed cm/s at seams: mean {:.2}, p99 {:.2}, max {:.2}; elsewhere: mean {:.2}, p99 {:.2}, max {:.2}",
         starts.len(),
