@@ -11,11 +11,8 @@
 # DANCE2GLTF_BIN times an already built binary instead of building one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-data="${DANCE2GLTF_DATA:-../shared/dataset}"
-song="${1:-$data/DANCE_C_4/audio.mp3}"
-python="${DANCE2GLTF_PYTHON:-${DANCE2GLTF_TOOLS:-$HOME/.cache/dance2gltf}/venv/bin/python}"
-[ -f "$song" ] || { echo "no song at $song (set DANCE2GLTF_DATA or pass a song)" >&2; exit 1; }
-"$python" -c "import librosa" || { echo "$python has no librosa: run tests/run.sh first" >&2; exit 1; }
+source benches/lib.sh
+bench_inputs "$@"
 
 if [ -n "${DANCE2GLTF_BIN:-}" ]; then
     bin="$DANCE2GLTF_BIN"
@@ -26,7 +23,6 @@ fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-source benches/lib.sh
 
 # row LABEL "seconds peak_kib"
 row() {

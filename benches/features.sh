@@ -9,11 +9,8 @@
 # librosa 0.11). Each side runs 3 times; the fastest run counts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-data="${DANCE2GLTF_DATA:-../shared/dataset}"
-song="${1:-$data/DANCE_C_4/audio.mp3}"
-python="${DANCE2GLTF_PYTHON:-${DANCE2GLTF_TOOLS:-$HOME/.cache/dance2gltf}/venv/bin/python}"
-[ -f "$song" ] || { echo "no song at $song (set DANCE2GLTF_DATA or pass a song)" >&2; exit 1; }
-"$python" -c "import librosa" || { echo "$python has no librosa: run tests/run.sh first" >&2; exit 1; }
+source benches/lib.sh
+bench_inputs "$@"
 
 cargo build --release --quiet
 target="${CARGO_TARGET_DIR:-target}"
@@ -21,7 +18,6 @@ bin="$target/release/dance2gltf"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-source benches/lib.sh
 
 echo "song: $song"
 ours=$(best_of "$bin" features "$song" -o "$work/features.npy")

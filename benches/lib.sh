@@ -10,3 +10,14 @@ best_of() {
     done
     echo "$best"
 }
+
+# bench_inputs [SONG]: sets $song (default: DANCE_C_4 of the dataset) and
+# $python (a Python with librosa), or stops with a message saying what is
+# missing.
+bench_inputs() {
+    local data="${DANCE2GLTF_DATA:-../shared/dataset}"
+    song="${1:-$data/DANCE_C_4/audio.mp3}"
+    python="${DANCE2GLTF_PYTHON:-${DANCE2GLTF_TOOLS:-$HOME/.cache/dance2gltf}/venv/bin/python}"
+    [ -f "$song" ] || { echo "no song at $song (set DANCE2GLTF_DATA or pass a song)" >&2; exit 1; }
+    "$python" -c "import librosa" || { echo "$python has no librosa: run tests/run.sh first" >&2; exit 1; }
+}
