@@ -38,6 +38,12 @@ const REFINE_STEPS: usize = 1;
 /// bone by 0.1 rad costs as much as moving one joint 0.55 cm off its input.
 const RULE_PRIOR: f32 = 30.0;
 
+/// The normal matrix of the refinement's least-squares problem.
+type Normal = nalgebra::SMatrix<f64, UNKNOWNS, UNKNOWNS>;
+
+/// A vector of the refinement's unknowns.
+type Vector = nalgebra::SVector<f64, UNKNOWNS>;
+
 /// Unknowns of the refinement: the root's translation and, per bone, a
 /// rotation vector applied to its world rotation.
 const UNKNOWNS: usize = 3 + 3 * BONE_COUNT;
@@ -368,10 +374,10 @@ fn turning(s: Vec3) -> Mat3 {
 
 /// Adds `m` to the 3×3 block of `normal` at rows `row..row + 3` and columns
 /// `col..col + 3`.
-fn add_block(normal: &mut [[f64; UNKNOWNS]; UNKNOWNS], row: usize, col: usize, m: Mat3) {
+fn add_block(normal: &mut Normal, row: usize, col: usize, m: Mat3) {
     for u in 0..3 {
         for v in 0..3 {
-            normal[row + u][col + v] += f64::from(m.col(v)[u]);
+            normal[(row + u, col + v)] += f64::from(m.col(v)[u]);
         }
     }
 }
@@ -392,8 +398,8 @@ fn gauss_newton_step(
 ) -> Option<WorldPose> {
     let head = pose.heads(rig);
     let joints = pose.joints(rig, &head);
-    let mut normal = [[0.0f64; UNKNOWNS]; UNKNOWNS];
-    let mut gradient = [0.0f64; UNKNOWNS];
+    let mut normal = Normal::zeros();
+    let mut gradient = Vector::zeros();
     let mut add_gradient = |row: usize, g: Vec3| {
         for u in 0..3 {
             gradient[row + u] += f64::from(g[u]);
@@ -429,7 +435,9 @@ fn gauss_newton_step(
             Mat3::from_diagonal(Vec3::splat(RULE_PRIOR)),
         );
     }
-    let step = cholesky_solve(&mut normal, gradient)?;
+    // The normal equations are symmetric positive definite (the prior adds
+    // to every bone's diagonal), so Cholesky solves them.
+    let step = normal.cholesky()?.solve(&gradient);
     let v = |i: usize| Vec3::new(step[i] as f32, step[i + 1] as f32, step[i + 2] as f32);
     Some(WorldPose {
         root: pose.root + v(0),
@@ -437,32 +445,6 @@ fn gauss_newton_step(
             (Quat::from_scaled_axis(v(3 + 3 * k)) * pose.world[k]).normalize()
         }),
     })
-}
-
-/// Solves `a x = b` for a symmetric positive definite `a` by its Cholesky
-/// factorisation (which overwrites `a`'s lower triangle); `None` if `a` is
-/// not positive definite.
-fn cholesky_solve(
-    a: &mut [[f64; UNKNOWNS]; UNKNOWNS],
-    mut b: [f64; UNKNOWNS],
-) -> Option<[f64; UNKNOWNS]> {
-    for j in 0..UNKNOWNS {
-        let d = a[j][j] - (0..j).map(|k| a[j][k] * a[j][k]).sum::<f64>();
-        if d <= 0.0 {
-            return None;
-        }
-        a[j][j] = d.sqrt();
-        for i in j + 1..UNKNOWNS {
-            a[i][j] = (a[i][j] - (0..j).map(|k| a[i][k] * a[j][k]).sum::<f64>()) / a[j][j];
-        }
-    }
-    for i in 0..UNKNOWNS {
-        b[i] = (b[i] - (0..i).map(|k| a[i][k] * b[k]).sum::<f64>()) / a[i][i];
-    }
-    for i in (0..UNKNOWNS).rev() {
-        b[i] = (b[i] - (i + 1..UNKNOWNS).map(|k| a[k][i] * b[k]).sum::<f64>()) / a[i][i];
-    }
-    Some(b)
 }
 
 /// Local rotations from world ones.
