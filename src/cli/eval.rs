@@ -10,6 +10,9 @@ use crate::model::{self, ModelFile};
 use crate::output::write_all_atomically;
 use crate::quality::{self, markdown, plot};
 
+/// One number of a dance's quality, as the per-song bar charts plot it.
+type Measure = fn(&quality::evaluate::MotionQuality) -> f64;
+
 /// Seconds of each song the speed-over-time figures show.
 const CURVE_SECONDS: f64 = 20.0;
 
@@ -130,34 +133,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .map(|s| s.name.replace("DANCE_", ""))
         .collect();
-    let pick = |f: fn(&quality::evaluate::MotionQuality) -> f64| {
-        let real: Vec<f64> = eval.songs.iter().map(|s| f(&s.real)).collect();
-        let generated: Vec<f64> = eval.songs.iter().map(|s| f(&s.generated)).collect();
-        (real, generated)
-    };
-    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    let (real, generated) = pick(|q| q.bas_bailando);
-    files.push((
-        args.out.join("bas.png"),
-        plot::song_bars(
-            "bas.png",
-            "Beat alignment score (Bailando) per song",
-            &names,
-            &real,
-            &generated,
-        )?,
-    ));
-    let (real, generated) = pick(|q| q.joint_speed_cm_s);
-    files.push((
-        args.out.join("speed.png"),
-        plot::song_bars(
+    let bars: [(&str, &str, Measure); 2] = [
+        ("bas.png", "Beat alignment score (Bailando) per song", |q| {
+            q.bas_bailando
+        }),
+        (
             "speed.png",
             "Joint speed relative to the pelvis (cm/s) per song",
-            &names,
-            &real,
-            &generated,
-        )?,
-    ));
+            |q| q.joint_speed_cm_s,
+        ),
+    ];
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    for (file, title, value) in bars {
+        let real: Vec<f64> = eval.songs.iter().map(|s| value(&s.real)).collect();
+        let generated: Vec<f64> = eval.songs.iter().map(|s| value(&s.generated)).collect();
+        let png = plot::song_bars(file, title, &names, &real, &generated)?;
+        files.push((args.out.join(file), png));
+    }
     let mut curves = Vec::new();
     for c in &eval.curves {
         let file = format!("speed-{}.png", c.name);
