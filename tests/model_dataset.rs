@@ -1,8 +1,8 @@
 //! The embedded models on the dataset's validation songs: no collapse to a
 //! mean pose. The generated dance moves its joints (relative to the pelvis)
-//! at least 60% as fast as the real dance to the same song, and dances to
-//! two different songs differ more than two dances to one song with
-//! different seeds.
+//! at least 60% as fast as the real dance to the same song, steadily rather
+//! than in jumps, and dances to two different songs differ more than two
+//! dances to one song with different seeds.
 
 mod common;
 
@@ -28,9 +28,15 @@ fn dance(song: &DatasetSong, seed: u64) -> Vec<Target> {
     all[song.start..song.start + song.targets.len()].to_vec()
 }
 
+/// The 99th percentile of the joint speed from one frame to the next (cm/s).
+fn fastest_frames(frames: &[Target]) -> f64 {
+    let mut speeds: Vec<f64> = frames.windows(2).map(joint_speed).collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds[speeds.len() * 99 / 100]
+}
+
 #[test]
-#[ignore = "fails with the shipped 1,500-step weights (about 3% of the real speed); see docs/training.md, run with --ignored"]
-fn validation_dances_move_at_least_60_percent_as_fast_as_the_real_ones() {
+fn validation_dances_move_at_least_60_percent_as_fast_as_the_real_ones_and_steadily() {
     let songs = validation_songs();
     let model = Dancer::embedded(songs[0].style).unwrap();
     let report = validate(&model.model().network, &model.model().header, &songs, 1);
@@ -49,6 +55,18 @@ fn validation_dances_move_at_least_60_percent_as_fast_as_the_real_ones() {
         assert!(
             speed >= 0.6 * real,
             "{}: {speed:.1} < 60% of {real:.1} cm/s",
+            song.name
+        );
+        // Steadily: the fastest frames are not much faster than the real
+        // dance's, which a dance that stands and jumps would be.
+        let (fast, real_fast) = (fastest_frames(&d), fastest_frames(&song.targets));
+        println!(
+            "{}: 99th percentile of frame speed {fast:.1} cm/s, real {real_fast:.1}",
+            song.name
+        );
+        assert!(
+            fast <= 1.5 * real_fast,
+            "{}: moves in jumps ({fast:.1} against {real_fast:.1} cm/s)",
             song.name
         );
     }

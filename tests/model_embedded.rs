@@ -31,10 +31,11 @@ fn every_style_dances_a_generated_song() {
         assert_eq!(dance[0].len(), DIMS);
         let speed = joint_speed(&dance);
         println!("{}: joint speed {speed:.1} cm/s", style.name());
-        // Not frozen; whether it moves enough is the collapse check of
-        // tests/model_dataset.rs.
+        // Moving, not swaying (the collapsed model of the paper's loss alone
+        // managed about 1 cm/s); whether it moves as much as a real dance is
+        // the collapse check of tests/model_dataset.rs.
         assert!(
-            speed > 0.1,
+            speed > 5.0,
             "{}: joints do not move ({speed} cm/s)",
             style.name()
         );

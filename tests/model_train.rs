@@ -80,11 +80,12 @@ fn weights(trainer: &Trainer) -> Vec<u8> {
 fn the_loss_falls_for_every_variant() {
     for variant in Variant::ALL {
         let mut t = trainer(variant, 7);
-        // Adam at 1e-4 is slow; 400 steps on one song are enough to see it move.
-        let losses: Vec<f32> = (0..400).map(|_| t.step().pred).collect();
+        // Adam at 1e-4 is slow; 400 steps on one song are enough to see it
+        // move. The loss is the one trained on: Eq. 9 and the dynamics term.
+        let losses: Vec<f32> = (0..400).map(|_| t.step().total).collect();
         let first: f32 = losses[..20].iter().sum::<f32>() / 20.0;
         let last: f32 = losses[380..].iter().sum::<f32>() / 20.0;
-        println!("{}: motion loss {first:.4} -> {last:.4}", variant.name());
+        println!("{}: loss {first:.4} -> {last:.4}", variant.name());
         assert!(losses.iter().all(|l| l.is_finite()));
         assert!(last < first * 0.99, "{}: {first} -> {last}", variant.name());
     }
@@ -146,4 +147,35 @@ fn a_model_file_round_trips_and_broken_ones_are_refused() {
     other.header.config.hidden = 32;
     let err = ModelFile::from_bytes(&other.to_bytes().unwrap(), &device).unwrap_err();
     assert!(matches!(err, ModelError::Weights(_)), "{err}");
+}
+
+#[test]
+fn the_dynamics_term_makes_the_dance_move() {
+    // The same tiny model and steps, trained on the paper's loss alone and
+    // with the dynamics term: the second moves closer to the real speed.
+    let (songs, stats) = data();
+    let real = dance2gltf::model::loss::joint_speed(&songs[0].targets);
+    let speed = |dynamics: f32| {
+        let config = ModelConfig {
+            dynamics,
+            ..tiny(Variant::AeMask)
+        };
+        let (songs, stats) = (songs.clone(), stats.clone());
+        let mut t = Trainer::new(config, stats, &[Style::Rumba], songs.clone(), 3).unwrap();
+        let losses: Vec<Option<f32>> = (0..300).map(|_| t.step().dynamics).collect();
+        assert_eq!(losses[0].is_some(), dynamics > 0.0);
+        let model = t.model();
+        let dance = dance2gltf::model::infer::dance(
+            &model.network,
+            &model.header,
+            &songs[0].input,
+            3,
+            &dance2gltf::model::device(),
+        );
+        dance2gltf::model::loss::joint_speed(&dance)
+    };
+    let (paper, dynamic) = (speed(0.0), speed(1.0));
+    println!("real {real:.1} cm/s; paper's loss {paper:.1}, with dynamics {dynamic:.1}");
+    assert!(dynamic > 1.5 * paper, "{paper} -> {dynamic}");
+    assert!(dynamic < 2.0 * real);
 }

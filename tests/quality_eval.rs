@@ -61,6 +61,9 @@ fn eval_reports_every_metric_generated_next_to_real() {
     for song in songs {
         assert!(song["frames"].as_u64().unwrap() > 500);
         assert!(number(song, "eq10_cm") > 0.0 && number(song, "mean_pose_cm") > 0.0);
+        // A real dance out of step with its music is no closer than the
+        // still mean pose: the reason Eq. 10 alone rewards a collapse.
+        assert!(number(song, "out_of_step_cm") > number(song, "mean_pose_cm"));
         assert!(number(song, "music_beats_per_min") > 40.0);
         for who in ["generated", "real"] {
             for m in MEASURES {

@@ -3,8 +3,9 @@
 The networks mirror src/model/networks.rs layer for layer: every stage is a
 dense layer (ReLU) over its input concatenated with the control signal, LSTM
 layers that each also read the control signal, and a linear dense output.
-The loss is Eq. 9 of the paper with E_th = 0.45, the optimiser Adam at 1e-4
-(epsilon 1e-8), the batch 20 windows of random data.
+The loss is Eq. 9 of the paper with E_th = 0.45 plus the dynamics term of
+src/model/loss.rs (weight 1), the optimiser Adam at 1e-4 (epsilon 1e-8), the
+batch 20 windows of random data.
 
 usage: python torch_train_step.py VARIANT WINDOW HIDDEN [STEPS] [THREADS]
 prints one JSON line: {"variant", "window", "hidden", "threads", "median_ms", "params"}
@@ -61,6 +62,21 @@ def rms(a, b):
     return ((a - b) ** 2).mean().sqrt()
 
 
+def movement(m):
+    """Per window and channel: spread over time, mean absolute change, rms of the second difference."""
+    spread = ((m - m.mean(1, keepdim=True)) ** 2).mean(1, keepdim=True).add(1e-6).sqrt()
+    velocity = m[:, 1:] - m[:, :-1]
+    accel = velocity[:, 1:] - velocity[:, :-1]
+    change = velocity.abs().mean(1, keepdim=True)
+    return spread, change, (accel ** 2).mean(1, keepdim=True).add(1e-6).sqrt()
+
+
+def dynamics(pred, real, change_scale, accel_scale):
+    (s, c, a), (rs, rc, ra) = movement(pred), movement(real)
+    rms = lambda t: (t ** 2).mean().add(1e-6).sqrt()  # noqa: E731
+    return rms(s - rs) + rms((c - rc) / change_scale) + rms((a - ra) / accel_scale)
+
+
 def main():
     variant, window, hidden = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     steps = int(sys.argv[4]) if len(sys.argv) > 4 else 30
@@ -72,11 +88,12 @@ def main():
     acoustic = torch.randn(BATCH, window, ACOUSTIC)
     control = torch.rand(BATCH, window, CONTROL)
     motion = torch.randn(BATCH, window, MOTION)
+    scale = torch.ones(1, 1, MOTION)
     times = []
     for i in range(steps + 3):
         start = time.perf_counter()
         pred, rebuilt = net(acoustic, control)
-        loss = rms(pred, motion)
+        loss = rms(pred, motion) + dynamics(pred, motion, scale, scale)
         if rebuilt is not None:
             loss = torch.clamp(rms(rebuilt, acoustic), min=E_TH) + loss
         optim.zero_grad()

@@ -37,6 +37,14 @@ pub struct Args {
     /// Units of the motion predictor's layers.
     #[arg(long)]
     pub hidden: Option<usize>,
+    /// Weight of the dynamics term added to the paper's loss (0: the
+    /// paper's loss alone).
+    #[arg(long, default_value_t = crate::model::config::DYNAMICS_WEIGHT)]
+    pub dynamics: f32,
+    /// Draw training windows style by style (each style in proportion to
+    /// the square root of its frames) instead of uniformly over all frames.
+    #[arg(long)]
+    pub balance_styles: bool,
     /// Checkpoint folder (default: FILE.ckpt beside the model file).
     #[arg(long, value_name = "DIR")]
     pub checkpoint: Option<PathBuf>,
@@ -78,6 +86,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(h) = args.hidden {
         config.hidden = h;
     }
+    config.dynamics = args.dynamics;
+    config.balance_styles = args.balance_styles;
     config.check().map_err(anyhow::Error::msg)?;
     let checkpoint = args.checkpoint.unwrap_or_else(|| {
         let mut name = args.out.clone().into_os_string();

@@ -16,6 +16,10 @@ pub const CONTROL_DIMS: usize = temporal::NAMES.len() + STYLE_DIMS;
 /// Motion output dimensions per frame: 63 pose features and 4 root channels.
 pub const MOTION_DIMS: usize = DIMS;
 
+/// The default weight of the dynamics term in training (docs/training.md says
+/// why the paper's loss needs it).
+pub const DYNAMICS_WEIGHT: f32 = 1.0;
+
 /// The three models of the paper's section 6.2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -75,6 +79,17 @@ pub struct ModelConfig {
     /// Standard deviation of the random initial LSTM state of the motion
     /// predictor, where a dance's seed enters.
     pub init_noise: f32,
+    /// Weight of the dynamics term (`loss::dynamics`) added to the paper's
+    /// loss in training; 0 trains on the paper's loss alone, as model files
+    /// without the field were.
+    #[serde(default)]
+    pub dynamics: f32,
+    /// Whether training draws its windows style by style, each style in
+    /// proportion to the square root of its frames, rather than uniformly
+    /// over all frames (where waltz, with most of the data, has 61% of
+    /// them); false in model files without the field.
+    #[serde(default)]
+    pub balance_styles: bool,
 }
 
 impl ModelConfig {
@@ -88,6 +103,8 @@ impl ModelConfig {
             layers: 3,
             window: 100,
             init_noise: 0.5,
+            dynamics: DYNAMICS_WEIGHT,
+            balance_styles: false,
         }
     }
 
@@ -98,6 +115,9 @@ impl ModelConfig {
         }
         if self.window < 2 {
             return Err(format!("window of {} frames is too short", self.window));
+        }
+        if !(self.dynamics.is_finite() && self.dynamics >= 0.0) {
+            return Err(format!("dynamics weight {} is not a weight", self.dynamics));
         }
         if !(self.init_noise.is_finite() && self.init_noise >= 0.0) {
             return Err(format!(

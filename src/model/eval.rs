@@ -63,6 +63,10 @@ pub struct SongScore {
     /// Eq. 10 per frame of the training mean pose held still: the score of
     /// a model that has collapsed to the mean (cm).
     pub mean_pose_cm: f64,
+    /// Eq. 10 per frame of the real dance against itself half the song
+    /// later: the score of a dance that moves as the real one does but out
+    /// of step with this music (cm).
+    pub out_of_step_cm: f64,
     /// Mean joint speed relative to the pelvis of the generated dance (cm/s).
     pub speed: f64,
     /// The same for the real dance.
@@ -85,6 +89,12 @@ impl Report {
     /// Eq. 10 per frame of the mean pose over all songs' frames (cm).
     pub fn mean_pose_cm(&self) -> f64 {
         self.frame_weighted(|s| s.mean_pose_cm)
+    }
+
+    /// Eq. 10 per frame of the real dances out of step over all songs'
+    /// frames (cm).
+    pub fn out_of_step_cm(&self) -> f64 {
+        self.frame_weighted(|s| s.out_of_step_cm)
     }
 
     /// The mean of a per-song value weighted by the songs' frames (0 without
@@ -110,21 +120,28 @@ impl Report {
     /// The report as text lines, one per song and a total.
     pub fn table(&self) -> String {
         let mut out = String::from(
-            "song          frames  Eq.10 cm/frame  mean pose cm/frame  speed cm/s  real cm/s\n",
+            "song          frames  Eq.10 cm/frame  mean pose cm/frame  real out of step  speed cm/s  real cm/s\n",
         );
         for s in &self.songs {
             out.push_str(&format!(
-                "{:<12} {:>7} {:>15.2} {:>19.2} {:>11.1} {:>10.1}\n",
-                s.name, s.frames, s.metric_cm, s.mean_pose_cm, s.speed, s.real_speed
+                "{:<12} {:>7} {:>15.2} {:>19.2} {:>17.2} {:>11.1} {:>10.1}\n",
+                s.name,
+                s.frames,
+                s.metric_cm,
+                s.mean_pose_cm,
+                s.out_of_step_cm,
+                s.speed,
+                s.real_speed
             ));
         }
         let frames: usize = self.songs.iter().map(|s| s.frames).sum();
         out.push_str(&format!(
-            "{:<12} {:>7} {:>15.2} {:>19.2}\n",
+            "{:<12} {:>7} {:>15.2} {:>19.2} {:>17.2}\n",
             "all",
             frames,
             self.metric_cm(),
-            self.mean_pose_cm()
+            self.mean_pose_cm(),
+            self.out_of_step_cm()
         ));
         out
     }
@@ -142,11 +159,15 @@ pub fn validate(network: &Network, header: &Header, songs: &[DatasetSong], seed:
         let n = danced.len().min(song.targets.len());
         let mut mean = [0.0f32; DIMS];
         mean.copy_from_slice(&header.stats.mean);
+        let real = &song.targets[..n];
+        let mut later = real.to_vec();
+        later.rotate_left(n / 2);
         scores.push(SongScore {
             name: song.name.clone(),
             frames: n,
             metric_cm: metric_per_frame(&danced[..n], &song.targets[..n]),
-            mean_pose_cm: metric_per_frame(&vec![mean; n], &song.targets[..n]),
+            mean_pose_cm: metric_per_frame(&vec![mean; n], real),
+            out_of_step_cm: metric_per_frame(&later, real),
             speed: joint_speed(&danced[..n]),
             real_speed: joint_speed(&song.targets[..n]),
         });

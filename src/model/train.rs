@@ -25,7 +25,7 @@ use crate::motion::{Sequence, Stats, Style, load_all};
 
 use super::config::{ACOUSTIC_DIMS, ModelConfig};
 use super::eval::{DatasetSong, Report, validate};
-use super::loss::losses;
+use super::loss::{DynamicsTerm, MovementScale, losses};
 use super::networks::{Network, Steps};
 use super::song::SongInput;
 use super::weights::{Header, ModelFile};
@@ -46,6 +46,9 @@ pub struct CurvePoint {
     pub pred: f32,
     /// Mean reconstruction loss (Eq. 7), autoencoder variants only.
     pub extr: Option<f32>,
+    /// Mean dynamics term (unweighted), when the run trains on it.
+    #[serde(default)]
+    pub dynamics: Option<f32>,
     /// Validation metric (Eq. 10 per frame, cm) at this step, when measured.
     pub validation_cm: Option<f64>,
 }
@@ -59,6 +62,8 @@ pub struct StepLosses {
     pub pred: f32,
     /// Eq. 7, autoencoder variants only.
     pub extr: Option<f32>,
+    /// The dynamics term (unweighted), when the run trains on it.
+    pub dynamics: Option<f32>,
 }
 
 /// A network being trained, with its optimiser and data.
@@ -69,6 +74,8 @@ pub struct Trainer {
     songs: Vec<DatasetSong>,
     /// Normalised targets of each training song.
     targets: Vec<Vec<Target>>,
+    /// The dynamics term, when the configuration weighs it.
+    dynamics: Option<DynamicsTerm>,
     device: Device,
 }
 
@@ -110,7 +117,7 @@ impl Trainer {
         if songs.is_empty() {
             bail!("no training song has a dance of at least {window} frames");
         }
-        let targets = songs
+        let targets: Vec<Vec<Target>> = songs
             .iter()
             .map(|s| {
                 s.targets
@@ -123,12 +130,26 @@ impl Trainer {
                     .collect()
             })
             .collect();
+        let dynamics = (header.config.dynamics > 0.0).then(|| {
+            let (change, accel) = movement_scale(&targets);
+            let tensor = |v: [f32; DIMS]| {
+                Tensor::<3>::from_data(TensorData::new(v.to_vec(), [1, 1, DIMS]), &device)
+            };
+            DynamicsTerm {
+                weight: header.config.dynamics,
+                scale: MovementScale {
+                    change: tensor(change),
+                    accel: tensor(accel),
+                },
+            }
+        });
         Ok(Trainer {
             network,
             optim,
             header,
             songs,
             targets,
+            dynamics,
             device,
         })
     }
@@ -174,12 +195,13 @@ impl Trainer {
             &self.device,
         );
         let output = self.network.forward(&steps, Some(&mut rng));
-        let l = losses(output, motion, acoustic);
+        let l = losses(output, motion, acoustic, self.dynamics.as_ref());
         let scalar = |t: &Tensor<1>| t.clone().into_scalar::<f32>();
         let result = StepLosses {
             total: scalar(&l.total),
             pred: scalar(&l.pred),
             extr: l.extr.as_ref().map(scalar),
+            dynamics: l.dynamics.as_ref().map(scalar),
         };
         let grads = GradientsParams::from_grads(l.total.backward(), &self.network);
         self.network = self.optim.step(LEARNING_RATE, self.network.clone(), grads);
@@ -187,18 +209,49 @@ impl Trainer {
         result
     }
 
-    /// `BATCH` windows `(song, first motion frame)`, uniform over all
-    /// window positions of all songs.
+    /// `BATCH` windows `(song, first motion frame)`: uniform over all
+    /// window positions of all songs, or, when the configuration balances
+    /// the styles, first a style with a chance in proportion to the square
+    /// root of its window positions, then a position of that style.
     fn pick_windows(&self, rng: &mut StdRng) -> Vec<(usize, usize)> {
         let window = self.header.config.window;
         let counts: Vec<usize> = self.targets.iter().map(|t| t.len() - window + 1).collect();
-        let total: usize = counts.iter().sum();
+        let mut styles: Vec<Style> = self.songs.iter().map(|s| s.style).collect();
+        styles.sort_by_key(|s| s.name());
+        styles.dedup();
+        let of_style = |style: Style| -> usize {
+            (0..counts.len())
+                .filter(|&i| self.songs[i].style == style)
+                .map(|i| counts[i])
+                .sum()
+        };
+        let mass: Vec<f64> = styles
+            .iter()
+            .map(|&style| (of_style(style) as f64).sqrt())
+            .collect();
+        let total_mass: f64 = mass.iter().sum();
         (0..BATCH)
             .map(|_| {
+                let style = self.header.config.balance_styles.then(|| {
+                    let mut x = rng.random::<f64>() * total_mass;
+                    let mut pick = 0;
+                    while pick + 1 < styles.len() && x >= mass[pick] {
+                        x -= mass[pick];
+                        pick += 1;
+                    }
+                    styles[pick]
+                });
+                let drawn = |song: usize| style.is_none_or(|s| self.songs[song].style == s);
+                let total: usize = (0..counts.len())
+                    .filter(|&i| drawn(i))
+                    .map(|i| counts[i])
+                    .sum();
                 let mut at = rng.random_range(0..total);
                 let mut song = 0;
-                while at >= counts[song] {
-                    at -= counts[song];
+                while !drawn(song) || at >= counts[song] {
+                    if drawn(song) {
+                        at -= counts[song];
+                    }
                     song += 1;
                 }
                 (song, at)
@@ -252,6 +305,34 @@ impl Trainer {
             Trainer::with_network(model.network.train(), optim, model.header, songs, device)?;
         Ok((trainer, curve))
     }
+}
+
+/// The mean absolute frame-to-frame change and the root mean square of the
+/// second difference of each channel over all songs (each at least 1e-3, so
+/// that a channel that never moves cannot blow up the dynamics term).
+fn movement_scale(songs: &[Vec<Target>]) -> ([f32; DIMS], [f32; DIMS]) {
+    let mut change = [0.0f64; DIMS];
+    let mut accel = [0.0f64; DIMS];
+    let (mut changes, mut accels) = (0usize, 0usize);
+    for song in songs {
+        for pair in song.windows(2) {
+            for (d, sum) in change.iter_mut().enumerate() {
+                *sum += f64::from(pair[1][d] - pair[0][d]).abs();
+            }
+            changes += 1;
+        }
+        for three in song.windows(3) {
+            for (d, sum) in accel.iter_mut().enumerate() {
+                *sum += f64::from(three[2][d] - 2.0 * three[1][d] + three[0][d]).powi(2);
+            }
+            accels += 1;
+        }
+    }
+    let floor = |v: f64| (v as f32).max(1e-3);
+    (
+        change.map(|s| floor(s / changes.max(1) as f64)),
+        accel.map(|s| floor((s / accels.max(1) as f64).sqrt())),
+    )
 }
 
 /// Adam as in the paper (learning rate 1e-4 applied per step), with
@@ -371,14 +452,15 @@ pub fn run(options: &Options) -> anyhow::Result<Summary> {
     let first_step = trainer.steps();
     let bar = progress_bar(options, first_step);
     let train_started = Instant::now();
-    let mut sums = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    let mut sums = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize);
     let mut last_validation = curve.iter().rev().find_map(|p| p.validation_cm);
     while trainer.steps() < options.steps {
         let l = trainer.step();
         sums.0 += f64::from(l.total);
         sums.1 += f64::from(l.pred);
         sums.2 += f64::from(l.extr.unwrap_or(0.0));
-        sums.3 += 1;
+        sums.3 += f64::from(l.dynamics.unwrap_or(0.0));
+        sums.4 += 1;
         let step = trainer.steps();
         let validating = !valid_songs.is_empty()
             && (step % options.validate_every.max(1) == 0 || step == options.steps);
@@ -386,21 +468,23 @@ pub fn run(options: &Options) -> anyhow::Result<Summary> {
             last_validation = Some(trainer.validate(&valid_songs).metric_cm());
         }
         if step % 10 == 0 || validating || step == options.steps {
-            let n = sums.3.max(1) as f64;
+            let n = sums.4.max(1) as f64;
             curve.push(CurvePoint {
                 step,
                 loss: (sums.0 / n) as f32,
                 pred: (sums.1 / n) as f32,
                 extr: l.extr.map(|_| (sums.2 / n) as f32),
+                dynamics: l.dynamics.map(|_| (sums.3 / n) as f32),
                 validation_cm: if validating { last_validation } else { None },
             });
-            sums = (0.0, 0.0, 0.0, 0);
+            sums = (0.0, 0.0, 0.0, 0.0, 0);
         }
         if let Some(bar) = &bar {
             bar.set_position(step as u64);
             let val = last_validation.map_or("-".into(), |v| format!("{v:.1} cm"));
+            let dynamics = l.dynamics.map_or(String::new(), |d| format!(" dyn {d:.4}"));
             bar.set_message(format!(
-                "loss {:.4} (pred {:.4}) val {val}",
+                "loss {:.4} (pred {:.4}{dynamics}) val {val}",
                 l.total, l.pred
             ));
         }
@@ -454,17 +538,19 @@ fn progress_bar(options: &Options, at: usize) -> Option<indicatif::ProgressBar> 
     Some(bar)
 }
 
-/// Writes the loss curve as CSV: step, loss, pred, extr, validation_cm.
+/// Writes the loss curve as CSV: step, loss, pred, extr, dynamics,
+/// validation_cm.
 pub fn write_curve(path: &Path, curve: &[CurvePoint]) -> anyhow::Result<()> {
-    let mut text = String::from("step,loss,pred,extr,validation_cm\n");
+    let mut text = String::from("step,loss,pred,extr,dynamics,validation_cm\n");
     for p in curve {
         let opt = |v: Option<String>| v.unwrap_or_default();
         text.push_str(&format!(
-            "{},{},{},{},{}\n",
+            "{},{},{},{},{},{}\n",
             p.step,
             p.loss,
             p.pred,
             opt(p.extr.map(|v| v.to_string())),
+            opt(p.dynamics.map(|v| v.to_string())),
             opt(p.validation_cm.map(|v| format!("{v:.3}")))
         ));
     }

@@ -136,6 +136,8 @@ pub struct SongQuality {
     pub eq10_cm: f64,
     /// Eq. 10 per frame of the training mean pose held still (cm).
     pub mean_pose_cm: f64,
+    /// Eq. 10 per frame of the real dance half the song later (cm).
+    pub out_of_step_cm: f64,
     /// The generated dance's measures.
     pub generated: MotionQuality,
     /// The real dance's measures.
@@ -240,6 +242,9 @@ pub struct Evaluation {
     pub eq10_cm: f64,
     /// The mean pose's Eq. 10 over all songs' frames (cm).
     pub mean_pose_cm: f64,
+    /// The real dances' Eq. 10 half the song later, over all songs' frames
+    /// (cm).
+    pub out_of_step_cm: f64,
     /// Means over the songs, generated.
     pub generated: MotionQuality,
     /// Means over the songs, real.
@@ -369,6 +374,7 @@ pub fn evaluate(
                 / frames.max(1) as f64,
             eq10_cm: score.metric_cm,
             mean_pose_cm: score.mean_pose_cm,
+            out_of_step_cm: score.out_of_step_cm,
             generated: MotionQuality::of(&targets, &poses, &p.beats),
             real: MotionQuality::of(&p.song.targets, &p.real, &p.beats),
         });
@@ -423,6 +429,7 @@ pub fn evaluate(
         seed,
         eq10_cm: report.metric_cm(),
         mean_pose_cm: report.mean_pose_cm(),
+        out_of_step_cm: report.out_of_step_cm(),
         generated: summary(|r| &r.generated),
         real: summary(|r| &r.real),
         beat_profile: BeatProfile {

@@ -61,7 +61,10 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
         "Eq. 10 per frame (cm)",
         format!("{:.2}", eval.eq10_cm),
         "0 (itself)".into(),
-        &format!("lower; the still mean pose scores {:.2}", eval.mean_pose_cm),
+        &format!(
+            "lower; the still mean pose scores {:.2}, the real dance half a song later {:.2}",
+            eval.mean_pose_cm, eval.out_of_step_cm
+        ),
     );
     let q = |f: fn(&MotionQuality) -> f64, digits: usize| {
         (format!("{:.digits$}", f(g)), format!("{:.digits$}", f(r)))
@@ -267,13 +270,21 @@ fn observations(eval: &Evaluation) -> Vec<String> {
         }
     ));
     out.push(format!(
-        "Eq. 10: {:.2} cm a frame against {:.2} for the still mean pose ({}).",
+        "Eq. 10: {:.2} cm a frame against {:.2} for the still mean pose ({}), and {:.2} for \
+         the real dance compared with itself half a song later{}.",
         eval.eq10_cm,
         eval.mean_pose_cm,
         if eval.eq10_cm < eval.mean_pose_cm {
             "better than standing still in the average pose"
         } else {
             "no better than standing still in the average pose"
+        },
+        eval.out_of_step_cm,
+        if eval.out_of_step_cm > eval.mean_pose_cm {
+            ": a dance that moves as the real one does, out of step with it, scores worse than \
+             standing still, so Eq. 10 alone rewards a model that stops moving"
+        } else {
+            ""
         }
     ));
     out.push(format!(
