@@ -57,19 +57,23 @@ fn trainer(variant: Variant, seed: u64) -> Trainer {
     Trainer::new(tiny(variant), stats, &[Style::Rumba], songs, seed).unwrap()
 }
 
-fn weights(trainer: &Trainer) -> Vec<u8> {
-    // The weights without the header; parameter ids are random, so compare
-    // what the network computes instead of the record's bytes.
+/// The trained network's dance of the generated song (seed 3).
+fn dance(trainer: &Trainer) -> Vec<Target> {
     let (songs, _) = data();
     let model = trainer.model();
-    let dance = dance2gltf::model::infer::dance(
+    dance2gltf::model::infer::dance(
         &model.network,
         &model.header,
         &songs[0].input,
         3,
         &dance2gltf::model::device(),
-    );
-    dance
+    )
+}
+
+fn weights(trainer: &Trainer) -> Vec<u8> {
+    // The weights without the header; parameter ids are random, so compare
+    // what the network computes instead of the record's bytes.
+    dance(trainer)
         .iter()
         .flatten()
         .flat_map(|v| v.to_le_bytes())
@@ -160,19 +164,10 @@ fn the_dynamics_term_makes_the_dance_move() {
             dynamics,
             ..tiny(Variant::AeMask)
         };
-        let (songs, stats) = (songs.clone(), stats.clone());
-        let mut t = Trainer::new(config, stats, &[Style::Rumba], songs.clone(), 3).unwrap();
+        let mut t = Trainer::new(config, stats.clone(), &[Style::Rumba], songs.clone(), 3).unwrap();
         let losses: Vec<Option<f32>> = (0..300).map(|_| t.step().dynamics).collect();
         assert_eq!(losses[0].is_some(), dynamics > 0.0);
-        let model = t.model();
-        let dance = dance2gltf::model::infer::dance(
-            &model.network,
-            &model.header,
-            &songs[0].input,
-            3,
-            &dance2gltf::model::device(),
-        );
-        dance2gltf::model::loss::joint_speed(&dance)
+        dance2gltf::model::loss::joint_speed(&dance(&t))
     };
     let (paper, dynamic) = (speed(0.0), speed(1.0));
     println!("real {real:.1} cm/s; paper's loss {paper:.1}, with dynamics {dynamic:.1}");
