@@ -74,7 +74,7 @@ pub struct ModelConfig {
     /// Number of stacked LSTM layers in the motion predictor (3 in the paper).
     pub layers: usize,
     /// Frames per training window; inference dances a song in windows of
-    /// this length overlapping by half.
+    /// this length overlapping by a quarter.
     pub window: usize,
     /// Standard deviation of the random initial LSTM state of the motion
     /// predictor, where a dance's seed enters.

@@ -236,7 +236,7 @@ mod tests {
         let jumps = (39.0 * change / (2.0 * spread)).round() as usize;
         let jumpy: Vec<f32> = (0..40)
             .map(|t| {
-                if (t * jumps / 40) % 2 == 0 {
+                if (t * jumps / 40).is_multiple_of(2) {
                     spread
                 } else {
                     -spread

@@ -6,6 +6,7 @@
 //! - [`song`]: a song's per-frame network input (acoustic features, temporal
 //!   indexes, style);
 //! - [`networks`]: the layers and the three variants sharing them;
+//!   `cell`, the LSTM cell update of inference in SIMD;
 //! - [`loss`]: the training loss of Eq. 9 and the validation metric of Eq. 10;
 //! - [`weights`]: the model file (configuration, statistics, weights) and the
 //!   pretrained models embedded in the binary;
@@ -13,6 +14,7 @@
 //! - [`eval`]: validation of a model on the dataset's validation songs;
 //! - `train` (cargo feature `train`): the training loop.
 
+mod cell;
 pub mod config;
 pub mod eval;
 pub mod infer;

@@ -4,7 +4,9 @@
 //! `[batch, dims]` tensor, so that backpropagation through time never slices
 //! a whole-window tensor (in burn's autodiff each such slice costs a
 //! full-size tensor in the backward pass). The LSTM fuses its four gates into
-//! one input and one recurrent matrix: two matrix products a step.
+//! one input and one recurrent matrix: two matrix products a step. In
+//! training the cell update is burn's operations, which autodiff records; at
+//! inference it is [`super::cell`]'s SIMD update on plain floats.
 //!
 //! - Plain LSTM: dense(A, T) → LSTM × `layers` → dense → motion.
 //! - LSTM-autoencoder: encoder dense(A, T) → LSTM → dense → `Z'`; masking
@@ -22,6 +24,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal, Uniform};
 
+use super::cell;
 use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS, MOTION_DIMS, ModelConfig};
 use super::song::{BEAT_ONSET, SongInput};
 
@@ -71,6 +74,22 @@ impl Steps {
     pub fn batch(&self) -> usize {
         self.control.first().map_or(0, |c| c.dims()[0])
     }
+}
+
+/// How a network runs: for training, in burn's operations, which autodiff
+/// records; for inference, with the LSTM cell update in SIMD outside burn
+/// (the decoder, which only training needs, is skipped).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pass {
+    Training,
+    Inference,
+}
+
+/// The values of a tensor, row-major.
+fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data()
+        .try_into_vec::<f32>()
+        .unwrap_or_else(|_| unreachable!("the networks compute in f32"))
 }
 
 /// A `[rows, cols]` tensor of row-major values.
@@ -146,19 +165,44 @@ impl LstmLayer {
         xs: Vec<Tensor<2>>,
         control: &[Tensor<2>],
         state: (Tensor<2>, Tensor<2>),
+        pass: Pass,
     ) -> Vec<Tensor<2>> {
         let (mut h, mut c) = state;
+        let [batch, hidden] = h.dims();
+        let device = h.device();
+        // At inference the cell state stays in plain floats between steps.
+        let mut cell = match pass {
+            Pass::Training => Vec::new(),
+            Pass::Inference => values(c.clone()),
+        };
         let mut out = Vec::with_capacity(xs.len());
         for (x, ctrl) in xs.into_iter().zip(control) {
-            let x = Tensor::cat(vec![x, ctrl.clone()], 1);
-            let gates = self.input.forward(x) + self.recurrent.forward(h);
-            let mut g = gates.chunk(4, 1).into_iter();
-            let (Some(i), Some(f), Some(cand), Some(o)) = (g.next(), g.next(), g.next(), g.next())
-            else {
-                unreachable!("chunk(4) of a 4H-wide tensor gives four parts")
+            let input = self.input.forward(Tensor::cat(vec![x, ctrl.clone()], 1));
+            let recurrent = self.recurrent.forward(h);
+            h = match pass {
+                Pass::Training => {
+                    let gates = input + recurrent;
+                    let mut g = gates.chunk(4, 1).into_iter();
+                    let (Some(i), Some(f), Some(cand), Some(o)) =
+                        (g.next(), g.next(), g.next(), g.next())
+                    else {
+                        unreachable!("chunk(4) of a 4H-wide tensor gives four parts")
+                    };
+                    c = sigmoid(f) * c + sigmoid(i) * cand.tanh();
+                    sigmoid(o) * c.clone().tanh()
+                }
+                Pass::Inference => {
+                    let mut next = vec![0.0; batch * hidden];
+                    cell::update(
+                        &values(input),
+                        &values(recurrent),
+                        &mut cell,
+                        &mut next,
+                        hidden,
+                    );
+                    tensor(next, [batch, hidden], &device)
+                }
             };
-            c = sigmoid(f) * c + sigmoid(i) * cand.tanh();
-            h = sigmoid(o) * c.clone().tanh();
             out.push(h.clone());
         }
         out
@@ -206,6 +250,7 @@ impl Stage {
         xs: Vec<Tensor<2>>,
         control: &[Tensor<2>],
         states: Vec<(Tensor<2>, Tensor<2>)>,
+        pass: Pass,
     ) -> Vec<Tensor<2>> {
         let mut hs: Vec<Tensor<2>> = xs
             .into_iter()
@@ -213,7 +258,7 @@ impl Stage {
             .map(|(x, c)| relu(self.dense_in.forward(Tensor::cat(vec![x, c.clone()], 1))))
             .collect();
         for (layer, state) in self.lstm.iter().zip(states) {
-            hs = layer.forward(hs, control, state);
+            hs = layer.forward(hs, control, state, pass);
         }
         hs.into_iter().map(|h| self.dense_out.forward(h)).collect()
     }
@@ -318,17 +363,17 @@ impl Network {
     /// Runs the network over a window. `rng` draws the predictor's random
     /// initial state (zero without it).
     pub fn forward(&self, steps: &Steps, rng: Option<&mut StdRng>) -> Output {
-        self.run(steps, rng, true)
+        self.run(steps, rng, Pass::Training)
     }
 
     /// The predicted motion alone, `[batch, window, MOTION_DIMS]`: what
-    /// [`Network::forward`] gives without running the decoder, for
-    /// inference.
+    /// [`Network::forward`] gives, computed for inference (no decoder, no
+    /// gradients recorded).
     pub fn motion(&self, steps: &Steps, rng: Option<&mut StdRng>) -> Tensor<3> {
-        self.run(steps, rng, false).motion
+        self.run(steps, rng, Pass::Inference).motion
     }
 
-    fn run(&self, steps: &Steps, rng: Option<&mut StdRng>, rebuild: bool) -> Output {
+    fn run(&self, steps: &Steps, rng: Option<&mut StdRng>, pass: Pass) -> Output {
         let batch = steps.batch();
         let device = steps
             .control
@@ -339,7 +384,7 @@ impl Network {
         let (code, acoustic) = match (&self.encoder, &self.decoder) {
             (Some(encoder), Some(decoder)) => {
                 let states = encoder.initial_states(batch, None, &device);
-                let z = encoder.forward(steps.acoustic.clone(), &steps.control, states);
+                let z = encoder.forward(steps.acoustic.clone(), &steps.control, states, pass);
                 let z: Vec<Tensor<2>> = if self.masked {
                     z.into_iter()
                         .zip(&steps.onset)
@@ -348,19 +393,97 @@ impl Network {
                 } else {
                     z
                 };
-                let rebuilt = rebuild.then(|| {
+                let rebuilt = (pass == Pass::Training).then(|| {
                     let states = decoder.initial_states(batch, None, &device);
-                    Tensor::stack(decoder.forward(z.clone(), &steps.control, states), 1)
+                    Tensor::stack(decoder.forward(z.clone(), &steps.control, states, pass), 1)
                 });
                 (z, rebuilt)
             }
             _ => (steps.acoustic.clone(), None),
         };
         let states = self.predictor.initial_states(batch, noise, &device);
-        let motion = self.predictor.forward(code, &steps.control, states);
+        let motion = self.predictor.forward(code, &steps.control, states, pass);
         Output {
             motion: Tensor::stack(motion, 1),
             acoustic,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand::rngs::StdRng;
+
+    use super::{Network, Steps, tensor, values};
+    use crate::model::config::{ACOUSTIC_DIMS, CONTROL_DIMS, ModelConfig, Variant};
+
+    /// A window of made-up input: `batch` rows, `len` steps, a beat onset
+    /// every fourth step.
+    fn steps(batch: usize, len: usize) -> Steps {
+        let device = crate::model::device();
+        let wave = |n: usize, t: usize, phase: f32| -> Vec<f32> {
+            (0..n)
+                .map(|k| ((k + t) as f32 * 0.37 + phase).sin())
+                .collect()
+        };
+        Steps {
+            acoustic: (0..len)
+                .map(|t| {
+                    tensor(
+                        wave(batch * ACOUSTIC_DIMS, t, 0.0),
+                        [batch, ACOUSTIC_DIMS],
+                        &device,
+                    )
+                })
+                .collect(),
+            control: (0..len)
+                .map(|t| {
+                    tensor(
+                        wave(batch * CONTROL_DIMS, t, 1.0),
+                        [batch, CONTROL_DIMS],
+                        &device,
+                    )
+                })
+                .collect(),
+            onset: (0..len)
+                .map(|t| tensor(vec![f32::from(t % 4 == 0); batch], [batch, 1], &device))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn inference_gives_the_motion_training_computes() {
+        for variant in Variant::ALL {
+            let mut config = ModelConfig::new(variant);
+            (config.hidden, config.code_hidden, config.layers) = (12, 10, 2);
+            let network = Network::new(
+                &config,
+                &mut StdRng::seed_from_u64(3),
+                &crate::model::device(),
+            );
+            let steps = steps(3, 9);
+            let trained = values(
+                network
+                    .forward(&steps, Some(&mut StdRng::seed_from_u64(5)))
+                    .motion,
+            );
+            let inferred = values(network.motion(&steps, Some(&mut StdRng::seed_from_u64(5))));
+            assert_eq!(trained.len(), 3 * 9 * crate::model::config::MOTION_DIMS);
+            let worst = trained
+                .iter()
+                .zip(&inferred)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(
+                worst < 1e-5,
+                "{}: the passes differ by {worst}",
+                variant.name()
+            );
+            assert!(
+                trained.iter().any(|v| v.abs() > 1e-3),
+                "a motion to compare"
+            );
         }
     }
 }
