@@ -64,10 +64,10 @@ mod tests {
     fn the_update_matches_the_scalar_formula_for_any_hidden_size() {
         for hidden in [1, 5, 8, 13, 64] {
             let batch = 3;
-            // Pre-activations from -60 to 60, past where exp overflows in f32
-            // for the sigmoid's e^−x.
+            // Pre-activations from -121 to 121: past ±88.7, where e^x
+            // overflows f32, as well as the small values of a trained net.
             let input: Vec<f32> = (0..batch * 4 * hidden)
-                .map(|k| ((k * 37 % 101) as f32 - 50.0) * 1.2)
+                .map(|k| ((k * 37 % 101) as f32 - 50.0) * 2.4)
                 .collect();
             let recurrent: Vec<f32> = (0..batch * 4 * hidden)
                 .map(|k| (k as f32 * 0.3).cos())

@@ -6,7 +6,7 @@
 //! - [`song`]: a song's per-frame network input (acoustic features, temporal
 //!   indexes, style);
 //! - [`networks`]: the layers and the three variants sharing them;
-//!   `cell`, the LSTM cell update of inference in SIMD;
+//! - `cell`: the LSTM cell update of inference, in SIMD;
 //! - [`loss`]: the training loss of Eq. 9 and the validation metric of Eq. 10;
 //! - [`weights`]: the model file (configuration, statistics, weights) and the
 //!   pretrained models embedded in the binary;
