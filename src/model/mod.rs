@@ -6,7 +6,9 @@
 //! - [`song`]: a song's per-frame network input (acoustic features, temporal
 //!   indexes, style);
 //! - [`networks`]: the layers and the three variants sharing them;
-//! - `cell`: the LSTM cell update of inference, in SIMD;
+//! - `cell`: the LSTM cell update and its gradients, in SIMD;
+//! - `cell_op`: those as burn operations with handwritten gradients, for
+//!   training;
 //! - [`loss`]: the training loss of Eq. 9 and the validation metric of Eq. 10;
 //! - [`weights`]: the model file (configuration, statistics, weights) and the
 //!   pretrained models embedded in the binary;
@@ -15,6 +17,7 @@
 //! - `train` (cargo feature `train`): the training loop.
 
 mod cell;
+mod cell_op;
 pub mod config;
 pub mod eval;
 pub mod infer;

@@ -5,8 +5,9 @@
 //! a whole-window tensor (in burn's autodiff each such slice costs a
 //! full-size tensor in the backward pass). The LSTM fuses its four gates into
 //! one input and one recurrent matrix: two matrix products a step. In
-//! training the cell update is burn's operations, which autodiff records; at
-//! inference it is [`super::cell`]'s SIMD update on plain floats.
+//! training the cell update is two burn operations with handwritten
+//! gradients (`super::cell_op`), which autodiff records; at inference it is
+//! [`super::cell`]'s SIMD update on plain floats.
 //!
 //! - Plain LSTM: dense(A, T) → LSTM × `layers` → dense → motion.
 //! - LSTM-autoencoder: encoder dense(A, T) → LSTM → dense → `Z'`; masking
@@ -19,14 +20,14 @@
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
-use burn::tensor::activation::{relu, sigmoid};
+use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal, Uniform};
 
-use super::cell;
 use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS, MOTION_DIMS, ModelConfig};
 use super::song::{BEAT_ONSET, SongInput};
+use super::{cell, cell_op};
 
 /// A window of network input, one tensor per time step.
 #[derive(Clone, Debug)]
@@ -182,14 +183,8 @@ impl LstmLayer {
             h = match pass {
                 Pass::Training => {
                     let gates = input + recurrent;
-                    let mut g = gates.chunk(4, 1).into_iter();
-                    let (Some(i), Some(f), Some(cand), Some(o)) =
-                        (g.next(), g.next(), g.next(), g.next())
-                    else {
-                        unreachable!("chunk(4) of a 4H-wide tensor gives four parts")
-                    };
-                    c = sigmoid(f) * c + sigmoid(i) * cand.tanh();
-                    sigmoid(o) * c.clone().tanh()
+                    c = cell_op::state(gates.clone(), c);
+                    cell_op::output(gates, c.clone())
                 }
                 Pass::Inference => {
                     let mut next = vec![0.0; batch * hidden];
