@@ -28,7 +28,7 @@ def read(path):
 
 def main():
     out, runs = sys.argv[1], sys.argv[2:]
-    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(15, 4))
+    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(15, 5))
     for run in runs:
         label, path = run.split("=", 1)
         steps, loss, pred, val = read(path)
@@ -39,16 +39,17 @@ def main():
     left.set_xlabel("training step")
     left.set_ylabel("loss (Eq. 9, + dynamics)")
     left.set_title("training loss")
-    left.legend()
     middle.set_xlabel("training step")
     middle.set_ylabel("motion loss (Eq. 8)")
     middle.set_title("motion loss")
-    middle.legend()
     right.set_xlabel("training step")
     right.set_ylabel("Eq. 10 per frame (cm)")
     right.set_title("validation")
-    right.legend()
-    fig.tight_layout()
+    # One legend for the three panels, below them, so that it hides no curve.
+    handles, labels = left.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)))
+    rows = (len(labels) + 3) // 4
+    fig.tight_layout(rect=(0, 0.07 * rows, 1, 1))
     fig.savefig(out, dpi=100)
 
 

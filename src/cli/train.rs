@@ -34,7 +34,8 @@ pub struct Args {
     /// Frames per training window.
     #[arg(long)]
     pub window: Option<usize>,
-    /// Units of the motion predictor's layers.
+    /// Units of the motion predictor's layers (default: 64, as in the
+    /// shipped model).
     #[arg(long)]
     pub hidden: Option<usize>,
     /// Weight of the dynamics term added to the paper's loss (0: the

@@ -60,7 +60,8 @@ impl Variant {
     }
 }
 
-/// The sizes of a model. The defaults are what the shipped models use.
+/// The sizes of a model. The defaults are the shipped model's, except
+/// `balance_styles`, which its training turned on (`--balance-styles`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModelConfig {
     /// Which of the three models.
@@ -97,7 +98,7 @@ impl ModelConfig {
     pub fn new(variant: Variant) -> ModelConfig {
         ModelConfig {
             variant,
-            hidden: 128,
+            hidden: 64,
             code_hidden: 64,
             code: 8,
             layers: 3,
