@@ -104,14 +104,6 @@ fn grads_on_host<B: Backend>(
     )
 }
 
-/// The values of a tensor, row-major.
-#[cfg(all(test, feature = "train"))]
-fn values_of(t: Tensor<2>) -> Vec<f32> {
-    t.into_data()
-        .try_into_vec::<f32>()
-        .unwrap_or_else(|_| unreachable!("f32 tensors"))
-}
-
 /// The values of a backend's float tensor, row-major.
 fn values<B: Backend>(t: FloatTensor<B>) -> Vec<f32> {
     burn::tensor::read_sync(B::float_into_data(t))
@@ -236,8 +228,14 @@ mod tests {
         Tensor::from_data(TensorData::new(values, shape), device)
     }
 
+    fn values_of(t: Tensor<2>) -> Vec<f32> {
+        t.into_data()
+            .try_into_vec::<f32>()
+            .unwrap_or_else(|_| unreachable!("f32 tensors"))
+    }
+
     fn close(a: Tensor<2>, b: Tensor<2>, what: &str) {
-        let (a, b) = (super::values_of(a), super::values_of(b));
+        let (a, b) = (values_of(a), values_of(b));
         assert_eq!(a.len(), b.len());
         for (k, (x, y)) in a.iter().zip(&b).enumerate() {
             assert!((x - y).abs() < 1e-5, "{what}[{k}]: {x} vs {y}");
