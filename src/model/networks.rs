@@ -77,9 +77,10 @@ impl Steps {
     }
 }
 
-/// How a network runs: for training, in burn's operations, which autodiff
-/// records; for inference, with the LSTM cell update in SIMD outside burn
-/// (the decoder, which only training needs, is skipped).
+/// How a network runs: for training, as burn operations (the LSTM cell's
+/// from [`cell_op`]), which autodiff records; for inference, with the LSTM
+/// cell update in SIMD on plain floats outside burn (the decoder, which only
+/// training needs, is skipped).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Pass {
     Training,
