@@ -15,6 +15,7 @@
 //! counted in eighths).
 
 use crate::features::Analysis;
+use crate::features::bars::HALVE_ABOVE;
 use crate::features::metre::{Metre, metre};
 use crate::motion::Style;
 
@@ -25,9 +26,6 @@ pub const RUMBA_BELOW: f64 = 110.0;
 /// Duple-metre songs from this tempo (BPM) up dance a tango (31-33 bars a
 /// minute in 4/4, against the cha-cha's 30-32).
 pub const TANGO_FROM: f64 = 128.0;
-
-/// Tempos above this (BPM) are taken to count half beats and are halved.
-pub const HALVE_ABOVE: f64 = 160.0;
 
 /// A style picked for a song, and why.
 #[derive(Debug, Clone, PartialEq)]

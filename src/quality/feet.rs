@@ -64,22 +64,39 @@ pub struct Skating {
     pub skating_ratio: f64,
 }
 
+/// The lower point (heel or toe) of each foot, left then right, in a frame.
+fn lower_points(pose: &Pose) -> [usize; 2] {
+    FEET.map(|[heel, toe]| {
+        if pose[toe][1] < pose[heel][1] {
+            toe
+        } else {
+            heel
+        }
+    })
+}
+
+/// Per frame, whether the left and the right foot are planted: the foot's
+/// [`lower_points`] within [`PLANTED_CM`] of the motion's [`floor`].
+pub fn planted(poses: &[Pose]) -> Vec<[bool; 2]> {
+    let floor = floor(poses);
+    poses
+        .iter()
+        .map(|p| lower_points(p).map(|j| f64::from(p[j][1]) - floor <= PLANTED_CM))
+        .collect()
+}
+
 /// The skating of a motion's feet (frames from the second on, as speeds
 /// need the frame before).
 pub fn skating(poses: &[Pose]) -> Skating {
-    let floor = floor(poses);
-    let (mut planted, mut skating, mut total) = (0usize, 0usize, 0usize);
-    for w in poses.windows(2) {
-        for foot in FEET {
+    let planted = planted(poses);
+    let (mut planted_frames, mut skating, mut total) = (0usize, 0usize, 0usize);
+    for (t, w) in poses.windows(2).enumerate() {
+        for (foot, lower) in lower_points(&w[1]).into_iter().enumerate() {
             total += 1;
-            let lower = *foot
-                .iter()
-                .min_by(|&&a, &&b| w[1][a][1].total_cmp(&w[1][b][1]))
-                .unwrap_or(&foot[0]);
-            if f64::from(w[1][lower][1]) - floor > PLANTED_CM {
+            if !planted[t + 1][foot] {
                 continue;
             }
-            planted += 1;
+            planted_frames += 1;
             let (a, b) = (w[0][lower], w[1][lower]);
             let speed = f64::from((b[0] - a[0]).hypot(b[2] - a[2])) * FPS;
             if speed > SKATE_CM_S {
@@ -91,12 +108,12 @@ pub fn skating(poses: &[Pose]) -> Skating {
         planted_share: if total == 0 {
             0.0
         } else {
-            planted as f64 / total as f64
+            planted_frames as f64 / total as f64
         },
-        skating_ratio: if planted == 0 {
+        skating_ratio: if planted_frames == 0 {
             0.0
         } else {
-            skating as f64 / planted as f64
+            skating as f64 / planted_frames as f64
         },
     }
 }

@@ -10,6 +10,7 @@
 //! - [`geometric`]: the AIST++ geometric (relational) features;
 //! - [`feet`]: EDGE's physical foot contact score and foot skating;
 //! - [`body`]: bone-length variation and jerk;
+//! - [`timing`]: bar lock, the dance's events in the music's bars;
 //! - [`evaluate`]: the whole evaluation of a model on the validation split
 //!   (with the paper's Eq. 10 from [`crate::model::eval`] and its matching
 //!   experiment);
@@ -23,6 +24,7 @@ pub mod fid;
 pub mod geometric;
 pub mod markdown;
 pub mod plot;
+pub mod timing;
 
 pub use evaluate::{Evaluation, evaluate};
 
