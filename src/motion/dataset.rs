@@ -18,7 +18,10 @@ pub const DEFAULT_DATA_DIR: &str = "../shared/dataset";
 pub const FPS: f64 = 25.0;
 
 /// The four dance styles of the dataset.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum Style {
     /// Waltz, sequences `DANCE_W_*`.
     Waltz,

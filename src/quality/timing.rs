@@ -40,7 +40,7 @@ pub const LOW_WINDOW_SECONDS: f64 = 4.0;
 pub const LOW_SHARE: f64 = 0.3;
 
 /// The mean direction and concentration of phases on a circle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Circular {
     /// The mean phase, 0 to 1 (0 without phases).
     pub mean: f64,
