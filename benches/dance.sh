@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Times `dance2gltf SONG` (decode to .glb) against librosa computing the
-# features alone, each as a fresh process, in one run; then a 15-minute and a
-# 60-minute song for the time per minute of music and the peak memory.
+# Times `dance2gltf SONG` (decode to .glb, the default engine, choreo)
+# against librosa computing the features alone, each as a fresh process, in
+# one run, with `--engine model` beside it for what the choreography stage
+# costs; then a 15-minute and a 60-minute song for the time per minute of
+# music and the peak memory.
 #
 #   bash benches/dance.sh [SONG.mp3]
 #
@@ -33,8 +35,10 @@ row() {
 
 echo "song: $song"
 ours=$(best_of "$bin" "$song" -o "$work/song.glb" --force --quiet)
+model=$(best_of "$bin" "$song" -o "$work/model.glb" --force --quiet --engine model)
 theirs=$(best_of "$python" benches/librosa_features.py "$song")
 row "dance2gltf SONG (decode to .glb):" "$ours"
+row "  the same, --engine model:" "$model"
 row "librosa (features only):" "$theirs"
 awk -v a="${theirs%% *}" -v b="${ours%% *}" 'BEGIN{printf "speed-up: %.1fx\n", a/b}'
 

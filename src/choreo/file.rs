@@ -92,8 +92,7 @@ impl Library {
                 })
                 .collect(),
         };
-        let json =
-            serde_json::to_vec(&header).map_err(|e| LibraryError::Format(e.to_string()))?;
+        let json = serde_json::to_vec(&header).map_err(|e| LibraryError::Format(e.to_string()))?;
         let mut body = Vec::new();
         for unit in &self.units {
             encode_unit(unit, self.code_dims, &mut body)?;
@@ -293,7 +292,11 @@ mod tests {
                 .map(|t| {
                     std::array::from_fn(|d| {
                         let x = t as f32 * 0.12 + d as f32 * 0.7 + phase;
-                        if d < POSE_DIMS { 40.0 * x.sin() } else { 0.3 * x.cos() }
+                        if d < POSE_DIMS {
+                            40.0 * x.sin()
+                        } else {
+                            0.3 * x.cos()
+                        }
                     })
                 })
                 .collect(),
@@ -315,6 +318,7 @@ mod tests {
                     r: 0.6,
                     n: 30,
                 },
+                downbeat_shift: 1,
                 kept: true,
             }],
             units: vec![unit(0, 0.0), unit(1, 1.0)],
@@ -334,10 +338,18 @@ mod tests {
             assert_eq!(a.feet, b.feet);
             for (fa, fb) in a.frames.iter().zip(&b.frames) {
                 for c in 0..DIMS {
-                    assert!((fa[c] - fb[c]).abs() <= 0.5 * quantum(c) + 1e-4, "channel {c}");
+                    assert!(
+                        (fa[c] - fb[c]).abs() <= 0.5 * quantum(c) + 1e-4,
+                        "channel {c}"
+                    );
                 }
             }
-            for (x, y) in a.music.iter().chain(&a.code).zip(b.music.iter().chain(&b.code)) {
+            for (x, y) in a
+                .music
+                .iter()
+                .chain(&a.code)
+                .zip(b.music.iter().chain(&b.code))
+            {
                 assert!((x - y).abs() <= 2e-3 * x.abs().max(1.0));
             }
         }
@@ -351,7 +363,11 @@ mod tests {
         assert!(err(&bytes[..10]).contains("ends"));
         assert!(err(&bytes[..bytes.len() - 40]).contains("body"));
         let mut wrong = bytes.clone();
-        let at = 12 + wrong[12..].windows(11).position(|w| w == b"\"version\":1").unwrap();
+        let at = 12
+            + wrong[12..]
+                .windows(11)
+                .position(|w| w == b"\"version\":1")
+                .unwrap();
         wrong[at + 10] = b'7';
         assert!(err(&wrong).contains("format version 7"));
     }

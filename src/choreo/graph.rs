@@ -46,7 +46,6 @@ pub const KEEP_SHARE: f64 = 0.9;
 /// is.
 pub const MIN_CHOICES: usize = 4;
 
-
 /// The cost of `entry` following `exit`, in cm per joint: the root mean
 /// square over the 21 joints (and the centre's height) of the position
 /// difference between `exit`'s last frame and `entry`'s first, plus

@@ -132,6 +132,20 @@ impl Library {
         Ok(CACHE.get_or_init(|| library))
     }
 
+    /// Checks that the library's units carry the code of `model` (the one
+    /// dancing), as the music term compares them with that model's code of
+    /// the song.
+    pub fn check_model(&self, model: &ModelFile) -> Result<(), LibraryError> {
+        let fingerprint = model.header.fingerprint();
+        if fingerprint != self.model || model.header.config.code != self.code_dims {
+            return Err(LibraryError::Model {
+                library: self.model,
+                model: fingerprint,
+            });
+        }
+        Ok(())
+    }
+
     /// The units of a style (indexes into [`Library::units`]).
     pub fn of_style(&self, style: Style) -> Vec<usize> {
         (0..self.units.len())

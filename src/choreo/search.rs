@@ -64,8 +64,10 @@ pub const OVER_STRETCH: f64 = 10.0;
 /// unit's own in the feet term: about two steps' worth.
 pub const FEET_PRIOR: f64 = 10.0;
 
-/// Slots within which using a unit again costs `reuse`.
-pub const REUSE_SLOTS: usize = 8;
+/// Slots within which using a unit again costs `reuse`: 16 bars, half a
+/// minute of a waltz, so that a long song goes round its style's units
+/// rather than back to its favourites (the tango has only about 50).
+pub const REUSE_SLOTS: usize = 16;
 
 /// Bars of one source dance in a row that cost nothing extra.
 pub const RUN_FREE: usize = 2;
@@ -211,11 +213,13 @@ pub fn terms(
             let unit = &library.units[u];
             model.push(pose_distance(&unit_poses[g], &guide_poses));
             acoustic.push(rms(&unit.music, &slot_acoustic));
-            code.push(if music.code_dims == library.code_dims && !music.code.is_empty() {
-                rms(&unit.code, &slot_code)
-            } else {
-                0.0
-            });
+            code.push(
+                if music.code_dims == library.code_dims && !music.code.is_empty() {
+                    rms(&unit.code, &slot_code)
+                } else {
+                    0.0
+                },
+            );
             let s = stretch(&anchors[g], slot);
             let over = if s > MAX_STRETCH { OVER_STRETCH } else { 0.0 };
             stretch_term.push(s.ln() / MAX_STRETCH.ln() + over);
@@ -260,7 +264,11 @@ fn feet_term(library: &Library, graph: &Graph) -> Vec<f64> {
     let (planted, sliding) = counts
         .iter()
         .fold((0.0, 0.0), |a, c| (a.0 + c.0, a.1 + c.1));
-    let pooled = if planted > 0.0 { sliding / planted } else { 0.0 };
+    let pooled = if planted > 0.0 {
+        sliding / planted
+    } else {
+        0.0
+    };
     counts
         .iter()
         .map(|&(p, s)| (s + FEET_PRIOR * pooled) / (p + FEET_PRIOR))

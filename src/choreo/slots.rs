@@ -70,7 +70,7 @@ pub fn dance_grid(bars: &Bars, unit_beat: f64, beats_per_bar: usize) -> DanceGri
             _ => Time::Double(2),
         };
     }
-    while ratio < 1.0 / SQRT_2 && beats.len() >= 2 * per_bar + 1 {
+    while ratio < 1.0 / SQRT_2 && beats.len() > 2 * per_bar {
         beats = beats.iter().copied().step_by(2).collect();
         ratio *= 2.0;
         time = match time {
@@ -83,7 +83,7 @@ pub fn dance_grid(bars: &Bars, unit_beat: f64, beats_per_bar: usize) -> DanceGri
         [.., a, b] => b - a,
         _ => unit_beat,
     };
-    while (beats.len() - 1) % per_bar != 0 {
+    while !(beats.len() - 1).is_multiple_of(per_bar) {
         let last = *beats.last().unwrap_or(&0.0);
         beats.push(last + gap);
     }

@@ -5,9 +5,9 @@ use crate::model::config::ACOUSTIC_DIMS;
 use crate::motion::Style;
 use crate::motion::root::Start;
 use crate::motion::target::world_joints;
+use crate::motion::target::{DIMS, POSE_DIMS, Target};
 use crate::quality::beats::kinematic_beats;
 use crate::quality::feet::sliding;
-use crate::motion::target::{DIMS, POSE_DIMS, Target};
 
 /// Whether each foot (left, right) is planted in a frame: its lower point,
 /// heel or toe, near the floor ([`crate::quality::feet::planted`]).

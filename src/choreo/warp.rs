@@ -28,10 +28,7 @@ pub fn unit_time(unit_beats: &[f32], slot_beats: &[f64], t: f64) -> (f64, f64) {
     if n < 2 {
         return (t - slot_beats.first().copied().unwrap_or(0.0), 1.0);
     }
-    let k = slot_beats[..n]
-        .partition_point(|&s| s <= t)
-        .clamp(1, n - 1)
-        - 1;
+    let k = slot_beats[..n].partition_point(|&s| s <= t).clamp(1, n - 1) - 1;
     let (s0, s1) = (slot_beats[k], slot_beats[k + 1]);
     let (b0, b1) = (f64::from(unit_beats[k]), f64::from(unit_beats[k + 1]));
     let rate = (b1 - b0) / (s1 - s0).max(1e-9);
@@ -269,12 +266,17 @@ mod tests {
         // At the join the output goes on from 19 by a frame's step, not
         // jumping to the second unit's 50.
         assert!((out[20][0] - 20.0).abs() < 1e-4, "{}", out[20][0]);
-        // The 30 cm offset needs a blend longer than the 20 frames left, so
-        // it is still dying out at the end, and it never adds more than the
-        // blend's limit to the units' own step of 1.
-        assert!(out[40][0] > 50.0 && out[40][0] < 70.0, "{}", out[40][0]);
+        // The 30 cm offset (52 cm over the joints) needs a blend of 13 beats
+        // of 10 frames; it falls by a thirteenth a beat and rests on each
+        // beat, so 11/13 of it are left at frame 40. It never adds more than
+        // the blend's limit to the units' own step of 1.
+        let left = 70.0 - 30.0 * 11.0 / 13.0;
+        assert!((out[40][0] - left).abs() < 1e-3, "{}", out[40][0]);
         let limit = 1.0 + super::super::blend::ADDED_SPEED_CM as f32;
         let steps: Vec<f32> = out.windows(2).map(|w| w[1][0] - w[0][0]).collect();
-        assert!(steps.iter().all(|&s| s > 0.0 && s <= limit + 1e-3), "{steps:?}");
+        assert!(
+            steps.iter().all(|&s| s > 0.0 && s <= limit + 1e-3),
+            "{steps:?}"
+        );
     }
 }

@@ -3,20 +3,27 @@
 //!
 //! [`dance_song`] decodes and analyses a song ([`crate::features`]), picks
 //! a style ([`style`]), lets the embedded model dance it
-//! ([`crate::model::Dancer`]), places the dance in the room
+//! ([`crate::model::Dancer`]), with the [`Engine::Choreo`] engine composes
+//! the dance from captured bars guided by the model's
+//! ([`crate::choreo`]), places the dance in the room
 //! ([`crate::motion::target`]) and retargets it onto a fitted armature
 //! ([`crate::retarget`]), sampled at the chosen frame rate. The result, a
 //! [`Dance`], renders to glTF or BVH with [`Dance::render`].
 
+pub mod engine;
 pub mod style;
+
+pub use engine::Engine;
 
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
 use crate::audio::{self, Audio, SAMPLE_RATE};
+use crate::choreo::{self, Library, LibraryError, Settings, Song};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
+use crate::model::song::SongInput;
 use crate::model::{Dancer, ModelError};
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
@@ -38,10 +45,13 @@ pub struct Options {
     pub start: f64,
     /// How many seconds to dance, or `None` for the rest of the song.
     pub duration: Option<f64>,
+    /// Which engine makes the dance.
+    pub engine: Engine,
 }
 
 impl Default for Options {
-    /// Style from the music, seed 0, 25 fps, the whole song.
+    /// Style from the music, seed 0, 25 fps, the whole song, the default
+    /// engine.
     fn default() -> Self {
         Options {
             style: None,
@@ -49,6 +59,7 @@ impl Default for Options {
             fps: 25,
             start: 0.0,
             duration: None,
+            engine: Engine::default(),
         }
     }
 }
@@ -60,19 +71,27 @@ pub enum Stage {
     Listen,
     /// The model dancing the song.
     Synthesise,
+    /// Composing the dance from captured bars ([`Engine::Choreo`] only).
+    Choreograph,
     /// Fitting the armature and solving its rotations.
     Retarget,
 }
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Stage; 3] = [Stage::Listen, Stage::Synthesise, Stage::Retarget];
+    pub const ALL: [Stage; 4] = [
+        Stage::Listen,
+        Stage::Synthesise,
+        Stage::Choreograph,
+        Stage::Retarget,
+    ];
 
     /// What the stage does, for a progress display.
     pub fn label(self) -> &'static str {
         match self {
             Stage::Listen => "decoding and analysing the music",
             Stage::Synthesise => "dancing",
+            Stage::Choreograph => "composing the dance from captured bars",
             Stage::Retarget => "retargeting onto the armature",
         }
     }
@@ -93,6 +112,9 @@ pub enum DanceError {
     /// The model could not be loaded.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The unit library could not be read or used.
+    #[error(transparent)]
+    Library(#[from] LibraryError),
     /// The dance could not be retargeted.
     #[error(transparent)]
     Retarget(#[from] RetargetError),
@@ -115,6 +137,8 @@ pub struct Dance {
     pub style_reason: String,
     /// The seed the dance was made with.
     pub seed: u64,
+    /// The engine that made it.
+    pub engine: Engine,
     /// The dancer's skeleton, fitted to the dance.
     pub armature: Armature,
     /// The animation at the chosen frame rate.
@@ -169,7 +193,32 @@ pub fn dance_song(
     };
     progress(Stage::Synthesise);
     let dancer = Dancer::embedded(choice.style)?;
-    let targets = dancer.dance(&analysis, options.seed);
+    let guide = dancer.dance(&analysis, options.seed);
+    let targets = match options.engine {
+        Engine::Model => guide,
+        Engine::Choreo => {
+            progress(Stage::Choreograph);
+            let library = Library::embedded()?;
+            library.check_model(dancer.model())?;
+            let code = dancer.code(&analysis).unwrap_or_default();
+            let bars = choreo::song_bars(&analysis, choice.style);
+            let input = SongInput::new(&analysis, choice.style);
+            let song = Song {
+                bars: &bars,
+                input: &input,
+                guide: &guide,
+                code: &code,
+            };
+            choreo::choreograph(
+                library,
+                choice.style,
+                &song,
+                options.seed,
+                &Settings::default(),
+            )?
+            .targets
+        }
+    };
     progress(Stage::Retarget);
     let frames: Vec<[[f32; 3]; POINT_COUNT]> = world_joints(&targets, Default::default())
         .into_iter()
@@ -198,6 +247,7 @@ pub fn dance_song(
         style: choice.style,
         style_reason: choice.reason,
         seed: options.seed,
+        engine: options.engine,
         armature,
         clip,
         meta,

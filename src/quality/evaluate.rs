@@ -325,6 +325,8 @@ struct Prepared {
     beats: Vec<usize>,
     bars: Bars,
     code: Vec<f32>,
+    /// The fingerprint of the model the code is of.
+    model: u32,
     real: Vec<Pose>,
 }
 
@@ -348,6 +350,7 @@ impl Prepared {
             style: seq.style,
             bars: choreo::song_bars(&analysis, seq.style),
             code: code(&model.network, &model.header, &input, &device()).unwrap_or_default(),
+            model: model.header.fingerprint(),
             input,
             start,
             targets,
@@ -359,20 +362,18 @@ impl Prepared {
 
     /// A method's dance of this song over the real dance's frames: target
     /// frames, world joints and, for a choreography, its runs.
-    fn generate(
-        &self,
-        method: &Method<'_>,
-        guide: &[Target],
-        seed: u64,
-    ) -> anyhow::Result<(Vec<Target>, Vec<Pose>, Vec<usize>)> {
+    fn generate(&self, method: &Method<'_>, guide: &[Target], seed: u64) -> anyhow::Result<Danced> {
         let (all, runs) = match &method.choreo {
             None => (guide.to_vec(), Vec::new()),
             Some((library, settings)) => {
+                // The music term compares the model's code only when the
+                // library's units carry the same model's.
+                let same_model = library.model == self.model;
                 let song = Song {
                     bars: &self.bars,
                     input: &self.input,
                     guide,
-                    code: &self.code,
+                    code: if same_model { &self.code } else { &[] },
                 };
                 let c = choreo::choreograph(library, self.style, &song, seed, settings)
                     .with_context(|| format!("choreographing {}", self.name))?;
@@ -386,6 +387,10 @@ impl Prepared {
         Ok((targets, poses, runs))
     }
 }
+
+/// A method's dance of a song: target frames, world joints and, for a
+/// choreography, its runs.
+type Danced = (Vec<Target>, Vec<Pose>, Vec<usize>);
 
 /// Kinematic beats per minute of a dance.
 fn beat_rate(poses: &[Pose]) -> f64 {
@@ -438,7 +443,9 @@ pub fn evaluate(
     // matching experiment, every other song of their styles.
     let mut order: Vec<&Sequence> = validation.clone();
     for seq in &sequences {
-        if validation.iter().any(|v| v.style == seq.style) && !order.iter().any(|o| o.name == seq.name) {
+        if validation.iter().any(|v| v.style == seq.style)
+            && !order.iter().any(|o| o.name == seq.name)
+        {
             order.push(seq);
         }
     }
@@ -454,7 +461,7 @@ pub fn evaluate(
         prepared.insert(seq.name.clone(), p);
     }
     // Each method's dance of each song.
-    let mut danced: Vec<HashMap<String, (Vec<Target>, Vec<Pose>, Vec<usize>)>> = Vec::new();
+    let mut danced: Vec<HashMap<String, Danced>> = Vec::new();
     for method in methods {
         progress(&format!("dancing: {}", method.name));
         let mut own = HashMap::new();
@@ -503,7 +510,12 @@ pub fn evaluate(
                 matching_wins: 0,
             });
         }
-        add_profile(&mut profiles[methods.len()], &p.real, &p.beats, validation.len());
+        add_profile(
+            &mut profiles[methods.len()],
+            &p.real,
+            &p.beats,
+            validation.len(),
+        );
         curves.push(Curve {
             name: seq.name.clone(),
             real: gaussian_smooth(&mean_joint_speed(&p.real), SMOOTH_FRAMES),
@@ -680,7 +692,7 @@ fn matching(
     validation: &[&Sequence],
     order: &[&Sequence],
     prepared: &HashMap<String, Prepared>,
-    danced: &[HashMap<String, (Vec<Target>, Vec<Pose>, Vec<usize>)>],
+    danced: &[HashMap<String, Danced>],
     rows: &mut [SongQuality],
 ) -> MatchingTotals {
     let sets = danced.len() + 1;

@@ -34,11 +34,16 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 /// and what is better.
 type Row = (String, Vec<String>, String);
 
+/// A per-dance measure of the summary: its name, how to read it off, its
+/// digits and what is better.
+type Measure = (&'static str, fn(&MotionQuality) -> f64, usize, &'static str);
+
 /// The summary rows, each with a value per method and then the real dances.
 fn summary_rows(eval: &Evaluation) -> Vec<Row> {
     let sets: Vec<&Summary> = eval.methods.iter().chain([&eval.real]).collect();
     let mut rows: Vec<Row> = Vec::new();
-    let each = |f: &dyn Fn(&Summary) -> String| -> Vec<String> { sets.iter().map(|s| f(s)).collect() };
+    let each =
+        |f: &dyn Fn(&Summary) -> String| -> Vec<String> { sets.iter().map(|s| f(s)).collect() };
     rows.push((
         "Eq. 10 per frame (cm)".into(),
         sets.iter()
@@ -55,8 +60,13 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
             eval.mean_pose_cm, eval.out_of_step_cm
         ),
     ));
-    let quality: [(&str, fn(&MotionQuality) -> f64, usize, &str); 12] = [
-        ("joint speed (cm/s)", |q| q.joint_speed_cm_s, 1, "closer to real"),
+    let quality: [Measure; 12] = [
+        (
+            "joint speed (cm/s)",
+            |q| q.joint_speed_cm_s,
+            1,
+            "closer to real",
+        ),
         (
             "kinematic beats per minute",
             |q| q.kinematic_beats_per_min,
@@ -88,10 +98,20 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
             "higher; about 1/√(events) at random",
         ),
         ("PFC × 10⁴", |q| q.pfc, 3, "lower"),
-        ("planted foot-frames", |q| q.planted_share, 3, "closer to real"),
+        (
+            "planted foot-frames",
+            |q| q.planted_share,
+            3,
+            "closer to real",
+        ),
         ("foot-skating ratio", |q| q.skating_ratio, 3, "lower"),
         ("bone length std (cm)", |q| q.bone_std_cm, 2, "lower"),
-        ("bone length variation (%)", |q| q.bone_cv_percent, 2, "lower"),
+        (
+            "bone length variation (%)",
+            |q| q.bone_cv_percent,
+            2,
+            "lower",
+        ),
         ("jerk (m/s³)", |q| q.jerk_m_s3, 1, "closer to real"),
     ];
     for (name, f, digits, better) in quality {
@@ -106,7 +126,11 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
         let n = waltz.len() as f64;
         let mut values: Vec<String> = (0..eval.methods.len())
             .map(|k| {
-                let mean = waltz.iter().map(|s| s.methods[k].quality.bar_lock).sum::<f64>() / n;
+                let mean = waltz
+                    .iter()
+                    .map(|s| s.methods[k].quality.bar_lock)
+                    .sum::<f64>()
+                    / n;
                 format!("{mean:.3}")
             })
             .collect();
@@ -114,11 +138,7 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
             "{:.3}",
             waltz.iter().map(|s| s.real.bar_lock).sum::<f64>() / n
         ));
-        rows.push((
-            "bar lock R, waltz songs".into(),
-            values,
-            "higher".into(),
-        ));
+        rows.push(("bar lock R, waltz songs".into(), values, "higher".into()));
     }
     rows.push((
         "FID_k (to the training dances)".into(),

@@ -210,7 +210,11 @@ mod tests {
     #[test]
     fn figures_are_png_files_with_text_drawn() {
         let songs = vec!["A".to_string(), "B".to_string()];
-        let bars = [("real", &[1.0, 2.0][..]), ("m", &[0.5, 0.0][..]), ("n", &[0.2, 3.0][..])];
+        let bars = [
+            ("real", &[1.0, 2.0][..]),
+            ("m", &[0.5, 0.0][..]),
+            ("n", &[0.2, 3.0][..]),
+        ];
         let bytes = song_bars("t.png", "test", &songs, &bars).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
         let speed: Vec<f64> = (0..100).map(|t| (t as f64 / 5.0).sin().abs()).collect();

@@ -55,6 +55,18 @@ def test_options(d2g, song, dance):
     assert abs(fast.frames - 4.0 * 30) <= 3
 
 
+def test_engines(d2g, song, dance):
+    # The default is the choreography; the model's own dance differs from it.
+    assert dance.engine == "choreo"
+    model = d2g.synthesize(str(song), seed=0, engine="model")
+    assert model.engine == "model" and model.frames == dance.frames
+    assert not np.allclose(model.joints, dance.joints)
+    assert "choreo" in repr(dance)
+    # Another seed gives another choreography.
+    other = d2g.synthesize(str(song), seed=5)
+    assert np.abs(other.joints - dance.joints).mean() > 0.05
+
+
 def test_progress_and_the_gil_is_released(d2g, song):
     stages = []
     ticks = 0
@@ -67,7 +79,7 @@ def test_progress_and_the_gil_is_released(d2g, song):
         ticks += 1
         time.sleep(0.005)
     took = time.perf_counter() - started
-    assert [s[0] for s in stages] == [0, 1, 2] and all(s[1] == 3 for s in stages)
+    assert [s[0] for s in stages] == [0, 1, 2, 3] and all(s[1] == 4 for s in stages)
     assert [s[2] for s in stages] == list(d2g.STAGES)
     # With the GIL held this thread could not tick while Rust works.
     assert ticks > 0.25 * took / 0.005, (ticks, took)
@@ -100,6 +112,7 @@ def test_errors_are_ordinary_exceptions(d2g, song, dance, tmp_path):
         (ValueError, lambda: d2g.synthesize(str(song), style="disco")),
         (ValueError, lambda: d2g.synthesize(str(song), fps=23)),
         (ValueError, lambda: d2g.synthesize(str(song), seed=-1)),
+        (ValueError, lambda: d2g.synthesize(str(song), engine="disco")),
         (ValueError, lambda: d2g.synthesize(str(song), start=100.0)),
         (ValueError, lambda: d2g.synthesize(str(song), duration=-1.0)),
         (ValueError, lambda: dance.save_gltf(str(tmp_path / "dance.txt"))),
