@@ -8,15 +8,14 @@ mod common;
 use assert_cmd::Command;
 use dance2gltf::audio::synth::Tune;
 use dance2gltf::choreo::graph::Graph;
-use dance2gltf::choreo::{self, Library, Settings, Song};
+use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
 use dance2gltf::features::bars::bars;
 use dance2gltf::model::Dancer;
-use dance2gltf::model::song::SongInput;
 use dance2gltf::motion::split::VALIDATION;
 use dance2gltf::motion::target::world_joints;
 use dance2gltf::motion::{MotionFeatures, Style, load_all, spur};
-use dance2gltf::quality::timing::{Circular, beats_per_bar, events, phase};
+use dance2gltf::quality::timing::{Circular, events, phase};
 
 #[test]
 fn the_bars_found_in_the_music_agree_with_the_waltzers() {
@@ -32,7 +31,7 @@ fn the_bars_found_in_the_music_agree_with_the_waltzers() {
         .collect();
     for seq in &waltzes {
         let (_, analysis) = analyze_file(&seq.audio).unwrap();
-        let grid = bars(&analysis, beats_per_bar(Style::Waltz));
+        let grid = bars(&analysis, Style::Waltz.beats_per_bar());
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
         let poses = world_joints(&features.targets(), features.start);
         let offset = seq.start_position as f64;
@@ -131,17 +130,7 @@ fn the_tango_has_one_capture_and_repeats_itself_in_a_long_song() {
     common::write_tune(&path, &tune, 1);
     let (_, analysis) = analyze_file(&path).unwrap();
     let dancer = Dancer::embedded(Style::Tango).unwrap();
-    let guide = dancer.dance(&analysis, 0);
-    let code = dancer.code(&analysis).unwrap_or_default();
-    let bars = choreo::song_bars(&analysis, Style::Tango);
-    let input = SongInput::new(&analysis, Style::Tango);
-    let song = Song {
-        bars: &bars,
-        input: &input,
-        guide: &guide,
-        code: &code,
-    };
-    let c = choreo::choreograph(library, Style::Tango, &song, 0, &Settings::default()).unwrap();
+    let c = choreo::for_song(library, &dancer, &analysis, 0, &Settings::default()).unwrap();
     let mut uses = std::collections::BTreeMap::new();
     for p in &c.placed {
         *uses.entry(p.unit).or_insert(0usize) += 1;

@@ -12,12 +12,11 @@ use assert_cmd::Command;
 use dance2gltf::audio::SAMPLE_RATE;
 use dance2gltf::audio::synth::{Tune, write_wav};
 use dance2gltf::choreo::slots::Time;
-use dance2gltf::choreo::{self, Library, Settings, Song};
+use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
 use dance2gltf::features::bars::Downbeat;
 use dance2gltf::model::Dancer;
 use dance2gltf::model::loss::metric_per_frame;
-use dance2gltf::model::song::SongInput;
 use dance2gltf::motion::Style;
 
 /// A click track: a short tone burst on every beat, the first of each bar
@@ -54,23 +53,13 @@ struct Danced {
 fn dance(path: &Path, style: Style, seed: u64) -> Danced {
     let (_, analysis) = analyze_file(path).expect("analysis");
     let dancer = Dancer::embedded(style).expect("model");
-    let guide = dancer.dance(&analysis, seed);
-    let code = dancer.code(&analysis).unwrap_or_default();
-    let bars = choreo::song_bars(&analysis, style);
-    let input = SongInput::new(&analysis, style);
-    let song = Song {
-        bars: &bars,
-        input: &input,
-        guide: &guide,
-        code: &code,
-    };
     let library = Library::embedded().expect("library");
     let choreography =
-        choreo::choreograph(library, style, &song, seed, &Settings::default()).expect("dance");
+        choreo::for_song(library, &dancer, &analysis, seed, &Settings::default()).expect("dance");
     Danced {
         frames: analysis.frames(),
         choreography,
-        downbeat: bars.downbeat,
+        downbeat: choreo::song_bars(&analysis, style).downbeat,
     }
 }
 

@@ -248,3 +248,99 @@ impl Graph {
         self.units.is_empty()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::choreo::library::Source;
+    use crate::motion::target::DIMS;
+    use crate::quality::timing::Circular;
+
+    /// A unit of source `source`, bar `bar`, standing still at `from` and
+    /// gliding to `to` (every channel), the left foot planted.
+    pub(crate) fn glide(source: usize, bar: usize, from: f32, to: f32) -> Unit {
+        let n = 18;
+        Unit {
+            style: Style::Waltz,
+            source,
+            bar,
+            frames: (0..n)
+                .map(|t| [from + (to - from) * t as f32 / (n - 1) as f32; DIMS])
+                .collect(),
+            beats: vec![0.0, 6.0, 12.0, 17.0],
+            feet: vec![[true, false]; n],
+            music: vec![0.0; 3 * 16],
+            code: Vec::new(),
+        }
+    }
+
+    pub(crate) fn library(units: Vec<Unit>) -> Library {
+        let sources = (0..=units.iter().map(|u| u.source).max().unwrap_or(0))
+            .map(|i| Source {
+                name: format!("DANCE_W_{i}"),
+                style: Style::Waltz,
+                tempo: 88.0,
+                beat_frames: 6.0,
+                lock: Circular::default(),
+                downbeat_shift: 0,
+                kept: true,
+            })
+            .collect();
+        Library {
+            model: 0,
+            code_dims: 0,
+            sources,
+            units,
+        }
+    }
+
+    #[test]
+    fn units_that_meet_are_joined_and_dead_ends_are_pruned() {
+        // 0 -> 1 captured, 1 -> 2 and 2 -> 0 by pose (all near 0); unit 3,
+        // far off at 50, can only follow itself.
+        let lib = library(vec![
+            glide(0, 0, 0.0, 0.0),
+            glide(0, 1, 0.0, 0.0),
+            glide(1, 0, 1.0, 1.0),
+            glide(2, 0, 50.0, 50.0),
+        ]);
+        assert!(transition(&lib.units[1], &lib.units[2]).unwrap() < 2.0);
+        let g = Graph::build(&lib, Style::Waltz, 2.0);
+        assert_eq!(g.units, [0, 1, 2]);
+        assert_eq!(g.pruned, 1);
+        // Every unit has a way on, and the captured edge is marked.
+        assert!(g.edges.iter().all(|e| !e.is_empty()));
+        assert!(g.edges[0].iter().any(|e| e.to == 1 && e.captured));
+        assert!(g.edges[1].iter().any(|e| e.to == 2 && !e.captured));
+        // A velocity difference counts: gliding up at 1 cm a frame into one
+        // gliding down, 2 cm a frame apart on the 63 pose channels and the
+        // height, over the 21 joints and the height.
+        let (up, down) = (glide(3, 0, 0.0, 17.0), glide(4, 0, 17.0, 0.0));
+        let cost = transition(&up, &down).unwrap();
+        let expected = VELOCITY_FRAMES * (64.0f32 * 4.0 / 22.0).sqrt();
+        assert!((cost - expected).abs() < 1e-3, "{cost} against {expected}");
+        // Feet that differ never join, however close.
+        let mut lifted = glide(3, 0, 0.0, 0.0);
+        lifted.feet = vec![[false, true]; 18];
+        assert_eq!(transition(&lifted, &lib.units[1]), None);
+    }
+
+    #[test]
+    fn the_ladder_stops_at_the_first_cost_that_connects_the_style() {
+        // Two kinds of still bars, 4 cm apart on every channel (6.8 cm per
+        // joint): joined from the ladder's first step, 8 cm.
+        let units: Vec<Unit> = (0..12)
+            .map(|i| {
+                let level = (i % 2) as f32 * 4.0;
+                glide(i, 0, level, level)
+            })
+            .collect();
+        let lib = library(units);
+        let g = Graph::for_style(&lib, Style::Waltz);
+        assert_eq!(g.max_cost, COST_LADDER_CM[0]);
+        assert_eq!(g.len(), 12);
+        // Below that, only one kind joins up.
+        assert_eq!(Graph::build(&lib, Style::Waltz, 0.5).len(), 6);
+        assert!(Graph::for_style(&lib, Style::Tango).is_empty());
+    }
+}

@@ -21,7 +21,7 @@ use crate::motion::target::{POSE_DIMS, world_joints};
 use crate::motion::{MotionFeatures, Sequence, Style, spur};
 use crate::quality::Pose;
 use crate::quality::feet::{floor, planted};
-use crate::quality::timing::{Circular, beats_per_bar, events, phase};
+use crate::quality::timing::{Circular, events, phase};
 
 use super::unit::Unit;
 
@@ -286,7 +286,7 @@ impl Dance {
             name: seq.name.clone(),
             source: e,
         })?;
-        let grid = bars(&analysis, beats_per_bar(seq.style));
+        let grid = bars(&analysis, seq.style.beats_per_bar());
         let input = SongInput::new(&analysis, seq.style);
         let codes = code(&model.network, &model.header, &input, &device()).unwrap_or_default();
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));

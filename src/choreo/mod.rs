@@ -33,10 +33,10 @@ pub use unit::Unit;
 
 use crate::features::Analysis;
 use crate::features::bars::{Bars, bars};
+use crate::model::Dancer;
 use crate::model::song::SongInput;
 use crate::motion::Style;
 use crate::motion::target::Target;
-use crate::quality::timing::beats_per_bar;
 
 use graph::Graph;
 use search::SongMusic;
@@ -142,7 +142,7 @@ pub struct Song<'a> {
 /// A song's bars for dancing `style`: [`bars`] with the style's beats per
 /// bar.
 pub fn song_bars(analysis: &Analysis, style: Style) -> Bars {
-    bars(analysis, beats_per_bar(style))
+    bars(analysis, style.beats_per_bar())
 }
 
 /// Composes a dance in `style` for a song; `seed` picks among near-best
@@ -161,7 +161,7 @@ pub fn choreograph(
     if graph.is_empty() {
         return Err(LibraryError::NoStyle(style.name().into()));
     }
-    let per_bar = beats_per_bar(style);
+    let per_bar = style.beats_per_bar();
     let unit_beat = median_unit_beat(library, &graph);
     let grid = dance_grid(song.bars, unit_beat, per_bar);
     let (input, guide, code) = (song.input, song.guide, song.code);
@@ -215,6 +215,31 @@ pub fn choreograph(
         time: grid.time,
         graph_units: (graph.len(), graph.pruned),
     })
+}
+
+/// A song's choreography as the pipeline makes it: `dancer` (the model)
+/// dances the song first with `seed`, and its dance and its code of the
+/// music guide the search through `library`.
+pub fn for_song(
+    library: &Library,
+    dancer: &Dancer,
+    analysis: &Analysis,
+    seed: u64,
+    settings: &Settings,
+) -> Result<Choreography, LibraryError> {
+    library.check_model(dancer.model())?;
+    let style = dancer.style();
+    let guide = dancer.dance(analysis, seed);
+    let code = dancer.code(analysis).unwrap_or_default();
+    let bars = song_bars(analysis, style);
+    let input = SongInput::new(analysis, style);
+    let song = Song {
+        bars: &bars,
+        input: &input,
+        guide: &guide,
+        code: &code,
+    };
+    choreograph(library, style, &song, seed, settings)
 }
 
 /// The median beat (frames) of the graph's units.

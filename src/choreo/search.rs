@@ -432,3 +432,112 @@ fn keep_best(mut states: Vec<State>) -> Vec<State> {
     states.truncate(BEAM);
     states
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::choreo::graph::Edge;
+    use crate::motion::Style;
+
+    /// A complete graph of `n` units (every unit may follow every other and
+    /// itself), unit `i`'s captured successor `i + 1`.
+    fn complete(n: usize) -> Graph {
+        Graph {
+            style: Style::Waltz,
+            units: (0..n).collect(),
+            edges: (0..n)
+                .map(|b| {
+                    (0..n)
+                        .map(|a| Edge {
+                            to: a,
+                            cost: if a == b + 1 { 0.0 } else { 4.0 },
+                            captured: a == b + 1,
+                        })
+                        .collect()
+                })
+                .collect(),
+            pruned: 0,
+            max_cost: 8.0,
+        }
+    }
+
+    /// Terms where unit `best[i]` is the clear choice for slot `i` by the
+    /// model term alone.
+    fn terms(n: usize, best: &[usize]) -> Terms {
+        let cells = best.len() * n;
+        let mut model = vec![1.0; cells];
+        for (i, &g) in best.iter().enumerate() {
+            model[i * n + g] = 0.0;
+        }
+        Terms {
+            units: n,
+            model,
+            music: vec![0.0; cells],
+            stretch: vec![0.0; cells],
+            feet: vec![0.0; n],
+            rhythm: vec![0.0; n],
+        }
+    }
+
+    fn quiet() -> Weights {
+        Weights {
+            noise: 0.0,
+            ..Weights::default()
+        }
+    }
+
+    #[test]
+    fn without_noise_the_cheapest_path_is_found() {
+        let best = [3, 7, 1, 4, 9];
+        let path = search(&complete(10), &terms(10, &best), &quiet(), 0);
+        assert_eq!(path, best);
+    }
+
+    #[test]
+    fn a_unit_is_not_danced_again_within_the_reuse_window() {
+        // Unit 2 is the model's choice in every slot; once danced, the reuse
+        // cost (2) outweighs the model term (1) for REUSE_SLOTS slots.
+        let path = search(&complete(30), &terms(30, &[2; 12]), &quiet(), 0);
+        assert_eq!(path.iter().filter(|&&g| g == 2).count(), 1, "{path:?}");
+        let weights = Weights {
+            reuse: 0.0,
+            ..quiet()
+        };
+        let path = search(&complete(30), &terms(30, &[2; 12]), &weights, 0);
+        assert!(path.iter().filter(|&&g| g == 2).count() > 3, "{path:?}");
+    }
+
+    #[test]
+    fn runs_of_one_source_stop_at_the_limit() {
+        // The captured chain 0, 1, 2, ... is free and the model asks for it.
+        let n = 20;
+        let chain: Vec<usize> = (0..n).collect();
+        let weights = Weights {
+            run: 0.0,
+            ..quiet()
+        };
+        let path = search(&complete(n), &terms(n, &chain), &weights, 0);
+        let mut run = 1;
+        for w in path.windows(2) {
+            run = if w[1] == w[0] + 1 { run + 1 } else { 1 };
+            assert!(run <= MAX_RUN, "{path:?}");
+        }
+    }
+
+    #[test]
+    fn seeds_pick_different_near_best_paths() {
+        // Every unit costs the same: only the seed's noise chooses.
+        let flat = terms(40, &[]);
+        let flat = Terms {
+            model: vec![0.0; 16 * 40],
+            music: vec![0.0; 16 * 40],
+            stretch: vec![0.0; 16 * 40],
+            ..flat
+        };
+        let a = search(&complete(40), &flat, &Weights::default(), 1);
+        let b = search(&complete(40), &flat, &Weights::default(), 2);
+        assert_eq!(a.len(), 16);
+        assert_ne!(a, b);
+        assert_eq!(a, search(&complete(40), &flat, &Weights::default(), 1));
+    }
+}

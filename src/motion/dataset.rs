@@ -57,6 +57,15 @@ impl Style {
         }
     }
 
+    /// Beats in a bar of the style's music: 3 for the waltz, 4 for the
+    /// others.
+    pub fn beats_per_bar(self) -> usize {
+        match self {
+            Style::Waltz => 3,
+            Style::Tango | Style::ChaCha | Style::Rumba => 4,
+        }
+    }
+
     /// The style with this name (as [`Style::name`] gives it, any case).
     pub fn from_name(name: &str) -> Option<Style> {
         Style::ALL

@@ -20,10 +20,9 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 use crate::audio::{self, Audio, SAMPLE_RATE};
-use crate::choreo::{self, Library, LibraryError, Settings, Song};
+use crate::choreo::{self, Library, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
-use crate::model::song::SongInput;
 use crate::model::{Dancer, ModelError};
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
@@ -193,26 +192,15 @@ pub fn dance_song(
     };
     progress(Stage::Synthesise);
     let dancer = Dancer::embedded(choice.style)?;
-    let guide = dancer.dance(&analysis, options.seed);
     let targets = match options.engine {
-        Engine::Model => guide,
+        Engine::Model => dancer.dance(&analysis, options.seed),
         Engine::Choreo => {
             progress(Stage::Choreograph);
             let library = Library::embedded()?;
-            library.check_model(dancer.model())?;
-            let code = dancer.code(&analysis).unwrap_or_default();
-            let bars = choreo::song_bars(&analysis, choice.style);
-            let input = SongInput::new(&analysis, choice.style);
-            let song = Song {
-                bars: &bars,
-                input: &input,
-                guide: &guide,
-                code: &code,
-            };
-            choreo::choreograph(
+            choreo::for_song(
                 library,
-                choice.style,
-                &song,
+                &dancer,
+                &analysis,
                 options.seed,
                 &Settings::default(),
             )?
