@@ -147,8 +147,11 @@ fn json_summary_and_every_option() {
     let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(summary["engine"], "choreo");
     let (code, _, stderr) = run(dir.path(), &["tune.wav", "--engine", "disco"]);
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("use one of choreo, model"), "{stderr}");
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("unknown engine \"disco\": use choreo or model"),
+        "{stderr}"
+    );
 
     // --format without -o names the extension; --quiet prints nothing.
     let (code, stdout, _) = run(dir.path(), &["tune.wav", "--format", "bvh", "--quiet"]);

@@ -35,8 +35,8 @@ pub struct Args {
     /// Which engine makes the dance: choreo (bars of captured dances
     /// composed to the song's bars, guided by the model) or model (the
     /// LSTM-autoencoder's own dance).
-    #[arg(long, default_value = "choreo", value_parser = parse_engine)]
-    pub engine: Engine,
+    #[arg(long, default_value = "choreo")]
+    pub engine: String,
     /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
     #[arg(long, default_value_t = 25, value_parser = parse_fps)]
     pub fps: u32,
@@ -110,12 +110,6 @@ struct Summary<'a> {
     start: f64,
 }
 
-/// Parses an `--engine` value.
-fn parse_engine(s: &str) -> Result<Engine, String> {
-    s.parse()
-        .map_err(|_| format!("use one of {}", Engine::names().join(", ")))
-}
-
 /// Runs the main job.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let song = args.song.clone().context("no song given")?;
@@ -125,6 +119,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
         })?),
     };
+    let engine: Engine = args.engine.parse().map_err(|_| {
+        anyhow::anyhow!(
+            "unknown engine {:?}: use {}",
+            args.engine,
+            Engine::names().join(" or ")
+        )
+    })?;
     let targets = output_paths(&args, &song)?;
     for path in &targets {
         check_target(path, &song, args.force)?;
@@ -135,7 +136,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fps: args.fps,
         start: args.start,
         duration: args.duration,
-        engine: args.engine,
+        engine,
     };
     let bar = progress_bar(args.quiet);
     let dance = pipeline::dance_song(&song, &options, &mut |stage: Stage| {
