@@ -62,9 +62,13 @@ def test_engines(d2g, song, dance):
     assert model.engine == "model" and model.frames == dance.frames
     assert not np.allclose(model.joints, dance.joints)
     assert "choreo" in repr(dance)
-    # Another seed gives another choreography.
-    other = d2g.synthesize(str(song), seed=5)
-    assert np.abs(other.joints - dance.joints).mean() > 0.05
+    # Other seeds give other choreographies (a short song has few bars, so
+    # one seed in a few may pick the same ones).
+    differ = [
+        np.abs(d2g.synthesize(str(song), seed=seed).joints - dance.joints).mean() > 0.05
+        for seed in (1, 2, 3, 4)
+    ]
+    assert sum(differ) >= 3, differ
 
 
 def test_progress_and_the_gil_is_released(d2g, song):
