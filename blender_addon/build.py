@@ -1,10 +1,12 @@
 """Builds the installable extension zip: the dance2gltf wheel (maturin,
 release) bundled with the add-on's files.
 
-    python blender_addon/build.py [--out DIR]
+    python blender_addon/build.py [--out DIR] [--wheel WHEEL]
 
-Needs maturin (``pip install maturin``) and the Rust toolchain. The zip goes
-to DIR (default: ``blender`` in $CARGO_TARGET_DIR, or in ``target/``) as
+Builds the wheel with maturin (``pip install maturin``, and the Rust
+toolchain) unless ``--wheel`` names one already built (scripts/release.sh
+passes its manylinux wheel). The zip goes to DIR (default: ``blender`` in
+$CARGO_TARGET_DIR, or in ``target/``) as
 ``dance_from_music-<version>-<platform>.zip``; its path is printed last.
 """
 
@@ -64,8 +66,13 @@ def main():
     target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or REPO / "target")
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=pathlib.Path, default=target / "blender")
-    out = parser.parse_args().out.resolve()
-    wheel = build_wheel(out / "wheels")
+    parser.add_argument("--wheel", type=pathlib.Path, help="bundle this wheel instead of building one")
+    args = parser.parse_args()
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    wheel = args.wheel.resolve() if args.wheel else build_wheel(out / "wheels")
+    if not wheel.is_file():
+        raise SystemExit(f"{wheel}: no such wheel")
     platform = platform_of(wheel)
     version = re.search(r'^version = "(.+)"', (ADDON / "blender_manifest.toml").read_text(), re.M)[1]
     archive = out / f"dance_from_music-{version}-{platform.replace('-', '_')}.zip"

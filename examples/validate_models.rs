@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
+use dance2gltf::model::ModelFile;
 use dance2gltf::model::eval::{DatasetSong, validate};
-use dance2gltf::model::{ModelFile, device};
 use dance2gltf::motion::split::VALIDATION;
 use dance2gltf::motion::{dataset_dir, load_sequence};
 
@@ -14,10 +14,10 @@ fn main() -> anyhow::Result<()> {
     let dir = dataset_dir(None);
     let songs = VALIDATION
         .iter()
-        .map(|name| DatasetSong::prepare(&load_sequence(&dir, name)?))
+        .map(|name| Ok(DatasetSong::prepare(&load_sequence(&dir, name)?)?))
         .collect::<anyhow::Result<Vec<_>>>()?;
     for path in std::env::args().skip(1) {
-        let model = ModelFile::load(Path::new(&path), &device())?;
+        let model = ModelFile::load(Path::new(&path))?;
         let report = validate(&model.network, &model.header, &songs, 0);
         println!(
             "{path}: {} at step {} (seed 0)\n{}",

@@ -15,7 +15,8 @@
 //! - [`output`]: writing result files all or nothing;
 //! - [`pipeline`]: the stages in order, song file to dance, for the front
 //!   ends;
-//! - [`cli`]: the `dance2gltf` command line;
+//! - `cli` (cargo feature `cli`, on by default): the `dance2gltf` command
+//!   line;
 //! - `python` (cargo feature `python`): the `dance2gltf` Python module, which
 //!   the Blender add-on in `blender_addon/` bundles.
 
@@ -23,6 +24,7 @@
 
 pub mod audio;
 pub mod choreo;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod export;
 pub mod features;

@@ -16,7 +16,7 @@ use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
 use dance2gltf::features::bars::Downbeat;
 use dance2gltf::model::Dancer;
-use dance2gltf::model::loss::metric_per_frame;
+use dance2gltf::model::metric::metric_per_frame;
 use dance2gltf::motion::Style;
 
 /// A click track: a short tone burst on every beat, the first of each bar

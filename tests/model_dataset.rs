@@ -8,7 +8,7 @@ mod common;
 
 use dance2gltf::model::Dancer;
 use dance2gltf::model::eval::{DatasetSong, validate};
-use dance2gltf::model::loss::{joint_speed, metric_per_frame};
+use dance2gltf::model::metric::{joint_speed, metric_per_frame};
 use dance2gltf::motion::load_sequence;
 use dance2gltf::motion::split::VALIDATION;
 use dance2gltf::motion::target::Target;

@@ -5,7 +5,7 @@
 use dance2gltf::audio::{self, synth};
 use dance2gltf::features::analyze;
 use dance2gltf::model::Dancer;
-use dance2gltf::model::loss::joint_speed;
+use dance2gltf::model::metric::joint_speed;
 use dance2gltf::motion::Style;
 use dance2gltf::motion::target::{DIMS, world_joints};
 

@@ -61,13 +61,7 @@ fn trainer(variant: Variant, seed: u64) -> Trainer {
 fn dance(trainer: &Trainer) -> Vec<Target> {
     let (songs, _) = data();
     let model = trainer.model();
-    dance2gltf::model::infer::dance(
-        &model.network,
-        &model.header,
-        &songs[0].input,
-        3,
-        &dance2gltf::model::device(),
-    )
+    dance2gltf::model::infer::dance(&model.network, &model.header, &songs[0].input, 3)
 }
 
 fn weights(trainer: &Trainer) -> Vec<u8> {
@@ -129,27 +123,27 @@ fn a_model_file_round_trips_and_broken_ones_are_refused() {
     t.step();
     let model = t.model();
     let bytes = model.to_bytes().unwrap();
-    let device = dance2gltf::model::device();
-    let back = ModelFile::from_bytes(&bytes, &device).unwrap();
+    let back = ModelFile::from_bytes(&bytes).unwrap();
     assert_eq!(back.header, model.header);
+    assert_eq!(back.network, model.network);
     // Misaligned copies of the file load too.
     for offset in 1..4 {
         let mut shifted = vec![0u8; offset];
         shifted.extend_from_slice(&bytes);
-        ModelFile::from_bytes(&shifted[offset..], &device).unwrap();
+        ModelFile::from_bytes(&shifted[offset..]).unwrap();
     }
-    let err = ModelFile::from_bytes(b"PK\x03\x04 not a model", &device).unwrap_err();
+    let err = ModelFile::from_bytes(b"PK\x03\x04 not a model").unwrap_err();
     assert!(matches!(err, ModelError::Format(_)), "{err}");
     assert!(
         err.to_string().contains("not a dance2gltf model file"),
         "{err}"
     );
-    let err = ModelFile::from_bytes(&bytes[..bytes.len() / 2], &device).unwrap_err();
+    let err = ModelFile::from_bytes(&bytes[..bytes.len() / 2]).unwrap_err();
     assert!(matches!(err, ModelError::Weights(_)), "{err}");
     // Weights of another shape than the header says.
     let mut other = t.model();
     other.header.config.hidden = 32;
-    let err = ModelFile::from_bytes(&other.to_bytes().unwrap(), &device).unwrap_err();
+    let err = ModelFile::from_bytes(&other.to_bytes().unwrap()).unwrap_err();
     assert!(matches!(err, ModelError::Weights(_)), "{err}");
 }
 
@@ -158,7 +152,7 @@ fn the_dynamics_term_makes_the_dance_move() {
     // The same tiny model and steps, trained on the paper's loss alone and
     // with the dynamics term: the second moves closer to the real speed.
     let (songs, stats) = data();
-    let real = dance2gltf::model::loss::joint_speed(&songs[0].targets);
+    let real = dance2gltf::model::metric::joint_speed(&songs[0].targets);
     let speed = |dynamics: f32| {
         let config = ModelConfig {
             dynamics,
@@ -167,7 +161,7 @@ fn the_dynamics_term_makes_the_dance_move() {
         let mut t = Trainer::new(config, stats.clone(), &[Style::Rumba], songs.clone(), 3).unwrap();
         let losses: Vec<Option<f32>> = (0..300).map(|_| t.step().dynamics).collect();
         assert_eq!(losses[0].is_some(), dynamics > 0.0);
-        dance2gltf::model::loss::joint_speed(&dance(&t))
+        dance2gltf::model::metric::joint_speed(&dance(&t))
     };
     let (paper, dynamic) = (speed(0.0), speed(1.0));
     println!("real {real:.1} cm/s; paper's loss {paper:.1}, with dynamics {dynamic:.1}");

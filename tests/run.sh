@@ -5,8 +5,10 @@
 # reuses it), into $DANCE2GLTF_TOOLS (default ~/.cache/dance2gltf):
 #   - librosa 0.11 in a venv: the reference for the music features;
 #   - the Khronos glTF-Validator from npm: checks every glTF file we write;
-#   - pip's bpy 5.0.1 with pytest and maturin in a CPython 3.11 venv:
-#     Blender's importers, and the build of the Blender extension.
+#   - pip's bpy 5.0.1 with pytest in a CPython 3.11 venv: Blender's
+#     importers and add-on tests;
+#   - maturin, ziglang and auditwheel in a venv: the release build
+#     (scripts/release.sh), whose artefacts the Blender tests install.
 # The dataset is read from $DANCE2GLTF_DATA (default ../shared/dataset beside
 # the repository).
 set -euo pipefail
@@ -14,10 +16,14 @@ cd "$(dirname "$0")/.."
 eval "$(bash tests/setup/librosa.sh)"
 eval "$(bash tests/setup/gltf_validator.sh)"
 eval "$(bash tests/setup/blender.sh)"
+eval "$(bash scripts/release_tools.sh)"
 
 # `train` builds the training code, whose tests (tests/model_train.rs) need it.
 cargo test --release --features train
-# The Blender extension zip with the dance2gltf wheel (the `python` feature)
-# inside, which the Blender tests install.
-"$DANCE2GLTF_BLENDER_PYTHON" blender_addon/build.py
+# The release artefacts: the command line's tarball, the manylinux wheel (the
+# `python` feature) and the Blender extension zip with that wheel inside,
+# which the Blender tests install. The command line the Blender tests run is
+# this release build (without `train`).
+export DANCE2GLTF_DIST="${DANCE2GLTF_DIST:-${CARGO_TARGET_DIR:-target}/dist}"
+bash scripts/release.sh --out "$DANCE2GLTF_DIST"
 "$DANCE2GLTF_BLENDER_PYTHON" -m pytest -p no:cacheprovider tests/blender

@@ -170,13 +170,16 @@ impl Library {
         })
     }
 
-    /// Reads a library file.
+    /// Reads a library file; its errors name the file.
     pub fn load(path: &Path) -> Result<Library, LibraryError> {
         let bytes = std::fs::read(path).map_err(|source| LibraryError::Io {
             path: path.display().to_string(),
             source,
         })?;
-        Library::from_bytes(&bytes)
+        Library::from_bytes(&bytes).map_err(|reason| LibraryError::File {
+            path: path.display().to_string(),
+            reason: Box::new(reason),
+        })
     }
 }
 
@@ -370,5 +373,18 @@ mod tests {
                 .unwrap();
         wrong[at + 10] = b'7';
         assert!(err(&wrong).contains("format version 7"));
+    }
+
+    #[test]
+    fn a_damaged_file_s_error_names_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("units.d2u");
+        std::fs::write(&path, b"D2GUNITS").unwrap();
+        let err = Library::load(&path).unwrap_err().to_string();
+        assert!(err.contains(&path.display().to_string()), "{err}");
+        assert!(err.contains("ends"), "{err}");
+        let missing = dir.path().join("missing.d2u");
+        let err = Library::load(&missing).unwrap_err().to_string();
+        assert!(err.contains("missing.d2u"), "{err}");
     }
 }

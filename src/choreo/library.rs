@@ -13,10 +13,10 @@ use std::collections::BTreeMap;
 
 use crate::features::bars::{Bars, bars};
 use crate::features::{SongError, analyze_file};
+use crate::model::ModelFile;
 use crate::model::config::ACOUSTIC_DIMS;
 use crate::model::infer::code;
 use crate::model::song::SongInput;
-use crate::model::{ModelFile, device};
 use crate::motion::target::{POSE_DIMS, world_joints};
 use crate::motion::{MotionFeatures, Sequence, Style, spur};
 use crate::quality::Pose;
@@ -72,6 +72,14 @@ pub enum LibraryError {
         path: String,
         /// The I/O error.
         source: std::io::Error,
+    },
+    /// A library file that cannot be used, and why.
+    #[error("unit library {path}: {reason}")]
+    File {
+        /// The file.
+        path: String,
+        /// What is wrong with its contents.
+        reason: Box<LibraryError>,
     },
     /// The bytes are not a unit library of this format.
     #[error("not a dance2gltf unit library: {0}")]
@@ -288,7 +296,7 @@ impl Dance {
         })?;
         let grid = bars(&analysis, seq.style.beats_per_bar());
         let input = SongInput::new(&analysis, seq.style);
-        let codes = code(&model.network, &model.header, &input, &device()).unwrap_or_default();
+        let codes = code(&model.network, &model.header, &input).unwrap_or_default();
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
         let mut targets = features.targets();
         targets.truncate(analysis.frames().saturating_sub(seq.start_position));

@@ -34,11 +34,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .into_iter()
         .filter(|s| Part::of(&s.name) == Part::Train)
         .collect();
-    let device = model::device();
     let model = match &args.model {
-        Some(path) => ModelFile::load(path, &device)
-            .with_context(|| format!("cannot use the model file {}", path.display()))?,
-        None => model::weights::pretrained(&device).context("the built-in model")?,
+        Some(path) => ModelFile::load(path)?,
+        None => model::weights::pretrained().context("the built-in model")?,
     };
     let library = Library::build(&training, &model, &mut |name| {
         eprintln!("build-library: cutting {name}")

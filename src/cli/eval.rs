@@ -110,11 +110,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     std::fs::create_dir_all(&report_dir)
         .with_context(|| format!("cannot create the folder {}", report_dir.display()))?;
 
-    let device = model::device();
     let (model, label) = match &args.model {
         Some(path) => {
-            let model = ModelFile::load(path, &device)
-                .with_context(|| format!("cannot use the model file {}", path.display()))?;
+            let model = ModelFile::load(path)?;
             let label = format!(
                 "{} ({}, {} training steps)",
                 path.file_name().unwrap_or_default().to_string_lossy(),
@@ -124,7 +122,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             (model, label)
         }
         None => {
-            let model = model::weights::pretrained(&device).context("the built-in model")?;
+            let model = model::weights::pretrained().context("the built-in model")?;
             let label = format!(
                 "the built-in model ({}, styles {}, {} training steps)",
                 model.header.config.variant.name(),

@@ -52,6 +52,14 @@ enum Command {
     /// Train a dance model on the dataset and write a model file.
     #[cfg(feature = "train")]
     Train(train::Args),
+    /// Train a dance model (this build cannot: it needs the `train` feature).
+    #[cfg(not(feature = "train"))]
+    #[command(disable_help_flag = true)]
+    Train {
+        /// Whatever was given; training is not built in.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
 }
 
 /// Parses the command line, runs the subcommand and turns any error into one
@@ -82,6 +90,12 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::BuildLibrary(args) => build_library::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),
+        #[cfg(not(feature = "train"))]
+        Command::Train { .. } => anyhow::bail!(
+            "this build of dance2gltf cannot train: training needs the `train` feature, \
+             as in `cargo run --release --features train -- train ...` \
+             (or `cargo install --path . --features train`)"
+        ),
     }
 }
 

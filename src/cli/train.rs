@@ -1,11 +1,13 @@
 //! `dance2gltf train`: trains one of the paper's three models on the dataset
 //! and writes a model file (built with the `train` feature).
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::Context;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::model::train::{self, Options};
+use crate::model::train::{self, Options, Progress};
 use crate::model::{ModelConfig, Variant};
 use crate::motion::{self, Style};
 
@@ -89,7 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     config.dynamics = args.dynamics;
     config.balance_styles = args.balance_styles;
-    config.check().map_err(anyhow::Error::msg)?;
+    config.check()?;
     let checkpoint = args.checkpoint.unwrap_or_else(|| {
         let mut name = args.out.clone().into_os_string();
         name.push(".ckpt");
@@ -107,9 +109,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         validate_every: args.validate_every,
         resume: args.resume,
         curve: args.curve,
-        progress: !args.quiet,
     };
-    let summary = train::run(&options)?;
+    let bar = progress_bar(args.quiet, options.steps);
+    let summary = train::run(&options, &mut |p| report(&bar, p))?;
+    bar.finish();
     println!(
         "trained {} ({}) to step {} in {:.0} s ({:.0} s of training steps, {:.2} steps/s); wrote {}",
         variant.name(),
@@ -133,4 +136,51 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// A bar over the training steps on a terminal; hidden with `--quiet` or
+/// without a terminal, where [`report`] prints a line at each checkpoint
+/// instead.
+fn progress_bar(quiet: bool, steps: usize) -> ProgressBar {
+    let target = if quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bar = ProgressBar::with_draw_target(Some(steps as u64), target);
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:30}] {pos}/{len} {per_sec} eta {eta} {msg}",
+    )
+    .map(|s| s.progress_chars("=> "));
+    if let Ok(style) = style {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Shows a step of the run: on the bar, or as a line at each checkpoint
+/// when there is no bar to draw (a log file).
+fn report(bar: &ProgressBar, p: &Progress) {
+    let val = p.validation_cm.map_or("-".into(), |v| format!("{v:.1} cm"));
+    if bar.position() == 0 && p.first_step > 0 {
+        bar.set_position(p.first_step as u64);
+        bar.reset_eta();
+    }
+    bar.set_position(p.step as u64);
+    let dynamics = p
+        .losses
+        .dynamics
+        .map_or(String::new(), |d| format!(" dyn {d:.4}"));
+    bar.set_message(format!(
+        "loss {:.4} (pred {:.4}{dynamics}) val {val}",
+        p.losses.total, p.losses.pred
+    ));
+    if p.checkpoint && bar.is_hidden() {
+        let rate = (p.step - p.first_step) as f64 / p.seconds.max(1e-9);
+        let left = (p.steps - p.step) as f64 / rate.max(1e-9);
+        eprintln!(
+            "step {}/{}: loss {:.4} (pred {:.4}) val {val}, {rate:.2} steps/s, {left:.0} s left; checkpoint written",
+            p.step, p.steps, p.losses.total, p.losses.pred
+        );
+    }
 }

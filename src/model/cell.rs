@@ -46,6 +46,7 @@ pub fn update(input: &[f32], recurrent: &[f32], cell: &mut [f32], out: &mut [f32
 }
 
 /// The new cell state `c = σ(f)·c_prev + σ(i)·tanh(g)`, into `c`.
+#[cfg(any(test, feature = "train"))]
 pub fn state(gates: &[f32], c_prev: &[f32], c: &mut [f32], hidden: usize) {
     for_lanes(gates, hidden, |row, k, n, g| {
         let at = row * hidden + k;
@@ -54,6 +55,7 @@ pub fn state(gates: &[f32], c_prev: &[f32], c: &mut [f32], hidden: usize) {
 }
 
 /// The hidden state `h = σ(o)·tanh(c)`, into `h`.
+#[cfg(any(test, feature = "train"))]
 pub fn output(gates: &[f32], c: &[f32], h: &mut [f32], hidden: usize) {
     for_lanes(gates, hidden, |row, k, n, g| {
         let at = row * hidden + k;
@@ -129,6 +131,7 @@ pub fn output_grad(
 /// Calls `f(row, k, n, gate)` for every row of `gates` and every run of
 /// `n ≤ 8` units from unit `k`, where `gate(g)` loads those units of gate
 /// block `g` of the row.
+#[cfg(any(test, feature = "train"))]
 fn for_lanes(
     gates: &[f32],
     hidden: usize,

@@ -60,6 +60,23 @@ impl Variant {
     }
 }
 
+/// Why a model configuration makes no network.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// A layer size is zero.
+    #[error("layer sizes must be positive")]
+    LayerSize,
+    /// The window is under two frames.
+    #[error("window of {0} frames is too short")]
+    Window(usize),
+    /// The dynamics weight is negative or not finite.
+    #[error("dynamics weight {0} is not a weight")]
+    Dynamics(f32),
+    /// The initial state's deviation is negative or not finite.
+    #[error("init_noise {0} is not a standard deviation")]
+    InitNoise(f32),
+}
+
 /// The sizes of a model. The defaults are the shipped model's, except
 /// `balance_styles`, which its training turned on (`--balance-styles`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -110,21 +127,18 @@ impl ModelConfig {
     }
 
     /// Checks that the sizes make a network.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ConfigError> {
         if self.hidden == 0 || self.code_hidden == 0 || self.code == 0 || self.layers == 0 {
-            return Err("layer sizes must be positive".into());
+            return Err(ConfigError::LayerSize);
         }
         if self.window < 2 {
-            return Err(format!("window of {} frames is too short", self.window));
+            return Err(ConfigError::Window(self.window));
         }
         if !(self.dynamics.is_finite() && self.dynamics >= 0.0) {
-            return Err(format!("dynamics weight {} is not a weight", self.dynamics));
+            return Err(ConfigError::Dynamics(self.dynamics));
         }
         if !(self.init_noise.is_finite() && self.init_noise >= 0.0) {
-            return Err(format!(
-                "init_noise {} is not a standard deviation",
-                self.init_noise
-            ));
+            return Err(ConfigError::InitNoise(self.init_noise));
         }
         Ok(())
     }

@@ -1,16 +1,13 @@
 //! Validation of a model on dataset songs: the Eq. 10 metric per frame and
 //! the joint speed of the generated dance next to the real one.
 
-use anyhow::Context;
-
-use crate::audio;
-use crate::features::analyze;
+use crate::features::{SongError, analyze_file};
 use crate::motion::target::{DIMS, Target};
 use crate::motion::{MotionFeatures, Sequence, Style, spur};
 
 use super::infer::dance;
-use super::loss::{joint_speed, metric_per_frame};
-use super::networks::Network;
+use super::metric::{joint_speed, metric_per_frame};
+use super::network::Network;
 use super::song::SongInput;
 use super::weights::Header;
 
@@ -34,10 +31,8 @@ pub struct DatasetSong {
 impl DatasetSong {
     /// Analyses the sequence's song (about half a second) and computes its
     /// motion features.
-    pub fn prepare(seq: &Sequence) -> anyhow::Result<DatasetSong> {
-        let song = audio::load(&seq.audio).with_context(|| format!("song of {}", seq.name))?;
-        let analysis =
-            analyze(&song).with_context(|| format!("analysing the song of {}", seq.name))?;
+    pub fn prepare(seq: &Sequence) -> Result<DatasetSong, SongError> {
+        let (_, analysis) = analyze_file(&seq.audio)?;
         let input = SongInput::new(&analysis, seq.style);
         let mut targets = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM)).targets();
         targets.truncate(input.frames.saturating_sub(seq.start_position));
@@ -151,10 +146,9 @@ impl Report {
 /// and scores the dance against the real one. Songs of styles the model was
 /// not trained on are left out.
 pub fn validate(network: &Network, header: &Header, songs: &[DatasetSong], seed: u64) -> Report {
-    let device = super::device();
     let mut scores = Vec::new();
     for song in songs.iter().filter(|s| header.dances(s.style)) {
-        let danced = dance(network, header, &song.input, seed, &device);
+        let danced = dance(network, header, &song.input, seed);
         let danced = &danced[song.start.min(danced.len())..];
         let n = danced.len().min(song.targets.len());
         let mut mean = [0.0f32; DIMS];

@@ -21,9 +21,7 @@ use crate::features::Analysis;
 use crate::motion::Style;
 use crate::motion::target::{DIMS, Target};
 
-use burn::tensor::Device;
-
-use super::networks::{Network, Steps};
+use super::network::{Network, Window};
 use super::song::SongInput;
 use super::weights::{Header, ModelError, ModelFile};
 
@@ -32,7 +30,6 @@ use super::weights::{Header, ModelError, ModelFile};
 pub struct Dancer {
     model: ModelFile,
     style: Style,
-    device: Device,
 }
 
 impl Dancer {
@@ -46,21 +43,17 @@ impl Dancer {
                 model.header.styles.join(", ")
             )));
         }
-        Ok(Dancer {
-            model,
-            style,
-            device: super::device(),
-        })
+        Ok(Dancer { model, style })
     }
 
     /// A dancer of `style` from a model file.
     pub fn load(path: &Path, style: Style) -> Result<Dancer, ModelError> {
-        Dancer::new(ModelFile::load(path, &super::device())?, style)
+        Dancer::new(ModelFile::load(path)?, style)
     }
 
     /// The pretrained dancer of `style` built into the binary.
     pub fn embedded(style: Style) -> Result<Dancer, ModelError> {
-        Dancer::new(super::weights::embedded(style, &super::device())?, style)
+        Dancer::new(super::weights::embedded(style)?, style)
     }
 
     /// The model the dancer uses.
@@ -89,35 +82,21 @@ impl Dancer {
             &self.model.network,
             &self.model.header,
             &SongInput::new(analysis, self.style),
-            &self.device,
         )
     }
 
     /// [`Dancer::dance`] for a prepared network input.
     pub fn dance_input(&self, input: &SongInput, seed: u64) -> Vec<Target> {
-        dance(
-            &self.model.network,
-            &self.model.header,
-            input,
-            seed,
-            &self.device,
-        )
+        dance(&self.model.network, &self.model.header, input, seed)
     }
 }
 
 /// Dances a prepared song input with a network and its header (window and
 /// statistics): the work of [`Dancer::dance_input`], for a network that is
 /// not wrapped in a [`Dancer`] (such as one being trained).
-pub fn dance(
-    network: &Network,
-    header: &Header,
-    input: &SongInput,
-    seed: u64,
-    device: &Device,
-) -> Vec<Target> {
-    let values = windowed(header, input, DIMS, seed, device, &|steps, rng| {
-        let motion = network.motion(steps, Some(rng));
-        motion.into_data().try_to_vec::<f32>().unwrap_or_default()
+pub fn dance(network: &Network, header: &Header, input: &SongInput, seed: u64) -> Vec<Target> {
+    let values = windowed(header, input, DIMS, seed, &|window, rng| {
+        network.motion(window, Some(rng))
     });
     values
         .chunks_exact(DIMS)
@@ -133,27 +112,19 @@ pub fn dance(
 /// The autoencoder's code `Z'` (before masking) of every frame of a song,
 /// frames × `header.config.code` values, computed in the same overlapping
 /// windows as [`dance`]; `None` for a plain LSTM, which has no code.
-pub fn code(
-    network: &Network,
-    header: &Header,
-    input: &SongInput,
-    device: &Device,
-) -> Option<Vec<f32>> {
+pub fn code(network: &Network, header: &Header, input: &SongInput) -> Option<Vec<f32>> {
     if !header.config.variant.has_autoencoder() {
         return None;
     }
     let dims = header.config.code;
-    Some(windowed(header, input, dims, 0, device, &|steps, _| {
-        network
-            .code(steps)
-            .map(|z| z.into_data().try_to_vec::<f32>().unwrap_or_default())
-            .unwrap_or_default()
+    Some(windowed(header, input, dims, 0, &|window, _| {
+        network.code(window).unwrap_or_default()
     }))
 }
 
-/// What a network gives for a batch of windows (row-major `[batch, steps,
+/// What a network gives for a batch of windows (batch-major `[batch, steps,
 /// dims]` values), its random state drawn from the generator.
-type WindowRun<'a> = dyn Fn(&super::networks::Steps, &mut StdRng) -> Vec<f32> + Sync + 'a;
+type WindowRun<'a> = dyn Fn(&Window, &mut StdRng) -> Vec<f32> + Sync + 'a;
 
 /// Runs `run` over a song's windows (each led in, see [`lead_in`]), in
 /// [`CHUNKS`] batches on as many threads, and cross-fades the overlaps:
@@ -163,7 +134,6 @@ fn windowed(
     input: &SongInput,
     dims: usize,
     seed: u64,
-    device: &Device,
     run: &WindowRun<'_>,
 ) -> Vec<f32> {
     let frames = input.frames;
@@ -185,9 +155,9 @@ fn windowed(
             .enumerate()
             .map(|(i, chunk)| {
                 scope.spawn(move || {
-                    let steps = Steps::gather(chunk, lead + len, device);
+                    let window = Window::gather(chunk, lead + len);
                     let mut rng = StdRng::seed_from_u64(seed.wrapping_add(i as u64));
-                    run(&steps, &mut rng)
+                    run(&window, &mut rng)
                 })
             })
             .collect();

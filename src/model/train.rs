@@ -10,25 +10,64 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, bail};
-use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::features::SongError;
 use crate::motion::split::Part;
 use crate::motion::stats::training_stats;
 use crate::motion::target::{DIMS, Target};
-use crate::motion::{Sequence, Stats, Style, load_all};
+use crate::motion::{DatasetError, Sequence, Stats, Style, load_all};
 
-use super::config::{ACOUSTIC_DIMS, ModelConfig};
+use super::config::{ACOUSTIC_DIMS, ConfigError, ModelConfig};
 use super::eval::{DatasetSong, Report, validate};
 use super::loss::{DynamicsTerm, MovementScale, losses};
-use super::networks::{Network, Steps};
+use super::network::Window;
 use super::song::SongInput;
-use super::weights::{Header, ModelFile};
+use super::trainable::{Steps, Trainable};
+use super::weights::{Header, ModelError, ModelFile, WeightsFormat};
+
+/// Why a training could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// The configuration makes no network.
+    #[error("model configuration: {0}")]
+    Config(#[from] ConfigError),
+    /// The dataset could not be read.
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
+    /// A dataset song could not be decoded or analysed.
+    #[error(transparent)]
+    Song(#[from] SongError),
+    /// No training sequence of the chosen styles.
+    #[error("no training sequence of the chosen styles in {}", .0.display())]
+    NoTrainingSongs(PathBuf),
+    /// Every training song is shorter than a window.
+    #[error("no training song has a dance of at least {0} frames")]
+    TooShort(usize),
+    /// A model file could not be read or written.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A checkpoint is of another run, or a part of it is unreadable.
+    #[error("checkpoint {}: {message}", path.display())]
+    Checkpoint {
+        /// The checkpoint folder or file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
 
 /// The paper's learning rate.
 pub const LEARNING_RATE: f64 = 1e-4;
@@ -68,7 +107,7 @@ pub struct StepLosses {
 
 /// A network being trained, with its optimiser and data.
 pub struct Trainer {
-    network: Network,
+    network: Trainable,
     optim: ModuleOptimizer,
     header: Header,
     songs: Vec<DatasetSong>,
@@ -88,34 +127,35 @@ impl Trainer {
         styles: &[Style],
         songs: Vec<DatasetSong>,
         seed: u64,
-    ) -> anyhow::Result<Trainer> {
-        config.check().map_err(anyhow::Error::msg)?;
+    ) -> Result<Trainer, TrainError> {
+        config.check()?;
         let device = super::device().autodiff();
-        let network = Network::new(&config, &mut StdRng::seed_from_u64(seed), &device);
+        let network = Trainable::new(&config, &mut StdRng::seed_from_u64(seed), &device);
         let header = Header {
             config,
             stats,
             styles: styles.iter().map(|s| s.name().to_string()).collect(),
             steps: 0,
             seed,
+            weights: WeightsFormat::Safetensors,
         };
         Trainer::with_network(network, optimiser(), header, songs, device)
     }
 
     fn with_network(
-        network: Network,
+        network: Trainable,
         optim: ModuleOptimizer,
         header: Header,
         songs: Vec<DatasetSong>,
         device: Device,
-    ) -> anyhow::Result<Trainer> {
+    ) -> Result<Trainer, TrainError> {
         let window = header.config.window;
         let songs: Vec<DatasetSong> = songs
             .into_iter()
             .filter(|s| s.targets.len() >= window)
             .collect();
         if songs.is_empty() {
-            bail!("no training song has a dance of at least {window} frames");
+            return Err(TrainError::TooShort(window));
         }
         let targets: Vec<Vec<Target>> = songs
             .iter()
@@ -174,7 +214,7 @@ impl Trainer {
             .iter()
             .map(|&(song, k)| (&self.songs[song].input, self.songs[song].start + k))
             .collect();
-        let steps = Steps::gather(&inputs, window, &self.device);
+        let steps = Steps::of(&Window::gather(&inputs, window), &self.device);
         let mut motion = Vec::with_capacity(BATCH * window * DIMS);
         let mut acoustic = Vec::with_capacity(BATCH * window * ACOUSTIC_DIMS);
         for &(song, k) in &picks {
@@ -263,25 +303,37 @@ impl Trainer {
     pub fn model(&self) -> ModelFile {
         ModelFile {
             header: self.header.clone(),
-            network: self.network.valid(),
+            network: self.network.to_network(),
         }
     }
 
     /// Validation report of the network as it stands (seed 0).
     pub fn validate(&self, songs: &[DatasetSong]) -> Report {
-        validate(&self.network.valid(), &self.header, songs, 0)
+        validate(&self.network.to_network(), &self.header, songs, 0)
     }
 
     /// Writes a checkpoint (model, optimiser state, loss curve) to `dir`.
-    pub fn save_checkpoint(&self, dir: &Path, curve: &[CurvePoint]) -> anyhow::Result<()> {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    pub fn save_checkpoint(&self, dir: &Path, curve: &[CurvePoint]) -> Result<(), TrainError> {
+        std::fs::create_dir_all(dir).map_err(|source| TrainError::Write {
+            path: dir.to_path_buf(),
+            source,
+        })?;
         self.model().save(&dir.join("model.d2g"))?;
         self.optim
             .save(dir.join("optim.bpk"))
-            .map_err(|e| anyhow::anyhow!("saving the optimiser state: {e}"))?;
-        std::fs::write(dir.join("curve.json"), serde_json::to_string(curve)?)
-            .with_context(|| format!("writing {}", dir.join("curve.json").display()))?;
-        Ok(())
+            .map_err(|e| TrainError::Checkpoint {
+                path: dir.join("optim.bpk"),
+                message: format!("saving the optimiser state: {e}"),
+            })?;
+        let curve_path = dir.join("curve.json");
+        let json = serde_json::to_string(curve).map_err(|e| TrainError::Checkpoint {
+            path: curve_path.clone(),
+            message: e.to_string(),
+        })?;
+        std::fs::write(&curve_path, json).map_err(|source| TrainError::Write {
+            path: curve_path,
+            source,
+        })
     }
 
     /// A trainer resumed from a checkpoint of [`Trainer::save_checkpoint`],
@@ -289,20 +341,26 @@ impl Trainer {
     pub fn resume(
         dir: &Path,
         songs: Vec<DatasetSong>,
-    ) -> anyhow::Result<(Trainer, Vec<CurvePoint>)> {
+    ) -> Result<(Trainer, Vec<CurvePoint>), TrainError> {
         let device = super::device().autodiff();
-        let model = ModelFile::load(&dir.join("model.d2g"), &device)?;
-        let optim = optimiser()
-            .load(dir.join("optim.bpk"))
-            .map_err(|e| anyhow::anyhow!("checkpoint {}: optimiser state: {e}", dir.display()))?;
+        let model = ModelFile::load(&dir.join("model.d2g"))?;
+        let optim =
+            optimiser()
+                .load(dir.join("optim.bpk"))
+                .map_err(|e| TrainError::Checkpoint {
+                    path: dir.to_path_buf(),
+                    message: format!("optimiser state: {e}"),
+                })?;
         let curve_path = dir.join("curve.json");
-        let curve: Vec<CurvePoint> = serde_json::from_str(
-            &std::fs::read_to_string(&curve_path)
-                .with_context(|| format!("reading {}", curve_path.display()))?,
-        )
-        .with_context(|| format!("checkpoint {}: loss curve", curve_path.display()))?;
-        let trainer =
-            Trainer::with_network(model.network.train(), optim, model.header, songs, device)?;
+        let checkpoint = |message: String| TrainError::Checkpoint {
+            path: curve_path.clone(),
+            message,
+        };
+        let text = std::fs::read_to_string(&curve_path).map_err(|e| checkpoint(e.to_string()))?;
+        let curve: Vec<CurvePoint> =
+            serde_json::from_str(&text).map_err(|e| checkpoint(format!("loss curve: {e}")))?;
+        let network = Trainable::from_network(&model.network, &device);
+        let trainer = Trainer::with_network(network, optim, model.header, songs, device)?;
         Ok((trainer, curve))
     }
 }
@@ -373,8 +431,25 @@ pub struct Options {
     pub resume: bool,
     /// Where to write the loss curve as CSV, if anywhere.
     pub curve: Option<PathBuf>,
-    /// Show a progress bar.
-    pub progress: bool,
+}
+
+/// Where a run stands, after each step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progress {
+    /// Steps done.
+    pub step: usize,
+    /// Steps the run goes to.
+    pub steps: usize,
+    /// The step this invocation started from (a resumed run's checkpoint).
+    pub first_step: usize,
+    /// The step's losses.
+    pub losses: StepLosses,
+    /// The latest validation metric (Eq. 10 per frame, cm), if measured.
+    pub validation_cm: Option<f64>,
+    /// Whether a checkpoint was just written.
+    pub checkpoint: bool,
+    /// Seconds of training steps so far in this invocation.
+    pub seconds: f64,
 }
 
 /// What a finished run reports.
@@ -399,16 +474,13 @@ pub struct Summary {
 pub fn prepare_data(
     data: &Path,
     styles: &[Style],
-) -> anyhow::Result<(Vec<DatasetSong>, Vec<DatasetSong>, Stats)> {
+) -> Result<(Vec<DatasetSong>, Vec<DatasetSong>, Stats), TrainError> {
     let sequences: Vec<Sequence> = load_all(data)?
         .into_iter()
         .filter(|s| styles.contains(&s.style))
         .collect();
     if !sequences.iter().any(|s| Part::of(&s.name) == Part::Train) {
-        bail!(
-            "no training sequence of the chosen styles in {}",
-            data.display()
-        );
+        return Err(TrainError::NoTrainingSongs(data.to_path_buf()));
     }
     let stats = training_stats(&sequences);
     let mut train = Vec::new();
@@ -425,18 +497,19 @@ pub fn prepare_data(
 
 /// Runs a training as `dance2gltf train` does: prepares the data, trains
 /// (or resumes) to `options.steps`, checkpoints, writes the model and
-/// validates it.
-pub fn run(options: &Options) -> anyhow::Result<Summary> {
+/// validates it. `progress` hears every step.
+pub fn run(options: &Options, progress: &mut dyn FnMut(&Progress)) -> Result<Summary, TrainError> {
     let started = Instant::now();
     let (train_songs, valid_songs, stats) = prepare_data(&options.data, &options.styles)?;
     let resumable = options.resume && options.checkpoint.join("model.d2g").exists();
     let (mut trainer, mut curve) = if resumable {
         let (trainer, curve) = Trainer::resume(&options.checkpoint, train_songs)?;
         if trainer.header().config != options.config || trainer.header().seed != options.seed {
-            bail!(
-                "checkpoint {} is of another configuration or seed; remove it or train without --resume",
-                options.checkpoint.display()
-            );
+            return Err(TrainError::Checkpoint {
+                path: options.checkpoint.clone(),
+                message: "of another configuration or seed; remove it or train without --resume"
+                    .into(),
+            });
         }
         (trainer, curve)
     } else {
@@ -450,7 +523,6 @@ pub fn run(options: &Options) -> anyhow::Result<Summary> {
         (trainer, Vec::new())
     };
     let first_step = trainer.steps();
-    let bar = progress_bar(options, first_step);
     let train_started = Instant::now();
     let mut sums = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize);
     let mut last_validation = curve.iter().rev().find_map(|p| p.validation_cm);
@@ -479,31 +551,19 @@ pub fn run(options: &Options) -> anyhow::Result<Summary> {
             });
             sums = (0.0, 0.0, 0.0, 0.0, 0);
         }
-        if let Some(bar) = &bar {
-            bar.set_position(step as u64);
-            let val = last_validation.map_or("-".into(), |v| format!("{v:.1} cm"));
-            let dynamics = l.dynamics.map_or(String::new(), |d| format!(" dyn {d:.4}"));
-            bar.set_message(format!(
-                "loss {:.4} (pred {:.4}{dynamics}) val {val}",
-                l.total, l.pred
-            ));
-        }
-        if step % options.checkpoint_every.max(1) == 0 || step == options.steps {
+        let checkpoint = step % options.checkpoint_every.max(1) == 0 || step == options.steps;
+        if checkpoint {
             trainer.save_checkpoint(&options.checkpoint, &curve)?;
-            if bar.as_ref().is_some_and(|b| b.is_hidden()) {
-                // No terminal to draw the bar on (a log file): a line instead.
-                let rate = (step - first_step) as f64 / train_started.elapsed().as_secs_f64();
-                let left = (options.steps - step) as f64 / rate.max(1e-9);
-                let val = last_validation.map_or("-".into(), |v| format!("{v:.1} cm"));
-                eprintln!(
-                    "step {step}/{}: loss {:.4} (pred {:.4}) val {val}, {rate:.2} steps/s, {left:.0} s left; checkpoint written",
-                    options.steps, l.total, l.pred
-                );
-            }
         }
-    }
-    if let Some(bar) = bar {
-        bar.finish();
+        progress(&Progress {
+            step,
+            steps: options.steps,
+            first_step,
+            losses: l,
+            validation_cm: last_validation,
+            checkpoint,
+            seconds: train_started.elapsed().as_secs_f64(),
+        });
     }
     let train_seconds = train_started.elapsed().as_secs_f64();
     trainer.model().save(&options.out)?;
@@ -521,26 +581,9 @@ pub fn run(options: &Options) -> anyhow::Result<Summary> {
     })
 }
 
-fn progress_bar(options: &Options, at: usize) -> Option<indicatif::ProgressBar> {
-    if !options.progress {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::new(options.steps as u64);
-    let style = indicatif::ProgressStyle::with_template(
-        "{elapsed_precise} [{bar:30}] {pos}/{len} {per_sec} eta {eta} {msg}",
-    )
-    .map(|s| s.progress_chars("=> "));
-    if let Ok(style) = style {
-        bar.set_style(style);
-    }
-    bar.set_position(at as u64);
-    bar.reset_eta();
-    Some(bar)
-}
-
 /// Writes the loss curve as CSV: step, loss, pred, extr, dynamics,
 /// validation_cm.
-pub fn write_curve(path: &Path, curve: &[CurvePoint]) -> anyhow::Result<()> {
+pub fn write_curve(path: &Path, curve: &[CurvePoint]) -> Result<(), TrainError> {
     let mut text = String::from("step,loss,pred,extr,dynamics,validation_cm\n");
     for p in curve {
         let opt = |v: Option<String>| v.unwrap_or_default();
@@ -554,5 +597,8 @@ pub fn write_curve(path: &Path, curve: &[CurvePoint]) -> anyhow::Result<()> {
             opt(p.validation_cm.map(|v| format!("{v:.3}")))
         ));
     }
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+    crate::output::write_atomically(path, text.as_bytes()).map_err(|e| TrainError::Write {
+        path: path.to_path_buf(),
+        source: e.source,
+    })
 }

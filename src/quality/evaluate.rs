@@ -7,21 +7,20 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use anyhow::Context;
 use serde::Serialize;
 
-use crate::choreo::{self, Library, Settings, Song};
+use crate::choreo::{self, Library, LibraryError, Settings, Song};
 use crate::features::bars::Bars;
-use crate::features::{analyze_file, median};
+use crate::features::{SongError, analyze_file, median};
+use crate::model::ModelFile;
 use crate::model::config::CONTROL_DIMS;
 use crate::model::infer::{code, dance};
-use crate::model::loss::{joint_speed, metric_per_frame};
+use crate::model::metric::{joint_speed, metric_per_frame};
 use crate::model::song::{BEAT_ONSET, SongInput};
-use crate::model::{ModelFile, device};
 use crate::motion::root::Start;
 use crate::motion::split::VALIDATION;
 use crate::motion::target::{Target, world_joints};
-use crate::motion::{MotionFeatures, Part, Sequence, Style, load_all, spur};
+use crate::motion::{DatasetError, MotionFeatures, Part, Sequence, Style, load_all, spur};
 
 use super::Pose;
 use super::beats::{
@@ -42,6 +41,41 @@ pub const PROFILE_RADIUS: usize = 6;
 
 /// PFC is reported × 10⁴, as EDGE does.
 pub const PFC_SCALE: f64 = 1e4;
+
+/// Why an evaluation could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    /// The dataset could not be read.
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
+    /// A validation sequence is not in the dataset folder.
+    #[error("validation sequence {name} is missing from the dataset folder {}", dir.display())]
+    Missing {
+        /// The sequence.
+        name: String,
+        /// The dataset folder.
+        dir: std::path::PathBuf,
+    },
+    /// The model dances none of the validation songs' styles.
+    #[error("the model dances none of the validation songs' styles (it knows {0})")]
+    NoStyle(String),
+    /// A dataset song could not be decoded or analysed.
+    #[error("song of {name}: {source}")]
+    Song {
+        /// The sequence.
+        name: String,
+        /// What went wrong.
+        source: SongError,
+    },
+    /// A choreography could not be made.
+    #[error("choreographing {name}: {source}")]
+    Choreography {
+        /// The sequence.
+        name: String,
+        /// What went wrong.
+        source: LibraryError,
+    },
+}
 
 /// A way of dancing the validation songs.
 #[derive(Clone, Debug)]
@@ -331,9 +365,11 @@ struct Prepared {
 }
 
 impl Prepared {
-    fn new(seq: &Sequence, model: &ModelFile) -> anyhow::Result<Prepared> {
-        let (_, analysis) =
-            analyze_file(&seq.audio).with_context(|| format!("song of {}", seq.name))?;
+    fn new(seq: &Sequence, model: &ModelFile) -> Result<Prepared, EvalError> {
+        let (_, analysis) = analyze_file(&seq.audio).map_err(|source| EvalError::Song {
+            name: seq.name.clone(),
+            source,
+        })?;
         let input = SongInput::new(&analysis, seq.style);
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
         let mut targets = features.targets();
@@ -349,7 +385,7 @@ impl Prepared {
             name: seq.name.clone(),
             style: seq.style,
             bars: choreo::song_bars(&analysis, seq.style),
-            code: code(&model.network, &model.header, &input, &device()).unwrap_or_default(),
+            code: code(&model.network, &model.header, &input).unwrap_or_default(),
             model: model.header.fingerprint(),
             input,
             start,
@@ -362,7 +398,12 @@ impl Prepared {
 
     /// A method's dance of this song over the real dance's frames: target
     /// frames, world joints and, for a choreography, its runs.
-    fn generate(&self, method: &Method<'_>, guide: &[Target], seed: u64) -> anyhow::Result<Danced> {
+    fn generate(
+        &self,
+        method: &Method<'_>,
+        guide: &[Target],
+        seed: u64,
+    ) -> Result<Danced, EvalError> {
         let (all, runs) = match &method.choreo {
             None => (guide.to_vec(), Vec::new()),
             Some((library, settings)) => {
@@ -375,8 +416,12 @@ impl Prepared {
                     guide,
                     code: if same_model { &self.code } else { &[] },
                 };
-                let c = choreo::choreograph(library, self.style, &song, seed, settings)
-                    .with_context(|| format!("choreographing {}", self.name))?;
+                let c = choreo::choreograph(library, self.style, &song, seed, settings).map_err(
+                    |source| EvalError::Choreography {
+                        name: self.name.clone(),
+                        source,
+                    },
+                )?;
                 let runs = c.runs();
                 (c.targets, runs)
             }
@@ -416,28 +461,24 @@ pub fn evaluate(
     methods: &[Method<'_>],
     seed: u64,
     progress: &mut dyn FnMut(&str),
-) -> anyhow::Result<Evaluation> {
+) -> Result<Evaluation, EvalError> {
     progress("loading the dataset");
     let sequences = load_all(dir)?;
     let by_name: HashMap<&str, &Sequence> =
         sequences.iter().map(|s| (s.name.as_str(), s)).collect();
     let mut validation = Vec::new();
     for name in VALIDATION {
-        let seq = by_name.get(name).with_context(|| {
-            format!(
-                "validation sequence {name} is missing from the dataset folder {}",
-                dir.display()
-            )
+        let seq = by_name.get(name).ok_or_else(|| EvalError::Missing {
+            name: name.to_string(),
+            dir: dir.to_path_buf(),
         })?;
         if model.header.dances(seq.style) {
             validation.push(*seq);
         }
     }
-    anyhow::ensure!(
-        !validation.is_empty(),
-        "the model dances none of the validation songs' styles (it knows {})",
-        model.header.styles.join(", ")
-    );
+    if validation.is_empty() {
+        return Err(EvalError::NoStyle(model.header.styles.join(", ")));
+    }
 
     // Every song the evaluation dances: the validation songs and, for the
     // matching experiment, every other song of their styles.
@@ -456,7 +497,7 @@ pub fn evaluate(
         let p = Prepared::new(seq, model)?;
         guides.insert(
             seq.name.clone(),
-            dance(&model.network, &model.header, &p.input, seed, &device()),
+            dance(&model.network, &model.header, &p.input, seed),
         );
         prepared.insert(seq.name.clone(), p);
     }

@@ -26,7 +26,7 @@ pub mod markdown;
 pub mod plot;
 pub mod timing;
 
-pub use evaluate::{Evaluation, evaluate};
+pub use evaluate::{EvalError, Evaluation, evaluate};
 
 /// One frame of world joint positions: the 21 joints in cm.
 pub type Pose = [[f32; 3]; crate::motion::joints::JOINTS];

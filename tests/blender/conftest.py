@@ -13,9 +13,11 @@ Environment:
                    build under $CARGO_TARGET_DIR or target/)
   DANCE2GLTF_DATA  the dataset folder (default: ../shared/dataset beside the
                    repository)
-  DANCE2GLTF_ADDON_ZIP  the extension zip (default: the one
-                   blender_addon/build.py put in blender/ under
-                   $CARGO_TARGET_DIR or target/)
+  DANCE2GLTF_DIST  the release artefacts scripts/release.sh built (default:
+                   dist/ in the repository); the extension zip the tests
+                   install is the one in it
+  DANCE2GLTF_RELEASE_PYTHON  the Python with auditwheel that
+                   scripts/release.sh used (for test_release.py)
   DANCE2GLTF_ARTEFACTS  where the tests keep their renders (default:
                    blender-artefacts/ under $CARGO_TARGET_DIR or target/)
 """
@@ -95,15 +97,25 @@ def export(binary, dataset, tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def addon_zip() -> pathlib.Path:
-    if os.environ.get("DANCE2GLTF_ADDON_ZIP"):
-        return pathlib.Path(os.environ["DANCE2GLTF_ADDON_ZIP"])
-    found = sorted((TARGET / "blender").glob(f"{EXTENSION}-*.zip"))
-    assert found, (
-        f"no extension zip in {TARGET / 'blender'}: build it with "
-        "python blender_addon/build.py (tests/run.sh does)"
+def dist() -> pathlib.Path:
+    """The release artefacts' folder."""
+    return pathlib.Path(os.environ.get("DANCE2GLTF_DIST") or REPO / "dist")
+
+
+def release_artefact(dist: pathlib.Path, pattern: str) -> pathlib.Path:
+    """The one artefact in `dist` whose name matches `pattern`."""
+    found = sorted(dist.glob(pattern))
+    assert len(found) == 1, (
+        f"expected one {pattern} in {dist}, found {[f.name for f in found]}: "
+        "build them with bash scripts/release.sh (tests/run.sh does)"
     )
-    return found[-1]
+    return found[0]
+
+
+@pytest.fixture(scope="session")
+def addon_zip(dist) -> pathlib.Path:
+    """The extension zip of the release."""
+    return release_artefact(dist, f"{EXTENSION}-*.zip")
 
 
 @pytest.fixture(scope="session")

@@ -1,6 +1,5 @@
 #!/usr/bin/env bash
-# Creates a Python 3.11 virtual environment with pip's bpy 5.0.1, pytest and
-# maturin (which builds the dance2gltf wheel the Blender extension bundles) in
+# Creates a Python 3.11 virtual environment with pip's bpy 5.0.1 and pytest in
 # the tools folder, once. Idempotent: a second run with all of them present
 # does nothing. Prints the line to export for the tests.
 #
@@ -15,12 +14,11 @@ py="${PYTHON311:-python3.11}"
 command -v "$py" >/dev/null || { echo "blender.sh: $py not found; bpy 5.0.1 needs CPython 3.11" >&2; exit 1; }
 if [ -x "$venv/bin/python" ] &&
    "$venv/bin/python" -c 'import importlib.metadata as m, sys; sys.exit(m.version("bpy") != "5.0.1")' 2>/dev/null &&
-   "$venv/bin/python" -c 'import pytest' 2>/dev/null &&
-   "$venv/bin/python" -m maturin --version >/dev/null 2>&1; then
-    echo "bpy 5.0.1, pytest and maturin already in $venv" >&2
+   "$venv/bin/python" -c 'import pytest' 2>/dev/null; then
+    echo "bpy 5.0.1 and pytest already in $venv" >&2
 else
     mkdir -p "$tools"
     "$py" -m venv "$venv"
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "bpy==5.0.1" pytest "maturin>=1.9,<2" >&2
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "bpy==5.0.1" pytest >&2
 fi
 echo "export DANCE2GLTF_BLENDER_PYTHON=$venv/bin/python"
