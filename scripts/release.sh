@@ -31,6 +31,8 @@ if [ -z "${DANCE2GLTF_RELEASE_PYTHON:-}" ]; then
     eval "$(bash scripts/release_tools.sh)"
 fi
 python="$DANCE2GLTF_RELEASE_PYTHON"
+# maturin finds zig as `python3 -m ziglang`, with the first python3 on PATH.
+export PATH="$(dirname "$python"):$PATH"
 
 version="$(sed -n 's/^version = "\(.*\)"$/\1/p' Cargo.toml | head -n 1)"
 host="$(rustc -vV | sed -n 's/^host: //p')"
