@@ -11,9 +11,11 @@
 //! [`Dance`], renders to glTF or BVH with [`Dance::render`].
 
 pub mod engine;
+pub mod session;
 pub mod style;
 
 pub use engine::Engine;
+pub use session::Session;
 
 use std::path::{Path, PathBuf};
 
@@ -23,7 +25,7 @@ use crate::audio::{self, Audio, SAMPLE_RATE};
 use crate::choreo::{self, Library, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
-use crate::model::{Dancer, ModelError};
+use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
     Armature, Clip, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, armature::DANCER_HEIGHT, solve,
@@ -172,7 +174,18 @@ impl Dance {
 }
 
 /// Dances a song file: every stage, calling `progress` as each one starts.
+/// Reads the model for this one song; to dance many, use a [`Session`].
 pub fn dance_song(
+    path: &Path,
+    options: &Options,
+    progress: &mut dyn FnMut(Stage),
+) -> Result<Dance, DanceError> {
+    Session::new().dance(path, options, progress)
+}
+
+/// [`dance_song`] with the dancers of `session` ([`Session::dance`]).
+fn dance_in(
+    session: &Session,
     path: &Path,
     options: &Options,
     progress: &mut dyn FnMut(Stage),
@@ -191,7 +204,7 @@ pub fn dance_song(
         None => style::choose(&analysis),
     };
     progress(Stage::Synthesise);
-    let dancer = Dancer::embedded(choice.style)?;
+    let dancer = session.dancer(choice.style)?;
     let targets = match options.engine {
         Engine::Model => dancer.dance(&analysis, options.seed),
         Engine::Choreo => {
