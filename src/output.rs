@@ -3,10 +3,24 @@
 //! Every file goes to a temporary file in its target's folder first and is
 //! renamed into place only once it (and every file written with it) is
 //! complete, so an error never leaves a half-written file or clobbers an
-//! existing one.
+//! existing one. A process killed while it writes leaves its temporary
+//! file behind ([`is_temporary`] tells one apart), never a partial output.
 
+use std::ffi::OsStr;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// How the name of a temporary file begins.
+const TEMP_PREFIX: &str = ".dance2gltf-";
+/// How the name of a temporary file ends.
+const TEMP_SUFFIX: &str = ".part";
+
+/// Whether a file name is one of the temporary files outputs are staged in
+/// (`.dance2gltf-*.part`), as a killed run can leave them.
+pub fn is_temporary(name: &OsStr) -> bool {
+    name.to_str()
+        .is_some_and(|n| n.starts_with(TEMP_PREFIX) && n.ends_with(TEMP_SUFFIX))
+}
 
 /// A file that could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -52,8 +66,8 @@ fn stage(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile, OutputErr
         _ => Path::new("."),
     };
     let mut tmp = tempfile::Builder::new()
-        .prefix(".dance2gltf-")
-        .suffix(".part")
+        .prefix(TEMP_PREFIX)
+        .suffix(TEMP_SUFFIX)
         .tempfile_in(dir)
         .map_err(err)?;
     tmp.write_all(bytes).map_err(err)?;
@@ -66,4 +80,18 @@ fn stage(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile, OutputErr
     }
     tmp.as_file().sync_all().map_err(err)?;
     Ok(tmp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn staged_files_are_known_as_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let tmp = stage(&dir.path().join("out.glb"), b"glb").unwrap();
+        assert!(is_temporary(tmp.path().file_name().unwrap()));
+        assert!(!is_temporary(OsStr::new("out.glb")));
+        assert!(!is_temporary(OsStr::new(".dance2gltf-batch.lock")));
+    }
 }

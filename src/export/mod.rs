@@ -55,6 +55,15 @@ impl Format {
             _ => Err(ExportError::UnknownFormat(path.to_path_buf())),
         }
     }
+
+    /// The extension of the format's (main) file: `glb`, `gltf` or `bvh`.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Glb => "glb",
+            Format::Gltf => "gltf",
+            Format::Bvh => "bvh",
+        }
+    }
 }
 
 /// What can go wrong while exporting.
