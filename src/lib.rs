@@ -15,6 +15,7 @@
 //! - [`output`]: writing result files all or nothing;
 //! - [`pipeline`]: the stages in order, song file to dance, for the front
 //!   ends;
+//! - [`batch`]: many songs to a folder of dances, resumable;
 //! - [`cli`]: the `dance2gltf` command line;
 //! - `python` (cargo feature `python`): the `dance2gltf` Python module, which
 //!   the Blender add-on in `blender_addon/` bundles.
@@ -22,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod audio;
+pub mod batch;
 pub mod choreo;
 pub mod cli;
 pub mod export;
