@@ -76,7 +76,8 @@ pub enum FormatArg {
 }
 
 impl FormatArg {
-    fn format(self) -> Format {
+    /// The format it names.
+    pub(super) fn format(self) -> Format {
         match self {
             FormatArg::Glb => Format::Glb,
             FormatArg::Gltf => Format::Gltf,
@@ -85,11 +86,7 @@ impl FormatArg {
     }
 
     fn extension(self) -> &'static str {
-        match self {
-            FormatArg::Glb => "glb",
-            FormatArg::Gltf => "gltf",
-            FormatArg::Bvh => "bvh",
-        }
+        self.format().extension()
     }
 }
 
@@ -111,20 +108,25 @@ struct Summary<'a> {
 }
 
 /// Parses an `--engine` value.
-fn parse_engine(s: &str) -> Result<Engine, String> {
+pub(super) fn parse_engine(s: &str) -> Result<Engine, String> {
     s.parse()
         .map_err(|_| format!("use one of {}", Engine::names().join(", ")))
+}
+
+/// The style a `--style` value asks for: `None` for `auto`.
+pub(super) fn parse_style(name: &str) -> anyhow::Result<Option<Style>> {
+    match name {
+        "auto" => Ok(None),
+        name => Ok(Some(Style::from_name(name).with_context(|| {
+            format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
+        })?)),
+    }
 }
 
 /// Runs the main job.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let song = args.song.clone().context("no song given")?;
-    let style = match args.style.as_str() {
-        "auto" => None,
-        name => Some(Style::from_name(name).with_context(|| {
-            format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
-        })?),
-    };
+    let style = parse_style(&args.style)?;
     let targets = output_paths(&args, &song)?;
     for path in &targets {
         check_target(path, &song, args.force)?;
@@ -221,12 +223,7 @@ fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
 /// A progress bar on stderr over the pipeline's stages, or a hidden one when
 /// stderr is not a terminal or `--quiet` is given.
 fn progress_bar(quiet: bool) -> ProgressBar {
-    let target = if quiet || !std::io::stderr().is_terminal() {
-        ProgressDrawTarget::hidden()
-    } else {
-        ProgressDrawTarget::stderr()
-    };
-    let bar = ProgressBar::with_draw_target(Some(Stage::ALL.len() as u64 + 1), target);
+    let bar = ProgressBar::with_draw_target(Some(Stage::ALL.len() as u64 + 1), draw_target(quiet));
     if let Ok(style) =
         ProgressStyle::with_template("{spinner} [{bar:20}] {pos}/{len} {msg} ({elapsed})")
     {
@@ -234,6 +231,16 @@ fn progress_bar(quiet: bool) -> ProgressBar {
     }
     bar.enable_steady_tick(Duration::from_millis(100));
     bar
+}
+
+/// Where progress bars draw: stderr, or nowhere when it is not a terminal
+/// or `--quiet` is given.
+pub(super) fn draw_target(quiet: bool) -> ProgressDrawTarget {
+    if quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    }
 }
 
 /// Prints what was written: a summary, JSON, or nothing with `--quiet`.

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 use crate::export::resample::FRAME_RATES;
 
+mod batch;
 mod build_library;
 mod dance;
 mod dataset;
@@ -35,6 +36,9 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Dance every song of some folders or lists into an output folder
+    /// (resumable; songs that fail are reported and the rest danced).
+    Batch(batch::Args),
     /// Write a song's acoustic features and temporal indexes to .npy or .csv.
     Features(features::Args),
     /// Write a synthesised dance tune with a known tempo (for demos and tests).
@@ -74,6 +78,7 @@ pub fn main() -> ExitCode {
 /// Runs a subcommand.
 fn run(command: Command) -> anyhow::Result<()> {
     match command {
+        Command::Batch(args) => batch::run(args),
         Command::Features(args) => features::run(args),
         Command::DemoSong(args) => demo_song::run(args),
         Command::Dataset(args) => dataset::run(args),

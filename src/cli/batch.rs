@@ -1,0 +1,207 @@
+//! `dance2gltf batch INPUT... -o OUTDIR`: a folder of songs in, a folder of
+//! dances out ([`crate::batch`]), with a progress bar over the songs, each
+//! failing song reported as it fails, and the summary table written at the
+//! end.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressState, ProgressStyle};
+use serde::Serialize;
+
+use super::dance::{FormatArg, draw_target, parse_engine, parse_style};
+use super::parse_fps;
+use crate::batch::{self, OutputFolder, Row, Status};
+use crate::pipeline::{Engine, Options, Session};
+
+/// Arguments of `dance2gltf batch`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Songs (WAV, MP3, FLAC, OGG/Vorbis, AAC), folders (searched with their
+    /// subfolders for songs) and text files listing songs or folders, one a
+    /// line.
+    #[arg(required = true, value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// The output folder: one dance per song, under the same subfolders as
+    /// the song was found in.
+    #[arg(short, long, value_name = "OUTDIR")]
+    pub out: PathBuf,
+    /// Songs danced at once, and the threads they share (default: one per
+    /// core).
+    #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Dance style: auto (from each song's tempo and metre), waltz, tango,
+    /// cha-cha or rumba.
+    #[arg(long, default_value = "auto")]
+    pub style: String,
+    /// Picks one of the dances to each song: the same seed gives the same
+    /// files.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Which engine makes the dances: choreo or model (as for
+    /// `dance2gltf SONG`).
+    #[arg(long, default_value = "choreo", value_parser = parse_engine)]
+    pub engine: Engine,
+    /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
+    #[arg(long, default_value_t = 25, value_parser = parse_fps)]
+    pub fps: u32,
+    /// Output format: glb, gltf (with a .bin beside each) or bvh.
+    #[arg(long, value_enum, default_value = "glb")]
+    pub format: FormatArg,
+    /// Dance songs whose output exists again, replacing it.
+    #[arg(short, long)]
+    pub force: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar, no per-song failures and no summary on the
+    /// terminal (the summary table is still written).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// What `--json` prints.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    out: String,
+    summary: String,
+    danced: usize,
+    skipped: usize,
+    failed: usize,
+    seconds: f64,
+    songs: &'a [Row],
+}
+
+/// Runs the batch.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let options = Options {
+        style: parse_style(&args.style)?,
+        seed: args.seed,
+        fps: args.fps,
+        engine: args.engine,
+        ..Options::default()
+    };
+    let workers = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        usize::from,
+    );
+    let songs = batch::find_songs(&args.inputs)?;
+    let folder = OutputFolder::open(&args.out)?;
+    let jobs = batch::plan(&songs, folder.path(), args.format.format());
+    folder.clear_leftovers(&jobs)?;
+    let skip: Vec<bool> = jobs.iter().map(|j| !args.force && j.is_done()).collect();
+    let todo: Vec<batch::Job> = jobs
+        .iter()
+        .zip(&skip)
+        .filter(|(_, skip)| !**skip)
+        .map(|(job, _)| job.clone())
+        .collect();
+
+    // One pool of `workers` threads for the whole process: the songs and
+    // each song's parallel work share it.
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build_global()
+        .context("cannot start the worker threads")?;
+    let session = Session::new();
+    if options.engine == Engine::Choreo {
+        session.preload_library()?;
+    }
+    let bar = progress_bar(todo.len(), args.quiet);
+    let started = Instant::now();
+    let danced = batch::run(&todo, &session, &options, workers, &|row: &Row| {
+        if row.status == Status::Failed && !args.quiet {
+            bar.suspend(|| eprintln!("dance2gltf: failed: {}", failure(row)));
+        }
+        bar.set_message(row.path.clone());
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+
+    let mut danced = danced.into_iter();
+    let rows: Vec<Row> = jobs
+        .iter()
+        .zip(&skip)
+        .filter_map(|(job, &skip)| {
+            if skip {
+                Some(Row::skipped(job))
+            } else {
+                danced.next()
+            }
+        })
+        .collect();
+    let summary_path = folder.summary_path();
+    batch::summary::write_csv(&summary_path, &rows)?;
+    let count = |status| rows.iter().filter(|r| r.status == status).count();
+    let summary = Summary {
+        out: folder.path().display().to_string(),
+        summary: summary_path.display().to_string(),
+        danced: count(Status::Done),
+        skipped: count(Status::Skipped),
+        failed: count(Status::Failed),
+        seconds,
+        songs: &rows,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if !args.quiet {
+        println!(
+            "danced {} songs, skipped {} (already there), failed {}, in {:.1} s{}",
+            summary.danced,
+            summary.skipped,
+            summary.failed,
+            seconds,
+            if summary.danced > 0 {
+                format!(
+                    " ({:.1} songs a minute)",
+                    summary.danced as f64 * 60.0 / seconds
+                )
+            } else {
+                String::new()
+            }
+        );
+        println!("summary: {}", summary.summary);
+    }
+    anyhow::ensure!(
+        summary.failed == 0,
+        "{} of {} songs failed (see {})",
+        summary.failed,
+        rows.len(),
+        summary.summary
+    );
+    Ok(())
+}
+
+/// A failed song's line: its error, led by its path unless the error names
+/// it first.
+fn failure(row: &Row) -> String {
+    let error = row.error.as_deref().unwrap_or("unknown error");
+    if error.starts_with(&row.path) {
+        error.to_string()
+    } else {
+        format!("{}: {error}", row.path)
+    }
+}
+
+/// A progress bar on stderr over the songs to dance, with songs a minute
+/// and the time left, or a hidden one (see [`draw_target`]).
+fn progress_bar(songs: usize, quiet: bool) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(songs as u64), draw_target(quiet));
+    let template =
+        "{spinner} [{bar:20}] {pos}/{len} songs, {per_minute} a minute, {eta} left: {wide_msg}";
+    if let Ok(style) = ProgressStyle::with_template(template) {
+        let style = style
+            .with_key(
+                "per_minute",
+                |state: &ProgressState, w: &mut dyn std::fmt::Write| {
+                    let _ = write!(w, "{:.1}", state.per_sec() * 60.0);
+                },
+            )
+            .progress_chars("=> ");
+        bar.set_style(style);
+    }
+    bar.enable_steady_tick(Duration::from_millis(100));
+    bar
+}
