@@ -7,6 +7,9 @@
 //! | a folder given as the song | `IsADirectoryError` |
 //! | unreadable song, unwritable output | `OSError` |
 //! | undecodable or too short audio, no beat, bad options or output name | `ValueError` |
+//! | a batch input that is not there | `FileNotFoundError` |
+//! | a batch input or output folder that cannot be read or written | `OSError` |
+//! | a batch input that is no song, folder or list | `ValueError` |
 //! | anything else (the model, a bug) | `RuntimeError` |
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -17,6 +20,7 @@ use pyo3::exceptions::{
 use pyo3::prelude::*;
 
 use crate::audio::{AudioError, AudioErrorKind};
+use crate::batch::BatchError;
 use crate::export::ExportError;
 use crate::features::SongError;
 use crate::pipeline::DanceError;
@@ -86,5 +90,20 @@ pub fn from_export(e: ExportError) -> PyErr {
             PyValueError::new_err(e.to_string())
         }
         e @ ExportError::Gltf(_) => internal(e),
+    }
+}
+
+/// A batch that cannot start as the Python exception it stands for.
+pub fn from_batch(e: BatchError) -> PyErr {
+    let message = e.to_string();
+    match e {
+        BatchError::Missing(_) => PyFileNotFoundError::new_err(message),
+        BatchError::Input { .. }
+        | BatchError::Output { .. }
+        | BatchError::Busy(_)
+        | BatchError::Summary { .. } => PyOSError::new_err(message),
+        BatchError::NotAnInput(_) | BatchError::ListEntry { .. } | BatchError::NoSongs(_) => {
+            PyValueError::new_err(message)
+        }
     }
 }

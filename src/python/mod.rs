@@ -5,15 +5,22 @@
 //! - `analyze(path)`: the music features as numpy arrays, with tempo and
 //!   beats;
 //! - `synthesize(path, style="auto", seed=0, fps=25, ...)`: a [`Dance`]
-//!   ([`dance::PyDance`]) with its joints, rotations and file writers.
+//!   ([`dance::PyDance`]) with its joints, rotations and file writers;
+//! - `plan_batch(inputs, out_dir, format="glb")`: the songs of folders and
+//!   lists and where their dances go, as `dance2gltf batch` has them
+//!   ([`batch`]).
 //!
 //! Every call releases the GIL while it works, and every failure is an
-//! ordinary Python exception ([`errors`]), never a panic.
+//! ordinary Python exception ([`errors`]), never a panic. The module keeps
+//! one [`Session`] for the process, so a process that dances many songs
+//! (a Ray worker) reads the model once a style.
 
+mod batch;
 mod dance;
 mod errors;
 
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -23,7 +30,7 @@ use pyo3::types::PyDict;
 
 use crate::features::{FPS, Matrix, analyze_file};
 use crate::motion::Style;
-use crate::pipeline::{self, Engine, Options, Stage};
+use crate::pipeline::{Engine, Options, Session, Stage};
 use dance::PyDance;
 use errors::{from_dance, from_song, run_detached};
 
@@ -36,6 +43,9 @@ fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STAGES", Stage::ALL.map(Stage::label).to_vec())?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(synthesize, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::plan_batch, m)?)?;
+    m.add("SUMMARY_COLUMNS", crate::batch::COLUMNS.to_vec())?;
+    m.add("SONG_EXTENSIONS", crate::batch::SONG_EXTENSIONS.to_vec())?;
     m.add_class::<PyDance>()?;
     Ok(())
 }
@@ -112,14 +122,22 @@ fn synthesize(
         })?,
     };
     let dance = run_detached(py, || {
-        pipeline::dance_song(&path, &options, &mut |stage| {
-            if let Some(callback) = &progress {
-                report(callback, stage);
-            }
-        })
-        .map_err(from_dance)
+        session()
+            .dance(&path, &options, &mut |stage| {
+                if let Some(callback) = &progress {
+                    report(callback, stage);
+                }
+            })
+            .map_err(from_dance)
     })?;
     Ok(PyDance::new(dance))
+}
+
+/// The process's session: the dancers read for the first song of each
+/// style, kept for the rest.
+fn session() -> &'static Session {
+    static SESSION: OnceLock<Session> = OnceLock::new();
+    SESSION.get_or_init(Session::new)
 }
 
 /// The style a name asks for: `None` for `"auto"`.
