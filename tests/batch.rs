@@ -452,7 +452,7 @@ fn what_cannot_be_a_batch_is_one_error() {
     std::fs::create_dir(root.join("empty")).unwrap();
     std::fs::write(root.join("list.txt"), "tune.txt\n").unwrap();
     std::fs::write(root.join("blob.bin"), common::noise_bytes(3, 4096)).unwrap();
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (
             &["batch", "nowhere", "-o", "out"],
             "nowhere: no such song, folder or list",
@@ -473,6 +473,10 @@ fn what_cannot_be_a_batch_is_one_error() {
         (
             &["batch", "tune.wav", "-o", "out", "--style", "polka"],
             "unknown style \"polka\"",
+        ),
+        (
+            &["batch", "tune.wav", "-o", "out", "--engine", "disco"],
+            "unknown engine \"disco\": use choreo or model",
         ),
     ];
     for (args, message) in cases {

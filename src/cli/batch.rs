@@ -41,8 +41,8 @@ pub struct Args {
     pub seed: u64,
     /// Which engine makes the dances: choreo or model (as for
     /// `dance2gltf SONG`).
-    #[arg(long, default_value = "choreo", value_parser = parse_engine)]
-    pub engine: Engine,
+    #[arg(long, default_value = "choreo")]
+    pub engine: String,
     /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
     #[arg(long, default_value_t = 25, value_parser = parse_fps)]
     pub fps: u32,
@@ -79,7 +79,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         style: parse_style(&args.style)?,
         seed: args.seed,
         fps: args.fps,
-        engine: args.engine,
+        engine: parse_engine(&args.engine)?,
         ..Options::default()
     };
     let workers = args.jobs.map_or_else(

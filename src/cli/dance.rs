@@ -35,8 +35,8 @@ pub struct Args {
     /// Which engine makes the dance: choreo (bars of captured dances
     /// composed to the song's bars, guided by the model) or model (the
     /// LSTM-autoencoder's own dance).
-    #[arg(long, default_value = "choreo", value_parser = parse_engine)]
-    pub engine: Engine,
+    #[arg(long, default_value = "choreo")]
+    pub engine: String,
     /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
     #[arg(long, default_value_t = 25, value_parser = parse_fps)]
     pub fps: u32,
@@ -107,10 +107,14 @@ struct Summary<'a> {
     start: f64,
 }
 
-/// Parses an `--engine` value.
-pub(super) fn parse_engine(s: &str) -> Result<Engine, String> {
-    s.parse()
-        .map_err(|_| format!("use one of {}", Engine::names().join(", ")))
+/// The engine an `--engine` value names.
+pub(super) fn parse_engine(name: &str) -> anyhow::Result<Engine> {
+    name.parse().map_err(|_| {
+        anyhow::anyhow!(
+            "unknown engine {name:?}: use {}",
+            Engine::names().join(" or ")
+        )
+    })
 }
 
 /// The style a `--style` value asks for: `None` for `auto`.
@@ -127,6 +131,7 @@ pub(super) fn parse_style(name: &str) -> anyhow::Result<Option<Style>> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let song = args.song.clone().context("no song given")?;
     let style = parse_style(&args.style)?;
+    let engine = parse_engine(&args.engine)?;
     let targets = output_paths(&args, &song)?;
     for path in &targets {
         check_target(path, &song, args.force)?;
@@ -137,7 +142,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fps: args.fps,
         start: args.start,
         duration: args.duration,
-        engine: args.engine,
+        engine,
     };
     let bar = progress_bar(args.quiet);
     let dance = pipeline::dance_song(&song, &options, &mut |stage: Stage| {
