@@ -212,7 +212,7 @@ fn dance_in(
             let library = Library::embedded()?;
             choreo::for_song(
                 library,
-                &dancer,
+                dancer,
                 &analysis,
                 options.seed,
                 &Settings::default(),
