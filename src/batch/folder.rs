@@ -12,7 +12,7 @@ use std::collections::BTreeSet;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
-use super::{BatchError, Job};
+use super::BatchError;
 
 /// The lock file's name, in the output folder.
 const LOCK: &str = ".dance2gltf-batch.lock";
@@ -70,10 +70,13 @@ impl OutputFolder {
         self.path.join(SUMMARY)
     }
 
-    /// Removes the temporary files that killed runs left in the folders the
-    /// jobs write to; returns how many there were.
-    pub fn clear_leftovers(&self, jobs: &[Job]) -> Result<usize, BatchError> {
-        let folders: BTreeSet<&Path> = jobs.iter().filter_map(|j| j.out.parent()).collect();
+    /// Removes the temporary files that killed runs left in the folders
+    /// `outputs` go to; returns how many there were.
+    pub fn clear_leftovers<'a>(
+        &self,
+        outputs: impl IntoIterator<Item = &'a Path>,
+    ) -> Result<usize, BatchError> {
+        let folders: BTreeSet<&Path> = outputs.into_iter().filter_map(Path::parent).collect();
         let mut removed = 0;
         for folder in folders {
             let Ok(entries) = std::fs::read_dir(folder) else {
@@ -118,12 +121,8 @@ mod tests {
         std::fs::create_dir(&sub).unwrap();
         std::fs::write(sub.join(".dance2gltf-x1.part"), b"half").unwrap();
         std::fs::write(sub.join("b.glb"), b"whole").unwrap();
-        let job = Job {
-            song: "a/b.mp3".into(),
-            out: sub.join("b.glb"),
-            same_output_as: None,
-        };
-        assert_eq!(folder.clear_leftovers(&[job]).unwrap(), 1);
+        let out = sub.join("b.glb");
+        assert_eq!(folder.clear_leftovers([out.as_path()]).unwrap(), 1);
         let left: Vec<_> = std::fs::read_dir(&sub)
             .unwrap()
             .flatten()

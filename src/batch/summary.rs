@@ -99,7 +99,7 @@ impl Row {
 }
 
 /// Rounds to hundredths.
-fn hundredths(x: f64) -> f64 {
+pub(crate) fn hundredths(x: f64) -> f64 {
     (x * 100.0).round() / 100.0
 }
 

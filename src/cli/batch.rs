@@ -89,7 +89,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let songs = batch::find_songs(&args.inputs)?;
     let folder = OutputFolder::open(&args.out)?;
     let jobs = batch::plan(&songs, folder.path(), args.format.format());
-    folder.clear_leftovers(&jobs)?;
+    folder.clear_leftovers(jobs.iter().map(|j| j.out.as_path()))?;
     let skip: Vec<bool> = jobs.iter().map(|j| !args.force && j.is_done()).collect();
     let todo: Vec<batch::Job> = jobs
         .iter()

@@ -7,6 +7,7 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyBytes;
 
 use super::errors::{from_export, internal, run_detached};
 use crate::export::{self, Format};
@@ -226,6 +227,25 @@ impl PyDance {
     /// the file cannot be written.
     fn save_bvh(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         self.save(py, path, &[Format::Bvh], "a BVH file name ends in .bvh")
+    }
+
+    /// The files ``save_gltf`` or ``save_bvh`` would write for ``path``
+    /// (its extension, ``.glb``, ``.gltf`` or ``.bvh``, picks the format),
+    /// without writing them: a list of (path, bytes), for ``.gltf`` the JSON
+    /// and its ``.bin``. A process that cannot write where the dance goes (a
+    /// Ray worker on another machine) sends these to one that can.
+    ///
+    /// Raises ValueError for another extension.
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+    ) -> PyResult<Vec<(String, Bound<'py, PyBytes>)>> {
+        let files = run_detached(py, || self.dance.render(&path).map_err(from_export))?;
+        Ok(files
+            .into_iter()
+            .map(|f| (f.path.display().to_string(), PyBytes::new(py, &f.bytes)))
+            .collect())
     }
 
     fn __repr__(&self) -> String {

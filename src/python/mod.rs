@@ -8,7 +8,9 @@
 //!   ([`dance::PyDance`]) with its joints, rotations and file writers;
 //! - `plan_batch(inputs, out_dir, format="glb")`: the songs of folders and
 //!   lists and where their dances go, as `dance2gltf batch` has them
-//!   ([`batch`]).
+//!   ([`batch`]);
+//! - `BatchFolder(out_dir)`: a batch's output folder, locked, with the
+//!   dances written into it and its summary table ([`batch_folder`]).
 //!
 //! Every call releases the GIL while it works, and every failure is an
 //! ordinary Python exception ([`errors`]), never a panic. The module keeps
@@ -16,6 +18,7 @@
 //! (a Ray worker) reads the model once a style.
 
 mod batch;
+mod batch_folder;
 mod dance;
 mod errors;
 
@@ -41,12 +44,14 @@ fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STYLES", Style::ALL.map(Style::name).to_vec())?;
     m.add("FRAME_RATES", crate::export::resample::FRAME_RATES.to_vec())?;
     m.add("STAGES", Stage::ALL.map(Stage::label).to_vec())?;
+    m.add("ENGINES", Engine::names())?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(batch::plan_batch, m)?)?;
     m.add("SUMMARY_COLUMNS", crate::batch::COLUMNS.to_vec())?;
     m.add("SONG_EXTENSIONS", crate::batch::SONG_EXTENSIONS.to_vec())?;
     m.add_class::<PyDance>()?;
+    m.add_class::<batch_folder::PyBatchFolder>()?;
     Ok(())
 }
 
