@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs the whole test suite: the Rust tests, then the Blender tests.
+# Runs the whole test suite: the Rust tests, then the Blender tests, then
+# the Ray example's test.
 #
 # Installs what the tests compare against first (idempotent: a second run
 # reuses it), into $DANCE2GLTF_TOOLS (default ~/.cache/dance2gltf):
@@ -8,7 +9,10 @@
 #   - pip's bpy 5.0.1 with pytest in a CPython 3.11 venv: Blender's
 #     importers and add-on tests;
 #   - maturin, ziglang and auditwheel in a venv: the release build
-#     (scripts/release.sh), whose artefacts the Blender tests install.
+#     (scripts/release.sh), whose artefacts the Blender tests install;
+#   - ray 2.61.0 with numpy and pytest in another CPython 3.11 venv, into
+#     which the release's dance2gltf wheel is installed: the Ray example
+#     (examples/ray_batch.py) on a local Ray instance.
 # The dataset is read from $DANCE2GLTF_DATA (default ../shared/dataset beside
 # the repository).
 set -euo pipefail
@@ -17,6 +21,7 @@ eval "$(bash tests/setup/librosa.sh)"
 eval "$(bash tests/setup/gltf_validator.sh)"
 eval "$(bash tests/setup/blender.sh)"
 eval "$(bash scripts/release_tools.sh)"
+eval "$(bash tests/setup/ray.sh)"
 
 # `train` builds the training code, whose tests (tests/model_train.rs) need it.
 cargo test --release --features train
@@ -27,3 +32,7 @@ cargo test --release --features train
 export DANCE2GLTF_DIST="${DANCE2GLTF_DIST:-${CARGO_TARGET_DIR:-target}/dist}"
 bash scripts/release.sh --out "$DANCE2GLTF_DIST"
 "$DANCE2GLTF_BLENDER_PYTHON" -m pytest -p no:cacheprovider tests/blender
+# The Ray example's test, with the release's wheel.
+"$DANCE2GLTF_RAY_PYTHON" -m pip install --quiet --disable-pip-version-check \
+    --force-reinstall --no-deps "$DANCE2GLTF_DIST"/dance2gltf-*.whl
+"$DANCE2GLTF_RAY_PYTHON" -m pytest -p no:cacheprovider tests/ray
