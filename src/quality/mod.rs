@@ -9,6 +9,8 @@
 //!   diversity;
 //! - [`geometric`]: the AIST++ geometric (relational) features;
 //! - [`feet`]: EDGE's physical foot contact score and foot skating;
+//! - [`foot_lock`]: foot locking measured on the exported armature's bones
+//!   (contact drift, skating, depth below the floor, knee speed);
 //! - [`body`]: bone-length variation and jerk;
 //! - [`timing`]: bar lock, the dance's events in the music's bars;
 //! - [`evaluate`]: the whole evaluation of a model on the validation split
@@ -21,6 +23,7 @@ pub mod body;
 pub mod evaluate;
 pub mod feet;
 pub mod fid;
+pub mod foot_lock;
 pub mod geometric;
 pub mod markdown;
 pub mod plot;

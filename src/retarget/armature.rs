@@ -168,6 +168,60 @@ impl Bone {
     }
 }
 
+/// A side of the body, as the dancer sees it (the dancer's left is +X in
+/// the rest pose).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    /// The dancer's left.
+    Left,
+    /// The dancer's right.
+    Right,
+}
+
+impl Side {
+    /// Both sides, left first (the order of every per-side array).
+    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
+
+    /// Index of the side in per-side arrays: 0 left, 1 right.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The side's name in lower case (`left`, `right`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+
+    /// The thigh, shin, foot and toe bones of the side's leg, hip first.
+    pub fn leg(self) -> [Bone; 4] {
+        match self {
+            Side::Left => [
+                Bone::LeftUpLeg,
+                Bone::LeftLeg,
+                Bone::LeftFoot,
+                Bone::LeftToeBase,
+            ],
+            Side::Right => [
+                Bone::RightUpLeg,
+                Bone::RightLeg,
+                Bone::RightFoot,
+                Bone::RightToeBase,
+            ],
+        }
+    }
+
+    /// The side's heel and toe joints (indices into the 21 joints).
+    pub fn heel_and_toe(self) -> [usize; 2] {
+        match self {
+            Side::Left => [joint::HEEL_LEFT, joint::TOE_LEFT],
+            Side::Right => [joint::HEEL_RIGHT, joint::TOE_RIGHT],
+        }
+    }
+}
+
 /// A bone's world transform: the position of its head and its rotation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform {

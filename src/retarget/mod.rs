@@ -3,19 +3,36 @@
 //! - [`armature`]: the humanoid skeleton (Mixamo bone names), its T-pose rest
 //!   pose fitted to a motion's median proportions, and forward kinematics;
 //! - [`solver`]: per frame, the root translation and every bone's rotation;
+//! - [`contact`]: when each foot's heel and toe stand on the floor;
+//! - [`lock`]: the feet held in place over their contacts, the legs reaching
+//!   by [`ik`] (analytic two-bone IK);
 //! - [`mannequin`]: a skinned low-poly body bound to the armature.
 //!
 //! The input is plain joint positions ([`Motion`]), so the dataset's dances
 //! and generated ones go through the same stage.
 
 pub mod armature;
+pub mod contact;
+#[cfg(test)]
+pub(crate) mod fixtures;
+pub mod ik;
+pub mod lock;
 pub mod mannequin;
 pub mod solver;
 
 use glam::Vec3;
 
-pub use armature::{Armature, BONE_COUNT, Bone};
+pub use armature::{Armature, BONE_COUNT, Bone, Side};
+pub use contact::{Contacts, FootPart};
 pub use solver::{Clip, Pose, solve};
+
+/// Finds a clip's foot contacts ([`contact::detect`] with the default
+/// thresholds) and locks its feet to them ([`lock::lock`]): the locked clip
+/// and the contacts, in the clip's frames.
+pub fn plant_feet(armature: &Armature, clip: &Clip) -> (Clip, Contacts) {
+    let contacts = contact::detect(armature, clip, &contact::Thresholds::default());
+    (lock::lock(armature, clip, &contacts), contacts)
+}
 
 /// Number of points per frame of a [`Motion`]: the dataset's 21 joints plus the
 /// two hand-direction points.

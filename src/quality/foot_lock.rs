@@ -1,0 +1,218 @@
+//! How the exported armature's feet and legs move: the measures of foot
+//! locking, on the bones as a 3D tool imports them (in centimetres of the
+//! armature, which stands 1.62 m tall), not on the model's joints.
+//!
+//! - [`contact_drift`]: during each foot contact, how far the held bone head
+//!   (the ankle for the heel, the ball of the foot for the toe) strays from
+//!   its mean place over the contact;
+//! - [`bone_skating`]: [`super::feet`]'s skating ratio with the feet's bone
+//!   heads as the points: a foot is planted when the lower of its ankle and
+//!   toe bone heads is within [`PLANTED_CM`] of the floor, and skates when
+//!   that point moves faster than [`SKATE_CM_S`];
+//! - [`below_floor`]: how deep the heel and toe joints go below the floor;
+//! - [`knee_speed`]: how fast each knee turns.
+
+use crate::retarget::{Armature, Bone, Clip, Contacts, FootPart, Side};
+
+use super::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S, Skating};
+
+/// Centimetres per metre of the armature.
+const CM: f64 = 100.0;
+
+/// Per frame of every contact, the distance (cm) of the contact's anchor
+/// (the ankle for a heel contact, the ball of the foot for a toe contact)
+/// from its mean position over the contact.
+pub fn contact_drift(armature: &Armature, clip: &Clip, contacts: &Contacts) -> Vec<f64> {
+    let mut drift = Vec::with_capacity(contacts.frames());
+    for (side, part, contact) in contacts.iter() {
+        let bone = part.anchor(side).index();
+        let at: Vec<glam::Vec3> = contact
+            .frames
+            .clone()
+            .filter(|&i| i < clip.poses.len())
+            .map(|i| clip.globals(armature, i)[bone].position)
+            .collect();
+        if at.is_empty() {
+            continue;
+        }
+        let mean = at.iter().copied().sum::<glam::Vec3>() / at.len() as f32;
+        drift.extend(at.iter().map(|p| f64::from(p.distance(mean)) * CM));
+    }
+    drift
+}
+
+/// The skating of a clip's feet measured on its bone heads (see the module's
+/// documentation); the floor is the [`FLOOR_QUANTILE`] quantile over frames
+/// of the lowest of the four bone heads.
+pub fn bone_skating(armature: &Armature, clip: &Clip) -> Skating {
+    let feet = Side::BOTH.map(|side| {
+        [
+            FootPart::Heel.anchor(side).index(),
+            FootPart::Toe.anchor(side).index(),
+        ]
+    });
+    // Per frame and foot, the lower bone head.
+    let lower: Vec<[glam::Vec3; 2]> = (0..clip.poses.len())
+        .map(|i| {
+            let g = clip.globals(armature, i);
+            feet.map(|[ankle, ball]| {
+                let (a, b) = (g[ankle].position, g[ball].position);
+                if b.y < a.y { b } else { a }
+            })
+        })
+        .collect();
+    let mut lowest: Vec<f64> = lower
+        .iter()
+        .map(|f| f64::from(f[0].y.min(f[1].y)) * CM)
+        .collect();
+    let floor = quantile(&mut lowest, FLOOR_QUANTILE);
+    let heads: Vec<[[glam::Vec3; 2]; 2]> = (0..clip.poses.len())
+        .map(|i| {
+            let g = clip.globals(armature, i);
+            feet.map(|[ankle, ball]| [g[ankle].position, g[ball].position])
+        })
+        .collect();
+    let (mut planted, mut skating, mut total) = (0usize, 0usize, 0usize);
+    for i in 1..clip.poses.len() {
+        for foot in 0..2 {
+            total += 1;
+            if f64::from(lower[i][foot].y) * CM - floor > PLANTED_CM {
+                continue;
+            }
+            planted += 1;
+            let [ankle, ball] = heads[i][foot];
+            let k = usize::from(ball.y < ankle.y);
+            let step = heads[i][foot][k] - heads[i - 1][foot][k];
+            if f64::from(step.x.hypot(step.z)) * CM * f64::from(clip.fps) > SKATE_CM_S {
+                skating += 1;
+            }
+        }
+    }
+    Skating {
+        planted_share: if total == 0 {
+            0.0
+        } else {
+            planted as f64 / total as f64
+        },
+        skating_ratio: if planted == 0 {
+            0.0
+        } else {
+            skating as f64 / planted as f64
+        },
+    }
+}
+
+/// Per frame and foot, how far (cm) the lower of the foot's heel and toe
+/// joints lies below `floor` (the floor's height under each frame, m, as
+/// [`Contacts::floor`] gives it); 0 on or above it.
+pub fn below_floor(armature: &Armature, clip: &Clip, floor: &[f32]) -> Vec<f64> {
+    let mut depth = Vec::with_capacity(2 * clip.poses.len());
+    for (i, &level) in floor.iter().enumerate().take(clip.poses.len()) {
+        let joints = armature.marker_positions(&clip.globals(armature, i));
+        for side in Side::BOTH {
+            let [heel, toe] = side.heel_and_toe();
+            let low = joints[heel].y.min(joints[toe].y);
+            depth.push(f64::from((level - low).max(0.0)) * CM);
+        }
+    }
+    depth
+}
+
+/// Per frame from the second and per knee (left, right), the knee's angular
+/// speed (degrees per second): the angle of the shin's turn relative to the
+/// thigh since the frame before.
+pub fn knee_speed(clip: &Clip) -> Vec<f64> {
+    let knees = [Bone::LeftLeg.index(), Bone::RightLeg.index()];
+    clip.poses
+        .windows(2)
+        .flat_map(|w| {
+            knees.map(|k| {
+                // The turn's angle from its half-angle's sine and cosine,
+                // exact for small turns (unlike the arc cosine of a dot
+                // product).
+                let turn = w[0].rotations[k].inverse() * w[1].rotations[k];
+                let angle = 2.0 * turn.xyz().length().atan2(turn.w.abs());
+                f64::from(angle.to_degrees()) * f64::from(clip.fps)
+            })
+        })
+        .collect()
+}
+
+/// The `q` quantile of `values` (sorted in place; the nearest rank), or 0
+/// for none.
+pub fn quantile(values: &mut [f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    values[((values.len() - 1) as f64 * q).round() as usize]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::retarget::contact::{Thresholds, detect};
+    use crate::retarget::fixtures::{solved, standing};
+    use crate::retarget::lock::lock;
+    use glam::{Quat, Vec3};
+
+    #[test]
+    fn drift_is_what_the_lock_takes_away() {
+        // The dancer slides 4 mm a frame: its feet drift over each contact
+        // unless locked.
+        let (armature, clip) = solved(75, |k| standing(Vec3::Z * 0.4 * k as f32, 0.0));
+        let contacts = detect(&armature, &clip, &Thresholds::default());
+        let mut before = contact_drift(&armature, &clip, &contacts);
+        let mut after = contact_drift(&armature, &lock(&armature, &clip, &contacts), &contacts);
+        assert_eq!(before.len(), contacts.frames());
+        assert!(quantile(&mut before, 0.99) > 2.0, "{before:?}");
+        assert!(quantile(&mut after, 1.0) < 0.2, "{after:?}");
+    }
+
+    #[test]
+    fn standing_feet_are_planted_and_gliding_ones_skate() {
+        let (armature, clip) = solved(30, |_| standing(Vec3::ZERO, 0.0));
+        let s = bone_skating(&armature, &clip);
+        assert_eq!((s.planted_share, s.skating_ratio), (1.0, 0.0));
+        // 2.4 cm a frame is 60 cm/s.
+        let (armature, clip) = solved(30, |k| standing(Vec3::Z * 2.4 * k as f32, 0.0));
+        let s = bone_skating(&armature, &clip);
+        assert_eq!((s.planted_share, s.skating_ratio), (1.0, 1.0));
+    }
+
+    #[test]
+    fn depth_below_the_floor_and_knee_speed() {
+        let (armature, clip) = solved(10, |_| standing(Vec3::ZERO, 0.0));
+        let lowest = armature
+            .marker_positions(&clip.globals(&armature, 0))
+            .iter()
+            .map(|m| m.y)
+            .fold(f32::INFINITY, f32::min);
+        let depth = below_floor(&armature, &clip, &[lowest + 0.02; 10]);
+        assert_eq!(depth.len(), 20);
+        assert!(depth.iter().all(|d| (d - 2.0).abs() < 1e-3), "{depth:?}");
+        assert!(
+            below_floor(&armature, &clip, &[lowest - 0.01; 10])
+                .iter()
+                .all(|d| *d == 0.0)
+        );
+        // The left knee turning 0.01 rad a frame at 25 fps: 14.3 degrees a
+        // second; the right one still.
+        let mut turning = clip.clone();
+        let still = clip.poses[0];
+        for (k, pose) in turning.poses.iter_mut().enumerate() {
+            *pose = still;
+            let knee = &mut pose.rotations[Bone::LeftLeg.index()];
+            *knee = (*knee * Quat::from_rotation_x(0.01 * k as f32)).normalize();
+        }
+        let speed = knee_speed(&turning);
+        assert_eq!(speed.len(), 18);
+        for pair in speed.chunks(2) {
+            assert!(
+                (pair[0] - 0.01f64.to_degrees() * 25.0).abs() < 0.05,
+                "{pair:?}"
+            );
+            assert!(pair[1] < 1e-3);
+        }
+    }
+}
