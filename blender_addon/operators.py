@@ -43,6 +43,11 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
         default=True,
     )
     add_mesh: BoolProperty(name="Add Mannequin", description="Add the skinned mannequin mesh", default=True)
+    foot_lock: BoolProperty(
+        name="Lock Feet",
+        description="Hold the feet in place while they stand on the floor",
+        default=True,
+    )
 
     def invoke(self, context, event):
         if self.filepath:
@@ -51,7 +56,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
 
     def execute(self, context):
         fps = core.dance_fps(scene.scene_fps(context.scene), self.use_scene_fps)
-        options = {"style": self.style, "seed": self.seed, "fps": fps}
+        options = {"style": self.style, "seed": self.seed, "fps": fps, "foot_lock": self.foot_lock}
         if bpy.app.background or context.window is None:
             return self._run_now(context, options)
         return self._start(context, options)

@@ -15,6 +15,7 @@ class DanceSettings(bpy.types.PropertyGroup):
     seed: IntProperty(name="Seed", min=0)
     use_scene_fps: BoolProperty(name="Use Scene Frame Rate", default=True)
     add_mesh: BoolProperty(name="Add Mannequin", default=True)
+    foot_lock: BoolProperty(name="Lock Feet", default=True)
     source: PointerProperty(
         name="Dance", type=bpy.types.Object, poll=lambda self, obj: obj.type == "ARMATURE"
     )
@@ -37,6 +38,7 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         layout.prop(settings, "seed")
         layout.prop(settings, "use_scene_fps")
         layout.prop(settings, "add_mesh")
+        layout.prop(settings, "foot_lock")
         row = layout.row()
         row.enabled = bool(settings.song)
         op = row.operator("import_scene.dance_from_music", text="Dance", icon="SOUND")
@@ -45,6 +47,7 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         op.seed = settings.seed
         op.use_scene_fps = settings.use_scene_fps
         op.add_mesh = settings.add_mesh
+        op.foot_lock = settings.foot_lock
         layout.separator()
         layout.label(text="Transfer to the active armature")
         layout.prop(settings, "source")

@@ -315,3 +315,33 @@ fn a_truncated_mp3_dances_what_it_has() {
     // A tenth of the bytes of a 228 s song.
     assert!((10.0..30.0).contains(&duration), "{duration} s");
 }
+
+#[test]
+fn feet_are_locked_unless_asked_not_to() {
+    let (dir, _) = folder_with_song();
+    let (code, _, stderr) = run(dir.path(), &["tune.wav", "-o", "locked.glb"]);
+    assert_eq!(code, 0, "{stderr}");
+    let (code, _, stderr) = run(
+        dir.path(),
+        &["tune.wav", "-o", "free.glb", "--no-foot-lock"],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let locked = common::read_gltf(&dir.path().join("locked.glb"));
+    let free = common::read_gltf(&dir.path().join("free.glb"));
+    let foot = |g: &common::ReadGltf, name: &str| g.names.iter().position(|n| n == name).unwrap();
+    for name in ["LeftFoot", "RightFoot"] {
+        // Contacts in the locked file's foot nodes (they may be few in a
+        // 12 s dance, but the lists are there), none in the free one's.
+        let contacts = common::foot_contacts(&locked.node_extras[foot(&locked, name)]);
+        for &(_, first, last) in &contacts {
+            assert!(last < locked.times.len(), "{name}: {first}..={last}");
+        }
+        assert!(free.node_extras[foot(&free, name)].is_null());
+    }
+    // The upper body is the same either way (the hips at most 5 mm lower).
+    let head = foot(&locked, "Head");
+    for k in 0..locked.times.len() {
+        let d = locked.world_positions(k)[head].distance(free.world_positions(k)[head]);
+        assert!(d <= 0.005 + 1e-4, "frame {k}: head {d} m apart");
+    }
+}

@@ -77,3 +77,58 @@ fn rejects_bad_arguments_with_a_message() {
     let err = run(&["DANCE_W_24", "-o", glb.to_str().unwrap(), "--fps", "50"]);
     assert!(err.contains("frame rate must be one of"), "{err}");
 }
+
+#[test]
+fn locked_feet_stay_within_a_centimetre_over_every_contact_the_file_names() {
+    let data = common::dataset_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    for fps in ["25", "60"] {
+        let out = tmp.path().join(format!("w-{fps}.glb"));
+        cli()
+            .args(["export-dataset", "DANCE_W_24", "--data"])
+            .arg(&data)
+            .arg("-o")
+            .arg(&out)
+            .args(["--fps", fps])
+            .assert()
+            .success();
+        let glb = common::read_gltf(&out);
+        let node = |name: &str| glb.names.iter().position(|n| n == name).unwrap();
+        let mut held = 0;
+        for side in ["Left", "Right"] {
+            let foot = node(&format!("{side}Foot"));
+            for (part, first, last) in common::foot_contacts(&glb.node_extras[foot]) {
+                let bone = if part == "heel" {
+                    foot
+                } else {
+                    node(&format!("{side}ToeBase"))
+                };
+                let heads: Vec<_> = (first..=last)
+                    .map(|k| glb.world_positions(k)[bone])
+                    .collect();
+                let mean = heads.iter().copied().sum::<glam::Vec3>() / heads.len() as f32;
+                for (k, h) in (first..).zip(&heads) {
+                    assert!(
+                        h.distance(mean) < 0.01,
+                        "{fps} fps, {side} {part}, frame {k}: {} m",
+                        h.distance(mean)
+                    );
+                }
+                held += heads.len();
+            }
+        }
+        println!("DANCE_W_24 at {fps} fps: {held} foot-frames held");
+        assert!(held > 100, "{fps} fps: only {held} foot-frames in contacts");
+    }
+    let out = tmp.path().join("free.glb");
+    cli()
+        .args(["export-dataset", "DANCE_W_24", "--no-foot-lock", "--data"])
+        .arg(&data)
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .success();
+    let glb = common::read_gltf(&out);
+    let foot = glb.names.iter().position(|n| n == "LeftFoot").unwrap();
+    assert!(glb.node_extras[foot].is_null());
+}

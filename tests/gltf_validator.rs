@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use dance2gltf::export::{self, Metadata, resample::resample};
-use dance2gltf::retarget::{Armature, armature::DANCER_HEIGHT, solve};
+use dance2gltf::retarget::{Armature, armature::DANCER_HEIGHT, plant_feet, solve};
 
 /// Where the validator package is: $GLTF_VALIDATOR_DIR, else the default
 /// tools folder. Panics with instructions when it is not installed.
@@ -61,13 +61,7 @@ fn validate(dir: &Path, file: &Path) -> serde_json::Value {
 fn validator_reports_no_errors_and_no_warnings() {
     let dir = validator_dir();
     let tmp = tempfile::tempdir().unwrap();
-    let meta = Metadata {
-        name: Some("synthetic".into()),
-        song: Some("song.mp3".into()),
-        style: Some("waltz".into()),
-        audio_offset: 1.5,
-    };
-    // A 10-second dance and a 5-minute one, at 25 fps.
+    // A 10-second dance and a 5-minute one, at 25 fps, the feet locked.
     for (label, frames) in [("short", 250), ("five-minutes", 25 * 300)] {
         let motion = common::synthetic_motion(frames, 25.0, 0.5);
         let armature = Armature::fit(&motion, DANCER_HEIGHT).unwrap();
@@ -76,7 +70,14 @@ fn validator_reports_no_errors_and_no_warnings() {
             if label == "five-minutes" && fps != 25.0 && fps != 60.0 {
                 continue;
             }
-            let clip = resample(&clip, fps).unwrap();
+            let (clip, contacts) = plant_feet(&armature, &resample(&clip, fps).unwrap());
+            let meta = Metadata {
+                name: Some("synthetic".into()),
+                song: Some("song.mp3".into()),
+                style: Some("waltz".into()),
+                audio_offset: 1.5,
+                contacts: Some(contacts),
+            };
             for ext in ["glb", "gltf"] {
                 let path = tmp.path().join(format!("{label}-{fps}.{ext}"));
                 export::write(&path, &armature, &clip, &meta).unwrap();
@@ -120,12 +121,14 @@ fn validator_accepts_dataset_exports() {
     let motion =
         dance2gltf::retarget::Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
     let armature = Armature::fit(&motion, DANCER_HEIGHT).unwrap();
-    let clip = solve(&armature, &motion).unwrap();
+    let (clip, contacts) = plant_feet(&armature, &solve(&armature, &motion).unwrap());
+    assert!(contacts.frames() > 0);
     let meta = Metadata {
         name: Some(seq.name.clone()),
         song: Some("audio.mp3".into()),
         style: Some("waltz".into()),
         audio_offset: 0.0,
+        contacts: Some(contacts),
     };
     for ext in ["glb", "gltf"] {
         let path = tmp.path().join(format!("w1.{ext}"));

@@ -25,6 +25,7 @@ fn meta() -> Metadata {
         song: Some("song.mp3".into()),
         style: Some("rumba".into()),
         audio_offset: 2.25,
+        contacts: None,
     }
 }
 

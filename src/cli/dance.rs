@@ -48,6 +48,10 @@ pub struct Args {
     /// How many seconds to dance (default: to the end of the song).
     #[arg(long, value_name = "D")]
     pub duration: Option<f64>,
+    /// Leave the feet as the model moves them instead of holding them in
+    /// place while they stand on the floor.
+    #[arg(long)]
+    pub no_foot_lock: bool,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     pub json: bool,
@@ -123,6 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fps: args.fps,
         start: args.start,
         duration: args.duration,
+        foot_lock: !args.no_foot_lock,
     };
     let bar = progress_bar(args.quiet);
     let dance = pipeline::dance_song(&song, &options, &mut |stage: Stage| {

@@ -1,4 +1,4 @@
-//! `dance2gltf export-dataset NAME [--data DIR] -o OUT [--fps N] [--joints-json FILE]`.
+//! `dance2gltf export-dataset NAME [--data DIR] -o OUT [--fps N] [--joints-json FILE] [--no-foot-lock]`.
 
 use std::path::{Path, PathBuf};
 
@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::parse_fps;
 use crate::export::{self, Metadata};
 use crate::motion;
-use crate::retarget::{Armature, Bone, Clip, Motion, armature::DANCER_HEIGHT, solve};
+use crate::retarget::{Armature, Bone, Clip, Motion, armature::DANCER_HEIGHT, plant_feet, solve};
 
 /// Arguments of `dance2gltf export-dataset`.
 #[derive(Debug, clap::Args)]
@@ -28,6 +28,10 @@ pub struct Args {
     /// metres, glTF axes) as JSON, for checking other tools' imports.
     #[arg(long)]
     pub joints_json: Option<PathBuf>,
+    /// Leave the feet as captured instead of holding them in place while
+    /// they stand on the floor.
+    #[arg(long)]
+    pub no_foot_lock: bool,
 }
 
 /// Bone head positions per frame, as `--joints-json` writes them.
@@ -69,6 +73,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let armature = Armature::fit(&input, DANCER_HEIGHT)?;
     let clip = solve(&armature, &input)?;
     let clip = export::resample::resample(&clip, args.fps as f32)?;
+    let (clip, contacts) = if args.no_foot_lock {
+        (clip, None)
+    } else {
+        let (locked, contacts) = plant_feet(&armature, &clip);
+        (locked, Some(contacts))
+    };
     let meta = Metadata {
         name: Some(seq.name.clone()),
         song: seq
@@ -77,6 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|n| n.to_string_lossy().into_owned()),
         style: Some(seq.style.name().to_string()),
         audio_offset: seq.start_position as f64 / motion::dataset::FPS,
+        contacts,
     };
     export::write(&args.out, &armature, &clip, &meta)?;
     if let Some(path) = &args.joints_json {

@@ -6,7 +6,8 @@
 //! is the root of the skeleton); the last node holds the mesh and the skin and
 //! sits at the scene's root beside `Hips`, as the spec asks of skinned meshes.
 //! The scene's `extras` carry the dance's name, song file, style, frame rate
-//! and audio offset.
+//! and audio offset; with locked feet, each foot node's `extras` carry that
+//! foot's contacts as frame ranges ([`contact_extras`]).
 
 use std::path::Path;
 
@@ -15,7 +16,7 @@ use gltf_json as json;
 use json::validation::{Checked::Valid, USize64};
 
 use crate::retarget::mannequin::Mesh;
-use crate::retarget::{Armature, BONE_COUNT, Bone, Clip};
+use crate::retarget::{Armature, BONE_COUNT, Bone, Clip, Contacts, FootPart, Side};
 
 use super::{ExportError, File, Metadata, check};
 
@@ -156,6 +157,27 @@ impl Builder {
     }
 }
 
+/// A foot node's extras: `{"contacts": {"heel": [[first, last], ...],
+/// "toe": [[first, last], ...]}}`, the frames (inclusive, at the scene's
+/// `fps`) during which the foot's heel and toe stand on the floor, held in
+/// place: the foot bone's head over each heel contact, the toe bone's head
+/// over each toe contact.
+pub fn contact_extras(contacts: &Contacts, side: Side) -> serde_json::Value {
+    let ranges = |part: FootPart| -> Vec<[usize; 2]> {
+        contacts
+            .frame_ranges(side, part)
+            .into_iter()
+            .map(|(first, last)| [first, last])
+            .collect()
+    };
+    serde_json::json!({
+        "contacts": {
+            "heel": ranges(FootPart::Heel),
+            "toe": ranges(FootPart::Toe),
+        }
+    })
+}
+
 /// JSON numbers for accessor bounds.
 fn f32_values(v: Vec<f32>) -> Vec<json::Value> {
     v.into_iter().map(json::Value::from).collect()
@@ -183,8 +205,19 @@ pub fn document(
             .children()
             .map(|c| json::Index::new(c.index() as u32))
             .collect();
+        let extras = match (
+            &meta.contacts,
+            Side::BOTH.iter().find(|s| s.leg()[2] == bone),
+        ) {
+            (Some(contacts), Some(&side)) => Some(
+                serde_json::value::to_raw_value(&contact_extras(contacts, side))
+                    .map_err(|e| ExportError::Gltf(e.to_string()))?,
+            ),
+            _ => None,
+        };
         b.root.push(json::Node {
             name: Some(bone.name().to_string()),
+            extras,
             translation: Some(armature.offsets[i].to_array()),
             rotation: Some(json::scene::UnitQuaternion(
                 armature.rest_local[i].to_array(),

@@ -15,7 +15,7 @@ pub mod resample;
 
 use std::path::{Path, PathBuf};
 
-use crate::retarget::{Armature, Clip};
+use crate::retarget::{Armature, Clip, Contacts};
 
 /// What the exported file says about the dance besides the motion.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -28,6 +28,10 @@ pub struct Metadata {
     pub style: Option<String>,
     /// Time in the song, seconds, at which the animation's first frame plays.
     pub audio_offset: f64,
+    /// The feet's contacts with the floor, in the clip's frames, when the
+    /// feet were locked to them (glTF writes them into the foot nodes'
+    /// extras).
+    pub contacts: Option<Contacts>,
 }
 
 /// File formats the exporter writes.

@@ -5,7 +5,8 @@
 //! a style ([`style`]), lets the embedded model dance it
 //! ([`crate::model::Dancer`]), places the dance in the room
 //! ([`crate::motion::target`]) and retargets it onto a fitted armature
-//! ([`crate::retarget`]), sampled at the chosen frame rate. The result, a
+//! ([`crate::retarget`]), sampled at the chosen frame rate, its feet held
+//! where they stand unless [`Options::foot_lock`] is off. The result, a
 //! [`Dance`], renders to glTF or BVH with [`Dance::render`].
 
 pub mod style;
@@ -20,7 +21,8 @@ use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::model::{Dancer, ModelError};
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
-    Armature, Clip, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, armature::DANCER_HEIGHT, solve,
+    Armature, Clip, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, armature::DANCER_HEIGHT,
+    plant_feet, solve,
 };
 
 /// What to make of a song.
@@ -38,10 +40,13 @@ pub struct Options {
     pub start: f64,
     /// How many seconds to dance, or `None` for the rest of the song.
     pub duration: Option<f64>,
+    /// Hold the feet in place while they stand on the floor
+    /// ([`crate::retarget::plant_feet`]).
+    pub foot_lock: bool,
 }
 
 impl Default for Options {
-    /// Style from the music, seed 0, 25 fps, the whole song.
+    /// Style from the music, seed 0, 25 fps, the whole song, feet locked.
     fn default() -> Self {
         Options {
             style: None,
@@ -49,6 +54,7 @@ impl Default for Options {
             fps: 25,
             start: 0.0,
             duration: None,
+            foot_lock: true,
         }
     }
 }
@@ -184,11 +190,18 @@ pub fn dance_song(
     let clip = solve(&armature, &motion)?;
     let clip = export::resample::resample(&clip, options.fps as f32)
         .map_err(|e| DanceError::Options(e.to_string()))?;
+    let (clip, contacts) = if options.foot_lock {
+        let (locked, contacts) = plant_feet(&armature, &clip);
+        (locked, Some(contacts))
+    } else {
+        (clip, None)
+    };
     let meta = Metadata {
         name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
         song: path.file_name().map(|s| s.to_string_lossy().into_owned()),
         style: Some(choice.style.name().to_string()),
         audio_offset: options.start,
+        contacts,
     };
     Ok(Dance {
         song: path.to_path_buf(),

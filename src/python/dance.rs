@@ -7,11 +7,12 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use super::errors::{from_export, internal, run_detached};
 use crate::export::{self, Format};
 use crate::pipeline::Dance;
-use crate::retarget::{BONE_COUNT, Bone, JOINT_COUNT};
+use crate::retarget::{BONE_COUNT, Bone, FootPart, JOINT_COUNT, Side};
 
 /// A song's dance on an armature, from ``synthesize``.
 ///
@@ -138,6 +139,28 @@ impl PyDance {
             .iter()
             .map(|(bone, at)| (bone.name(), at.to_array()))
             .collect()
+    }
+
+    /// The feet's contacts with the floor, where the feet were held: a dict
+    /// ``{"left": {"heel": [(first, last), ...], "toe": [...]}, "right":
+    /// ...}`` of frame ranges (inclusive), or None when the feet were not
+    /// locked. Over a heel contact the foot bone's head keeps its place, over
+    /// a toe contact the toe bone's head, as the glTF file's foot nodes say
+    /// in their extras.
+    #[getter]
+    fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(contacts) = &self.dance.meta.contacts else {
+            return Ok(None);
+        };
+        let out = PyDict::new(py);
+        for side in Side::BOTH {
+            let parts = PyDict::new(py);
+            for part in FootPart::BOTH {
+                parts.set_item(part.name(), contacts.frame_ranges(side, part))?;
+            }
+            out.set_item(side.name(), parts)?;
+        }
+        Ok(Some(out))
     }
 
     /// Frames per second.

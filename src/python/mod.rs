@@ -4,8 +4,9 @@
 //!
 //! - `analyze(path)`: the music features as numpy arrays, with tempo and
 //!   beats;
-//! - `synthesize(path, style="auto", seed=0, fps=25, ...)`: a [`Dance`]
-//!   ([`dance::PyDance`]) with its joints, rotations and file writers.
+//! - `synthesize(path, style="auto", seed=0, fps=25, ..., foot_lock=True)`:
+//!   a [`Dance`] ([`dance::PyDance`]) with its joints, rotations, foot
+//!   contacts and file writers.
 //!
 //! Every call releases the GIL while it works, and every failure is an
 //! ordinary Python exception ([`errors`]), never a panic.
@@ -73,7 +74,9 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// metre) unless one is given (``waltz``, ``tango``, ``cha-cha``,
 /// ``rumba``), lets the model dance it with ``seed`` and retargets the
 /// dance onto an armature at ``fps`` frames per second (24, 25, 30 or 60).
-/// ``start`` and ``duration`` (seconds) pick a part of the song.
+/// ``start`` and ``duration`` (seconds) pick a part of the song. With
+/// ``foot_lock`` (the default) the feet are held in place while they stand
+/// on the floor; ``foot_lock=False`` leaves them as the model moves them.
 ///
 /// ``progress``, if given, is called as each stage starts with the stage's
 /// index, the number of stages and what it does.
@@ -81,7 +84,7 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// Raises FileNotFoundError for a missing file, OSError for an unreadable
 /// one, ValueError for audio that cannot be danced or bad options.
 #[pyfunction]
-#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None))]
+#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, foot_lock = true))]
 #[allow(clippy::too_many_arguments)]
 fn synthesize(
     py: Python<'_>,
@@ -92,6 +95,7 @@ fn synthesize(
     start: f64,
     duration: Option<f64>,
     progress: Option<Py<PyAny>>,
+    foot_lock: bool,
 ) -> PyResult<PyDance> {
     let options = Options {
         style: parse_style(style)?,
@@ -101,6 +105,7 @@ fn synthesize(
             .map_err(|_| PyValueError::new_err("fps must be one of 24, 25, 30 or 60"))?,
         start,
         duration,
+        foot_lock,
     };
     let dance = run_detached(py, || {
         pipeline::dance_song(&path, &options, &mut |stage| {

@@ -195,6 +195,15 @@ impl Contacts {
         })
     }
 
+    /// One part's contacts as (first, last) frames, both included.
+    pub fn frame_ranges(&self, side: Side, part: FootPart) -> Vec<(usize, usize)> {
+        self.of(side, part)
+            .iter()
+            .filter(|c| !c.frames.is_empty())
+            .map(|c| (c.frames.start, c.frames.end - 1))
+            .collect()
+    }
+
     /// Frames in contact, summed over both feet and both parts.
     pub fn frames(&self) -> usize {
         self.iter().map(|(_, _, c)| c.frames.len()).sum()
@@ -404,51 +413,109 @@ fn place(
         .collect();
     order.sort_by_key(|(part, r)| (r.start, *part));
     let mut placed: [Vec<Contact>; 2] = [Vec::new(), Vec::new()];
-    for (part, mut frames) in order {
-        let other = 1 - part;
-        let overlap = placed[other]
-            .iter()
-            .map(|c| {
-                (
-                    frames.start.max(c.frames.start)..frames.end.min(c.frames.end),
-                    c,
-                )
-            })
-            .filter(|(o, _)| !o.is_empty())
-            .max_by_key(|(o, _)| o.len());
-        let own = foot.own_place(part, &frames, floor);
-        let flat = overlap.and_then(|(o, c)| {
-            let flat = foot.flat_place(part, c.place, &o);
-            (flat.distance(own) <= radius).then_some((flat, c.frames.end))
-        });
-        // It starts after the part's last contact by as long as the hold
-        // takes to move from that one's place to this one's, and, unless it
-        // stands flat with one, after the other part's contacts likewise.
-        let mut start = frames.start;
-        if let Some(last) = placed[part].last() {
-            let to = flat.map_or(own, |(f, _)| f);
-            start = start.max(last.frames.end + frames_for(last.place.distance(to)));
+    for (part, frames) in order {
+        if let Some(contact) = place_one(
+            foot,
+            &placed,
+            part,
+            frames,
+            floor,
+            radius,
+            &frames_for,
+            min_frames,
+        ) {
+            placed[part].push(contact);
         }
-        if flat.is_none() {
-            for c in placed[other].iter().rev().take(4) {
-                let moved = foot.flat_place(part, c.place, &c.frames).distance(own);
-                start = start.max(c.frames.end + frames_for(moved));
-            }
-        }
-        frames.start = start;
-        if frames.len() < min_frames {
-            continue;
-        }
-        let place = match flat {
-            Some((flat, until)) if frames.start < until => flat,
-            _ => foot.own_place(part, &frames, floor),
-        };
-        placed[part].push(Contact { frames, place });
     }
     for contacts in &mut placed {
         contacts.sort_by_key(|c| c.frames.start);
     }
     placed
+}
+
+/// Places one contact of `part` over `frames` given the contacts placed
+/// before it (see [`place`]), trimmed to the frames over which the leg
+/// reaches the place; `None` if too little of it is left.
+#[allow(clippy::too_many_arguments)]
+fn place_one(
+    foot: &Foot,
+    placed: &[Vec<Contact>; 2],
+    part: usize,
+    mut frames: Range<usize>,
+    floor: &[f32],
+    radius: f32,
+    frames_for: &impl Fn(f32) -> usize,
+    min_frames: usize,
+) -> Option<Contact> {
+    let other = 1 - part;
+    let overlap = placed[other]
+        .iter()
+        .map(|c| {
+            (
+                frames.start.max(c.frames.start)..frames.end.min(c.frames.end),
+                c,
+            )
+        })
+        .filter(|(o, _)| !o.is_empty())
+        .max_by_key(|(o, _)| o.len());
+    let own = foot.own_place(part, &frames, floor);
+    let mut flat = overlap.and_then(|(o, c)| {
+        let flat = foot.flat_place(part, c.place, &o);
+        (flat.distance(own) <= radius).then_some((flat, c.frames.end))
+    });
+    // The leg must reach a flat place all through; else the contact is held
+    // at its own place.
+    if let Some((at, _)) = flat
+        && !frames.clone().all(|i| foot.reaches(part, at, i))
+    {
+        flat = None;
+    }
+    // It starts after the part's last contact by as long as the hold takes
+    // to move from that one's place to this one's, and, unless it stands
+    // flat with one, after the other part's contacts likewise.
+    let mut start = frames.start;
+    if let Some(last) = placed[part].last() {
+        let to = flat.map_or(own, |(f, _)| f);
+        start = start.max(last.frames.end + frames_for(last.place.distance(to)));
+    }
+    if flat.is_none() {
+        for c in placed[other].iter().rev().take(4) {
+            let moved = foot.flat_place(part, c.place, &c.frames).distance(own);
+            start = start.max(c.frames.end + frames_for(moved));
+        }
+    }
+    frames.start = start;
+    if let Some((at, until)) = flat
+        && frames.start < until
+    {
+        return (frames.len() >= min_frames).then_some(Contact { frames, place: at });
+    }
+    // Its own place, over the longest stretch of frames from which the leg
+    // reaches it (a few rounds, as the place moves with the stretch).
+    for _ in 0..3 {
+        if frames.len() < min_frames {
+            return None;
+        }
+        let place = foot.own_place(part, &frames, floor);
+        let reach: Vec<bool> = frames
+            .clone()
+            .map(|i| foot.reaches(part, place, i))
+            .collect();
+        if reach.iter().all(|&r| r) {
+            return Some(Contact { frames, place });
+        }
+        let (mut best, mut run) = (0..0, frames.start);
+        for (i, &r) in (frames.start..).zip(reach.iter().chain([&false])) {
+            if !r {
+                if i - run > best.len() {
+                    best = run..i;
+                }
+                run = i + 1;
+            }
+        }
+        frames = best;
+    }
+    None
 }
 
 /// The ranges of frames over which a state holds that starts where `test`'s

@@ -82,3 +82,35 @@ def test_bvh_import_matches_forward_kinematics(export, fps):
     # BVH frame k is Blender frame 1 + k.
     worst = compare(arm, joints, lambda k: 1 + k)
     print(f"BVH at {fps} fps: largest bone head difference {worst * 1000:.4f} mm")
+
+
+@pytest.mark.parametrize("fps", [25, 60])
+def test_locked_feet_stay_within_a_centimetre_over_every_contact(export, fps):
+    """Issue 16, must-show 4: the importer keeps each foot node's extras as
+    the pose bone's custom properties; over every contact they name, the
+    held bone's head (the foot's for the heel, the toe's for the toe) stays
+    within 1 cm of where it is over that contact."""
+    path, joints = export("glb", fps)
+    reset(fps)
+    assert bpy.ops.import_scene.gltf(filepath=str(path), bone_heuristic="BLENDER") == {"FINISHED"}
+    arm = armature_object()
+    scene = bpy.context.scene
+    held, worst = 0, 0.0
+    for side in ("Left", "Right"):
+        contacts = arm.pose.bones[f"{side}Foot"]["contacts"]
+        for part, bone in (("heel", f"{side}Foot"), ("toe", f"{side}ToeBase")):
+            ranges = [tuple(r) for r in contacts[part]]
+            for first, last in ranges:
+                assert 0 <= first <= last < len(joints["frames"]), (part, first, last)
+                heads = []
+                for k in range(first, last + 1):
+                    scene.frame_set(k)
+                    heads.append((arm.matrix_world @ arm.pose.bones[bone].head).copy())
+                mean = sum(heads, Vector()) / len(heads)
+                for k, head in zip(range(first, last + 1), heads):
+                    drift = (head - mean).length
+                    worst = max(worst, drift)
+                    assert drift < TOLERANCE, f"{bone}, frame {k}: {drift * 100:.2f} cm from its place"
+                held += len(heads)
+    assert held > 100, f"only {held} foot-frames in contacts"
+    print(f"glTF at {fps} fps: {held} foot-frames held, largest drift {worst * 1000:.2f} mm")

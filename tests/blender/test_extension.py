@@ -94,6 +94,17 @@ def test_import_without_mesh_at_the_models_rate(extension, song):
     assert action_keys(arm.animation_data.action, arm)[-1] == pytest.approx(SONG_SECONDS * 25, abs=2)
 
 
+def test_the_lock_feet_checkbox(extension, song):
+    reset(25)
+    locked = import_song(song)
+    assert "contacts" in locked.pose.bones["LeftFoot"]
+    reset(25)
+    free = import_song(song, foot_lock=False)
+    assert "contacts" not in free.pose.bones["LeftFoot"]
+    settings = bpy.context.scene.dance_settings
+    assert settings.foot_lock is True
+
+
 def test_invoke_with_a_song_runs_at_once_in_background_mode(extension, song):
     # The panel's button invokes the operator with the song already chosen;
     # without a window (background mode) it dances synchronously.

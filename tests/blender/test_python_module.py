@@ -55,6 +55,27 @@ def test_options(d2g, song, dance):
     assert abs(fast.frames - 4.0 * 30) <= 3
 
 
+def test_feet_are_locked_unless_asked_not_to(d2g, song, dance):
+    contacts = dance.contacts
+    assert set(contacts) == {"left", "right"}
+    held = 0
+    for side in contacts.values():
+        assert set(side) == {"heel", "toe"}
+        for first, last in side["heel"] + side["toe"]:
+            assert 0 <= first <= last < dance.frames
+            held += last - first + 1
+    assert held > 0
+    free = d2g.synthesize(str(song), foot_lock=False)
+    assert free.contacts is None
+    # Only the legs move differently; the hips come down by at most 5 mm.
+    legs = [i for i, name in enumerate(dance.bone_names) if name.endswith(("UpLeg", "Leg", "Foot", "ToeBase"))]
+    others = [i for i in range(len(dance.bone_names)) if i not in legs]
+    assert np.allclose(free.rotations[:, others], dance.rotations[:, others], atol=1e-6)
+    assert not np.allclose(free.rotations[:, legs], dance.rotations[:, legs], atol=1e-4)
+    drop = free.root_positions - dance.root_positions
+    assert np.abs(drop[:, [0, 2]]).max() < 1e-6 and (drop[:, 1] > -1e-6).all() and drop[:, 1].max() <= 0.005 + 1e-6
+
+
 def test_progress_and_the_gil_is_released(d2g, song):
     stages = []
     ticks = 0

@@ -135,7 +135,10 @@ pub struct ReadGltf {
     /// Per node: translation keys (if animated) and rotation keys.
     pub translations: Vec<Option<Vec<Vec3>>>,
     pub rotations: Vec<Option<Vec<Quat>>>,
+    /// The scene's extras.
     pub extras: serde_json::Value,
+    /// Each node's extras (Null where it has none).
+    pub node_extras: Vec<serde_json::Value>,
 }
 
 pub fn read_gltf(path: &Path) -> ReadGltf {
@@ -203,6 +206,14 @@ pub fn read_gltf(path: &Path) -> ReadGltf {
                 .map(|r| serde_json::from_str(r.get()).unwrap())
         })
         .unwrap_or(serde_json::Value::Null);
+    let node_extras = doc
+        .nodes()
+        .map(|node| {
+            node.extras().as_ref().map_or(serde_json::Value::Null, |r| {
+                serde_json::from_str(r.get()).unwrap()
+            })
+        })
+        .collect();
     ReadGltf {
         names,
         parents,
@@ -211,7 +222,25 @@ pub fn read_gltf(path: &Path) -> ReadGltf {
         translations,
         rotations,
         extras,
+        node_extras,
     }
+}
+
+/// A foot node's contacts as the glTF extras give them: (part, first frame,
+/// last frame) for the heel's and then the toe's.
+pub fn foot_contacts(extras: &serde_json::Value) -> Vec<(&'static str, usize, usize)> {
+    let mut out = Vec::new();
+    for part in ["heel", "toe"] {
+        let ranges = extras["contacts"][part]
+            .as_array()
+            .unwrap_or_else(|| panic!("no {part} contacts in {extras}"));
+        for r in ranges {
+            let (a, b) = (r[0].as_u64().unwrap(), r[1].as_u64().unwrap());
+            assert!(a <= b, "{r}");
+            out.push((part, a as usize, b as usize));
+        }
+    }
+    out
 }
 
 impl ReadGltf {
