@@ -1,12 +1,13 @@
 //! Must-show 3: on every dance of the dataset the solved armature's joints
 //! stay close to the captured ones, and no bone's quaternion flips sign
 //! between frames. Prints the per-joint table that docs/export.md quotes.
+//! With the feet locked (issue 16), the joints off the legs keep their fit.
 
 mod common;
 
 use dance2gltf::motion::{self, joints::NAMES};
 use dance2gltf::retarget::{
-    Armature, JOINT_COUNT, Motion, armature::DANCER_HEIGHT, solve, solver::joint_errors,
+    Armature, JOINT_COUNT, Motion, armature::DANCER_HEIGHT, plant_feet, solve, solver::joint_errors,
 };
 
 /// Share of frames in which a thigh or an upper arm (waist-to-knee,
@@ -49,6 +50,23 @@ fn dataset_dances_are_reproduced_within_tolerance() {
     let mut frames = 0usize;
     // Per frame, the mean error over the 21 joints.
     let mut per_frame: Vec<f32> = Vec::new();
+    // The error of the joints off the legs (all but the knees, ankles, heels
+    // and toes, which the leg IK moves), summed, without and with the feet
+    // locked.
+    let on_legs = {
+        use dance2gltf::retarget::joint::*;
+        [
+            KNEE_LEFT,
+            ANKLE_LEFT,
+            HEEL_LEFT,
+            TOE_LEFT,
+            KNEE_RIGHT,
+            ANKLE_RIGHT,
+            HEEL_RIGHT,
+            TOE_RIGHT,
+        ]
+    };
+    let (mut off_legs, mut off_legs_locked, mut off_legs_count) = (0.0f64, 0.0f64, 0usize);
     println!(
         "{:<12} {:>7} {:>9} {:>8}",
         "sequence", "frames", "mean cm", "p95 cm"
@@ -73,6 +91,14 @@ fn dataset_dances_are_reproduced_within_tolerance() {
             }
         }
         let errors = joint_errors(&armature, &clip, &input);
+        let (locked, _) = plant_feet(&armature, &clip);
+        for (free, held) in errors.iter().zip(joint_errors(&armature, &locked, &input)) {
+            for j in (0..JOINT_COUNT).filter(|j| !on_legs.contains(j)) {
+                off_legs += f64::from(free[j]);
+                off_legs_locked += f64::from(held[j]);
+                off_legs_count += 1;
+            }
+        }
         let mut all: Vec<f32> = errors.iter().flatten().copied().collect();
         let (mean, p95, _) = common::stats(&mut all);
         println!(
@@ -102,6 +128,19 @@ fn dataset_dances_are_reproduced_within_tolerance() {
     let (frame_mean, frame_p95, frame_max) = common::stats(&mut per_frame);
     println!(
         "\nper-frame mean over the 21 joints: mean {frame_mean:.2} cm, p95 {frame_p95:.2} cm, max {frame_max:.1} cm"
+    );
+    let (off, off_locked) = (
+        off_legs / off_legs_count as f64,
+        off_legs_locked / off_legs_count as f64,
+    );
+    println!(
+        "joints off the legs: mean {off:.4} cm, with the feet locked {off_locked:.4} cm (+{:.4} cm)",
+        off_locked - off
+    );
+    assert!(
+        off_locked - off <= 0.1,
+        "locking the feet raises the mean error off the legs by {:.3} cm",
+        off_locked - off
     );
     assert!(mean < 2.0, "mean joint error {mean:.2} cm >= 2.0 cm");
     assert!(

@@ -42,9 +42,10 @@ use super::{Armature, BONE_COUNT, Bone, Clip, Pose};
 pub const EASE_S: f32 = 0.2;
 
 /// Fastest an anchor moves (m/s) towards or away from its hold on top of
-/// its own motion while the hold eases in or out: just under the 0.25 m/s
-/// at which a planted foot counts as skating.
-pub const CATCH_UP: f32 = 0.2;
+/// its own motion while the hold eases in or out: well under the 0.25 m/s
+/// at which a planted foot counts as skating, so that easing a foot to its
+/// place does not make it skate.
+pub const CATCH_UP: f32 = 0.1;
 
 /// Fastest a hold moves from one contact's place to the next one's (m/s):
 /// a slow step. Contacts start late enough for it ([`super::contact`]).
