@@ -2,7 +2,10 @@
 //! on the exported armature's bones, on all 40 dataset dances as
 //! `export-dataset` writes them and on the built-in model's dances to the
 //! validation songs as `dance2gltf SONG` writes them, each against the same
-//! dance with the lock off. Prints the table docs/export.md quotes.
+//! dance with the lock off. Prints the table docs/export.md quotes: per
+//! dance the share of foot-part frames held, the contact drift (p99, max,
+//! cm), the skating ratio unlocked and locked, and how far the floor rises
+//! from the first frame to the last (cm).
 
 mod common;
 
@@ -12,7 +15,7 @@ use dance2gltf::quality::foot_lock::{
     below_floor, bone_skating, contact_drift, knee_speed, quantile,
 };
 use dance2gltf::retarget::{
-    Armature, Clip, Motion, armature::DANCER_HEIGHT, contact, plant_feet, solve,
+    Armature, Clip, FootPart, Motion, Side, armature::DANCER_HEIGHT, contact, plant_feet, solve,
 };
 
 /// The measures of a set of dances, pooled (drift, knee speed, depth) or
@@ -28,23 +31,59 @@ struct Set {
     skating_locked: Vec<f64>,
     held: usize,
     foot_frames: usize,
+    /// Speeds (cm/s) of the anchors near the floor: frame to frame, and over
+    /// the contact detection's window.
+    speed_frame: Vec<f64>,
+    speed_window: Vec<f64>,
 }
 
 impl Set {
     /// Adds one dance: its armature and its unlocked and locked clips.
     fn add(&mut self, name: &str, armature: &Armature, free: &Clip, locked: &Clip) {
-        let contacts = contact::detect(armature, free, &contact::Thresholds::default());
+        let thresholds = contact::Thresholds::default();
+        let contacts = contact::detect(armature, free, &thresholds);
         let mut drift = contact_drift(armature, locked, &contacts);
         let (before, after) = (bone_skating(armature, free), bone_skating(armature, locked));
+        let floor_rise = (contacts.floor.last().unwrap() - contacts.floor[0]) * 100.0;
         println!(
-            "{name:<16} {:>6} {:>6.1} % {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
+            "{name:<16} {:>6} {:>6.1} % {:>8.2} {:>8.2} {:>8.3} {:>8.3} {:>8.1}",
             free.poses.len(),
             100.0 * contacts.frames() as f64 / (4 * free.poses.len()) as f64,
             quantile(&mut drift.clone(), 0.99),
             quantile(&mut drift.clone(), 1.0),
             before.skating_ratio,
-            after.skating_ratio
+            after.skating_ratio,
+            floor_rise
         );
+        // How fast the anchors move while near the floor (within the
+        // contacts' lasting height of where they are standing flat).
+        let rest = armature.rest_globals();
+        let rest_floor = armature
+            .marker_positions(&rest)
+            .iter()
+            .map(|m| m.y)
+            .fold(f32::INFINITY, f32::min);
+        let half = (thresholds.speed_window * free.fps / 2.0).round() as usize;
+        let globals: Vec<_> = (0..free.poses.len())
+            .map(|i| free.globals(armature, i))
+            .collect();
+        for side in Side::BOTH {
+            for part in FootPart::BOTH {
+                let bone = part.anchor(side).index();
+                let standing = rest[bone].position.y - rest_floor;
+                let at = |i: usize| globals[i][bone].position;
+                for i in half..globals.len().saturating_sub(half) {
+                    if at(i).y - contacts.floor[i] - standing > thresholds.low_out {
+                        continue;
+                    }
+                    let cm_s = |a: usize, b: usize| {
+                        f64::from(at(b).distance(at(a)) * free.fps) * 100.0 / (b - a) as f64
+                    };
+                    self.speed_frame.push(cm_s(i - 1, i));
+                    self.speed_window.push(cm_s(i - half, i + half));
+                }
+            }
+        }
         self.held += contacts.frames();
         self.foot_frames += 4 * free.poses.len();
         self.drift_cm.append(&mut drift);
@@ -74,6 +113,12 @@ impl Set {
             quantile(&mut self.below_locked, 0.99),
         ];
         let skating = (mean(&self.skating_free), mean(&self.skating_locked));
+        println!(
+            "\n{label}: anchors near the floor move at a median {:.1} cm/s frame to frame, {:.1} cm/s over {} s",
+            quantile(&mut self.speed_frame, 0.5),
+            quantile(&mut self.speed_window, 0.5),
+            contact::Thresholds::default().speed_window
+        );
         println!(
             "\n{label}: {:.1} % of foot-part frames held; contact drift p99 {drift:.3} cm; \
              skating ratio {:.3} -> {:.3} ({:.2}x); knee speed p99 {:.0} -> {:.0} deg/s ({:.3}x); \
@@ -110,8 +155,8 @@ impl Set {
 
 fn header() {
     println!(
-        "{:<16} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8}",
-        "dance", "frames", "held", "drift99", "driftmax", "skate", "locked"
+        "{:<16} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "dance", "frames", "held", "drift99", "driftmax", "skate", "locked", "floor+"
     );
 }
 
