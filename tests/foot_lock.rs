@@ -57,12 +57,6 @@ impl Set {
         );
         // How fast the anchors move while near the floor (within the
         // contacts' lasting height of where they are standing flat).
-        let rest = armature.rest_globals();
-        let rest_floor = armature
-            .marker_positions(&rest)
-            .iter()
-            .map(|m| m.y)
-            .fold(f32::INFINITY, f32::min);
         let half = (thresholds.speed_window * free.fps / 2.0).round() as usize;
         let globals: Vec<_> = (0..free.poses.len())
             .map(|i| free.globals(armature, i))
@@ -70,7 +64,7 @@ impl Set {
         for side in Side::BOTH {
             for part in FootPart::BOTH {
                 let bone = part.anchor(side).index();
-                let standing = rest[bone].position.y - rest_floor;
+                let standing = contact::flat_height(armature, part.anchor(side));
                 let at = |i: usize| globals[i][bone].position;
                 for i in half..globals.len().saturating_sub(half) {
                     if at(i).y - contacts.floor[i] - standing > thresholds.low_out {

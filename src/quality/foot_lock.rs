@@ -88,17 +88,16 @@ pub fn bone_skating(armature: &Armature, clip: &Clip) -> Skating {
             }
         }
     }
+    let share = |part: usize, whole: usize| {
+        if whole == 0 {
+            0.0
+        } else {
+            part as f64 / whole as f64
+        }
+    };
     Skating {
-        planted_share: if total == 0 {
-            0.0
-        } else {
-            planted as f64 / total as f64
-        },
-        skating_ratio: if planted == 0 {
-            0.0
-        } else {
-            skating as f64 / planted as f64
-        },
+        planted_share: share(planted, total),
+        skating_ratio: share(skating, planted),
     }
 }
 
@@ -152,7 +151,7 @@ pub fn quantile(values: &mut [f64], q: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::retarget::contact::{Thresholds, detect};
-    use crate::retarget::fixtures::{solved, standing};
+    use crate::retarget::fixtures::{sliding, solved, standing};
     use crate::retarget::lock::lock;
     use glam::{Quat, Vec3};
 
@@ -160,7 +159,7 @@ mod tests {
     fn drift_is_what_the_lock_takes_away() {
         // The dancer slides 4 mm a frame: its feet drift over each contact
         // unless locked.
-        let (armature, clip) = solved(75, |k| standing(Vec3::Z * 0.4 * k as f32, 0.0));
+        let (armature, clip) = sliding();
         let contacts = detect(&armature, &clip, &Thresholds::default());
         let mut before = contact_drift(&armature, &clip, &contacts);
         let mut after = contact_drift(&armature, &lock(&armature, &clip, &contacts), &contacts);

@@ -245,6 +245,18 @@ pub fn floor(armature: &Armature, clip: &Clip) -> Vec<f32> {
         .collect()
 }
 
+/// How high a bone's head is above the floor with the feet flat on it: its
+/// height above the lowest joint in the rest pose (m).
+pub fn flat_height(armature: &Armature, bone: Bone) -> f32 {
+    let rest = armature.rest_globals();
+    let floor = armature
+        .marker_positions(&rest)
+        .iter()
+        .map(|m| m.y)
+        .fold(f32::INFINITY, f32::min);
+    rest[bone.index()].position.y - floor
+}
+
 /// One side's foot over a clip, unlocked: per frame, each part's anchor,
 /// how far the lower of the foot's heel and toe joints lies below it, and
 /// the leg's hip.
@@ -329,12 +341,6 @@ pub fn detect(armature: &Armature, clip: &Clip, thresholds: &Thresholds) -> Cont
     let floor = floor(armature, clip);
     let n = clip.poses.len();
     let globals: Vec<_> = (0..n).map(|i| clip.globals(armature, i)).collect();
-    let rest = armature.rest_globals();
-    let rest_floor = armature
-        .marker_positions(&rest)
-        .iter()
-        .map(|m| m.y)
-        .fold(f32::INFINITY, f32::min);
     let frames = |seconds: f32| (seconds * clip.fps).round() as usize;
     let half = frames(thresholds.speed_window / 2.0).max(1);
     let (min_frames, gap) = (
@@ -346,7 +352,7 @@ pub fn detect(armature: &Armature, clip: &Clip, thresholds: &Thresholds) -> Cont
         let foot = Foot::new(armature, side, &globals);
         let ranges = FootPart::BOTH.map(|part| {
             let at = &foot.anchor[part.index()];
-            let standing = rest[part.anchor(side).index()].position.y - rest_floor;
+            let standing = flat_height(armature, part.anchor(side));
             let speed = |i: usize| {
                 let (a, b) = (i.saturating_sub(half), (i + half).min(n - 1));
                 if a == b {
@@ -556,7 +562,7 @@ fn hysteresis(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::retarget::fixtures::{solved, standing};
+    use crate::retarget::fixtures::{sliding, solved, standing};
 
     #[test]
     fn hysteresis_starts_strict_and_ends_lenient() {
@@ -600,7 +606,7 @@ mod tests {
         assert_eq!(detect(&armature, &clip, &Thresholds::default()).frames(), 0);
         // 0.1 m/s: contacts, each within the radius of its place.
         let thresholds = Thresholds::default();
-        let (armature, clip) = solved(75, |k| standing(Vec3::Z * 0.4 * k as f32, 0.0));
+        let (armature, clip) = sliding();
         let contacts = detect(&armature, &clip, &thresholds);
         assert!(contacts.frames() > 2 * 75, "{contacts:?}");
         for (side, part, contact) in contacts.iter() {

@@ -84,3 +84,9 @@ pub fn solved(frames: usize, figure: impl Fn(usize) -> [Vec3; POINT_COUNT]) -> (
     let clip = solve(&armature, &motion).expect("a solved clip");
     (armature, clip)
 }
+
+/// A dancer standing as [`standing`] and sliding forward 4 mm a frame
+/// (0.1 m/s, slow enough for contacts), over 75 frames, solved.
+pub fn sliding() -> (Armature, Clip) {
+    solved(75, |k| standing(Vec3::Z * 0.4 * k as f32, 0.0))
+}

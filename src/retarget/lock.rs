@@ -378,11 +378,11 @@ fn ease_peaks(need: &[f32], ease: usize) -> Vec<f32> {
 mod tests {
     use super::*;
     use crate::retarget::contact::{Thresholds, detect};
-    use crate::retarget::fixtures::{solved, standing};
+    use crate::retarget::fixtures::{sliding, solved, standing};
 
     #[test]
     fn a_slowly_sliding_dancer_keeps_its_feet_where_they_stand() {
-        let (armature, clip) = solved(75, |k| standing(Vec3::Z * 0.4 * k as f32, 0.0));
+        let (armature, clip) = sliding();
         let contacts = detect(&armature, &clip, &Thresholds::default());
         assert!(contacts.frames() > 0);
         let locked = lock(&armature, &clip, &contacts);
@@ -410,7 +410,7 @@ mod tests {
 
     #[test]
     fn nothing_pops_between_holds() {
-        let (armature, clip) = solved(75, |k| standing(Vec3::Z * 0.4 * k as f32, 0.0));
+        let (armature, clip) = sliding();
         let contacts = detect(&armature, &clip, &Thresholds::default());
         let locked = lock(&armature, &clip, &contacts);
         // The unlocked ankles move 4 mm a frame; the locked ones at most that
