@@ -10,7 +10,9 @@
 //!   toe bone heads is within [`PLANTED_CM`] of the floor, and skates when
 //!   that point moves faster than [`SKATE_CM_S`];
 //! - [`below_floor`]: how deep the heel and toe joints go below the floor;
-//! - [`knee_speed`]: how fast each knee turns.
+//! - [`knee_speed`]: how fast each knee turns;
+//! - [`FootLockQuality`]: all of them for one dance, locked against
+//!   unlocked.
 
 use crate::retarget::{Armature, Bone, Clip, Contacts, FootPart, Side};
 
@@ -18,6 +20,44 @@ use super::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S, Skating};
 
 /// Centimetres per metre of the armature.
 const CM: f64 = 100.0;
+
+/// The foot lock's measures of one dance: its clip with the feet locked
+/// against the same clip unlocked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct FootLockQuality {
+    /// Share of foot-part frames (two parts of two feet a frame) in contact.
+    pub held_share: f64,
+    /// 99th percentile of the contact drift of the locked clip (cm).
+    pub drift_p99_cm: f64,
+    /// The skating ratio of the bone heads, unlocked.
+    pub skating_free: f64,
+    /// The skating ratio of the bone heads, locked.
+    pub skating_locked: f64,
+    /// 99th percentile of the knees' angular speed, unlocked (deg/s).
+    pub knee_p99_free: f64,
+    /// 99th percentile of the knees' angular speed, locked (deg/s).
+    pub knee_p99_locked: f64,
+    /// 99th percentile of the depth of the heel and toe joints below the
+    /// floor, locked (cm).
+    pub below_p99_cm: f64,
+}
+
+impl FootLockQuality {
+    /// The measures of a dance whose clip `free` was locked to `contacts`
+    /// (found in it) as `locked`, on `armature`.
+    pub fn of(armature: &Armature, free: &Clip, locked: &Clip, contacts: &Contacts) -> Self {
+        let p99 = |mut v: Vec<f64>| quantile(&mut v, 0.99);
+        FootLockQuality {
+            held_share: contacts.frames() as f64 / (4 * free.poses.len().max(1)) as f64,
+            drift_p99_cm: p99(contact_drift(armature, locked, contacts)),
+            skating_free: bone_skating(armature, free).skating_ratio,
+            skating_locked: bone_skating(armature, locked).skating_ratio,
+            knee_p99_free: p99(knee_speed(free)),
+            knee_p99_locked: p99(knee_speed(locked)),
+            below_p99_cm: p99(below_floor(armature, locked, &contacts.floor)),
+        }
+    }
+}
 
 /// Per frame of every contact, the distance (cm) of the contact's anchor
 /// (the ankle for a heel contact, the ball of the foot for a toe contact)
@@ -166,6 +206,23 @@ mod tests {
         assert_eq!(before.len(), contacts.frames());
         assert!(quantile(&mut before, 0.99) > 2.0, "{before:?}");
         assert!(quantile(&mut after, 1.0) < 0.2, "{after:?}");
+    }
+
+    #[test]
+    fn a_dance_s_measures_locked_against_unlocked() {
+        let (armature, clip) = sliding();
+        let contacts = detect(&armature, &clip, &Thresholds::default());
+        let locked = lock(&armature, &clip, &contacts);
+        let q = FootLockQuality::of(&armature, &clip, &locked, &contacts);
+        assert!(q.held_share > 0.5 && q.held_share <= 1.0, "{q:?}");
+        assert!(q.drift_p99_cm < 0.2, "{q:?}");
+        // Sliding at 10 cm/s the unlocked feet do not skate; locked, they
+        // move only between holds.
+        assert_eq!(q.skating_free, 0.0);
+        assert!(q.skating_locked < 0.2, "{q:?}");
+        assert!(q.knee_p99_free < q.knee_p99_locked, "{q:?}");
+        // Nothing goes below the floor but rounding (under 0.1 mm).
+        assert!(q.below_p99_cm < 0.01, "{q:?}");
     }
 
     #[test]
