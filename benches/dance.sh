@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Times `dance2gltf SONG` (decode to .glb) against librosa computing the
-# features alone, each as a fresh process, in one run, and against itself
-# with --no-foot-lock (what holding the feet costs); then a 15-minute and a
-# 60-minute song for the time per minute of music and the peak memory.
+# Times `dance2gltf SONG` (decode to .glb, the default engine, choreo)
+# against librosa computing the features alone, each as a fresh process, in
+# one run, with `--engine model` beside it for what the choreography stage
+# costs and `--no-foot-lock` for what holding the feet costs; then a
+# 15-minute and a 60-minute song for the time per minute of music and the
+# peak memory.
 #
 #   bash benches/dance.sh [SONG.mp3]
 #
@@ -34,10 +36,12 @@ row() {
 
 echo "song: $song"
 ours=$(best_of "$bin" "$song" -o "$work/song.glb" --force --quiet)
+model=$(best_of "$bin" "$song" -o "$work/model.glb" --force --quiet --engine model)
 free=$(best_of "$bin" "$song" -o "$work/free.glb" --force --quiet --no-foot-lock)
 theirs=$(best_of "$python" benches/librosa_features.py "$song")
 row "dance2gltf SONG (decode to .glb):" "$ours"
-row "the same with --no-foot-lock:" "$free"
+row "  the same, --engine model:" "$model"
+row "  the same, --no-foot-lock:" "$free"
 awk -v a="${ours%% *}" -v b="${free%% *}" 'BEGIN{printf "foot lock: %+.1f%% time\n", 100 * (a / b - 1)}'
 row "librosa (features only):" "$theirs"
 awk -v a="${theirs%% *}" -v b="${ours%% *}" 'BEGIN{printf "speed-up: %.1fx\n", a/b}'

@@ -15,6 +15,11 @@ STYLE_ITEMS = [
     ("rumba", "Rumba", ""),
 ]
 
+ENGINE_ITEMS = [
+    ("choreo", "Choreography", "Bars of captured dances composed to the song's bars, guided by the model"),
+    ("model", "Model", "The LSTM-autoencoder's own dance, frame by frame"),
+]
+
 PRESET_ITEMS = [
     ("AUTO", "Auto", "The preset that maps the most bones"),
     ("MIXAMO", "Mixamo", "Mixamo names with any prefix (mixamorig:Hips)"),
@@ -36,6 +41,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
     )
     style: EnumProperty(name="Style", items=STYLE_ITEMS, default="auto")
     seed: IntProperty(name="Seed", description="The same seed gives the same dance", min=0)
+    engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default="choreo")
     use_scene_fps: BoolProperty(
         name="Use Scene Frame Rate",
         description="Dance at the scene's frame rate (24, 25, 30 or 60); "
@@ -56,7 +62,13 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
 
     def execute(self, context):
         fps = core.dance_fps(scene.scene_fps(context.scene), self.use_scene_fps)
-        options = {"style": self.style, "seed": self.seed, "fps": fps, "foot_lock": self.foot_lock}
+        options = {
+            "style": self.style,
+            "seed": self.seed,
+            "fps": fps,
+            "engine": self.engine,
+            "foot_lock": self.foot_lock,
+        }
         if bpy.app.background or context.window is None:
             return self._run_now(context, options)
         return self._start(context, options)

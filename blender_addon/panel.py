@@ -4,7 +4,7 @@ on the scene."""
 import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty, PointerProperty, StringProperty
 
-from .operators import PRESET_ITEMS, STYLE_ITEMS
+from .operators import ENGINE_ITEMS, PRESET_ITEMS, STYLE_ITEMS
 
 
 class DanceSettings(bpy.types.PropertyGroup):
@@ -13,6 +13,7 @@ class DanceSettings(bpy.types.PropertyGroup):
     song: StringProperty(name="Song", subtype="FILE_PATH")
     style: EnumProperty(name="Style", items=STYLE_ITEMS, default="auto")
     seed: IntProperty(name="Seed", min=0)
+    engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default="choreo")
     use_scene_fps: BoolProperty(name="Use Scene Frame Rate", default=True)
     add_mesh: BoolProperty(name="Add Mannequin", default=True)
     foot_lock: BoolProperty(name="Lock Feet", default=True)
@@ -36,6 +37,7 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         layout.prop(settings, "song")
         layout.prop(settings, "style")
         layout.prop(settings, "seed")
+        layout.prop(settings, "engine")
         layout.prop(settings, "use_scene_fps")
         layout.prop(settings, "add_mesh")
         layout.prop(settings, "foot_lock")
@@ -45,6 +47,7 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         op.filepath = bpy.path.abspath(settings.song)
         op.style = settings.style
         op.seed = settings.seed
+        op.engine = settings.engine
         op.use_scene_fps = settings.use_scene_fps
         op.add_mesh = settings.add_mesh
         op.foot_lock = settings.foot_lock

@@ -6,6 +6,7 @@
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
 //! - [`motion`]: the dance dataset, motion features and root motion;
+//! - [`choreo`]: dances composed of captured bars, guided by the model;
 //! - [`quality`]: the field's dance-quality metrics (beat alignment, FID,
 //!   foot contact) and the evaluation report of a model;
 //! - [`retarget`]: world joint positions to an animated armature (solver,
@@ -21,6 +22,7 @@
 #![warn(missing_docs)]
 
 pub mod audio;
+pub mod choreo;
 pub mod cli;
 pub mod export;
 pub mod features;

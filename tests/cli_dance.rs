@@ -107,6 +107,8 @@ fn json_summary_and_every_option() {
         "2",
         "--duration",
         "6",
+        "--engine",
+        "model",
         "--json",
     ];
     let (code, stdout, stderr) = run(dir.path(), &every_option);
@@ -124,6 +126,7 @@ fn json_summary_and_every_option() {
     assert_eq!(summary["frames"], 181);
     assert_eq!(summary["duration"], 6.0);
     assert_eq!(summary["start"], 2.0);
+    assert_eq!(summary["engine"], "model");
     assert_eq!(
         summary["files"],
         serde_json::json!(["out/dance.bin", "out/dance.gltf", "out/dance.bvh"])
@@ -137,6 +140,18 @@ fn json_summary_and_every_option() {
     assert_eq!(gltf.extras["style"], "waltz");
     let bvh = std::fs::read_to_string(dir.path().join("out/dance.bvh")).unwrap();
     assert_eq!(common::read_bvh(&bvh).frames.len(), 181);
+
+    // The default engine is the choreography; an unknown one is refused.
+    let (code, stdout, _) = run(dir.path(), &["tune.wav", "-o", "c.glb", "--json"]);
+    assert_eq!(code, 0);
+    let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["engine"], "choreo");
+    let (code, _, stderr) = run(dir.path(), &["tune.wav", "--engine", "disco"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("unknown engine \"disco\": use choreo or model"),
+        "{stderr}"
+    );
 
     // --format without -o names the extension; --quiet prints nothing.
     let (code, stdout, _) = run(dir.path(), &["tune.wav", "--format", "bvh", "--quiet"]);

@@ -1,8 +1,9 @@
 //! `dance2gltf eval` end to end: on the dataset, the JSON has every number
-//! for every validation song and the numbers make sense (scores in range,
-//! the real validation dances far nearer the training dances than the
-//! generated ones), and the report and its figures are written; user errors
-//! are one clear message and exit code 1.
+//! for every validation song and both engines, the numbers make sense
+//! (scores in range, the real validation dances far nearer the training
+//! dances than the model's), the choreography engine meets the quality it
+//! is held to next to the real dances, and the report and its figures are
+//! written; user errors are one clear message and exit code 1.
 
 mod common;
 
@@ -18,18 +19,22 @@ fn cli() -> Command {
 fn number(v: &Value, path: &str) -> f64 {
     let mut at = v;
     for key in path.split('.') {
-        at = &at[key];
+        at = match key.parse::<usize>() {
+            Ok(i) => &at[i],
+            Err(_) => &at[key],
+        };
     }
     at.as_f64()
         .unwrap_or_else(|| panic!("{path} is not a number: {at}"))
 }
 
-const MEASURES: [&str; 11] = [
+const MEASURES: [&str; 12] = [
     "joint_speed_cm_s",
     "kinematic_beats_per_min",
     "bas_bailando",
     "bas_fact",
     "speed_at_beats",
+    "bar_lock",
     "pfc",
     "planted_share",
     "skating_ratio",
@@ -39,7 +44,7 @@ const MEASURES: [&str; 11] = [
 ];
 
 #[test]
-fn eval_reports_every_metric_generated_next_to_real() {
+fn eval_reports_both_engines_next_to_real() {
     let data = common::dataset_dir();
     let out = common::scratch("quality-eval");
     let output = cli()
@@ -54,83 +59,145 @@ fn eval_reports_every_metric_generated_next_to_real() {
         String::from_utf8_lossy(&output.stderr)
     );
     let json: Value = serde_json::from_slice(&output.stdout).expect("stdout is JSON");
+    let methods: Vec<&str> = json["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(methods, ["model", "choreo"]);
 
     let songs = json["songs"].as_array().expect("songs");
     let names: Vec<&str> = songs.iter().map(|s| s["name"].as_str().unwrap()).collect();
     assert_eq!(names, VALIDATION);
     for song in songs {
         assert!(song["frames"].as_u64().unwrap() > 500);
-        assert!(number(song, "eq10_cm") > 0.0 && number(song, "mean_pose_cm") > 0.0);
+        assert!(number(song, "mean_pose_cm") > 0.0);
         // A real dance out of step with its music is no closer than the
         // still mean pose: the reason Eq. 10 alone rewards a collapse.
         assert!(number(song, "out_of_step_cm") > number(song, "mean_pose_cm"));
         assert!(number(song, "music_beats_per_min") > 40.0);
-        for who in ["generated", "real"] {
+        let mut sets: Vec<String> = vec!["real".into()];
+        sets.extend((0..2).map(|k| format!("methods.{k}.quality")));
+        for who in &sets {
             for m in MEASURES {
                 let v = number(song, &format!("{who}.{m}"));
                 assert!(v.is_finite() && v >= 0.0, "{}: {who}.{m} = {v}", names[0]);
             }
-            for m in ["bas_bailando", "bas_fact", "planted_share", "skating_ratio"] {
+            for m in [
+                "bas_bailando",
+                "bas_fact",
+                "bar_lock",
+                "planted_share",
+                "skating_ratio",
+            ] {
                 let v = number(song, &format!("{who}.{m}"));
                 assert!((0.0..=1.0).contains(&v), "{who}.{m} = {v}");
             }
         }
+        for k in 0..2 {
+            assert!(number(song, &format!("methods.{k}.eq10_cm")) > 0.0);
+        }
+        // The model's dance has no runs; the choreography's bars cover the
+        // song (a bar lasts well under 4 s).
+        assert!(song["methods"][0]["runs"].as_array().unwrap().is_empty());
+        let bars: u64 = song["methods"][1]["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_u64().unwrap())
+            .sum();
+        assert!(bars as f64 * 100.0 >= number(song, "frames"), "{bars} bars");
         // The real dances do align with their music somewhat, and the
         // captured markers are not rigid.
         assert!(number(song, "real.bas_bailando") > 0.05);
         assert!(number(song, "real.bone_std_cm") > 0.0);
     }
-    for who in ["generated", "real"] {
+    assert_eq!(number(&json, "profile_offsets.0"), -6.0);
+    for who in ["methods.0", "methods.1", "real"] {
+        let set = {
+            let mut at = &json;
+            for key in who.split('.') {
+                at = match key.parse::<usize>() {
+                    Ok(i) => &at[i],
+                    Err(_) => &at[key],
+                };
+            }
+            at
+        };
+        let profile = set["beat_profile"].as_array().unwrap();
+        assert_eq!(profile.len(), 13);
+        assert!(profile.iter().all(|v| v.as_f64().unwrap() > 0.0));
         for m in MEASURES {
-            assert!(number(&json, &format!("{who}.{m}")).is_finite());
+            assert!(number(set, &format!("quality.{m}")).is_finite());
         }
+        assert!((0.0..=1.0).contains(&number(set, "matching_share")));
     }
-    assert!(number(&json, "eq10_cm") > 0.0);
-    let profile = &json["beat_profile"];
-    assert_eq!(profile["offsets"].as_array().unwrap().len(), 13);
-    for who in ["generated", "real"] {
-        let values = profile[who].as_array().unwrap();
-        assert_eq!(values.len(), 13);
-        assert!(values.iter().all(|v| v.as_f64().unwrap() > 0.0));
-    }
-
-    // The real validation dances are far nearer the training dances than
-    // anything else: FID of real against the reference a small fraction of
-    // the generated dances'.
     let d = &json["distribution"];
     assert!(number(d, "reference_clips") > 100.0);
     assert!(number(d, "clips") >= 20.0);
-    for fid in ["fid_k", "fid_g"] {
-        let (generated, real) = (
-            number(d, &format!("{fid}.generated")),
-            number(d, &format!("{fid}.real")),
-        );
-        assert!(real >= 0.0 && generated >= 0.0);
-        assert!(
-            real < 0.5 * generated,
-            "{fid}: real {real} not far below generated {generated}"
-        );
-    }
-    for div in ["div_k", "div_g"] {
-        assert!(number(d, &format!("{div}.real")) > 0.0);
-        assert!(number(d, &format!("{div}.generated")) >= 0.0);
-    }
+    assert!(number(&json, "matching_pairs") >= 30.0);
 
-    let m = &json["matching"];
-    assert!(number(m, "pairs") >= 30.0);
-    for share in ["generated_share", "real_share"] {
-        assert!((0.0..=1.0).contains(&number(m, share)));
+    let (model, choreo, real) = (&json["methods"][0], &json["methods"][1], &json["real"]);
+    // The real validation dances are far nearer the training dances than
+    // the model's dances, and real dances are matched to their own music
+    // more often than not.
+    for fid in ["fid_k", "fid_g"] {
+        assert!(number(real, fid) < 0.5 * number(model, fid), "{fid}");
     }
-    // Real dances are matched to their own music more often than not.
-    assert!(number(m, "real_share") > 0.5);
+    assert!(number(real, "matching_share") > 0.5);
+
+    // The choreography, next to the real dances (issue: "Dances that keep
+    // time"): distributions within 1.5 times the real dances' distance to
+    // the training dances, matched to its own song and on the beat at least
+    // as often, feet that slide no more, jerk within 1.2 times, joint speed
+    // within 0.8 to 1.2 times, the waltz at least as locked to the bar, and
+    // composed: runs of one source of median 2 bars or less, 8 at most.
+    let ratio = |key: &str| number(choreo, key) / number(real, key);
+    assert!(ratio("fid_k") <= 1.5, "FID_k {:.2}x real", ratio("fid_k"));
+    assert!(ratio("fid_g") <= 1.5, "FID_g {:.2}x real", ratio("fid_g"));
+    assert!(
+        ratio("matching_share") >= 1.0,
+        "matching {:.2}x",
+        ratio("matching_share")
+    );
+    let q = |set: &Value, m: &str| number(set, &format!("quality.{m}"));
+    assert!(q(choreo, "bas_bailando") >= q(real, "bas_bailando"));
+    assert!(q(choreo, "skating_ratio") <= q(real, "skating_ratio"));
+    assert!(q(choreo, "jerk_m_s3") <= 1.2 * q(real, "jerk_m_s3"));
+    let speed = q(choreo, "joint_speed_cm_s") / q(real, "joint_speed_cm_s");
+    assert!((0.8..=1.2).contains(&speed), "joint speed {speed:.2}x real");
+    let waltz = |k: Option<usize>| {
+        let w: Vec<&Value> = songs.iter().filter(|s| s["style"] == "waltz").collect();
+        let lock = |s: &Value| match k {
+            Some(k) => number(s, &format!("methods.{k}.quality.bar_lock")),
+            None => number(s, "real.bar_lock"),
+        };
+        w.iter().map(|s| lock(s)).sum::<f64>() / w.len() as f64
+    };
+    assert!(
+        waltz(Some(1)) >= waltz(None),
+        "waltz bar lock {} vs {}",
+        waltz(Some(1)),
+        waltz(None)
+    );
+    assert!(
+        waltz(Some(0)) < waltz(None),
+        "the model's waltz is not bar-locked"
+    );
+    assert!(number(choreo, "composition.median") <= 2.0);
+    assert!(number(choreo, "composition.max") <= 8.0);
 
     // The report and its figures.
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     for text in [
+        "| metric | model | choreo | real |",
         "| BAS, Bailando",
         "| BAS, FACT",
+        "| bar lock R",
         "| FID_k",
         "| PFC",
+        "| runs of one source dance",
         "](bas.png)",
     ] {
         assert!(report.contains(text), "report lacks {text:?}");

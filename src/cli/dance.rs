@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::parse_fps;
 use crate::export::{self, File, Format};
 use crate::motion::Style;
-use crate::pipeline::{self, Dance, Options, Stage};
+use crate::pipeline::{self, Dance, Engine, Options, Stage};
 
 /// Arguments of `dance2gltf SONG`.
 #[derive(Debug, clap::Args)]
@@ -28,10 +28,15 @@ pub struct Args {
     /// rumba.
     #[arg(long, default_value = "auto")]
     pub style: String,
-    /// Picks one of the model's dances to the song: the same seed gives the
-    /// same file.
+    /// Picks one of the dances to the song: the same seed gives the same
+    /// file.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Which engine makes the dance: choreo (bars of captured dances
+    /// composed to the song's bars, guided by the model) or model (the
+    /// LSTM-autoencoder's own dance).
+    #[arg(long, default_value = "choreo")]
+    pub engine: String,
     /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
     #[arg(long, default_value_t = 25, value_parser = parse_fps)]
     pub fps: u32,
@@ -105,6 +110,7 @@ struct Summary<'a> {
     tempo: f64,
     beats: usize,
     seed: u64,
+    engine: &'a str,
     start: f64,
 }
 
@@ -117,6 +123,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
         })?),
     };
+    let engine: Engine = args.engine.parse().map_err(|_| {
+        anyhow::anyhow!(
+            "unknown engine {:?}: use {}",
+            args.engine,
+            Engine::names().join(" or ")
+        )
+    })?;
     let targets = output_paths(&args, &song)?;
     for path in &targets {
         check_target(path, &song, args.force)?;
@@ -127,6 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fps: args.fps,
         start: args.start,
         duration: args.duration,
+        engine,
         foot_lock: !args.no_foot_lock,
     };
     let bar = progress_bar(args.quiet);
@@ -243,6 +257,7 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             tempo: dance.tempo,
             beats: dance.beats,
             seed: dance.seed,
+            engine: dance.engine.name(),
             start: args.start,
         };
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -256,6 +271,7 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
         );
         println!("style: {}", dance.style_reason);
         println!("tempo: {:.1} BPM, {} beats", dance.tempo, dance.beats);
+        println!("engine: {}", dance.engine.name());
     }
     Ok(())
 }

@@ -1,13 +1,16 @@
-//! `dance2gltf eval [--data DIR] [--model FILE] [--out DIR] [--json]`: the
-//! quality report of a model on the validation songs, generated next to
-//! real (see [`crate::quality`]).
+//! `dance2gltf eval [--data DIR] [--model FILE] [--library FILE] [--ablation]
+//! [--out DIR] [--json]`: the quality report of both engines (the model's own
+//! dance and the choreography) on the validation songs, next to the real
+//! dances (see [`crate::quality`]).
 
 use std::path::{Component, Path, PathBuf};
 
 use anyhow::Context;
 
+use crate::choreo::{Library, Settings, Weights};
 use crate::model::{self, ModelFile};
 use crate::output::write_all_atomically;
+use crate::quality::evaluate::Method;
 use crate::quality::{self, markdown, plot};
 
 /// One number of a dance's quality, as the per-song bar charts plot it.
@@ -32,6 +35,14 @@ pub struct Args {
     /// its figure links are relative to it.
     #[arg(long, value_name = "FILE")]
     pub report: Option<PathBuf>,
+    /// A unit library for the choreographies (default: the one built into
+    /// the binary).
+    #[arg(long, value_name = "FILE")]
+    pub library: Option<PathBuf>,
+    /// Also score the choreography without the model term, without the
+    /// music term, and a random walk on its graph.
+    #[arg(long)]
+    pub ablation: bool,
     /// Seed of the generated dances.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -124,8 +135,68 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
 
+    let loaded;
+    let library: &Library = match &args.library {
+        Some(path) => {
+            loaded = Library::load(path)?;
+            &loaded
+        }
+        None => Library::embedded().context("the built-in unit library")?,
+    };
+    let full = Settings::default();
+    let mut methods = vec![
+        (
+            Method::model(),
+            "the LSTM-autoencoder's own dance (`--engine model`)".to_string(),
+        ),
+        (
+            Method::choreo("choreo", library, full),
+            "bars of the training dances composed by the full cost (`--engine choreo`)".into(),
+        ),
+    ];
+    if args.ablation {
+        let with = |change: fn(&mut Weights)| {
+            let mut settings = full;
+            change(&mut settings.weights);
+            settings
+        };
+        methods.extend([
+            (
+                Method::choreo("no model", library, with(|w| w.model = 0.0)),
+                "the choreography without the LSTM-autoencoder term".to_string(),
+            ),
+            (
+                Method::choreo("no music", library, with(|w| w.music = 0.0)),
+                "the choreography without the music term".into(),
+            ),
+            (
+                Method::choreo(
+                    "random walk",
+                    library,
+                    with(|w| {
+                        *w = Weights {
+                            model: 0.0,
+                            music: 0.0,
+                            feet: 0.0,
+                            rhythm: 0.0,
+                            stretch: 0.0,
+                            transition: 0.0,
+                            reuse: 0.0,
+                            run: 0.0,
+                            noise: 1.0,
+                        }
+                    }),
+                ),
+                "a random walk on the same transition graph (every cost term off, the seed's \
+                 noise alone)"
+                    .into(),
+            ),
+        ]);
+    }
+    let (methods, about): (Vec<Method>, Vec<String>) = methods.into_iter().unzip();
+
     let mut progress = |what: &str| eprintln!("eval: {what}");
-    let eval = quality::evaluate(&dir, &model, &label, args.seed, &mut progress)?;
+    let eval = quality::evaluate(&dir, &model, &label, &methods, args.seed, &mut progress)?;
 
     progress("drawing the figures");
     let names: Vec<String> = eval
@@ -143,24 +214,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             |q| q.joint_speed_cm_s,
         ),
     ];
+    // The figures show the real dances and the two engines.
+    let shown = eval.methods.len().min(2);
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     for (file, title, value) in bars {
-        let real: Vec<f64> = eval.songs.iter().map(|s| value(&s.real)).collect();
-        let generated: Vec<f64> = eval.songs.iter().map(|s| value(&s.generated)).collect();
-        let png = plot::song_bars(file, title, &names, &real, &generated)?;
+        let mut columns: Vec<(String, Vec<f64>)> = vec![(
+            "real".into(),
+            eval.songs.iter().map(|s| value(&s.real)).collect(),
+        )];
+        for k in 0..shown {
+            columns.push((
+                eval.methods[k].name.clone(),
+                eval.songs
+                    .iter()
+                    .map(|s| value(&s.methods[k].quality))
+                    .collect(),
+            ));
+        }
+        let series: Vec<plot::Series> = columns
+            .iter()
+            .map(|(n, v)| (n.as_str(), v.as_slice()))
+            .collect();
+        let png = plot::song_bars(file, title, &names, &series)?;
         files.push((args.out.join(file), png));
     }
     let mut curves = Vec::new();
     for c in &eval.curves {
         let file = format!("speed-{}.png", c.name);
-        let png = plot::speed_over_time(
-            &file,
-            &c.name,
-            &c.real,
-            &c.generated,
-            &c.beats,
-            CURVE_SECONDS,
-        )?;
+        let mut series: Vec<plot::Series> = vec![("real", c.real.as_slice())];
+        for k in 0..shown {
+            series.push((eval.methods[k].name.as_str(), c.methods[k].as_slice()));
+        }
+        let png = plot::speed_over_time(&file, &c.name, &series, &c.beats, CURVE_SECONDS)?;
         files.push((args.out.join(&file), png));
         curves.push((c.name.clone(), file));
     }
@@ -174,7 +259,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .collect(),
         curve_seconds: CURVE_SECONDS,
     };
-    let report = markdown::render(&eval, &figures, &command_line());
+    let report = markdown::render(&eval, &figures, &command_line(), &about);
     files.push((report_path.clone(), report.into_bytes()));
     let refs: Vec<(&Path, &[u8])> = files
         .iter()
@@ -191,19 +276,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             files.len() - 1,
             args.out.display()
         );
-        println!(
-            "BAS (Bailando) generated {:.4}, real {:.4}; FID_k generated {}, real {}",
-            eval.generated.bas_bailando,
-            eval.real.bas_bailando,
-            eval.distribution
-                .fid_k
-                .generated
-                .map_or("n/a".into(), |v| format!("{v:.2}")),
-            eval.distribution
-                .fid_k
-                .real
-                .map_or("n/a".into(), |v| format!("{v:.2}")),
-        );
+        for m in eval.methods.iter().chain([&eval.real]) {
+            println!(
+                "{}: BAS (Bailando) {:.4}, FID_k {}, FID_g {}, matching {:.0}%",
+                m.name,
+                m.quality.bas_bailando,
+                m.fid_k.map_or("n/a".into(), |v| format!("{v:.2}")),
+                m.fid_g.map_or("n/a".into(), |v| format!("{v:.2}")),
+                100.0 * m.matching_share
+            );
+        }
     }
     Ok(())
 }

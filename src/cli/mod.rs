@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 use crate::export::resample::FRAME_RATES;
 
+mod build_library;
 mod dance;
 mod dataset;
 mod demo_song;
@@ -43,6 +44,9 @@ enum Command {
     /// Score a model's dances on the validation songs next to the real ones
     /// (beat alignment, FID, feet, Eq. 10) and write a Markdown report.
     Eval(eval::Args),
+    /// Cut the training dances into bar units: the library the choreography
+    /// engine composes dances from.
+    BuildLibrary(build_library::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
     /// Train a dance model on the dataset and write a model file.
@@ -75,6 +79,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Dataset(args) => dataset::run(args),
         Command::Eval(args) => eval::run(args),
         Command::ExportDataset(args) => export_dataset::run(args),
+        Command::BuildLibrary(args) => build_library::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),
     }

@@ -81,6 +81,18 @@ impl Dancer {
         self.dance_input(&SongInput::new(analysis, self.style), seed)
     }
 
+    /// The autoencoder's code `Z'` of every frame of a song (frames × code
+    /// dimensions, before masking), or `None` for a model without an
+    /// autoencoder.
+    pub fn code(&self, analysis: &Analysis) -> Option<Vec<f32>> {
+        code(
+            &self.model.network,
+            &self.model.header,
+            &SongInput::new(analysis, self.style),
+            &self.device,
+        )
+    }
+
     /// [`Dancer::dance`] for a prepared network input.
     pub fn dance_input(&self, input: &SongInput, seed: u64) -> Vec<Target> {
         dance(
@@ -103,6 +115,57 @@ pub fn dance(
     seed: u64,
     device: &Device,
 ) -> Vec<Target> {
+    let values = windowed(header, input, DIMS, seed, device, &|steps, rng| {
+        let motion = network.motion(steps, Some(rng));
+        motion.into_data().try_to_vec::<f32>().unwrap_or_default()
+    });
+    values
+        .chunks_exact(DIMS)
+        .map(|chunk| {
+            let mut row = [0.0f32; DIMS];
+            row.copy_from_slice(chunk);
+            header.stats.denormalise(&mut row);
+            row
+        })
+        .collect()
+}
+
+/// The autoencoder's code `Z'` (before masking) of every frame of a song,
+/// frames × `header.config.code` values, computed in the same overlapping
+/// windows as [`dance`]; `None` for a plain LSTM, which has no code.
+pub fn code(
+    network: &Network,
+    header: &Header,
+    input: &SongInput,
+    device: &Device,
+) -> Option<Vec<f32>> {
+    if !header.config.variant.has_autoencoder() {
+        return None;
+    }
+    let dims = header.config.code;
+    Some(windowed(header, input, dims, 0, device, &|steps, _| {
+        network
+            .code(steps)
+            .map(|z| z.into_data().try_to_vec::<f32>().unwrap_or_default())
+            .unwrap_or_default()
+    }))
+}
+
+/// What a network gives for a batch of windows (row-major `[batch, steps,
+/// dims]` values), its random state drawn from the generator.
+type WindowRun<'a> = dyn Fn(&super::networks::Steps, &mut StdRng) -> Vec<f32> + Sync + 'a;
+
+/// Runs `run` over a song's windows (each led in, see [`lead_in`]), in
+/// [`CHUNKS`] batches on as many threads, and cross-fades the overlaps:
+/// frames × `dims` values.
+fn windowed(
+    header: &Header,
+    input: &SongInput,
+    dims: usize,
+    seed: u64,
+    device: &Device,
+    run: &WindowRun<'_>,
+) -> Vec<f32> {
     let frames = input.frames;
     if frames == 0 {
         return Vec::new();
@@ -113,9 +176,8 @@ pub fn dance(
     // In the led-in input, the window at `s` with its lead-in starts at `s`.
     let led = input.with_lead_in(lead);
     let windows: Vec<(&SongInput, usize)> = starts.iter().map(|&s| (&led, s)).collect();
-    // The windows run in CHUNKS batches on as many threads; each batch's
-    // random states come from (seed, batch), so the dance does not depend on
-    // the machine's cores.
+    // Each batch's random states come from (seed, batch), so the result does
+    // not depend on the machine's cores.
     let per_chunk = windows.len().div_ceil(CHUNKS);
     let values: Vec<f32> = std::thread::scope(|scope| {
         let handles: Vec<_> = windows
@@ -125,8 +187,7 @@ pub fn dance(
                 scope.spawn(move || {
                     let steps = Steps::gather(chunk, lead + len, device);
                     let mut rng = StdRng::seed_from_u64(seed.wrapping_add(i as u64));
-                    let motion = network.motion(&steps, Some(&mut rng));
-                    motion.into_data().try_to_vec::<f32>().unwrap_or_default()
+                    run(&steps, &mut rng)
                 })
             })
             .collect();
@@ -135,30 +196,24 @@ pub fn dance(
             .flat_map(|h| h.join().unwrap_or_default())
             .collect()
     });
-    let mut sum = vec![0.0f64; frames * DIMS];
+    let mut sum = vec![0.0f64; frames * dims];
     let mut weight = vec![0.0f64; frames];
     for (w, &start) in starts.iter().enumerate() {
         for t in 0..len {
             let fade = fade(t, len);
             weight[start + t] += fade;
             let at = w * (lead + len) + lead + t;
-            let Some(row) = values.get(at * DIMS..(at + 1) * DIMS) else {
+            let Some(row) = values.get(at * dims..(at + 1) * dims) else {
                 continue;
             };
-            for (s, &v) in sum[(start + t) * DIMS..].iter_mut().zip(row) {
+            for (s, &v) in sum[(start + t) * dims..].iter_mut().zip(row) {
                 *s += fade * f64::from(v);
             }
         }
     }
-    (0..frames)
-        .map(|t| {
-            let mut row = [0.0f32; DIMS];
-            for (r, &s) in row.iter_mut().zip(&sum[t * DIMS..(t + 1) * DIMS]) {
-                *r = (s / weight[t]) as f32;
-            }
-            header.stats.denormalise(&mut row);
-            row
-        })
+    sum.chunks_exact(dims.max(1))
+        .zip(&weight)
+        .flat_map(|(row, &w)| row.iter().map(move |&s| (s / w) as f32))
         .collect()
 }
 

@@ -369,6 +369,26 @@ impl Network {
         self.run(steps, rng, Pass::Inference).motion
     }
 
+    /// The encoder's code `Z'` of every frame, before masking, `[batch,
+    /// window, code]`, computed for inference; `None` for the plain LSTM,
+    /// which has no encoder.
+    pub fn code(&self, steps: &Steps) -> Option<Tensor<3>> {
+        let encoder = self.encoder.as_ref()?;
+        let device = steps
+            .control
+            .first()
+            .map(|c| c.device())
+            .unwrap_or_else(super::device);
+        let states = encoder.initial_states(steps.batch(), None, &device);
+        let z = encoder.forward(
+            steps.acoustic.clone(),
+            &steps.control,
+            states,
+            Pass::Inference,
+        );
+        Some(Tensor::stack(z, 1))
+    }
+
     fn run(&self, steps: &Steps, rng: Option<&mut StdRng>, pass: Pass) -> Output {
         let batch = steps.batch();
         let device = steps

@@ -69,6 +69,14 @@ pub struct Header {
 }
 
 impl Header {
+    /// A fingerprint of the model: the CRC-32 of the header's JSON, which
+    /// holds the configuration, the statistics, the training steps and seed
+    /// (a training run depends only on those). A unit library records the
+    /// fingerprint of the model whose code it carries.
+    pub fn fingerprint(&self) -> u32 {
+        crc32fast::hash(&serde_json::to_vec(self).unwrap_or_default())
+    }
+
     /// Whether the model was trained on `style`.
     pub fn dances(&self, style: Style) -> bool {
         self.styles.iter().any(|s| s == style.name())

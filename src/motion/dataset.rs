@@ -18,7 +18,10 @@ pub const DEFAULT_DATA_DIR: &str = "../shared/dataset";
 pub const FPS: f64 = 25.0;
 
 /// The four dance styles of the dataset.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum Style {
     /// Waltz, sequences `DANCE_W_*`.
     Waltz,
@@ -51,6 +54,15 @@ impl Style {
             Style::Tango => 'T',
             Style::ChaCha => 'C',
             Style::Rumba => 'R',
+        }
+    }
+
+    /// Beats in a bar of the style's music: 3 for the waltz, 4 for the
+    /// others.
+    pub fn beats_per_bar(self) -> usize {
+        match self {
+            Style::Waltz => 3,
+            Style::Tango | Style::ChaCha | Style::Rumba => 4,
         }
     }
 

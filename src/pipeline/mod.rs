@@ -3,19 +3,25 @@
 //!
 //! [`dance_song`] decodes and analyses a song ([`crate::features`]), picks
 //! a style ([`style`]), lets the embedded model dance it
-//! ([`crate::model::Dancer`]), places the dance in the room
+//! ([`crate::model::Dancer`]), with the [`Engine::Choreo`] engine composes
+//! the dance from captured bars guided by the model's
+//! ([`crate::choreo`]), places the dance in the room
 //! ([`crate::motion::target`]) and retargets it onto a fitted armature
 //! ([`crate::retarget`]), sampled at the chosen frame rate, its feet held
 //! where they stand unless [`Options::foot_lock`] is off. The result, a
 //! [`Dance`], renders to glTF or BVH with [`Dance::render`].
 
+pub mod engine;
 pub mod style;
+
+pub use engine::Engine;
 
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
 use crate::audio::{self, Audio, SAMPLE_RATE};
+use crate::choreo::{self, Library, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::model::{Dancer, ModelError};
@@ -40,13 +46,16 @@ pub struct Options {
     pub start: f64,
     /// How many seconds to dance, or `None` for the rest of the song.
     pub duration: Option<f64>,
+    /// Which engine makes the dance.
+    pub engine: Engine,
     /// Hold the feet in place while they stand on the floor
     /// ([`crate::retarget::plant_feet`]).
     pub foot_lock: bool,
 }
 
 impl Default for Options {
-    /// Style from the music, seed 0, 25 fps, the whole song, feet locked.
+    /// Style from the music, seed 0, 25 fps, the whole song, the default
+    /// engine, feet locked.
     fn default() -> Self {
         Options {
             style: None,
@@ -54,6 +63,7 @@ impl Default for Options {
             fps: 25,
             start: 0.0,
             duration: None,
+            engine: Engine::default(),
             foot_lock: true,
         }
     }
@@ -66,19 +76,27 @@ pub enum Stage {
     Listen,
     /// The model dancing the song.
     Synthesise,
+    /// Composing the dance from captured bars ([`Engine::Choreo`] only).
+    Choreograph,
     /// Fitting the armature and solving its rotations.
     Retarget,
 }
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Stage; 3] = [Stage::Listen, Stage::Synthesise, Stage::Retarget];
+    pub const ALL: [Stage; 4] = [
+        Stage::Listen,
+        Stage::Synthesise,
+        Stage::Choreograph,
+        Stage::Retarget,
+    ];
 
     /// What the stage does, for a progress display.
     pub fn label(self) -> &'static str {
         match self {
             Stage::Listen => "decoding and analysing the music",
             Stage::Synthesise => "dancing",
+            Stage::Choreograph => "composing the dance from captured bars",
             Stage::Retarget => "retargeting onto the armature",
         }
     }
@@ -99,6 +117,9 @@ pub enum DanceError {
     /// The model could not be loaded.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The unit library could not be read or used.
+    #[error(transparent)]
+    Library(#[from] LibraryError),
     /// The dance could not be retargeted.
     #[error(transparent)]
     Retarget(#[from] RetargetError),
@@ -121,6 +142,8 @@ pub struct Dance {
     pub style_reason: String,
     /// The seed the dance was made with.
     pub seed: u64,
+    /// The engine that made it.
+    pub engine: Engine,
     /// The dancer's skeleton, fitted to the dance.
     pub armature: Armature,
     /// The animation at the chosen frame rate.
@@ -175,7 +198,21 @@ pub fn dance_song(
     };
     progress(Stage::Synthesise);
     let dancer = Dancer::embedded(choice.style)?;
-    let targets = dancer.dance(&analysis, options.seed);
+    let targets = match options.engine {
+        Engine::Model => dancer.dance(&analysis, options.seed),
+        Engine::Choreo => {
+            progress(Stage::Choreograph);
+            let library = Library::embedded()?;
+            choreo::for_song(
+                library,
+                &dancer,
+                &analysis,
+                options.seed,
+                &Settings::default(),
+            )?
+            .targets
+        }
+    };
     progress(Stage::Retarget);
     let frames: Vec<[[f32; 3]; POINT_COUNT]> = world_joints(&targets, Default::default())
         .into_iter()
@@ -211,6 +248,7 @@ pub fn dance_song(
         style: choice.style,
         style_reason: choice.reason,
         seed: options.seed,
+        engine: options.engine,
         armature,
         clip,
         meta,

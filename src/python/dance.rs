@@ -181,6 +181,12 @@ impl PyDance {
         self.dance.style.name()
     }
 
+    /// The engine that made the dance (``choreo`` or ``model``).
+    #[getter]
+    fn engine(&self) -> &'static str {
+        self.dance.engine.name()
+    }
+
     /// Why this style was danced.
     #[getter]
     fn style_reason(&self) -> &str {
@@ -247,9 +253,10 @@ impl PyDance {
 
     fn __repr__(&self) -> String {
         format!(
-            "<dance2gltf.Dance {}: {}, {} frames at {} fps, {:.1} BPM>",
+            "<dance2gltf.Dance {}: {} ({}), {} frames at {} fps, {:.1} BPM>",
             self.dance.song.display(),
             self.dance.style.name(),
+            self.dance.engine.name(),
             self.dance.frames(),
             self.dance.clip.fps,
             self.dance.tempo

@@ -52,7 +52,9 @@ pub fn from_dance(e: DanceError) -> PyErr {
         e @ (DanceError::Options(_) | DanceError::NoBeat(_)) => {
             PyValueError::new_err(e.to_string())
         }
-        e @ (DanceError::Model(_) | DanceError::Retarget(_)) => internal(e),
+        e @ (DanceError::Model(_) | DanceError::Library(_) | DanceError::Retarget(_)) => {
+            internal(e)
+        }
     }
 }
 

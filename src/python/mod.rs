@@ -24,7 +24,7 @@ use pyo3::types::PyDict;
 
 use crate::features::{FPS, Matrix, analyze_file};
 use crate::motion::Style;
-use crate::pipeline::{self, Options, Stage};
+use crate::pipeline::{self, Engine, Options, Stage};
 use dance::PyDance;
 use errors::{from_dance, from_song, run_detached};
 
@@ -72,11 +72,13 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 
 /// Dances a song: analyses it, picks a style (``"auto"``: from its tempo and
 /// metre) unless one is given (``waltz``, ``tango``, ``cha-cha``,
-/// ``rumba``), lets the model dance it with ``seed`` and retargets the
-/// dance onto an armature at ``fps`` frames per second (24, 25, 30 or 60).
-/// ``start`` and ``duration`` (seconds) pick a part of the song. With
+/// ``rumba``), dances it with ``seed`` and retargets the dance onto an
+/// armature at ``fps`` frames per second (24, 25, 30 or 60). ``start`` and
+/// ``duration`` (seconds) pick a part of the song. ``engine`` is
+/// ``"choreo"`` (bars of captured dances composed to the song's bars,
+/// guided by the model) or ``"model"`` (the model's own dance). With
 /// ``foot_lock`` (the default) the feet are held in place while they stand
-/// on the floor; ``foot_lock=False`` leaves them as the model moves them.
+/// on the floor; ``foot_lock=False`` leaves them as the dance moves them.
 ///
 /// ``progress``, if given, is called as each stage starts with the stage's
 /// index, the number of stages and what it does.
@@ -84,7 +86,7 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// Raises FileNotFoundError for a missing file, OSError for an unreadable
 /// one, ValueError for audio that cannot be danced or bad options.
 #[pyfunction]
-#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, foot_lock = true))]
+#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true))]
 #[allow(clippy::too_many_arguments)]
 fn synthesize(
     py: Python<'_>,
@@ -95,6 +97,7 @@ fn synthesize(
     start: f64,
     duration: Option<f64>,
     progress: Option<Py<PyAny>>,
+    engine: &str,
     foot_lock: bool,
 ) -> PyResult<PyDance> {
     let options = Options {
@@ -105,6 +108,12 @@ fn synthesize(
             .map_err(|_| PyValueError::new_err("fps must be one of 24, 25, 30 or 60"))?,
         start,
         duration,
+        engine: engine.parse().map_err(|_| {
+            PyValueError::new_err(format!(
+                "unknown engine {engine:?}: use {}",
+                Engine::names().join(" or ")
+            ))
+        })?,
         foot_lock,
     };
     let dance = run_detached(py, || {

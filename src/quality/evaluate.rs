@@ -1,7 +1,8 @@
-//! The evaluation of a model on the dataset's validation songs: every metric
-//! of [`super`] for the generated dance and the real one on the same songs,
-//! the distribution distances to the training dances, and the paper's
-//! matching experiment.
+//! The evaluation on the dataset's validation songs: every metric of
+//! [`super`] for each way of dancing ([`Method`]: the model's own dance, or
+//! a choreography composed from the unit library) next to the real dance on
+//! the same songs, the distribution distances to the training dances, and
+//! the paper's matching experiment.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -9,16 +10,18 @@ use std::path::Path;
 use anyhow::Context;
 use serde::Serialize;
 
-use crate::model::ModelFile;
+use crate::choreo::{self, Library, Settings, Song};
+use crate::features::bars::Bars;
+use crate::features::{analyze_file, median};
 use crate::model::config::CONTROL_DIMS;
-use crate::model::eval::{DatasetSong, validate};
-use crate::model::infer::dance;
-use crate::model::loss::joint_speed;
-use crate::model::song::BEAT_ONSET;
+use crate::model::infer::{code, dance};
+use crate::model::loss::{joint_speed, metric_per_frame};
+use crate::model::song::{BEAT_ONSET, SongInput};
+use crate::model::{ModelFile, device};
 use crate::motion::root::Start;
 use crate::motion::split::VALIDATION;
 use crate::motion::target::{Target, world_joints};
-use crate::motion::{MotionFeatures, Part, Sequence, load_all, spur};
+use crate::motion::{MotionFeatures, Part, Sequence, Style, load_all, spur};
 
 use super::Pose;
 use super::beats::{
@@ -29,6 +32,7 @@ use super::body::{bone_variation, jerk};
 use super::feet::{floor, pfc, skating};
 use super::fid::{Normaliser, clips, diversity, frechet_distance, kinetic_features};
 use super::geometric::{Scale, geometric_features};
+use super::timing::bar_lock;
 
 /// Length of the clips the feature distributions are made of: 10 s.
 pub const CLIP_FRAMES: usize = 250;
@@ -38,6 +42,34 @@ pub const PROFILE_RADIUS: usize = 6;
 
 /// PFC is reported × 10⁴, as EDGE does.
 pub const PFC_SCALE: f64 = 1e4;
+
+/// A way of dancing the validation songs.
+#[derive(Clone, Debug)]
+pub struct Method<'a> {
+    /// What the report calls it.
+    pub name: String,
+    /// The library and settings of a choreography, or `None` for the
+    /// model's own dance.
+    pub choreo: Option<(&'a Library, Settings)>,
+}
+
+impl<'a> Method<'a> {
+    /// The model's own dance.
+    pub fn model() -> Method<'a> {
+        Method {
+            name: "model".into(),
+            choreo: None,
+        }
+    }
+
+    /// A choreography from `library` with `settings`, named `name`.
+    pub fn choreo(name: &str, library: &'a Library, settings: Settings) -> Method<'a> {
+        Method {
+            name: name.into(),
+            choreo: Some((library, settings)),
+        }
+    }
+}
 
 /// The per-dance measures.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -53,6 +85,9 @@ pub struct MotionQuality {
     /// Smoothed joint speed at the music beats over its mean (below 1: the
     /// dance slows on the beats).
     pub speed_at_beats: f64,
+    /// How the dance's bar events lie in the music's beat grid folded by
+    /// the style's bar: the phase-locking value ([`bar_lock`]).
+    pub bar_lock: f64,
     /// EDGE's physical foot contact score × 10⁴ (lower is better).
     pub pfc: f64,
     /// Share of foot-frames with the foot planted.
@@ -68,9 +103,9 @@ pub struct MotionQuality {
 }
 
 impl MotionQuality {
-    /// The measures of a dance: its target frames (for the joint speed), its
-    /// world joints and the music beats as frames of the dance.
-    pub fn of(targets: &[Target], poses: &[Pose], beats: &[usize]) -> MotionQuality {
+    /// The measures of a dance in `style`: its target frames (for the joint
+    /// speed), its world joints and the music beats as frames of the dance.
+    pub fn of(targets: &[Target], poses: &[Pose], beats: &[usize], style: Style) -> MotionQuality {
         let skate = skating(poses);
         let bones = bone_variation(poses);
         MotionQuality {
@@ -79,6 +114,7 @@ impl MotionQuality {
             bas_bailando: bas_bailando(poses, beats),
             bas_fact: bas_fact(poses, beats),
             speed_at_beats: speed_at_beats(poses, beats),
+            bar_lock: bar_lock(poses, beats, style).r,
             pfc: pfc(poses) * PFC_SCALE,
             planted_share: skate.planted_share,
             skating_ratio: skate.skating_ratio,
@@ -99,6 +135,7 @@ impl MotionQuality {
             bas_bailando: m(|q| q.bas_bailando),
             bas_fact: m(|q| q.bas_fact),
             speed_at_beats: m(|q| q.speed_at_beats),
+            bar_lock: m(|q| q.bar_lock),
             pfc: m(|q| q.pfc),
             planted_share: m(|q| q.planted_share),
             skating_ratio: m(|q| q.skating_ratio),
@@ -109,16 +146,19 @@ impl MotionQuality {
     }
 }
 
-/// The dances' speed around the music beats ([`beat_profile`]), averaged
-/// over the songs.
+/// How a method danced one song.
 #[derive(Clone, Debug, Serialize)]
-pub struct BeatProfile {
-    /// Frames from the beat, from −[`PROFILE_RADIUS`] to +[`PROFILE_RADIUS`].
-    pub offsets: Vec<isize>,
-    /// Speed over the mean speed, generated dances.
-    pub generated: Vec<f64>,
-    /// The same, real dances.
-    pub real: Vec<f64>,
+pub struct MethodSong {
+    /// The paper's Eq. 10 per frame against the real dance (cm).
+    pub eq10_cm: f64,
+    /// Its measures.
+    pub quality: MotionQuality,
+    /// For a choreography, the runs of bars taken in their captured order
+    /// from one source dance ([`choreo::runs`]); empty for the model.
+    pub runs: Vec<usize>,
+    /// How many of the other songs' dances (by the same method) this one
+    /// beats in the matching experiment.
+    pub matching_wins: usize,
 }
 
 /// One validation song.
@@ -132,88 +172,92 @@ pub struct SongQuality {
     pub frames: usize,
     /// Music beats per minute over those frames.
     pub music_beats_per_min: f64,
-    /// The paper's Eq. 10 per frame, generated against real (cm).
-    pub eq10_cm: f64,
     /// Eq. 10 per frame of the training mean pose held still (cm).
     pub mean_pose_cm: f64,
     /// Eq. 10 per frame of the real dance half the song later (cm).
     pub out_of_step_cm: f64,
-    /// The generated dance's measures.
-    pub generated: MotionQuality,
     /// The real dance's measures.
     pub real: MotionQuality,
+    /// Other songs of its style in the matching experiment.
+    pub matching_others: usize,
+    /// How many of them the real dance beats.
+    pub real_matching_wins: usize,
+    /// Each method's dance, in the order of [`Evaluation::methods`].
+    pub methods: Vec<MethodSong>,
 }
 
-/// A distance or diversity for the generated and the real set.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct Pair {
-    /// Of the generated dances (`None` with fewer than two clips).
-    pub generated: Option<f64>,
-    /// Of the real dances to the same songs.
-    pub real: Option<f64>,
+/// The lengths of the runs of bars of one source dance in their captured
+/// order, over all songs of a choreography.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Composition {
+    /// The median run (bars).
+    pub median: f64,
+    /// The longest run (bars).
+    pub max: usize,
+    /// Bars danced.
+    pub bars: usize,
 }
 
-/// Feature distributions of 10 s clips against the training dances.
+impl Composition {
+    /// The composition of runs (all zero for none).
+    pub fn of(runs: &[usize]) -> Composition {
+        let mut r: Vec<f64> = runs.iter().map(|&x| x as f64).collect();
+        Composition {
+            median: median(&mut r).unwrap_or(0.0),
+            max: runs.iter().copied().max().unwrap_or(0),
+            bars: runs.iter().sum(),
+        }
+    }
+}
+
+/// A set of dances to the validation songs, summarised: a method's, or the
+/// real ones.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The method's name, or "real".
+    pub name: String,
+    /// Eq. 10 per frame over all songs' frames (cm; 0 for the real dances).
+    pub eq10_cm: f64,
+    /// Means over the songs.
+    pub quality: MotionQuality,
+    /// FID_k: Fréchet distance of the kinetic features to the training
+    /// dances (`None` with fewer than two clips).
+    pub fid_k: Option<f64>,
+    /// FID_g: the same for the geometric features.
+    pub fid_g: Option<f64>,
+    /// Div_k: mean pairwise distance of the normalised kinetic features.
+    pub div_k: Option<f64>,
+    /// Div_g: the same for the geometric features.
+    pub div_g: Option<f64>,
+    /// Share of the matching experiment's pairs the own dance wins.
+    pub matching_share: f64,
+    /// Kinematic beats per minute of the own dances over the matching
+    /// pairs' common lengths (BAS grows with the number of kinematic
+    /// beats).
+    pub matching_own_beats_per_min: f64,
+    /// The same for the other songs' dances.
+    pub matching_other_beats_per_min: f64,
+    /// Speed around the music beats ([`beat_profile`]), from
+    /// −[`PROFILE_RADIUS`] to +[`PROFILE_RADIUS`] frames, mean over songs.
+    pub beat_profile: Vec<f64>,
+    /// For a choreography, how it composes.
+    pub composition: Option<Composition>,
+}
+
+/// What the feature distributions were measured on.
 #[derive(Clone, Debug, Serialize)]
 pub struct Distribution {
     /// Clip length (s).
     pub clip_seconds: f64,
     /// Clips of the reference set (the real training dances).
     pub reference_clips: usize,
-    /// Clips of the generated dances (and as many of the real ones).
+    /// Clips of each set of validation dances.
     pub clips: usize,
     /// The body lengths the geometric thresholds scale with (cm), measured
     /// on the reference set.
     pub scale_cm: [f64; 3],
-    /// FID_k: Fréchet distance of the kinetic features to the reference.
-    pub fid_k: Pair,
-    /// FID_g: Fréchet distance of the geometric features to the reference.
-    pub fid_g: Pair,
-    /// Div_k: mean pairwise distance of the normalised kinetic features.
-    pub div_k: Pair,
-    /// Div_g: mean pairwise distance of the normalised geometric features.
-    pub div_g: Pair,
     /// Div_k and Div_g of the reference set itself.
     pub reference_div: [f64; 2],
-}
-
-/// One song's row of the matching experiment.
-#[derive(Clone, Debug, Serialize)]
-pub struct MatchRow {
-    /// The validation song.
-    pub name: String,
-    /// Other songs of its style it was compared with.
-    pub others: usize,
-    /// How many of them the dance generated for the song beats (higher BAS
-    /// on the song's beats than the other song's generated dance).
-    pub generated_wins: usize,
-    /// The same for the real dances.
-    pub real_wins: usize,
-}
-
-/// Kinematic beats per minute of a dance.
-fn beat_rate(poses: &[Pose]) -> f64 {
-    let minutes = poses.len() as f64 / crate::features::FPS / 60.0;
-    kinematic_beats(poses).len() as f64 / minutes.max(1e-9)
-}
-
-/// The paper's matching experiment, by Bailando's BAS: is a song's own dance
-/// better aligned with it than a dance made for another song of its style?
-#[derive(Clone, Debug, Serialize)]
-pub struct Matching {
-    /// Song pairs compared.
-    pub pairs: usize,
-    /// Share of pairs the generated own dance wins (a tie loses).
-    pub generated_share: f64,
-    /// Share of pairs the real own dance wins.
-    pub real_share: f64,
-    /// Kinematic beats per minute of the generated own dances, over the
-    /// pairs' common lengths (BAS grows with the number of kinematic beats).
-    pub generated_own_beats_per_min: f64,
-    /// The same for the generated dances of the other songs.
-    pub generated_other_beats_per_min: f64,
-    /// Per validation song.
-    pub songs: Vec<MatchRow>,
 }
 
 /// The speed envelopes of one song for the plots (not in the JSON).
@@ -221,10 +265,10 @@ pub struct Matching {
 pub struct Curve {
     /// Sequence name.
     pub name: String,
-    /// Bailando's smoothed mean joint speed of the generated dance (cm/s).
-    pub generated: Vec<f64>,
-    /// The same for the real dance.
+    /// Bailando's smoothed mean joint speed of the real dance (cm/s).
     pub real: Vec<f64>,
+    /// The same for each method's dance.
+    pub methods: Vec<Vec<f64>>,
     /// Music beats (frames of the dance).
     pub beats: Vec<usize>,
 }
@@ -232,77 +276,126 @@ pub struct Curve {
 /// The whole evaluation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Evaluation {
-    /// Which model danced.
+    /// Which model danced (and guided the choreographies).
     pub model: String,
     /// The seed of every generated dance.
     pub seed: u64,
     /// Per validation song.
     pub songs: Vec<SongQuality>,
-    /// Eq. 10 per frame over all songs' frames (cm).
-    pub eq10_cm: f64,
+    /// Each method, summarised, in the order they were given.
+    pub methods: Vec<Summary>,
+    /// The real dances, summarised.
+    pub real: Summary,
     /// The mean pose's Eq. 10 over all songs' frames (cm).
     pub mean_pose_cm: f64,
     /// The real dances' Eq. 10 half the song later, over all songs' frames
     /// (cm).
     pub out_of_step_cm: f64,
-    /// Means over the songs, generated.
-    pub generated: MotionQuality,
-    /// Means over the songs, real.
-    pub real: MotionQuality,
-    /// Speed around the beats.
-    pub beat_profile: BeatProfile,
-    /// FID and diversity.
+    /// Frames from the beat of [`Summary::beat_profile`].
+    pub profile_offsets: Vec<isize>,
+    /// What FID and diversity were measured on.
     pub distribution: Distribution,
-    /// The matching experiment.
-    pub matching: Matching,
+    /// Pairs in the matching experiment.
+    pub matching_pairs: usize,
     /// Speed curves for the plots.
     #[serde(skip)]
     pub curves: Vec<Curve>,
 }
 
+impl Evaluation {
+    /// The summary of the method called `name`.
+    pub fn method(&self, name: &str) -> Option<&Summary> {
+        self.methods.iter().find(|m| m.name == name)
+    }
+}
+
 /// A dataset song ready to evaluate: the model input, the real dance, where
-/// it starts in the room and the music beats.
+/// it starts in the room, the music beats and bars, and the autoencoder's
+/// code.
 struct Prepared {
-    song: DatasetSong,
-    start: Start,
+    name: String,
+    style: Style,
+    input: SongInput,
+    /// Music frame of the dance's first frame.
+    start: usize,
+    /// The real dance (spurs removed), cut to the frames the song has.
+    targets: Vec<Target>,
+    room: Start,
     /// Music beats as frames of the dance (from the dance's first frame).
     beats: Vec<usize>,
+    bars: Bars,
+    code: Vec<f32>,
+    /// The fingerprint of the model the code is of.
+    model: u32,
     real: Vec<Pose>,
 }
 
 impl Prepared {
-    fn new(seq: &Sequence) -> anyhow::Result<Prepared> {
-        let song = DatasetSong::prepare(seq)?;
-        let start = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM)).start;
-        let n = song.targets.len();
-        let beats = (song.start..song.start + n)
-            .filter(|&t| song.input.control[t * CONTROL_DIMS + BEAT_ONSET] == 1.0)
-            .map(|t| t - song.start)
+    fn new(seq: &Sequence, model: &ModelFile) -> anyhow::Result<Prepared> {
+        let (_, analysis) =
+            analyze_file(&seq.audio).with_context(|| format!("song of {}", seq.name))?;
+        let input = SongInput::new(&analysis, seq.style);
+        let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
+        let mut targets = features.targets();
+        targets.truncate(input.frames.saturating_sub(seq.start_position));
+        let n = targets.len();
+        let start = seq.start_position;
+        let beats = (start..start + n)
+            .filter(|&t| input.control[t * CONTROL_DIMS + BEAT_ONSET] == 1.0)
+            .map(|t| t - start)
             .collect();
-        let real = world_joints(&song.targets, start);
+        let real = world_joints(&targets, features.start);
         Ok(Prepared {
-            song,
+            name: seq.name.clone(),
+            style: seq.style,
+            bars: choreo::song_bars(&analysis, seq.style),
+            code: code(&model.network, &model.header, &input, &device()).unwrap_or_default(),
+            model: model.header.fingerprint(),
+            input,
             start,
+            targets,
+            room: features.start,
             beats,
             real,
         })
     }
 
-    /// The model's dance of this song over the real dance's frames: target
-    /// frames and world joints.
-    fn generate(&self, model: &ModelFile, seed: u64) -> (Vec<Target>, Vec<Pose>) {
-        let all = dance(
-            &model.network,
-            &model.header,
-            &self.song.input,
-            seed,
-            &crate::model::device(),
-        );
-        let n = self.song.targets.len();
-        let targets = all[self.song.start..self.song.start + n].to_vec();
-        let poses = world_joints(&targets, self.start);
-        (targets, poses)
+    /// A method's dance of this song over the real dance's frames: target
+    /// frames, world joints and, for a choreography, its runs.
+    fn generate(&self, method: &Method<'_>, guide: &[Target], seed: u64) -> anyhow::Result<Danced> {
+        let (all, runs) = match &method.choreo {
+            None => (guide.to_vec(), Vec::new()),
+            Some((library, settings)) => {
+                // The music term compares the model's code only when the
+                // library's units carry the same model's.
+                let same_model = library.model == self.model;
+                let song = Song {
+                    bars: &self.bars,
+                    input: &self.input,
+                    guide,
+                    code: if same_model { &self.code } else { &[] },
+                };
+                let c = choreo::choreograph(library, self.style, &song, seed, settings)
+                    .with_context(|| format!("choreographing {}", self.name))?;
+                let runs = c.runs();
+                (c.targets, runs)
+            }
+        };
+        let n = self.targets.len();
+        let targets = all[self.start.min(all.len())..(self.start + n).min(all.len())].to_vec();
+        let poses = world_joints(&targets, self.room);
+        Ok((targets, poses, runs))
     }
+}
+
+/// A method's dance of a song: target frames, world joints and, for a
+/// choreography, its runs.
+type Danced = (Vec<Target>, Vec<Pose>, Vec<usize>);
+
+/// Kinematic beats per minute of a dance.
+fn beat_rate(poses: &[Pose]) -> f64 {
+    let minutes = poses.len() as f64 / crate::features::FPS / 60.0;
+    kinematic_beats(poses).len() as f64 / minutes.max(1e-9)
 }
 
 /// Real world joints of a training sequence (spurs removed, as the model
@@ -312,13 +405,15 @@ fn real_poses(seq: &Sequence) -> Vec<Pose> {
     world_joints(&features.targets(), features.start)
 }
 
-/// Evaluates a model on the validation songs of the dataset in `dir`: each
-/// song danced with `seed`, scored next to its real dance. `model_label`
+/// Evaluates ways of dancing on the validation songs of the dataset in
+/// `dir`: each song danced by each method with `seed` (the choreographies
+/// guided by `model`'s dance), scored next to its real dance. `model_label`
 /// names the model in the report; `progress` hears what is being done.
 pub fn evaluate(
     dir: &Path,
     model: &ModelFile,
     model_label: &str,
+    methods: &[Method<'_>],
     seed: u64,
     progress: &mut dyn FnMut(&str),
 ) -> anyhow::Result<Evaluation> {
@@ -344,57 +439,102 @@ pub fn evaluate(
         model.header.styles.join(", ")
     );
 
-    let mut prepared: HashMap<String, Prepared> = HashMap::new();
-    for seq in &validation {
-        progress(&format!("analysing {}", seq.name));
-        prepared.insert(seq.name.clone(), Prepared::new(seq)?);
+    // Every song the evaluation dances: the validation songs and, for the
+    // matching experiment, every other song of their styles.
+    let mut order: Vec<&Sequence> = validation.clone();
+    for seq in &sequences {
+        if validation.iter().any(|v| v.style == seq.style)
+            && !order.iter().any(|o| o.name == seq.name)
+        {
+            order.push(seq);
+        }
     }
-    let songs: Vec<DatasetSong> = validation
-        .iter()
-        .map(|s| prepared[&s.name].song.clone())
-        .collect();
-    progress("Eq. 10 on the validation songs");
-    let report = validate(&model.network, &model.header, &songs, seed);
+    let mut prepared: HashMap<String, Prepared> = HashMap::new();
+    let mut guides: HashMap<String, Vec<Target>> = HashMap::new();
+    for seq in &order {
+        progress(&format!("analysing {}", seq.name));
+        let p = Prepared::new(seq, model)?;
+        guides.insert(
+            seq.name.clone(),
+            dance(&model.network, &model.header, &p.input, seed, &device()),
+        );
+        prepared.insert(seq.name.clone(), p);
+    }
+    // Each method's dance of each song.
+    let mut danced: Vec<HashMap<String, Danced>> = Vec::new();
+    for method in methods {
+        progress(&format!("dancing: {}", method.name));
+        let mut own = HashMap::new();
+        for seq in &order {
+            let p = &prepared[&seq.name];
+            own.insert(
+                seq.name.clone(),
+                p.generate(method, &guides[&seq.name], seed)?,
+            );
+        }
+        danced.push(own);
+    }
 
+    let width = 2 * PROFILE_RADIUS + 1;
     let mut rows = Vec::new();
     let mut curves = Vec::new();
-    let mut generated_poses: HashMap<String, Vec<Pose>> = HashMap::new();
-    let width = 2 * PROFILE_RADIUS + 1;
-    let (mut profile_generated, mut profile_real) = (vec![0.0; width], vec![0.0; width]);
-    for (seq, score) in validation.iter().zip(&report.songs) {
-        progress(&format!("dancing {}", seq.name));
+    let mut profiles = vec![vec![0.0; width]; methods.len() + 1];
+    let mut stats = model.header.stats.mean.clone();
+    stats.resize(crate::motion::target::DIMS, 0.0);
+    let mut mean_pose = [0.0f32; crate::motion::target::DIMS];
+    mean_pose.copy_from_slice(&stats);
+    let (mut mean_pose_sum, mut out_of_step_sum, mut frames_sum) = (0.0, 0.0, 0usize);
+    let mut eq10_sums = vec![0.0; methods.len()];
+    for seq in &validation {
         let p = &prepared[&seq.name];
-        let (targets, poses) = p.generate(model, seed);
-        let frames = p.real.len();
+        let n = p.targets.len();
+        let mut later = p.targets.clone();
+        later.rotate_left(n / 2);
+        let mean_pose_cm = metric_per_frame(&vec![mean_pose; n], &p.targets);
+        let out_of_step_cm = metric_per_frame(&later, &p.targets);
+        mean_pose_sum += mean_pose_cm * n as f64;
+        out_of_step_sum += out_of_step_cm * n as f64;
+        frames_sum += n;
+        let mut method_rows = Vec::new();
+        let mut method_curves = Vec::new();
+        for (m, own) in danced.iter().enumerate() {
+            let (targets, poses, runs) = &own[&seq.name];
+            let eq10_cm = metric_per_frame(targets, &p.targets);
+            eq10_sums[m] += eq10_cm * n as f64;
+            add_profile(&mut profiles[m], poses, &p.beats, validation.len());
+            method_curves.push(gaussian_smooth(&mean_joint_speed(poses), SMOOTH_FRAMES));
+            method_rows.push(MethodSong {
+                eq10_cm,
+                quality: MotionQuality::of(targets, poses, &p.beats, p.style),
+                runs: runs.clone(),
+                matching_wins: 0,
+            });
+        }
+        add_profile(
+            &mut profiles[methods.len()],
+            &p.real,
+            &p.beats,
+            validation.len(),
+        );
+        curves.push(Curve {
+            name: seq.name.clone(),
+            real: gaussian_smooth(&mean_joint_speed(&p.real), SMOOTH_FRAMES),
+            methods: method_curves,
+            beats: p.beats.clone(),
+        });
         rows.push(SongQuality {
             name: seq.name.clone(),
             style: seq.style.name().to_string(),
-            frames,
+            frames: n,
             music_beats_per_min: p.beats.len() as f64 * crate::features::FPS * 60.0
-                / frames.max(1) as f64,
-            eq10_cm: score.metric_cm,
-            mean_pose_cm: score.mean_pose_cm,
-            out_of_step_cm: score.out_of_step_cm,
-            generated: MotionQuality::of(&targets, &poses, &p.beats),
-            real: MotionQuality::of(&p.song.targets, &p.real, &p.beats),
+                / n.max(1) as f64,
+            mean_pose_cm,
+            out_of_step_cm,
+            real: MotionQuality::of(&p.targets, &p.real, &p.beats, p.style),
+            matching_others: 0,
+            real_matching_wins: 0,
+            methods: method_rows,
         });
-        let add = |sum: &mut [f64], poses: &[Pose]| {
-            for (s, v) in sum
-                .iter_mut()
-                .zip(beat_profile(poses, &p.beats, PROFILE_RADIUS))
-            {
-                *s += v / validation.len() as f64;
-            }
-        };
-        add(&mut profile_generated, &poses);
-        add(&mut profile_real, &p.real);
-        curves.push(Curve {
-            name: seq.name.clone(),
-            generated: gaussian_smooth(&mean_joint_speed(&poses), SMOOTH_FRAMES),
-            real: gaussian_smooth(&mean_joint_speed(&p.real), SMOOTH_FRAMES),
-            beats: p.beats.clone(),
-        });
-        generated_poses.insert(seq.name.clone(), poses);
     }
 
     progress("feature distributions");
@@ -403,50 +543,97 @@ pub fn evaluate(
         .filter(|s| Part::of(&s.name) == Part::Train && model.header.dances(s.style))
         .map(real_poses)
         .collect();
-    let real: Vec<&[Pose]> = validation
+    let real_sets: Vec<&[Pose]> = validation
         .iter()
         .map(|s| prepared[&s.name].real.as_slice())
         .collect();
-    let generated: Vec<&[Pose]> = validation
+    let mut sets: Vec<Vec<&[Pose]>> = danced
         .iter()
-        .map(|s| generated_poses[&s.name].as_slice())
+        .map(|own| {
+            validation
+                .iter()
+                .map(|s| own[&s.name].1.as_slice())
+                .collect()
+        })
         .collect();
-    let distribution = distribution(&reference, &real, &generated);
+    sets.push(real_sets);
+    let (distribution, distances) = distribution(&reference, &sets);
 
-    let matching = matching(
-        &sequences,
-        &validation,
-        &mut prepared,
-        &generated_poses,
-        model,
-        seed,
-        progress,
-    )?;
+    progress("matching");
+    let matching = matching(&validation, &order, &prepared, &danced, &mut rows);
 
-    let summary = |f: fn(&SongQuality) -> &MotionQuality| MotionQuality::mean(rows.iter().map(f));
+    let frames_f = frames_sum.max(1) as f64;
+    let summary = |name: &str, k: usize, eq10: f64, composition: Option<Composition>| {
+        let quality = MotionQuality::mean(rows.iter().map(|r| {
+            if k < methods.len() {
+                &r.methods[k].quality
+            } else {
+                &r.real
+            }
+        }));
+        let d = &distances[k];
+        let m = &matching.shares[k];
+        Summary {
+            name: name.to_string(),
+            eq10_cm: eq10,
+            quality,
+            fid_k: d[0],
+            fid_g: d[1],
+            div_k: d[2],
+            div_g: d[3],
+            matching_share: m.0,
+            matching_own_beats_per_min: m.1,
+            matching_other_beats_per_min: m.2,
+            beat_profile: profiles[k].clone(),
+            composition,
+        }
+    };
+    let method_summaries = methods
+        .iter()
+        .enumerate()
+        .map(|(k, method)| {
+            let composition = method.choreo.as_ref().map(|_| {
+                let runs: Vec<usize> = rows
+                    .iter()
+                    .flat_map(|r| r.methods[k].runs.iter().copied())
+                    .collect();
+                Composition::of(&runs)
+            });
+            summary(&method.name, k, eq10_sums[k] / frames_f, composition)
+        })
+        .collect();
+    let real = summary("real", methods.len(), 0.0, None);
     Ok(Evaluation {
         model: model_label.to_string(),
         seed,
-        eq10_cm: report.metric_cm(),
-        mean_pose_cm: report.mean_pose_cm(),
-        out_of_step_cm: report.out_of_step_cm(),
-        generated: summary(|r| &r.generated),
-        real: summary(|r| &r.real),
-        beat_profile: BeatProfile {
-            offsets: (-(PROFILE_RADIUS as isize)..=PROFILE_RADIUS as isize).collect(),
-            generated: profile_generated,
-            real: profile_real,
-        },
-        songs: rows,
+        methods: method_summaries,
+        real,
+        mean_pose_cm: mean_pose_sum / frames_f,
+        out_of_step_cm: out_of_step_sum / frames_f,
+        profile_offsets: (-(PROFILE_RADIUS as isize)..=PROFILE_RADIUS as isize).collect(),
         distribution,
-        matching,
+        matching_pairs: matching.pairs,
+        songs: rows,
         curves,
     })
 }
 
-/// FID and diversity of the generated and the real validation dances
-/// against the reference dances, all cut into [`CLIP_FRAMES`] clips.
-fn distribution(reference: &[Vec<Pose>], real: &[&[Pose]], generated: &[&[Pose]]) -> Distribution {
+/// Adds a dance's beat profile, over `songs`, to `sum`.
+fn add_profile(sum: &mut [f64], poses: &[Pose], beats: &[usize], songs: usize) {
+    for (s, v) in sum
+        .iter_mut()
+        .zip(beat_profile(poses, beats, PROFILE_RADIUS))
+    {
+        *s += v / songs as f64;
+    }
+}
+
+/// FID_k, FID_g, Div_k and Div_g of each set of validation dances against
+/// the reference dances, all cut into [`CLIP_FRAMES`] clips.
+fn distribution(
+    reference: &[Vec<Pose>],
+    sets: &[Vec<&[Pose]>],
+) -> (Distribution, Vec<[Option<f64>; 4]>) {
     let scale = Scale::measure(reference.iter().map(Vec::as_slice));
     let features = |motions: &mut dyn Iterator<Item = &[Pose]>| {
         let mut kinetic = Vec::new();
@@ -461,110 +648,99 @@ fn distribution(reference: &[Vec<Pose>], real: &[&[Pose]], generated: &[&[Pose]]
         (kinetic, geometric)
     };
     let (ref_k, ref_g) = features(&mut reference.iter().map(Vec::as_slice));
-    let (real_k, real_g) = features(&mut real.iter().copied());
-    let (gen_k, gen_g) = features(&mut generated.iter().copied());
     let (norm_k, norm_g) = (Normaliser::new(&ref_k), Normaliser::new(&ref_g));
-    let (ref_k, real_k, gen_k) = (
-        norm_k.apply(&ref_k),
-        norm_k.apply(&real_k),
-        norm_k.apply(&gen_k),
-    );
-    let (ref_g, real_g, gen_g) = (
-        norm_g.apply(&ref_g),
-        norm_g.apply(&real_g),
-        norm_g.apply(&gen_g),
-    );
-    let fid = |made: &[Vec<f64>], real: &[Vec<f64>], reference: &[Vec<f64>]| Pair {
-        generated: frechet_distance(made, reference),
-        real: frechet_distance(real, reference),
-    };
-    let div = |made: &[Vec<f64>], real: &[Vec<f64>]| Pair {
-        generated: (made.len() >= 2).then(|| diversity(made)),
-        real: (real.len() >= 2).then(|| diversity(real)),
-    };
-    Distribution {
-        clip_seconds: CLIP_FRAMES as f64 / crate::features::FPS,
-        reference_clips: ref_k.len(),
-        clips: gen_k.len(),
-        scale_cm: [scale.humerus, scale.shoulders, scale.hips],
-        fid_k: fid(&gen_k, &real_k, &ref_k),
-        fid_g: fid(&gen_g, &real_g, &ref_g),
-        div_k: div(&gen_k, &real_k),
-        div_g: div(&gen_g, &real_g),
-        reference_div: [diversity(&ref_k), diversity(&ref_g)],
-    }
+    let (ref_k, ref_g) = (norm_k.apply(&ref_k), norm_g.apply(&ref_g));
+    let mut clips_per_set = 0;
+    let distances = sets
+        .iter()
+        .map(|set| {
+            let (k, g) = features(&mut set.iter().copied());
+            clips_per_set = k.len();
+            let (k, g) = (norm_k.apply(&k), norm_g.apply(&g));
+            [
+                frechet_distance(&k, &ref_k),
+                frechet_distance(&g, &ref_g),
+                (k.len() >= 2).then(|| diversity(&k)),
+                (g.len() >= 2).then(|| diversity(&g)),
+            ]
+        })
+        .collect();
+    (
+        Distribution {
+            clip_seconds: CLIP_FRAMES as f64 / crate::features::FPS,
+            reference_clips: ref_k.len(),
+            clips: clips_per_set,
+            scale_cm: [scale.humerus, scale.shoulders, scale.hips],
+            reference_div: [diversity(&ref_k), diversity(&ref_g)],
+        },
+        distances,
+    )
 }
 
-/// The matching experiment: each validation song's own dance (generated,
-/// and real) against the dance of every other dataset song of its style, by
-/// Bailando's BAS on the validation song's beats over their common length.
+/// The matching experiment's totals: pairs, and per method then the real
+/// dances, (share of wins, own kinematic beats a minute, others').
+struct MatchingTotals {
+    pairs: usize,
+    shares: Vec<(f64, f64, f64)>,
+}
+
+/// The matching experiment: each validation song's own dance (by each
+/// method, and the real one) against the dance of every other dataset song
+/// of its style, by Bailando's BAS on the validation song's beats over
+/// their common length. Fills the rows' win counts.
 fn matching(
-    sequences: &[Sequence],
     validation: &[&Sequence],
-    prepared: &mut HashMap<String, Prepared>,
-    generated: &HashMap<String, Vec<Pose>>,
-    model: &ModelFile,
-    seed: u64,
-    progress: &mut dyn FnMut(&str),
-) -> anyhow::Result<Matching> {
-    let mut others_generated: HashMap<String, Vec<Pose>> = generated.clone();
-    let mut rows = Vec::new();
-    let (mut own_rate, mut other_rate) = (0.0, 0.0);
-    for seq in validation {
-        let others: Vec<&Sequence> = sequences
+    order: &[&Sequence],
+    prepared: &HashMap<String, Prepared>,
+    danced: &[HashMap<String, Danced>],
+    rows: &mut [SongQuality],
+) -> MatchingTotals {
+    let sets = danced.len() + 1;
+    let poses = |k: usize, name: &str| -> &[Pose] {
+        if k < danced.len() {
+            &danced[k][name].1
+        } else {
+            &prepared[name].real
+        }
+    };
+    let mut wins = vec![0usize; sets];
+    let mut own_rate = vec![0.0; sets];
+    let mut other_rate = vec![0.0; sets];
+    let mut pairs = 0;
+    for (seq, row) in validation.iter().zip(rows.iter_mut()) {
+        let others: Vec<&&Sequence> = order
             .iter()
             .filter(|o| o.style == seq.style && o.name != seq.name)
             .collect();
-        for o in &others {
-            if !prepared.contains_key(&o.name) {
-                progress(&format!("analysing {} (matching)", o.name));
-                prepared.insert(o.name.clone(), Prepared::new(o)?);
-            }
-            if !others_generated.contains_key(&o.name) {
-                let (_, poses) = prepared[&o.name].generate(model, seed);
-                others_generated.insert(o.name.clone(), poses);
-            }
-        }
+        row.matching_others = others.len();
         let own = &prepared[&seq.name];
-        let own_generated = &others_generated[&seq.name];
-        let mut row = MatchRow {
-            name: seq.name.clone(),
-            others: others.len(),
-            generated_wins: 0,
-            real_wins: 0,
-        };
         for o in &others {
-            let other = &prepared[&o.name];
-            let other_generated = &others_generated[&o.name];
-            let n = own.real.len().min(other.real.len());
+            pairs += 1;
+            let n = own.real.len().min(prepared[&o.name].real.len());
             let beats: Vec<usize> = own.beats.iter().copied().filter(|&b| b < n).collect();
-            own_rate += beat_rate(&own_generated[..n]);
-            other_rate += beat_rate(&other_generated[..n]);
-            if bas_bailando(&own_generated[..n], &beats)
-                > bas_bailando(&other_generated[..n], &beats)
-            {
-                row.generated_wins += 1;
-            }
-            if bas_bailando(&own.real[..n], &beats) > bas_bailando(&other.real[..n], &beats) {
-                row.real_wins += 1;
+            for k in 0..sets {
+                let (mine, theirs) = (&poses(k, &seq.name)[..n], &poses(k, &o.name)[..n]);
+                own_rate[k] += beat_rate(mine);
+                other_rate[k] += beat_rate(theirs);
+                if bas_bailando(mine, &beats) > bas_bailando(theirs, &beats) {
+                    wins[k] += 1;
+                    if k < danced.len() {
+                        row.methods[k].matching_wins += 1;
+                    } else {
+                        row.real_matching_wins += 1;
+                    }
+                }
             }
         }
-        rows.push(row);
     }
-    let pairs: usize = rows.iter().map(|r| r.others).sum();
-    let share = |wins: usize| {
-        if pairs == 0 {
-            0.0
-        } else {
-            wins as f64 / pairs as f64
-        }
-    };
-    Ok(Matching {
+    let p = pairs.max(1) as f64;
+    MatchingTotals {
         pairs,
-        generated_share: share(rows.iter().map(|r| r.generated_wins).sum()),
-        real_share: share(rows.iter().map(|r| r.real_wins).sum()),
-        generated_own_beats_per_min: own_rate / pairs.max(1) as f64,
-        generated_other_beats_per_min: other_rate / pairs.max(1) as f64,
-        songs: rows,
-    })
+        shares: (0..sets)
+            .map(|k| {
+                let share = if pairs == 0 { 0.0 } else { wins[k] as f64 / p };
+                (share, own_rate[k] / p, other_rate[k] / p)
+            })
+            .collect(),
+    }
 }

@@ -88,12 +88,17 @@ pub fn planted(poses: &[Pose]) -> Vec<[bool; 2]> {
 /// The skating of a motion's feet (frames from the second on, as speeds
 /// need the frame before).
 pub fn skating(poses: &[Pose]) -> Skating {
-    let planted = planted(poses);
+    sliding(poses, &planted(poses))
+}
+
+/// The skating of a motion's feet given which are planted in each frame
+/// (as [`planted`] gives them, or from another floor).
+pub fn sliding(poses: &[Pose], planted: &[[bool; 2]]) -> Skating {
     let (mut planted_frames, mut skating, mut total) = (0usize, 0usize, 0usize);
     for (t, w) in poses.windows(2).enumerate() {
         for (foot, lower) in lower_points(&w[1]).into_iter().enumerate() {
             total += 1;
-            if !planted[t + 1][foot] {
+            if !planted.get(t + 1).is_some_and(|p| p[foot]) {
                 continue;
             }
             planted_frames += 1;

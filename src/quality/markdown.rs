@@ -1,13 +1,14 @@
-//! The evaluation as a Markdown report: a summary table (generated next to
-//! real), a table per song, the figures, what the numbers say, and the
+//! The evaluation as a Markdown report: a summary table (each method next
+//! to real), a table per song, the figures, what the numbers say, and the
 //! definitions with the thresholds in force.
 
 use std::fmt::Write;
 
 use super::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
-use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE};
+use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
 use super::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S};
 use super::fid::KINETIC_WINDOW;
+use super::timing::{LOW_SHARE, LOW_WINDOW_SECONDS};
 
 /// Where the figures are, relative to the report.
 #[derive(Clone, Debug)]
@@ -29,50 +30,40 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     }
 }
 
-/// The report. `command` is the command line that made it.
-pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
-    let mut md = String::new();
-    let (g, r) = (&eval.generated, &eval.real);
-    let d = &eval.distribution;
-    let m = &eval.matching;
-    let _ = writeln!(md, "# Dance quality on the validation split\n");
-    let _ = writeln!(
-        md,
-        "Model: {}; every dance generated with seed {}, next to the real dance on the \
-         same songs ({} validation songs, {} frames at 25 fps). Made by\n\n```\n{command}\n```\n\n\
-         (from a source checkout, `cargo run --release --` in place of `dance2gltf`); run it \
-         again to measure other weights (`--model FILE`).\n",
-        eval.model,
-        eval.seed,
-        eval.songs.len(),
-        eval.songs.iter().map(|s| s.frames).sum::<usize>()
-    );
+/// One row of the summary: a name, a value per set (methods then real),
+/// and what is better.
+type Row = (String, Vec<String>, String);
 
-    let _ = writeln!(md, "## Summary\n");
-    let _ = writeln!(
-        md,
-        "| metric | generated | real | better |\n|---|---|---|---|"
-    );
-    let row = |md: &mut String, name: &str, g: String, r: String, better: &str| {
-        let _ = writeln!(md, "| {name} | {g} | {r} | {better} |");
-    };
-    row(
-        &mut md,
-        "Eq. 10 per frame (cm)",
-        format!("{:.2}", eval.eq10_cm),
-        "0 (itself)".into(),
-        &format!(
+/// A per-dance measure of the summary: its name, how to read it off, its
+/// digits and what is better.
+type Measure = (&'static str, fn(&MotionQuality) -> f64, usize, &'static str);
+
+/// The summary rows, each with a value per method and then the real dances.
+fn summary_rows(eval: &Evaluation) -> Vec<Row> {
+    let sets: Vec<&Summary> = eval.methods.iter().chain([&eval.real]).collect();
+    let mut rows: Vec<Row> = Vec::new();
+    let each =
+        |f: &dyn Fn(&Summary) -> String| -> Vec<String> { sets.iter().map(|s| f(s)).collect() };
+    rows.push((
+        "Eq. 10 per frame (cm)".into(),
+        sets.iter()
+            .map(|s| {
+                if s.name == "real" {
+                    "0 (itself)".to_string()
+                } else {
+                    format!("{:.2}", s.eq10_cm)
+                }
+            })
+            .collect(),
+        format!(
             "lower; the still mean pose scores {:.2}, the real dance half a song later {:.2}",
             eval.mean_pose_cm, eval.out_of_step_cm
         ),
-    );
-    let q = |f: fn(&MotionQuality) -> f64, digits: usize| {
-        (format!("{:.digits$}", f(g)), format!("{:.digits$}", f(r)))
-    };
-    for (name, f, digits, better) in [
+    ));
+    let quality: [Measure; 12] = [
         (
             "joint speed (cm/s)",
-            (|q: &MotionQuality| q.joint_speed_cm_s) as fn(&MotionQuality) -> f64,
+            |q| q.joint_speed_cm_s,
             1,
             "closer to real",
         ),
@@ -100,6 +91,12 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
             3,
             "below 1: slows on the beats",
         ),
+        (
+            "bar lock R (waltz hip lows, 4/4 foot plants)",
+            |q| q.bar_lock,
+            3,
+            "higher; about 1/√(events) at random",
+        ),
         ("PFC × 10⁴", |q| q.pfc, 3, "lower"),
         (
             "planted foot-frames",
@@ -116,72 +113,136 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
             "lower",
         ),
         ("jerk (m/s³)", |q| q.jerk_m_s3, 1, "closer to real"),
-    ] {
-        let (gv, rv) = q(f, digits);
-        row(&mut md, name, gv, rv, better);
+    ];
+    for (name, f, digits, better) in quality {
+        rows.push((
+            name.into(),
+            each(&|s| format!("{:.digits$}", f(&s.quality))),
+            better.into(),
+        ));
     }
-    row(
-        &mut md,
-        "FID_k (to the training dances)",
-        opt(d.fid_k.generated, 2),
-        opt(d.fid_k.real, 2),
-        "lower",
-    );
-    row(
-        &mut md,
-        "FID_g (to the training dances)",
-        opt(d.fid_g.generated, 2),
-        opt(d.fid_g.real, 2),
-        "lower",
-    );
-    row(
-        &mut md,
-        "Div_k",
-        opt(d.div_k.generated, 2),
-        opt(d.div_k.real, 2),
-        &format!(
+    let waltz: Vec<_> = eval.songs.iter().filter(|s| s.style == "waltz").collect();
+    if !waltz.is_empty() {
+        let n = waltz.len() as f64;
+        let mut values: Vec<String> = (0..eval.methods.len())
+            .map(|k| {
+                let mean = waltz
+                    .iter()
+                    .map(|s| s.methods[k].quality.bar_lock)
+                    .sum::<f64>()
+                    / n;
+                format!("{mean:.3}")
+            })
+            .collect();
+        values.push(format!(
+            "{:.3}",
+            waltz.iter().map(|s| s.real.bar_lock).sum::<f64>() / n
+        ));
+        rows.push(("bar lock R, waltz songs".into(), values, "higher".into()));
+    }
+    rows.push((
+        "FID_k (to the training dances)".into(),
+        each(&|s| opt(s.fid_k, 2)),
+        "lower".into(),
+    ));
+    rows.push((
+        "FID_g (to the training dances)".into(),
+        each(&|s| opt(s.fid_g, 2)),
+        "lower".into(),
+    ));
+    rows.push((
+        "Div_k".into(),
+        each(&|s| opt(s.div_k, 2)),
+        format!(
             "closer to real; the training dances {:.2}",
-            d.reference_div[0]
+            eval.distribution.reference_div[0]
         ),
-    );
-    row(
-        &mut md,
-        "Div_g",
-        opt(d.div_g.generated, 2),
-        opt(d.div_g.real, 2),
-        &format!(
+    ));
+    rows.push((
+        "Div_g".into(),
+        each(&|s| opt(s.div_g, 2)),
+        format!(
             "closer to real; the training dances {:.2}",
-            d.reference_div[1]
+            eval.distribution.reference_div[1]
         ),
+    ));
+    rows.push((
+        "matching: own dance better aligned".into(),
+        each(&|s| format!("{:.0}%", 100.0 * s.matching_share)),
+        format!(
+            "higher; chance is about 50% ({} pairs)",
+            eval.matching_pairs
+        ),
+    ));
+    rows.push((
+        "runs of one source dance, median / longest (bars)".into(),
+        each(&|s| match &s.composition {
+            Some(c) => format!("{:.0} / {}", c.median, c.max),
+            None => "n/a".into(),
+        }),
+        "shorter: composes rather than replays".into(),
+    ));
+    rows
+}
+
+/// The report. `command` is the command line that made it, `about` says
+/// what each method is (one line each, in the methods' order).
+pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[String]) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Dance quality on the validation split\n");
+    let _ = writeln!(
+        md,
+        "Model: {}; every dance made with seed {}, next to the real dance on the same songs \
+         ({} validation songs, {} frames at 25 fps). Made by\n\n```\n{command}\n```\n\n\
+         (from a source checkout, `cargo run --release --` in place of `dance2gltf`); run it \
+         again to measure other weights (`--model FILE`).\n",
+        eval.model,
+        eval.seed,
+        eval.songs.len(),
+        eval.songs.iter().map(|s| s.frames).sum::<usize>()
     );
-    row(
-        &mut md,
-        "matching: own dance better aligned",
-        format!("{:.0}%", 100.0 * m.generated_share),
-        format!("{:.0}%", 100.0 * m.real_share),
-        &format!("higher; chance is about 50% ({} pairs)", m.pairs),
+    if !about.is_empty() {
+        let _ = writeln!(md, "The methods:\n");
+        for (m, line) in eval.methods.iter().zip(about) {
+            let _ = writeln!(md, "- **{}**: {line}", m.name);
+        }
+        let _ = writeln!(md);
+    }
+
+    let _ = writeln!(md, "## Summary\n");
+    let _ = write!(md, "| metric |");
+    for m in &eval.methods {
+        let _ = write!(md, " {} |", m.name);
+    }
+    let _ = writeln!(
+        md,
+        " real | better |\n|---|{}---|---|",
+        "---|".repeat(eval.methods.len())
     );
+    for (name, values, better) in summary_rows(eval) {
+        let _ = writeln!(md, "| {name} | {} | {better} |", values.join(" | "));
+    }
+    let d = &eval.distribution;
     let _ = writeln!(
         md,
         "\nMeans over the songs (Eq. 10 over all frames). FID and diversity over {} clips of {:.0} s \
-         each (generated, and as many real), against {} clips of the training dances.\n",
+         each per set, against {} clips of the training dances.\n",
         d.clips, d.clip_seconds, d.reference_clips
     );
 
-    let bp = &eval.beat_profile;
     let _ = writeln!(
         md,
         "Speed around the music beats (smoothed mean joint speed k frames after a beat over the \
          dance's mean speed; mean over the songs; 1 frame = 40 ms):\n"
     );
     let _ = write!(md, "| k |");
-    for k in &bp.offsets {
+    for k in &eval.profile_offsets {
         let _ = write!(md, " {k:+} |");
     }
-    let _ = writeln!(md, "\n|---|{}", "---|".repeat(bp.offsets.len()));
-    for (who, values) in [("generated", &bp.generated), ("real", &bp.real)] {
-        let _ = write!(md, "| {who} |");
-        for v in values {
+    let _ = writeln!(md, "\n|---|{}", "---|".repeat(eval.profile_offsets.len()));
+    for s in eval.methods.iter().chain([&eval.real]) {
+        let _ = write!(md, "| {} |", s.name);
+        for v in &s.beat_profile {
             let _ = write!(md, " {v:.3} |");
         }
         let _ = writeln!(md);
@@ -194,56 +255,85 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
     }
 
     let _ = writeln!(md, "\n## Per song\n");
+    let names: Vec<&str> = eval
+        .methods
+        .iter()
+        .map(|m| m.name.as_str())
+        .chain(["real"])
+        .collect();
     let _ = writeln!(
         md,
-        "| song | style | frames | music beats/min | Eq. 10 cm | mean pose cm | speed cm/s gen / real | \
-         BAS Bailando gen / real | BAS FACT gen / real | PFC gen / real | skating gen / real | \
-         matching gen / real |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "Each cell: {}.\n\n| song | style | frames | music beats/min | Eq. 10 cm | speed cm/s | \
+         BAS Bailando | bar lock R | skating | runs median / longest | matching |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|",
+        names.join(" / ")
     );
-    for (s, mrow) in eval.songs.iter().zip(&m.songs) {
+    for s in &eval.songs {
+        let per = |f: &dyn Fn(&MotionQuality) -> f64, digits: usize| {
+            s.methods
+                .iter()
+                .map(|m| f(&m.quality))
+                .chain([f(&s.real)])
+                .map(|v| format!("{v:.digits$}"))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
+        let eq10 = s
+            .methods
+            .iter()
+            .map(|m| format!("{:.1}", m.eq10_cm))
+            .collect::<Vec<_>>()
+            .join(" / ");
+        let runs = s
+            .methods
+            .iter()
+            .filter(|m| !m.runs.is_empty())
+            .map(|m| {
+                let c = super::evaluate::Composition::of(&m.runs);
+                format!("{:.0} / {}", c.median, c.max)
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        let matching = s
+            .methods
+            .iter()
+            .map(|m| m.matching_wins)
+            .chain([s.real_matching_wins])
+            .map(|w| format!("{w}/{}", s.matching_others))
+            .collect::<Vec<_>>()
+            .join(" / ");
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} | {:.2} | {:.2} | {:.1} / {:.1} | {:.4} / {:.4} | {:.4} / {:.4} | \
-             {:.3} / {:.3} | {:.3} / {:.3} | {}/{} / {}/{} |",
+            "| {} | {} | {} | {:.1} | {eq10} | {} | {} | {} | {} | {} | {matching} |",
             s.name,
             s.style,
             s.frames,
             s.music_beats_per_min,
-            s.eq10_cm,
-            s.mean_pose_cm,
-            s.generated.joint_speed_cm_s,
-            s.real.joint_speed_cm_s,
-            s.generated.bas_bailando,
-            s.real.bas_bailando,
-            s.generated.bas_fact,
-            s.real.bas_fact,
-            s.generated.pfc,
-            s.real.pfc,
-            s.generated.skating_ratio,
-            s.real.skating_ratio,
-            mrow.generated_wins,
-            mrow.others,
-            mrow.real_wins,
-            mrow.others,
+            per(&|q| q.joint_speed_cm_s, 1),
+            per(&|q| q.bas_bailando, 3),
+            per(&|q| q.bar_lock, 2),
+            per(&|q| q.skating_ratio, 2),
+            if runs.is_empty() { "n/a".into() } else { runs },
         );
     }
     let _ = writeln!(
         md,
-        "\nMatching: how many of the other songs of the style the song's own dance beats.\n"
+        "\nEq. 10 and the runs are per method (the runs for the choreographies only). Matching: \
+         how many of the other songs of the style the song's own dance beats.\n"
     );
 
     let _ = writeln!(md, "## Figures\n");
     let _ = writeln!(
         md,
-        "Bars: blue the real dance, orange the generated one.\n\n![Bailando's BAS per song]({})\n\n\
+        "Bars: blue the real dance, then one colour a method.\n\n![Bailando's BAS per song]({})\n\n\
          ![Joint speed per song]({})\n",
         figures.bas, figures.speed
     );
     let _ = writeln!(
         md,
-        "Mean joint speed in the room over the first {:.0} s of each song (Bailando's smoothed envelope, whose \
-         minima are the kinematic beats), real above, generated below, each on its own scale; the \
-         grey lines are the music's beats.\n",
+        "Mean joint speed in the room over the first {:.0} s of each song (Bailando's smoothed \
+         envelope, whose minima are the kinematic beats), the real dance on top and one panel a \
+         method below, each on its own scale; the grey lines are the music's beats.\n",
         figures.curve_seconds
     );
     for (name, path) in &figures.curves {
@@ -254,130 +344,62 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str) -> String {
     md
 }
 
-/// Plain statements of what the numbers show, generated next to real.
+/// Plain statements of what the numbers show, each method next to real.
 fn observations(eval: &Evaluation) -> Vec<String> {
-    let (g, r) = (&eval.generated, &eval.real);
-    let d = &eval.distribution;
+    let r = &eval.real;
     let mut out = Vec::new();
-    let ratio = g.joint_speed_cm_s / r.joint_speed_cm_s.max(1e-9);
-    out.push(format!(
-        "The generated dances move their joints at {:.0}% of the real dances' speed{}.",
-        100.0 * ratio,
-        if ratio < 0.3 {
-            ": they barely move, so every motion measure below describes a near-still figure"
-        } else {
-            ""
+    for m in &eval.methods {
+        let q = &m.quality;
+        let ratio = |a: f64, b: f64| a / b.max(1e-9);
+        let mut line = format!(
+            "**{}**: joints at {:.0}% of the real dances' speed, jerk {:.2}× real, foot skating \
+             {:.3} (real {:.3}), BAS {:.4} (real {:.4}), matching {:.0}% (real {:.0}%)",
+            m.name,
+            100.0 * ratio(q.joint_speed_cm_s, r.quality.joint_speed_cm_s),
+            ratio(q.jerk_m_s3, r.quality.jerk_m_s3),
+            q.skating_ratio,
+            r.quality.skating_ratio,
+            q.bas_bailando,
+            r.quality.bas_bailando,
+            100.0 * m.matching_share,
+            100.0 * r.matching_share,
+        );
+        if let (Some(k), Some(rk), Some(g), Some(rg)) = (m.fid_k, r.fid_k, m.fid_g, r.fid_g) {
+            let _ = write!(
+                line,
+                "; FID_k {:.1}× and FID_g {:.1}× the real dances'",
+                ratio(k, rk),
+                ratio(g, rg)
+            );
         }
-    ));
+        if let Some(c) = &m.composition {
+            let _ = write!(
+                line,
+                "; runs of one source dance: median {:.0}, longest {} bars of {}",
+                c.median, c.max, c.bars
+            );
+        }
+        line.push('.');
+        out.push(line);
+    }
     out.push(format!(
-        "Eq. 10: {:.2} cm a frame against {:.2} for the still mean pose ({}), and {:.2} for \
-         the real dance compared with itself half a song later{}.",
-        eval.eq10_cm,
+        "Eq. 10: the still mean pose scores {:.2} cm a frame and the real dance compared with \
+         itself half a song later {:.2}{}.",
         eval.mean_pose_cm,
-        if eval.eq10_cm < eval.mean_pose_cm {
-            "better than standing still in the average pose"
-        } else {
-            "no better than standing still in the average pose"
-        },
         eval.out_of_step_cm,
         if eval.out_of_step_cm > eval.mean_pose_cm {
             ": a dance that moves as the real one does, out of step with it, scores worse than \
-             standing still, so Eq. 10 alone rewards a model that stops moving"
+             standing still, so Eq. 10 rewards stillness and cannot rank the methods"
         } else {
             ""
         }
     ));
-    out.push(format!(
-        "Beat alignment (Bailando): {:.4} generated, {:.4} real (FACT's: {:.4} and {:.4}).{}",
-        g.bas_bailando,
-        r.bas_bailando,
-        g.bas_fact,
-        r.bas_fact,
-        if ratio < 0.3 {
-            " For a near-still figure the kinematic beats are the minima of a tiny speed \
-             envelope, so the score alone says little; the matching experiment and the speed \
-             around the beats show whether the motion follows the music."
-        } else {
-            ""
-        }
-    ));
-    if let (Some(gk), Some(rk), Some(gg), Some(rg)) = (
-        d.fid_k.generated,
-        d.fid_k.real,
-        d.fid_g.generated,
-        d.fid_g.real,
-    ) {
-        out.push(format!(
-            "FID_k {gk:.2} generated against {rk:.2} real, FID_g {gg:.2} against {rg:.2}: the \
-             generated motion's distribution is {:.0}× (kinetic) and {:.0}× (geometric) as far \
-             from the training dances as the real validation dances are.",
-            gk / rk.max(1e-9),
-            gg / rg.max(1e-9)
-        ));
-    }
-    let m = &eval.matching;
-    let mut matching = format!(
-        "Matching: the own dance is better aligned with its song in {:.0}% of {} pairs \
-         (real dances: {:.0}%; chance is about 50%).",
-        100.0 * m.generated_share,
-        m.pairs,
-        100.0 * m.real_share
+    out.push(
+        "Feet: ballroom dancers glide their feet over the floor, so the real dances skate by \
+         this definition too. Bones: the retargeted armature has fixed bones, so in the \
+         exported files their variation is zero."
+            .into(),
     );
-    if m.generated_share < 0.4 {
-        let _ = write!(
-            matching,
-            " Below chance. Over the pairs' lengths the own generated dances have {:.1} \
-             kinematic beats a minute, the other songs' {:.1}, so the count of minima does not \
-             explain it.",
-            m.generated_own_beats_per_min, m.generated_other_beats_per_min,
-        );
-        let bp = &eval.beat_profile;
-        let extreme = |better: fn(f64, f64) -> bool| {
-            let mut at = 0;
-            for (i, &v) in bp.generated.iter().enumerate() {
-                if better(v, bp.generated[at]) {
-                    at = i;
-                }
-            }
-            (bp.offsets[at], bp.generated[at])
-        };
-        let (kmax, vmax) = extreme(|a, b| a > b);
-        let (kmin, vmin) = extreme(|a, b| a < b);
-        let _ = write!(
-            matching,
-            " Around their own song's beats the generated dances are fastest {kmax:+} frames \
-             from the beat ({vmax:.3} of their mean speed) and slowest at {kmin:+} \
-             ({vmin:.3}){}",
-            if kmax.abs() <= 2 {
-                ": a speed peak at the beat keeps the minima, BAS's kinematic beats, off it, \
-                 while a dance made for other music lands on these beats by chance."
-            } else {
-                "."
-            }
-        );
-    }
-    out.push(matching);
-    out.push(format!(
-        "Feet: skating ratio {:.3} generated, {:.3} real; PFC {:.3} against {:.3}. Ballroom \
-         dancers glide their feet over the floor, so the real dances skate by this definition \
-         too.{}",
-        g.skating_ratio,
-        r.skating_ratio,
-        g.pfc,
-        r.pfc,
-        if ratio < 0.3 {
-            " Feet that hardly move score near 0 on both, so here the low generated values \
-             say nothing good about the feet."
-        } else {
-            ""
-        }
-    ));
-    out.push(format!(
-        "Bones: the generated joints stretch their bones by {:.2} cm ({:.2}%) on average, the \
-         captured ones by {:.2} cm ({:.2}%, marker noise); the retargeted armature has fixed \
-         bones, so in the exported files this variation is zero.",
-        g.bone_std_cm, g.bone_cv_percent, r.bone_std_cm, r.bone_cv_percent
-    ));
     out
 }
 
@@ -386,13 +408,13 @@ fn definitions(eval: &Evaluation) -> String {
     let d = &eval.distribution;
     format!(
         "## Definitions\n\n\
-         All measures use the world joint positions of the 21 joints (cm, +Y up, 25 fps): the \
-         generated dance is the model's 67 values per frame placed in the room by integrating \
-         its root-motion channels from the real dance's first position; the real dance is the \
+         All measures use the world joint positions of the 21 joints (cm, +Y up, 25 fps): a \
+         method's dance is its 67 values per frame placed in the room by integrating its \
+         root-motion channels from the real dance's first position; the real dance is the \
          capture with spurs removed. The field's numbers (AIST++, 60 fps, SMPL joints) are not \
          comparable with these.\n\n\
          - **Eq. 10** (the paper): the mean over frames of the Euclidean distance between the \
-         63 facing-normalised pose features of the generated and the real dance (cm). The mean \
+         63 facing-normalised pose features of a dance and the real dance (cm). The mean \
          pose is the training split's mean held still.\n\
          - **BAS, Bailando**: kinematic beats are the strict local minima of the mean joint \
          speed smoothed by a Gaussian of σ = {SMOOTH_FRAMES} frames (Bailando's 5 frames at \
@@ -403,21 +425,29 @@ fn definitions(eval: &Evaluation) -> String {
          beats, d being the distance to the nearest music beat. Not comparable with Bailando's.\n\
          - **Speed at the beats**: the same smoothed speed at the music beats over its mean \
          over the song: below 1 when the dance slows on the beats.\n\
+         - **Bar lock**: for the waltz, the hips' low points (strict local minima of the \
+         pelvis height smoothed by a Gaussian of 2 frames that lie in the lowest {:.0}% of the \
+         heights within {LOW_WINDOW_SECONDS:.0} s around them); for the 4/4 styles, the foot \
+         plants (a foot becoming planted, below). Each is located in the song's beat grid (the \
+         beat tracker's beats) folded by 3 beats (waltz) or 4, its phase 0 to 1 over the fold; \
+         R = |mean exp(2πi phase)|: 1 when every event falls at the same point of the bar, \
+         about 1/√n for n events at random.\n\
          - **FID_k, FID_g**: Fréchet distance between Gaussians fitted to clip features, both \
          sets standardised with the reference set's mean and deviation (as Bailando does). Clips \
          are consecutive {CLIP_FRAMES} frames ({:.0} s; a shorter rest is dropped). The \
-         reference is the real dances of the training split; \"generated\" and \"real\" are the \
-         dances to the validation songs. Kinetic features (63): per joint, the mean horizontal \
-         and vertical kinetic energy per unit mass and the mean acceleration, with velocities \
-         and accelerations as central differences over ±{KINETIC_WINDOW} frames in m and s (the \
-         AIST++ feature without its division slip). Geometric features (32): the AIST++ \
-         relational features (Müller et al.) on our joints: root = pelvis (midpoint of the \
-         waist sides), hips = waist sides, chest = the waist (sternum) joint, belly = midpoint \
-         of pelvis and chest, neck = midpoint of the shoulders, toes = toe joints; thresholds \
-         are the AIST++ multiples of the humerus ({:.1} cm), shoulder width ({:.1} cm) and hip \
-         width ({:.1} cm), medians over the reference set; velocity thresholds are those \
-         multiples per second with true 25 fps velocities; the floor is the motion's floor \
-         (below). A clip's feature is the share of its frames where each relation holds.\n\
+         reference is the real dances of the training split; the sets compared with it are \
+         the dances to the validation songs. Kinetic features (63): per joint, the mean \
+         horizontal and vertical kinetic energy per unit mass and the mean acceleration, with \
+         velocities and accelerations as central differences over ±{KINETIC_WINDOW} frames in \
+         m and s (the AIST++ feature without its division slip). Geometric features (32): the \
+         AIST++ relational features (Müller et al.) on our joints: root = pelvis (midpoint of \
+         the waist sides), hips = waist sides, chest = the waist (sternum) joint, belly = \
+         midpoint of pelvis and chest, neck = midpoint of the shoulders, toes = toe joints; \
+         thresholds are the AIST++ multiples of the humerus ({:.1} cm), shoulder width ({:.1} \
+         cm) and hip width ({:.1} cm), medians over the reference set; velocity thresholds are \
+         those multiples per second with true 25 fps velocities; the floor is the motion's \
+         floor (below). A clip's feature is the share of its frames where each relation \
+         holds.\n\
          - **Div_k, Div_g**: the mean Euclidean distance between all pairs of a set's \
          standardised clip features.\n\
          - **PFC** (EDGE): per frame, the product of both feet's horizontal speeds (each foot \
@@ -436,10 +466,13 @@ fn definitions(eval: &Evaluation) -> String {
          facing-normalised frame (as in the training report).\n\
          - **Matching** (the paper's experiment, automatic): for each validation song and each \
          other dataset song of its style, the validation song's own dance against the dance \
-         made for the other song, over their common length, by Bailando's BAS on the \
-         validation song's beats; the share of pairs the own dance scores higher (ties lose). \
-         The same is done with the real dances.\n",
+         the same method made for the other song, over their common length, by Bailando's BAS \
+         on the validation song's beats; the share of pairs the own dance scores higher (ties \
+         lose). The same is done with the real dances.\n\
+         - **Runs**: for a choreography, the lengths of the runs of consecutive bars that \
+         follow one another in the same source dance, over all validation songs.\n",
         1000.0 * SIGMA_SECONDS,
+        100.0 * LOW_SHARE,
         d.clip_seconds,
         d.scale_cm[0],
         d.scale_cm[1],

@@ -16,10 +16,19 @@ static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
 /// The family name the font is registered under.
 const FAMILY: &str = "sans-serif";
 
-/// Colour of the real dance's bars and curves.
-const REAL: RGBColor = RGBColor(55, 110, 180);
-/// Colour of the generated dance's.
-const GENERATED: RGBColor = RGBColor(230, 120, 30);
+/// Colour of the first series (the real dance) and of the ones after it
+/// (the methods), in turn.
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(55, 110, 180),
+    RGBColor(230, 120, 30),
+    RGBColor(60, 160, 80),
+    RGBColor(200, 60, 60),
+    RGBColor(140, 90, 180),
+    RGBColor(120, 120, 120),
+];
+
+/// One named series of values.
+pub type Series<'a> = (&'a str, &'a [f64]);
 /// Colour of the music's beat marks.
 const BEAT: RGBColor = RGBColor(200, 200, 200);
 
@@ -69,20 +78,19 @@ fn png(
     Ok(out)
 }
 
-/// Grouped bars: per song, one bar for the real dance and one for the
-/// generated one, with a legend.
+/// Grouped bars: per song, one bar for each series (the real dance first,
+/// then the methods), with a legend.
 pub fn song_bars(
     name: &str,
     title: &str,
     songs: &[String],
-    real: &[f64],
-    generated: &[f64],
+    series: &[Series<'_>],
 ) -> Result<Vec<u8>, PlotError> {
     png(name, (900, 420), |root| {
         let e = |e: &dyn std::fmt::Display| e.to_string();
-        let top = real
+        let top = series
             .iter()
-            .chain(generated)
+            .flat_map(|(_, v)| v.iter())
             .copied()
             .filter(|v| v.is_finite())
             .fold(0.0f64, f64::max);
@@ -112,14 +120,15 @@ pub fn song_bars(
             .label_style((FAMILY, 14))
             .draw()
             .map_err(|x| e(&x))?;
-        for (k, (values, colour, legend)) in
-            [(real, REAL, "real"), (generated, GENERATED, "generated")]
-                .into_iter()
-                .enumerate()
-        {
+        let width = 0.8 / series.len().max(1) as f64;
+        for (k, &(legend, values)) in series.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
             let bars = values.iter().enumerate().map(move |(i, &v)| {
-                let x0 = i as f64 - 0.4 + 0.4 * k as f64;
-                Rectangle::new([(x0, 0.0), (x0 + 0.38, v.max(0.0))], colour.filled())
+                let x0 = i as f64 - 0.4 + width * k as f64;
+                Rectangle::new(
+                    [(x0, 0.0), (x0 + 0.95 * width, v.max(0.0))],
+                    colour.filled(),
+                )
             });
             chart
                 .draw_series(bars)
@@ -141,26 +150,25 @@ pub fn song_bars(
     })
 }
 
-/// A song's smoothed mean joint speed (cm/s) over its first `seconds`: the
-/// real dance above, the generated one below (each on its own scale), the
-/// music's beats as grey lines.
+/// A song's smoothed mean joint speed (cm/s) over its first `seconds`, one
+/// panel a series (the real dance on top, then the methods), each on its
+/// own scale, the music's beats as grey lines.
 pub fn speed_over_time(
     name: &str,
     song: &str,
-    real: &[f64],
-    generated: &[f64],
+    series: &[Series<'_>],
     beats: &[usize],
     seconds: f64,
 ) -> Result<Vec<u8>, PlotError> {
-    png(name, (900, 520), |root| {
+    let height = 60 + 230 * series.len().max(1) as u32;
+    png(name, (900, height), |root| {
         let e = |e: &dyn std::fmt::Display| e.to_string();
-        let frames = ((seconds * FPS) as usize).min(real.len().max(generated.len()));
+        let longest = series.iter().map(|(_, v)| v.len()).max().unwrap_or(0);
+        let frames = ((seconds * FPS) as usize).min(longest);
         let end = frames as f64 / FPS;
-        let panels = root.split_evenly((2, 1));
-        for (panel, (values, colour, who)) in panels
-            .iter()
-            .zip([(real, REAL, "real"), (generated, GENERATED, "generated")])
-        {
+        let panels = root.split_evenly((series.len().max(1), 1));
+        for (k, (panel, &(who, values))) in panels.iter().zip(series).enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
             let shown = &values[..frames.min(values.len())];
             let top = shown.iter().copied().fold(0.0f64, f64::max);
             let top = if top > 0.0 { top * 1.1 } else { 1.0 };
@@ -202,10 +210,16 @@ mod tests {
     #[test]
     fn figures_are_png_files_with_text_drawn() {
         let songs = vec!["A".to_string(), "B".to_string()];
-        let bytes = song_bars("t.png", "test", &songs, &[1.0, 2.0], &[0.5, 0.0]).unwrap();
+        let bars = [
+            ("real", &[1.0, 2.0][..]),
+            ("m", &[0.5, 0.0][..]),
+            ("n", &[0.2, 3.0][..]),
+        ];
+        let bytes = song_bars("t.png", "test", &songs, &bars).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
         let speed: Vec<f64> = (0..100).map(|t| (t as f64 / 5.0).sin().abs()).collect();
-        let bytes = speed_over_time("s.png", "A", &speed, &speed, &[10, 20], 3.0).unwrap();
+        let curves = [("real", speed.as_slice()), ("m", speed.as_slice())];
+        let bytes = speed_over_time("s.png", "A", &curves, &[10, 20], 3.0).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
     }
 }

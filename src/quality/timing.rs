@@ -40,7 +40,7 @@ pub const LOW_WINDOW_SECONDS: f64 = 4.0;
 pub const LOW_SHARE: f64 = 0.3;
 
 /// The mean direction and concentration of phases on a circle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Circular {
     /// The mean phase, 0 to 1 (0 without phases).
     pub mean: f64,
@@ -100,20 +100,12 @@ pub fn events(poses: &[Pose], style: Style) -> Vec<usize> {
     }
 }
 
-/// Beats per bar of a style: 3 for the waltz, 4 for the others.
-pub fn beats_per_bar(style: Style) -> usize {
-    match style {
-        Style::Waltz => 3,
-        _ => 4,
-    }
-}
-
 /// How well a dance in `style` keeps to the bar of the music beats `beats`
 /// (frames of the dance): the phases of its [`events`] in the grid folded by
-/// the style's [`beats_per_bar`].
+/// the style's [`Style::beats_per_bar`].
 pub fn bar_lock(poses: &[Pose], beats: &[usize], style: Style) -> Circular {
     let grid: Vec<f64> = beats.iter().map(|&b| b as f64).collect();
-    let per_bar = beats_per_bar(style);
+    let per_bar = style.beats_per_bar();
     Circular::of(
         events(poses, style)
             .into_iter()

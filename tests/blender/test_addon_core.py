@@ -78,7 +78,8 @@ def test_dance_job_runs_in_the_background(d2g, song):
     while not job.done:
         time.sleep(0.01)
     assert job.error is None and job.dance.style == "waltz" and job.dance.fps == 30
-    assert job.fraction == 2 / 3 and job.stage == d2g.STAGES[-1]
+    stages = len(d2g.STAGES)
+    assert job.fraction == (stages - 1) / stages and job.stage == d2g.STAGES[-1]
     broken = core.DanceJob(str(song.with_name("missing.wav")))
     while not broken.done:
         time.sleep(0.01)

@@ -88,7 +88,7 @@ def test_import_operator(extension, song, fps):
 
 def test_import_without_mesh_at_the_models_rate(extension, song):
     scene = reset(24)
-    arm = import_song(song, use_scene_fps=False, add_mesh=False)
+    arm = import_song(song, use_scene_fps=False, add_mesh=False, engine="model")
     assert scene.render.fps == 25
     assert not [o for o in scene.objects if o.type == "MESH"]
     assert action_keys(arm.animation_data.action, arm)[-1] == pytest.approx(SONG_SECONDS * 25, abs=2)

@@ -76,6 +76,22 @@ def test_feet_are_locked_unless_asked_not_to(d2g, song, dance):
     assert np.abs(drop[:, [0, 2]]).max() < 1e-6 and (drop[:, 1] > -1e-6).all() and drop[:, 1].max() <= 0.005 + 1e-6
 
 
+def test_engines(d2g, song, dance):
+    # The default is the choreography; the model's own dance differs from it.
+    assert dance.engine == "choreo"
+    model = d2g.synthesize(str(song), seed=0, engine="model")
+    assert model.engine == "model" and model.frames == dance.frames
+    assert not np.allclose(model.joints, dance.joints)
+    assert "choreo" in repr(dance)
+    # Other seeds give other choreographies (a short song has few bars, so
+    # one seed in a few may pick the same ones).
+    differ = [
+        np.abs(d2g.synthesize(str(song), seed=seed).joints - dance.joints).mean() > 0.05
+        for seed in (1, 2, 3, 4)
+    ]
+    assert sum(differ) >= 3, differ
+
+
 def test_progress_and_the_gil_is_released(d2g, song):
     stages = []
     ticks = 0
@@ -88,7 +104,7 @@ def test_progress_and_the_gil_is_released(d2g, song):
         ticks += 1
         time.sleep(0.005)
     took = time.perf_counter() - started
-    assert [s[0] for s in stages] == [0, 1, 2] and all(s[1] == 3 for s in stages)
+    assert [s[0] for s in stages] == [0, 1, 2, 3] and all(s[1] == 4 for s in stages)
     assert [s[2] for s in stages] == list(d2g.STAGES)
     # With the GIL held this thread could not tick while Rust works.
     assert ticks > 0.25 * took / 0.005, (ticks, took)
@@ -121,6 +137,7 @@ def test_errors_are_ordinary_exceptions(d2g, song, dance, tmp_path):
         (ValueError, lambda: d2g.synthesize(str(song), style="disco")),
         (ValueError, lambda: d2g.synthesize(str(song), fps=23)),
         (ValueError, lambda: d2g.synthesize(str(song), seed=-1)),
+        (ValueError, lambda: d2g.synthesize(str(song), engine="disco")),
         (ValueError, lambda: d2g.synthesize(str(song), start=100.0)),
         (ValueError, lambda: d2g.synthesize(str(song), duration=-1.0)),
         (ValueError, lambda: dance.save_gltf(str(tmp_path / "dance.txt"))),

@@ -1,0 +1,284 @@
+//! Choreography: a dance composed of captured bars, chosen to follow the
+//! music and the LSTM-autoencoder.
+//!
+//! The song's bars ([`crate::features::bars`]), re-counted at the dance's
+//! beat ([`slots`]), are each filled with one unit, a bar of a captured
+//! training dance ([`library`]): a beam search ([`search`]) over the units
+//! that may follow one another ([`graph`]) picks, slot by slot, units close
+//! to what the model dances there, whose music is like the slot's, at the
+//! cost of each transition and of repeating itself. Each unit's beats are
+//! laid onto the slot's ([`warp`]) and the joins inertialized ([`blend`]).
+//!
+//! - [`unit`]: a unit, one bar of a captured dance;
+//! - [`library`]: the units of the training dances, and how they are cut;
+//! - [`file`]: the library's file format;
+//! - [`graph`]: which unit may follow which;
+//! - [`slots`]: the song's bars at the dance's beat;
+//! - [`search`]: the cost terms and the beam search;
+//! - [`warp`]: units in the song's time, rendered frame by frame;
+//! - [`blend`]: inertialization at the joins.
+
+pub mod blend;
+pub mod file;
+pub mod graph;
+pub mod library;
+pub mod search;
+pub mod slots;
+pub mod unit;
+pub mod warp;
+
+pub use library::{Library, LibraryError, Source};
+pub use search::Weights;
+pub use unit::Unit;
+
+use crate::features::Analysis;
+use crate::features::bars::{Bars, bars};
+use crate::model::Dancer;
+use crate::model::song::SongInput;
+use crate::motion::Style;
+use crate::motion::target::Target;
+
+use graph::Graph;
+use search::SongMusic;
+use slots::{Time, dance_grid};
+
+/// How a choreography is searched for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// The weights of the search's cost terms.
+    pub weights: Weights,
+    /// The largest transition cost an edge may have (cm per joint), or
+    /// `None` to choose it per style ([`Graph::for_style`]).
+    pub max_cost: Option<f32>,
+    /// How far (in beats) a unit's beat may move to the dancer's nearest
+    /// pause ([`Unit::anchors`]); 0 keeps the music's beats.
+    pub snap: f64,
+}
+
+/// The default [`Settings::snap`]: a quarter of a beat.
+pub const SNAP_BEATS: f64 = 0.25;
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            weights: Weights::default(),
+            max_cost: None,
+            snap: SNAP_BEATS,
+        }
+    }
+}
+
+/// A unit as the choreography used it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Placed {
+    /// Its index in the library.
+    pub unit: usize,
+    /// The source dance's name.
+    pub source: String,
+    /// Its bar in the source dance.
+    pub bar: usize,
+    /// The song frame its slot starts at.
+    pub start: f64,
+}
+
+/// A dance composed for a song.
+#[derive(Clone, Debug)]
+pub struct Choreography {
+    /// One target frame per song frame (as the model's dance).
+    pub targets: Vec<Target>,
+    /// The units, slot by slot.
+    pub placed: Vec<Placed>,
+    /// How the song's beats were counted for the dance.
+    pub time: Time,
+    /// Units of the style in the transition graph, and those pruned from it.
+    pub graph_units: (usize, usize),
+}
+
+impl Choreography {
+    /// The lengths of the runs of consecutive slots whose units follow one
+    /// another in their source dance (a unit on its own is a run of 1).
+    pub fn runs(&self) -> Vec<usize> {
+        runs(&self.placed)
+    }
+}
+
+/// The lengths of runs of placed units that follow one another in their
+/// source dance.
+pub fn runs(placed: &[Placed]) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut run = 0;
+    for (i, p) in placed.iter().enumerate() {
+        let follows = i > 0 && placed[i - 1].source == p.source && placed[i - 1].bar + 1 == p.bar;
+        if follows {
+            run += 1;
+        } else {
+            if run > 0 {
+                out.push(run);
+            }
+            run = 1;
+        }
+    }
+    if run > 0 {
+        out.push(run);
+    }
+    out
+}
+
+/// A song as the choreography reads it.
+#[derive(Clone, Debug)]
+pub struct Song<'a> {
+    /// Its bars with the style's beats per bar ([`song_bars`]).
+    pub bars: &'a Bars,
+    /// The model's input for it, whose acoustic features the music term
+    /// compares.
+    pub input: &'a SongInput,
+    /// The model's dance of it: a target frame per song frame.
+    pub guide: &'a [Target],
+    /// The autoencoder's code of each frame (frames × the library's code
+    /// dimensions), or empty.
+    pub code: &'a [f32],
+}
+
+/// A song's bars for dancing `style`: [`bars`] with the style's beats per
+/// bar.
+pub fn song_bars(analysis: &Analysis, style: Style) -> Bars {
+    bars(analysis, style.beats_per_bar())
+}
+
+/// Composes a dance in `style` for a song; `seed` picks among near-best
+/// compositions.
+pub fn choreograph(
+    library: &Library,
+    style: Style,
+    song: &Song<'_>,
+    seed: u64,
+    settings: &Settings,
+) -> Result<Choreography, LibraryError> {
+    let graph = match settings.max_cost {
+        Some(max_cost) => Graph::build(library, style, max_cost),
+        None => Graph::for_style(library, style),
+    };
+    if graph.is_empty() {
+        return Err(LibraryError::NoStyle(style.name().into()));
+    }
+    let per_bar = style.beats_per_bar();
+    let unit_beat = median_unit_beat(library, &graph);
+    let grid = dance_grid(song.bars, unit_beat, per_bar);
+    let (input, guide, code) = (song.input, song.guide, song.code);
+    let music = SongMusic {
+        acoustic: &input.acoustic,
+        code,
+        code_dims: library.code_dims,
+    };
+    let anchors: Vec<Vec<f32>> = graph
+        .units
+        .iter()
+        .map(|&u| library.units[u].anchors(settings.snap))
+        .collect();
+    let terms = search::terms(
+        library,
+        &graph,
+        &anchors,
+        settings.snap,
+        &grid.slots,
+        guide,
+        &music,
+    );
+    let path = search::search(&graph, &terms, &settings.weights, seed);
+    let placements: Vec<warp::Placement> = path
+        .iter()
+        .zip(&grid.slots)
+        .map(|(&g, slot)| warp::Placement {
+            unit: &library.units[graph.units[g]],
+            anchors: &anchors[g],
+            slot,
+        })
+        .collect();
+    let targets = warp::render(&placements, input.frames);
+    let placed = path
+        .iter()
+        .zip(&grid.slots)
+        .map(|(&g, slot)| {
+            let unit = graph.units[g];
+            let u = &library.units[unit];
+            Placed {
+                unit,
+                source: library.sources[u.source].name.clone(),
+                bar: u.bar,
+                start: slot.start(),
+            }
+        })
+        .collect();
+    Ok(Choreography {
+        targets,
+        placed,
+        time: grid.time,
+        graph_units: (graph.len(), graph.pruned),
+    })
+}
+
+/// A song's choreography as the pipeline makes it: `dancer` (the model)
+/// dances the song first with `seed`, and its dance and its code of the
+/// music guide the search through `library`.
+pub fn for_song(
+    library: &Library,
+    dancer: &Dancer,
+    analysis: &Analysis,
+    seed: u64,
+    settings: &Settings,
+) -> Result<Choreography, LibraryError> {
+    library.check_model(dancer.model())?;
+    let style = dancer.style();
+    let guide = dancer.dance(analysis, seed);
+    let code = dancer.code(analysis).unwrap_or_default();
+    let bars = song_bars(analysis, style);
+    let input = SongInput::new(analysis, style);
+    let song = Song {
+        bars: &bars,
+        input: &input,
+        guide: &guide,
+        code: &code,
+    };
+    choreograph(library, style, &song, seed, settings)
+}
+
+/// The median beat (frames) of the graph's units.
+fn median_unit_beat(library: &Library, graph: &Graph) -> f64 {
+    let mut beats: Vec<f64> = graph
+        .units
+        .iter()
+        .map(|&u| {
+            let unit = &library.units[u];
+            f64::from(unit.length()) / unit.beats_per_bar().max(1) as f64
+        })
+        .collect();
+    crate::features::median(&mut beats).unwrap_or(12.5)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn placed(source: &str, bar: usize) -> Placed {
+        Placed {
+            unit: 0,
+            source: source.into(),
+            bar,
+            start: 0.0,
+        }
+    }
+
+    #[test]
+    fn runs_count_bars_that_follow_in_their_source() {
+        let p = [
+            placed("A", 3),
+            placed("A", 4),
+            placed("A", 5),
+            placed("B", 6),
+            placed("A", 6),
+            placed("A", 9),
+        ];
+        assert_eq!(runs(&p), [3, 1, 1, 1]);
+        assert!(runs(&[]).is_empty());
+    }
+}
