@@ -132,6 +132,21 @@ fn eval_reports_both_engines_next_to_real() {
             assert!(number(set, &format!("quality.{m}")).is_finite());
         }
         assert!((0.0..=1.0).contains(&number(set, "matching_share")));
+        // Issue 16 on the exported armature: the locked feet keep their
+        // contacts within 1 cm (p99) and no foot goes 1 cm below the floor
+        // (p99).
+        let lock = |m: &str| number(set, &format!("quality.foot_lock.{m}"));
+        assert!((0.0..=1.0).contains(&lock("held_share")) && lock("held_share") > 0.0);
+        assert!(
+            lock("drift_p99_cm") <= 1.0,
+            "{who}: {}",
+            lock("drift_p99_cm")
+        );
+        assert!(
+            lock("below_p99_cm") <= 1.0,
+            "{who}: {}",
+            lock("below_p99_cm")
+        );
     }
     let d = &json["distribution"];
     assert!(number(d, "reference_clips") > 100.0);
@@ -188,6 +203,24 @@ fn eval_reports_both_engines_next_to_real() {
     assert!(number(choreo, "composition.median") <= 2.0);
     assert!(number(choreo, "composition.max") <= 8.0);
 
+    // Issue 16: the lock takes skating away from both engines' dances, and
+    // the default engine's, locked, skate no more than the real dances do
+    // unlocked; the default engine's knees and the real dances' turn at
+    // most 1.1 times as fast locked (p99; the model's do not, see
+    // docs/export.md).
+    let lock = |set: &Value, m: &str| number(set, &format!("quality.foot_lock.{m}"));
+    for set in [model, choreo] {
+        assert!(lock(set, "skating_locked") < lock(set, "skating_free"));
+    }
+    assert!(lock(choreo, "skating_locked") <= lock(real, "skating_free"));
+    for set in [choreo, real] {
+        let (free, locked) = (lock(set, "knee_p99_free"), lock(set, "knee_p99_locked"));
+        assert!(
+            locked <= 1.1 * free,
+            "knee speed p99 {free:.0} -> {locked:.0}"
+        );
+    }
+
     // The report and its figures.
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     for text in [
@@ -198,6 +231,7 @@ fn eval_reports_both_engines_next_to_real() {
         "| FID_k",
         "| PFC",
         "| runs of one source dance",
+        "| exported armature: contact drift p99 (cm)",
         "](bas.png)",
     ] {
         assert!(report.contains(text), "report lacks {text:?}");

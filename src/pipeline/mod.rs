@@ -27,8 +27,7 @@ use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::model::{Dancer, ModelError};
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
-    Armature, Clip, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, armature::DANCER_HEIGHT,
-    plant_feet, solve,
+    Armature, Clip, JOINT_COUNT, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
 };
 
 /// What to make of a song.
@@ -214,15 +213,8 @@ pub fn dance_song(
         }
     };
     progress(Stage::Retarget);
-    let frames: Vec<[[f32; 3]; POINT_COUNT]> = world_joints(&targets, Default::default())
-        .into_iter()
-        .map(|joints| {
-            // The model dances the 21 body joints; the two hand-direction
-            // points are unknown, which the solver allows.
-            std::array::from_fn(|i| joints.get(i).copied().unwrap_or([f32::NAN; 3]))
-        })
-        .collect();
-    let motion = Motion::from_dataset(&frames, crate::features::FPS as f32).facing_plus_z();
+    let joints = world_joints(&targets, Default::default());
+    let motion = Motion::from_body_joints(&joints, crate::features::FPS as f32).facing_plus_z();
     let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
     let clip = solve(&armature, &motion)?;
     let clip = export::resample::resample(&clip, options.fps as f32)

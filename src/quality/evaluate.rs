@@ -22,6 +22,7 @@ use crate::motion::root::Start;
 use crate::motion::split::VALIDATION;
 use crate::motion::target::{Target, world_joints};
 use crate::motion::{MotionFeatures, Part, Sequence, Style, load_all, spur};
+use crate::retarget::RetargetError;
 
 use super::Pose;
 use super::beats::{
@@ -31,6 +32,7 @@ use super::beats::{
 use super::body::{bone_variation, jerk};
 use super::feet::{floor, pfc, skating};
 use super::fid::{Normaliser, clips, diversity, frechet_distance, kinetic_features};
+use super::foot_lock::FootLockQuality;
 use super::geometric::{Scale, geometric_features};
 use super::timing::bar_lock;
 
@@ -100,15 +102,24 @@ pub struct MotionQuality {
     pub bone_cv_percent: f64,
     /// Mean jerk of the joints (m/s³).
     pub jerk_m_s3: f64,
+    /// The dance retargeted onto the exported armature, its feet locked
+    /// against unlocked.
+    pub foot_lock: FootLockQuality,
 }
 
 impl MotionQuality {
     /// The measures of a dance in `style`: its target frames (for the joint
     /// speed), its world joints and the music beats as frames of the dance.
-    pub fn of(targets: &[Target], poses: &[Pose], beats: &[usize], style: Style) -> MotionQuality {
+    /// Fails when the dance cannot be retargeted (for the foot lock).
+    pub fn of(
+        targets: &[Target],
+        poses: &[Pose],
+        beats: &[usize],
+        style: Style,
+    ) -> Result<MotionQuality, RetargetError> {
         let skate = skating(poses);
         let bones = bone_variation(poses);
-        MotionQuality {
+        Ok(MotionQuality {
             joint_speed_cm_s: joint_speed(targets),
             kinematic_beats_per_min: beat_rate(poses),
             bas_bailando: bas_bailando(poses, beats),
@@ -121,7 +132,8 @@ impl MotionQuality {
             bone_std_cm: bones.std_cm,
             bone_cv_percent: bones.cv_percent,
             jerk_m_s3: jerk(poses),
-        }
+            foot_lock: FootLockQuality::of_joints(poses)?,
+        })
     }
 
     /// The mean of each measure over several dances (zeros for none).
@@ -142,6 +154,7 @@ impl MotionQuality {
             bone_std_cm: m(|q| q.bone_std_cm),
             bone_cv_percent: m(|q| q.bone_cv_percent),
             jerk_m_s3: m(|q| q.jerk_m_s3),
+            foot_lock: FootLockQuality::mean(all.iter().map(|q| &q.foot_lock)),
         }
     }
 }
@@ -505,7 +518,9 @@ pub fn evaluate(
             method_curves.push(gaussian_smooth(&mean_joint_speed(poses), SMOOTH_FRAMES));
             method_rows.push(MethodSong {
                 eq10_cm,
-                quality: MotionQuality::of(targets, poses, &p.beats, p.style),
+                quality: MotionQuality::of(targets, poses, &p.beats, p.style).with_context(
+                    || format!("retargeting {}'s dance of {}", methods[m].name, seq.name),
+                )?,
                 runs: runs.clone(),
                 matching_wins: 0,
             });
@@ -530,7 +545,8 @@ pub fn evaluate(
                 / n.max(1) as f64,
             mean_pose_cm,
             out_of_step_cm,
-            real: MotionQuality::of(&p.targets, &p.real, &p.beats, p.style),
+            real: MotionQuality::of(&p.targets, &p.real, &p.beats, p.style)
+                .with_context(|| format!("retargeting the real dance of {}", seq.name))?,
             matching_others: 0,
             real_matching_wins: 0,
             methods: method_rows,

@@ -14,8 +14,12 @@
 //! - [`FootLockQuality`]: all of them for one dance, locked against
 //!   unlocked.
 
-use crate::retarget::{Armature, Bone, Clip, Contacts, FootPart, Side};
+use crate::retarget::{
+    Armature, Bone, Clip, Contacts, FootPart, Motion, RetargetError, Side, armature::DANCER_HEIGHT,
+    plant_feet, solve,
+};
 
+use super::Pose;
 use super::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S, Skating};
 
 /// Centimetres per metre of the armature.
@@ -55,6 +59,33 @@ impl FootLockQuality {
             knee_p99_free: p99(knee_speed(free)),
             knee_p99_locked: p99(knee_speed(locked)),
             below_p99_cm: p99(below_floor(armature, locked, &contacts.floor)),
+        }
+    }
+
+    /// The measures of a dance given as world joints (cm, 25 fps, as the
+    /// evaluation has them), retargeted as `dance2gltf SONG` retargets a
+    /// dance: an armature fitted to it, solved, its feet locked.
+    pub fn of_joints(poses: &[Pose]) -> Result<Self, RetargetError> {
+        let motion = Motion::from_body_joints(poses, crate::features::FPS as f32).facing_plus_z();
+        let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
+        let free = solve(&armature, &motion)?;
+        let (locked, contacts) = plant_feet(&armature, &free);
+        Ok(Self::of(&armature, &free, &locked, &contacts))
+    }
+
+    /// The mean of each measure over several dances (zeros for none).
+    pub fn mean<'a>(all: impl IntoIterator<Item = &'a FootLockQuality>) -> Self {
+        let all: Vec<&FootLockQuality> = all.into_iter().collect();
+        let n = all.len().max(1) as f64;
+        let m = |f: fn(&FootLockQuality) -> f64| all.iter().map(|q| f(q)).sum::<f64>() / n;
+        FootLockQuality {
+            held_share: m(|q| q.held_share),
+            drift_p99_cm: m(|q| q.drift_p99_cm),
+            skating_free: m(|q| q.skating_free),
+            skating_locked: m(|q| q.skating_locked),
+            knee_p99_free: m(|q| q.knee_p99_free),
+            knee_p99_locked: m(|q| q.knee_p99_locked),
+            below_p99_cm: m(|q| q.below_p99_cm),
         }
     }
 }

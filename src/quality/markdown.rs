@@ -8,7 +8,9 @@ use super::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
 use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
 use super::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S};
 use super::fid::KINETIC_WINDOW;
+use super::foot_lock::FootLockQuality;
 use super::timing::{LOW_SHARE, LOW_WINDOW_SECONDS};
+use crate::retarget::contact::FLOOR_WINDOW_S;
 
 /// Where the figures are, relative to the report.
 #[derive(Clone, Debug)]
@@ -121,6 +123,32 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
             better.into(),
         ));
     }
+    let lock = |f: &dyn Fn(&FootLockQuality) -> String| each(&|s| f(&s.quality.foot_lock));
+    rows.push((
+        "exported armature: foot-part frames held".into(),
+        lock(&|q| format!("{:.3}", q.held_share)),
+        "the feet locked over their contacts".into(),
+    ));
+    rows.push((
+        "exported armature: contact drift p99 (cm)".into(),
+        lock(&|q| format!("{:.3}", q.drift_p99_cm)),
+        "at most 1".into(),
+    ));
+    rows.push((
+        "exported armature: foot skating, unlocked → locked".into(),
+        lock(&|q| format!("{:.3} → {:.3}", q.skating_free, q.skating_locked)),
+        "lower".into(),
+    ));
+    rows.push((
+        "exported armature: knee speed p99 (deg/s), unlocked → locked".into(),
+        lock(&|q| format!("{:.0} → {:.0}", q.knee_p99_free, q.knee_p99_locked)),
+        "locked at most 1.1× unlocked: no pops".into(),
+    ));
+    rows.push((
+        "exported armature: heel or toe below the floor p99 (cm), locked".into(),
+        lock(&|q| format!("{:.2}", q.below_p99_cm)),
+        "at most 1".into(),
+    ));
     let waltz: Vec<_> = eval.songs.iter().filter(|s| s.style == "waltz").collect();
     if !waltz.is_empty() {
         let n = waltz.len() as f64;
@@ -458,6 +486,18 @@ fn definitions(eval: &Evaluation) -> String {
          within {PLANTED_CM} cm of the floor, the {:.0}% quantile of the lowest heel or toe over \
          the song's frames; a planted foot skates when that point moves horizontally faster \
          than {SKATE_CM_S} cm/s (1 cm a frame). The ratio is skating over planted foot-frames.\n\
+         - **Exported armature** (the foot lock): each dance retargeted as `dance2gltf SONG` \
+         retargets it (an armature fitted to it, 1.62 m tall, solved at 25 fps) and measured on \
+         the bones' heads, with its feet locked over the contacts found in it and without. Held: \
+         the share of foot-part frames (heel and toe of both feet) in a contact. Contact drift: \
+         per contact frame, the held bone head's (the ankle for the heel, the ball of the foot \
+         for the toe) distance from its mean place over the contact. Skating as above, with the \
+         lower of each foot's ankle and ball bone heads as its point. Knee speed: the shin's \
+         turn relative to the thigh per second. Below the floor: how deep the lower of each \
+         foot's heel and toe goes below the floor the contacts are found on (the {:.0}% quantile \
+         over the {FLOOR_WINDOW_S} s around each frame). Each a 99th percentile over the song's frames, then the \
+         mean over the songs. The real dance is the capture as above, without its \
+         hand-direction points, so its figures differ a little from `export-dataset`'s.\n\
          - **Bone length**: for each of the stick figure's 21 bones, the standard deviation of \
          its length over the song, and that over its mean length; averaged over bones.\n\
          - **Jerk**: the magnitude of the third finite difference of each joint's position \
@@ -477,6 +517,7 @@ fn definitions(eval: &Evaluation) -> String {
         d.scale_cm[0],
         d.scale_cm[1],
         d.scale_cm[2],
+        100.0 * FLOOR_QUANTILE,
         100.0 * FLOOR_QUANTILE,
     )
 }

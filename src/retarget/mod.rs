@@ -95,6 +95,17 @@ impl Motion {
         motion
     }
 
+    /// Builds a motion from the 21 body joints alone, in the dataset's axes
+    /// (as a generated dance has them), the two hand-direction points
+    /// unknown (NaN), which the solver allows.
+    pub fn from_body_joints(frames: &[[[f32; 3]; JOINT_COUNT]], fps: f32) -> Motion {
+        let frames: Vec<[[f32; 3]; POINT_COUNT]> = frames
+            .iter()
+            .map(|joints| std::array::from_fn(|i| joints.get(i).copied().unwrap_or([f32::NAN; 3])))
+            .collect();
+        Motion::from_dataset(&frames, fps)
+    }
+
     /// Rotates the motion about +Y and shifts it on the floor so that in its
     /// first frame the dancer's pelvis is above the origin and faces +Z.
     pub fn facing_plus_z(&self) -> Motion {
