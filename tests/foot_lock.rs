@@ -1,16 +1,17 @@
 //! Issue 16, must-shows 1 and 2: the feet held over their contacts, measured
 //! on the exported armature's bones, on all 40 dataset dances as
-//! `export-dataset` writes them and on the built-in model's dances to the
+//! `export-dataset` writes them and on both engines' dances to the
 //! validation songs as `dance2gltf SONG` writes them, each against the same
 //! dance with the lock off. Prints the table docs/export.md quotes: per
 //! dance the share of foot-part frames held, the contact drift (p99, max,
-//! cm), the skating ratio unlocked and locked, and how far the floor rises
-//! from the first frame to the last (cm).
+//! cm), the skating ratio unlocked and locked, the knees' angular speed
+//! (p99, deg/s) unlocked and locked, and how far the floor rises from the
+//! first frame to the last (cm).
 
 mod common;
 
 use dance2gltf::motion::{self, split::VALIDATION};
-use dance2gltf::pipeline::{Options, dance_song};
+use dance2gltf::pipeline::{Engine, Options, dance_song};
 use dance2gltf::quality::foot_lock::{
     below_floor, bone_skating, contact_drift, knee_speed, quantile,
 };
@@ -45,14 +46,17 @@ impl Set {
         let mut drift = contact_drift(armature, locked, &contacts);
         let (before, after) = (bone_skating(armature, free), bone_skating(armature, locked));
         let floor_rise = (contacts.floor.last().unwrap() - contacts.floor[0]) * 100.0;
+        let knee = |clip: &Clip| quantile(&mut knee_speed(clip), 0.99);
         println!(
-            "{name:<16} {:>6} {:>6.1} % {:>8.2} {:>8.2} {:>8.3} {:>8.3} {:>8.1}",
+            "{name:<16} {:>6} {:>6.1} % {:>8.2} {:>8.2} {:>8.3} {:>8.3} {:>8.0} {:>8.0} {:>8.1}",
             free.poses.len(),
             100.0 * contacts.frames() as f64 / (4 * free.poses.len()) as f64,
             quantile(&mut drift.clone(), 0.99),
             quantile(&mut drift.clone(), 1.0),
             before.skating_ratio,
             after.skating_ratio,
+            knee(free),
+            knee(locked),
             floor_rise
         );
         // How fast the anchors move while near the floor (within the
@@ -149,8 +153,17 @@ impl Set {
 
 fn header() {
     println!(
-        "{:<16} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
-        "dance", "frames", "held", "drift99", "driftmax", "skate", "locked", "floor+"
+        "{:<16} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "dance",
+        "frames",
+        "held",
+        "drift99",
+        "driftmax",
+        "skate",
+        "locked",
+        "knee99",
+        "locked",
+        "floor+"
     );
 }
 
@@ -187,15 +200,25 @@ fn dataset_dances_keep_their_feet_planted_and_their_glides() {
     );
 }
 
-#[test]
-fn generated_dances_keep_their_feet_planted() {
+/// The measures of `engine`'s dances to the validation songs, as
+/// `dance2gltf SONG` writes them (25 fps), locked against unlocked; and the
+/// mean skating ratio of the real dances to the same songs as
+/// `export-dataset --no-foot-lock` writes them.
+fn generated(engine: Engine) -> (Set, f64) {
     let dir = common::dataset_dir();
     header();
     let mut set = Set::default();
+    let mut real = 0.0;
     for name in VALIDATION {
+        let seq = motion::load_sequence(&dir, name).unwrap();
+        let input = Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
+        let armature = Armature::fit(&input, DANCER_HEIGHT).unwrap();
+        real += bone_skating(&armature, &solve(&armature, &input).unwrap()).skating_ratio
+            / VALIDATION.len() as f64;
         let song = dir.join(name).join("audio.mp3");
         let dance = |foot_lock| {
             let options = Options {
+                engine,
                 foot_lock,
                 ..Options::default()
             };
@@ -204,17 +227,36 @@ fn generated_dances_keep_their_feet_planted() {
         let (free, locked) = (dance(false), dance(true));
         assert_eq!(free.armature, locked.armature);
         set.add(
-            &format!("{name} model"),
+            &format!("{name} {engine}"),
             &free.armature,
             &free.clip,
             &locked.clip,
         );
     }
-    let (before, after) = set.check("generated dances");
+    println!("the real dances to the same songs: skating ratio {real:.3}");
+    (set, real)
+}
+
+#[test]
+fn the_model_s_dances_keep_their_feet_planted() {
+    let (set, _) = generated(Engine::Model);
+    let (before, after) = set.check("the model's dances");
     // The issue asks for 0.6x; the lock gets to the figure docs/export.md
     // gives (0.65x) and no further (see there why).
     assert!(
         after <= 0.75 * before,
         "skating ratio {after:.3} > 0.75 x {before:.3}"
+    );
+}
+
+#[test]
+fn choreographed_dances_keep_their_feet_planted() {
+    let (set, real) = generated(Engine::Choreo);
+    let (before, after) = set.check("choreographed dances");
+    // The default engine's dances, locked, skate no more than the real
+    // dances to the same songs.
+    assert!(
+        after <= before && after <= real,
+        "skating ratio {before:.3} -> {after:.3}, real {real:.3}"
     );
 }
