@@ -10,7 +10,8 @@
 #
 # SONG defaults to DANCE_C_4 of the dataset (207 s). Needs the venv that
 # tests/run.sh installs (or DANCE2GLTF_PYTHON pointing at a Python with
-# librosa 0.11). Each run is repeated 3 times; the fastest counts.
+# librosa 0.11). Each run is repeated 3 times (BENCH_RUNS=N: N times); the
+# fastest counts.
 # DANCE2GLTF_BIN times an already built binary instead of building one.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -6,7 +6,8 @@
 #
 # SONG defaults to DANCE_C_4 of the dataset (207 s). Needs the venv that
 # tests/run.sh installs (or DANCE2GLTF_PYTHON pointing at a Python with
-# librosa 0.11). Each side runs 3 times; the fastest run counts.
+# librosa 0.11). Each side runs 3 times (BENCH_RUNS=N: N times); the fastest
+# run counts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source benches/lib.sh
