@@ -495,9 +495,10 @@ fn definitions(eval: &Evaluation) -> String {
          lower of each foot's ankle and ball bone heads as its point. Knee speed: the shin's \
          turn relative to the thigh per second. Below the floor: how deep the lower of each \
          foot's heel and toe goes below the floor the contacts are found on (the {:.0}% quantile \
-         over the {FLOOR_WINDOW_S} s around each frame). Each a 99th percentile over the song's frames, then the \
-         mean over the songs. The real dance is the capture as above, without its \
-         hand-direction points, so its figures differ a little from `export-dataset`'s.\n\
+         over the {FLOOR_WINDOW_S} s around each frame). Drift, knee speed and depth are 99th \
+         percentiles over the song's frames; each figure is then the mean over the songs. The \
+         real dance is the capture as above, without its hand-direction points, so its figures \
+         differ a little from `export-dataset`'s.\n\
          - **Bone length**: for each of the stick figure's 21 bones, the standard deviation of \
          its length over the song, and that over its mean length; averaged over bones.\n\
          - **Jerk**: the magnitude of the third finite difference of each joint's position \
