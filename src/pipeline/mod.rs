@@ -7,7 +7,8 @@
 //! the dance from captured bars guided by the model's
 //! ([`crate::choreo`]), places the dance in the room
 //! ([`crate::motion::target`]) and retargets it onto a fitted armature
-//! ([`crate::retarget`]), sampled at the chosen frame rate. The result, a
+//! ([`crate::retarget`]), sampled at the chosen frame rate, its feet held
+//! where they stand unless [`Options::foot_lock`] is off. The result, a
 //! [`Dance`], renders to glTF or BVH with [`Dance::render`].
 
 pub mod engine;
@@ -28,7 +29,7 @@ use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
-    Armature, Clip, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, armature::DANCER_HEIGHT, solve,
+    Armature, Clip, JOINT_COUNT, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
 };
 
 /// What to make of a song.
@@ -48,11 +49,14 @@ pub struct Options {
     pub duration: Option<f64>,
     /// Which engine makes the dance.
     pub engine: Engine,
+    /// Hold the feet in place while they stand on the floor
+    /// ([`crate::retarget::plant_feet`]).
+    pub foot_lock: bool,
 }
 
 impl Default for Options {
     /// Style from the music, seed 0, 25 fps, the whole song, the default
-    /// engine.
+    /// engine, feet locked.
     fn default() -> Self {
         Options {
             style: None,
@@ -61,6 +65,7 @@ impl Default for Options {
             start: 0.0,
             duration: None,
             engine: Engine::default(),
+            foot_lock: true,
         }
     }
 }
@@ -221,24 +226,24 @@ fn dance_in(
         }
     };
     progress(Stage::Retarget);
-    let frames: Vec<[[f32; 3]; POINT_COUNT]> = world_joints(&targets, Default::default())
-        .into_iter()
-        .map(|joints| {
-            // The model dances the 21 body joints; the two hand-direction
-            // points are unknown, which the solver allows.
-            std::array::from_fn(|i| joints.get(i).copied().unwrap_or([f32::NAN; 3]))
-        })
-        .collect();
-    let motion = Motion::from_dataset(&frames, crate::features::FPS as f32).facing_plus_z();
+    let joints = world_joints(&targets, Default::default());
+    let motion = Motion::from_body_joints(&joints, crate::features::FPS as f32).facing_plus_z();
     let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
     let clip = solve(&armature, &motion)?;
     let clip = export::resample::resample(&clip, options.fps as f32)
         .map_err(|e| DanceError::Options(e.to_string()))?;
+    let (clip, contacts) = if options.foot_lock {
+        let (locked, contacts) = plant_feet(&armature, &clip);
+        (locked, Some(contacts))
+    } else {
+        (clip, None)
+    };
     let meta = Metadata {
         name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
         song: path.file_name().map(|s| s.to_string_lossy().into_owned()),
         style: Some(choice.style.name().to_string()),
         audio_offset: options.start,
+        contacts,
     };
     Ok(Dance {
         song: path.to_path_buf(),

@@ -3,19 +3,36 @@
 //! - [`armature`]: the humanoid skeleton (Mixamo bone names), its T-pose rest
 //!   pose fitted to a motion's median proportions, and forward kinematics;
 //! - [`solver`]: per frame, the root translation and every bone's rotation;
+//! - [`contact`]: when each foot's heel and toe stand on the floor;
+//! - [`lock`]: the feet held in place over their contacts, the legs reaching
+//!   by [`ik`] (analytic two-bone IK);
 //! - [`mannequin`]: a skinned low-poly body bound to the armature.
 //!
 //! The input is plain joint positions ([`Motion`]), so the dataset's dances
 //! and generated ones go through the same stage.
 
 pub mod armature;
+pub mod contact;
+#[cfg(test)]
+pub(crate) mod fixtures;
+pub mod ik;
+pub mod lock;
 pub mod mannequin;
 pub mod solver;
 
 use glam::Vec3;
 
-pub use armature::{Armature, BONE_COUNT, Bone};
+pub use armature::{Armature, BONE_COUNT, Bone, Side};
+pub use contact::{Contacts, FootPart};
 pub use solver::{Clip, Pose, solve};
+
+/// Finds a clip's foot contacts ([`contact::detect`] with the default
+/// thresholds) and locks its feet to them ([`lock::lock`]): the locked clip
+/// and the contacts, in the clip's frames.
+pub fn plant_feet(armature: &Armature, clip: &Clip) -> (Clip, Contacts) {
+    let contacts = contact::detect(armature, clip, &contact::Thresholds::default());
+    (lock::lock(armature, clip, &contacts), contacts)
+}
 
 /// Number of points per frame of a [`Motion`]: the dataset's 21 joints plus the
 /// two hand-direction points.
@@ -76,6 +93,17 @@ impl Motion {
             }
         }
         motion
+    }
+
+    /// Builds a motion from the 21 body joints alone, in the dataset's axes
+    /// (as a generated dance has them), the two hand-direction points
+    /// unknown (NaN), which the solver allows.
+    pub fn from_body_joints(frames: &[[[f32; 3]; JOINT_COUNT]], fps: f32) -> Motion {
+        let frames: Vec<[[f32; 3]; POINT_COUNT]> = frames
+            .iter()
+            .map(|joints| std::array::from_fn(|i| joints.get(i).copied().unwrap_or([f32::NAN; 3])))
+            .collect();
+        Motion::from_dataset(&frames, fps)
     }
 
     /// Rotates the motion about +Y and shifts it on the floor so that in its
