@@ -16,6 +16,7 @@ class DanceSettings(bpy.types.PropertyGroup):
     engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default="choreo")
     use_scene_fps: BoolProperty(name="Use Scene Frame Rate", default=True)
     add_mesh: BoolProperty(name="Add Mannequin", default=True)
+    foot_lock: BoolProperty(name="Lock Feet", default=True)
     source: PointerProperty(
         name="Dance", type=bpy.types.Object, poll=lambda self, obj: obj.type == "ARMATURE"
     )
@@ -39,6 +40,7 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         layout.prop(settings, "engine")
         layout.prop(settings, "use_scene_fps")
         layout.prop(settings, "add_mesh")
+        layout.prop(settings, "foot_lock")
         row = layout.row()
         row.enabled = bool(settings.song)
         op = row.operator("import_scene.dance_from_music", text="Dance", icon="SOUND")
@@ -48,6 +50,7 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         op.engine = settings.engine
         op.use_scene_fps = settings.use_scene_fps
         op.add_mesh = settings.add_mesh
+        op.foot_lock = settings.foot_lock
         layout.separator()
         layout.label(text="Transfer to the active armature")
         layout.prop(settings, "source")

@@ -43,6 +43,9 @@ pub struct Args {
     /// `dance2gltf SONG`).
     #[arg(long, default_value = "choreo")]
     pub engine: String,
+    /// Leave the feet as the dances move them (as for `dance2gltf SONG`).
+    #[arg(long)]
+    pub no_foot_lock: bool,
     /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
     #[arg(long, default_value_t = 25, value_parser = parse_fps)]
     pub fps: u32,
@@ -80,6 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.seed,
         fps: args.fps,
         engine: parse_engine(&args.engine)?,
+        foot_lock: !args.no_foot_lock,
         ..Options::default()
     };
     let workers = args.jobs.map_or_else(

@@ -4,8 +4,9 @@
 //!
 //! - `analyze(path)`: the music features as numpy arrays, with tempo and
 //!   beats;
-//! - `synthesize(path, style="auto", seed=0, fps=25, ...)`: a [`Dance`]
-//!   ([`dance::PyDance`]) with its joints, rotations and file writers;
+//! - `synthesize(path, style="auto", seed=0, fps=25, ..., foot_lock=True)`:
+//!   a [`Dance`] ([`dance::PyDance`]) with its joints, rotations, foot
+//!   contacts and file writers;
 //! - `plan_batch(inputs, out_dir, format="glb")`: the songs of folders and
 //!   lists and where their dances go, as `dance2gltf batch` has them
 //!   ([`batch`]);
@@ -90,7 +91,9 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// armature at ``fps`` frames per second (24, 25, 30 or 60). ``start`` and
 /// ``duration`` (seconds) pick a part of the song. ``engine`` is
 /// ``"choreo"`` (bars of captured dances composed to the song's bars,
-/// guided by the model) or ``"model"`` (the model's own dance).
+/// guided by the model) or ``"model"`` (the model's own dance). With
+/// ``foot_lock`` (the default) the feet are held in place while they stand
+/// on the floor; ``foot_lock=False`` leaves them as the dance moves them.
 ///
 /// ``progress``, if given, is called as each stage starts with the stage's
 /// index, the number of stages and what it does.
@@ -98,7 +101,7 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// Raises FileNotFoundError for a missing file, OSError for an unreadable
 /// one, ValueError for audio that cannot be danced or bad options.
 #[pyfunction]
-#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo"))]
+#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true))]
 #[allow(clippy::too_many_arguments)]
 fn synthesize(
     py: Python<'_>,
@@ -110,6 +113,7 @@ fn synthesize(
     duration: Option<f64>,
     progress: Option<Py<PyAny>>,
     engine: &str,
+    foot_lock: bool,
 ) -> PyResult<PyDance> {
     let options = Options {
         style: parse_style(style)?,
@@ -125,6 +129,7 @@ fn synthesize(
                 Engine::names().join(" or ")
             ))
         })?,
+        foot_lock,
     };
     let dance = run_detached(py, || {
         session()
