@@ -179,31 +179,44 @@ impl Stage {
     }
 
     /// Zero initial states, or normal ones of standard deviation `noise`
-    /// drawn from `rng` (each layer's hidden state, then its cell state).
+    /// drawn from `rng` (see [`initial_states`]).
     fn initial_states(
         &self,
         batch: usize,
         noise: Option<(f32, &mut StdRng)>,
     ) -> Vec<(Vec<f32>, Vec<f32>)> {
-        let mut noise = noise;
-        self.lstm
-            .iter()
-            .map(|layer| {
-                let n = batch * layer.hidden();
-                let mut draw = || match noise.as_mut() {
-                    Some((std, rng)) if *std > 0.0 => {
-                        // A finite positive standard deviation always makes a distribution.
-                        let dist = Normal::new(0.0, *std).unwrap_or_else(|_| unreachable!());
-                        (0..n).map(|_| dist.sample(&mut **rng)).collect()
-                    }
-                    _ => vec![0.0; n],
-                };
-                let h = draw();
-                let c = draw();
-                (h, c)
-            })
-            .collect()
+        let hidden: Vec<usize> = self.lstm.iter().map(Lstm::hidden).collect();
+        initial_states(&hidden, batch, noise)
     }
+}
+
+/// The initial states of LSTM layers of `hidden` units each, for `batch`
+/// windows: zero, or normal of standard deviation `noise` drawn from `rng`,
+/// each layer's hidden state (`batch × hidden`) and then its cell state.
+/// Training draws the same values in the same order, so that a seed gives
+/// one dance whichever side runs it.
+pub(super) fn initial_states(
+    hidden: &[usize],
+    batch: usize,
+    mut noise: Option<(f32, &mut StdRng)>,
+) -> Vec<(Vec<f32>, Vec<f32>)> {
+    hidden
+        .iter()
+        .map(|&units| {
+            let n = batch * units;
+            let mut draw = || match noise.as_mut() {
+                Some((std, rng)) if *std > 0.0 => {
+                    // A finite positive standard deviation always makes a distribution.
+                    let dist = Normal::new(0.0, *std).unwrap_or_else(|_| unreachable!());
+                    (0..n).map(|_| dist.sample(&mut **rng)).collect()
+                }
+                _ => vec![0.0; n],
+            };
+            let h = draw();
+            let c = draw();
+            (h, c)
+        })
+        .collect()
 }
 
 /// A batch of windows of network input, time-major: step `t`'s rows are

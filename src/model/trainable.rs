@@ -18,7 +18,7 @@ use burn::nn::Linear;
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::rngs::StdRng;
-use rand_distr::{Distribution, Normal, Uniform};
+use rand_distr::{Distribution, Uniform};
 
 use super::cell_op;
 use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS, MOTION_DIMS, ModelConfig};
@@ -243,30 +243,23 @@ impl Stage {
     }
 
     /// Zero initial states, or normal ones of standard deviation `noise`
-    /// drawn from `rng` (each layer's hidden state, then its cell state, as
-    /// [`network::Stage`] draws them).
+    /// drawn from `rng`, as inference draws them
+    /// ([`network::initial_states`]).
     fn initial_states(
         &self,
         batch: usize,
         noise: Option<(f32, &mut StdRng)>,
         device: &Device,
     ) -> Vec<(Tensor<2>, Tensor<2>)> {
-        let mut noise = noise;
-        self.lstm
-            .iter()
-            .map(|layer| {
-                let n = batch * layer.hidden();
-                let mut draw = || match noise.as_mut() {
-                    Some((std, rng)) if *std > 0.0 => {
-                        // A finite positive standard deviation always makes a distribution.
-                        let dist = Normal::new(0.0, *std).unwrap_or_else(|_| unreachable!());
-                        (0..n).map(|_| dist.sample(&mut **rng)).collect()
-                    }
-                    _ => vec![0.0; n],
-                };
-                let h = tensor(draw(), [batch, layer.hidden()], device);
-                let c = tensor(draw(), [batch, layer.hidden()], device);
-                (h, c)
+        let hidden: Vec<usize> = self.lstm.iter().map(|layer| layer.hidden()).collect();
+        network::initial_states(&hidden, batch, noise)
+            .into_iter()
+            .zip(&hidden)
+            .map(|((h, c), &units)| {
+                (
+                    tensor(h, [batch, units], device),
+                    tensor(c, [batch, units], device),
+                )
             })
             .collect()
     }

@@ -597,12 +597,12 @@ pub fn evaluate(
                 / n.max(1) as f64,
             mean_pose_cm,
             out_of_step_cm,
-            real: MotionQuality::of(&p.targets, &p.real, &p.beats, p.style).map_err(
-                |source| EvalError::Retarget {
+            real: MotionQuality::of(&p.targets, &p.real, &p.beats, p.style).map_err(|source| {
+                EvalError::Retarget {
                     dance: format!("the real dance of {}", seq.name),
                     source,
-                },
-            )?,
+                }
+            })?,
             matching_others: 0,
             real_matching_wins: 0,
             methods: method_rows,
