@@ -360,3 +360,115 @@ fn feet_are_locked_unless_asked_not_to() {
         assert!(d <= 0.005 + 1e-4, "frame {k}: head {d} m apart");
     }
 }
+
+/// The shipped model and unit library, as files.
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
+}
+
+#[test]
+fn the_shipped_files_given_as_model_and_library_dance_as_the_built_in_ones() {
+    let (dir, _) = folder_with_song();
+    let (code, _, err) = run(dir.path(), &["tune.wav", "-o", "built-in.glb"]);
+    assert_eq!(code, 0, "{err}");
+    let model = shipped("assets/models/ae-mask-all.d2g");
+    let library = shipped("assets/choreo/units.d2u");
+    let (code, _, err) = run(
+        dir.path(),
+        &[
+            "tune.wav",
+            "-o",
+            "files.glb",
+            "--model",
+            model.to_str().unwrap(),
+            "--library",
+            library.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+    assert_eq!(read("built-in.glb"), read("files.glb"));
+}
+
+#[test]
+fn a_model_or_library_that_cannot_be_used_is_one_clear_error() {
+    use dance2gltf::choreo::Library;
+    use dance2gltf::model::ModelFile;
+    use dance2gltf::motion::Style;
+
+    let (dir, _) = folder_with_song();
+    let model = shipped("assets/models/ae-mask-all.d2g");
+    let library = shipped("assets/choreo/units.d2u");
+    let model_arg = model.to_str().unwrap();
+    let library_arg = library.to_str().unwrap();
+
+    // A waltz-only model, and a waltz-only library of the shipped model.
+    let mut waltz_model = ModelFile::load(&model).unwrap();
+    waltz_model.header.styles = vec!["waltz".into()];
+    waltz_model.save(&dir.path().join("waltz.d2g")).unwrap();
+    let mut waltz_units = Library::load(&library).unwrap();
+    waltz_units.units.retain(|u| u.style == Style::Waltz);
+    waltz_units.save(&dir.path().join("waltz.d2u")).unwrap();
+
+    let cases: [(&[&str], &[&str]); 6] = [
+        (&["--model", "missing.d2g"], &["model file missing.d2g: "]),
+        (
+            &["--model", library_arg],
+            &["units.d2u", "not a dance2gltf model file"],
+        ),
+        (
+            &["--library", model_arg],
+            &["ae-mask-all.d2g", "not a dance2gltf unit library"],
+        ),
+        (
+            &[
+                "--model",
+                "waltz.d2g",
+                "--style",
+                "tango",
+                "--engine",
+                "model",
+            ],
+            &["does not dance tango", "waltz"],
+        ),
+        // The waltz-only model is another model: the shipped library
+        // carries the shipped model's code.
+        (
+            &["--model", "waltz.d2g", "--style", "waltz"],
+            &["build-library --model"],
+        ),
+        (
+            &["--library", "waltz.d2u", "--style", "tango"],
+            &["no tango units"],
+        ),
+    ];
+    for (extra, expected) in cases {
+        let mut args = vec!["tune.wav", "-o", "out.glb"];
+        args.extend_from_slice(extra);
+        let (code, _, err) = run(dir.path(), &args);
+        assert_eq!(code, 1, "{args:?} should fail");
+        let reason = err.trim_end().rsplit(": ").next().unwrap_or_default();
+        assert_eq!(err.matches(reason).count(), 1, "said twice: {err}");
+        for want in expected {
+            assert!(err.contains(want), "{args:?}: {err}");
+        }
+        assert!(
+            !dir.path().join("out.glb").exists(),
+            "{args:?} wrote a file"
+        );
+    }
+    // The waltz-only files still dance a waltz.
+    let (code, _, err) = run(
+        dir.path(),
+        &[
+            "tune.wav",
+            "-o",
+            "waltz.glb",
+            "--library",
+            "waltz.d2u",
+            "--style",
+            "waltz",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+}

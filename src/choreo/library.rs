@@ -89,7 +89,7 @@ pub enum LibraryError {
     NoStyle(String),
     /// The library was built with another model than the one dancing.
     #[error(
-        "the unit library was built with model {library:08x}, not the model dancing ({model:08x}); rebuild it with `dance2gltf build-library`"
+        "the unit library was built with model {library:08x}, not the model dancing ({model:08x}): build one for this model with `dance2gltf build-library --model FILE` and dance with it (--library), or use --engine model"
     )]
     Model {
         /// The library's model fingerprint.

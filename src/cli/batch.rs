@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::dance::{FormatArg, draw_target, parse_engine, parse_style};
 use super::parse_fps;
 use crate::batch::{self, OutputFolder, Row, Status};
-use crate::pipeline::{Engine, Options, Session};
+use crate::pipeline::{Engine, Options};
 
 /// Arguments of `dance2gltf batch`.
 #[derive(Debug, clap::Args)]
@@ -43,6 +43,8 @@ pub struct Args {
     /// `dance2gltf SONG`).
     #[arg(long, default_value = "choreo")]
     pub engine: String,
+    #[command(flatten)]
+    pub files: super::session::SessionArgs,
     /// Leave the feet as the dances move them (as for `dance2gltf SONG`).
     #[arg(long)]
     pub no_foot_lock: bool,
@@ -108,7 +110,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .num_threads(workers)
         .build_global()
         .context("cannot start the worker threads")?;
-    let session = Session::new();
+    let session = args.files.session()?;
     if options.engine == Engine::Choreo {
         session.preload_library()?;
     }

@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::parse_fps;
 use crate::export::{self, File, Format};
 use crate::motion::Style;
-use crate::pipeline::{self, Dance, Engine, Options, Stage};
+use crate::pipeline::{Dance, Engine, Options, Stage};
 
 /// Arguments of `dance2gltf SONG`.
 #[derive(Debug, clap::Args)]
@@ -57,6 +57,8 @@ pub struct Args {
     /// place while they stand on the floor.
     #[arg(long)]
     pub no_foot_lock: bool,
+    #[command(flatten)]
+    pub files: super::session::SessionArgs,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     pub json: bool,
@@ -149,8 +151,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         engine,
         foot_lock: !args.no_foot_lock,
     };
+    let session = args.files.session()?;
     let bar = progress_bar(args.quiet);
-    let dance = pipeline::dance_song(&song, &options, &mut |stage: Stage| {
+    let dance = session.dance(&song, &options, &mut |stage: Stage| {
         bar.set_message(stage.label());
         bar.set_position(Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0) as u64);
     })?;

@@ -15,6 +15,7 @@ mod demo_song;
 mod eval;
 mod export_dataset;
 mod features;
+mod session;
 #[cfg(feature = "train")]
 mod train;
 
@@ -77,10 +78,25 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("dance2gltf: error: {err:#}");
+            eprintln!("dance2gltf: error: {}", message(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes on one line, each cause left out when the
+/// message before it already says it (the library's error messages often
+/// name their source).
+fn message(err: &anyhow::Error) -> String {
+    let mut out = err.to_string();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !out.contains(&text) {
+            out.push_str(": ");
+            out.push_str(&text);
+        }
+    }
+    out
 }
 
 /// Runs a subcommand.

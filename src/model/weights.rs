@@ -61,8 +61,8 @@ pub enum ModelError {
     /// The weights do not fit the configured network.
     #[error("model weights: {0}")]
     Weights(String),
-    /// No embedded model dances this style.
-    #[error("no pretrained model for style {0}")]
+    /// The model does not dance this style.
+    #[error("the model does not dance {0}")]
     NoModel(String),
 }
 

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 use crate::audio::{self, Audio, SAMPLE_RATE};
-use crate::choreo::{self, Library, LibraryError, Settings};
+use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::model::ModelError;
@@ -214,7 +214,7 @@ fn dance_in(
         Engine::Model => dancer.dance(&analysis, options.seed),
         Engine::Choreo => {
             progress(Stage::Choreograph);
-            let library = Library::embedded()?;
+            let library = session.library()?;
             choreo::for_song(
                 library,
                 dancer,

@@ -10,7 +10,10 @@
 //! | a batch input that is not there | `FileNotFoundError` |
 //! | a batch input or output folder that cannot be read or written | `OSError` |
 //! | a batch input that is no song, folder or list | `ValueError` |
-//! | anything else (the model, a bug) | `RuntimeError` |
+//! | a model or unit library file that is not there | `FileNotFoundError` |
+//! | one that cannot be read | `OSError` |
+//! | one that is damaged, of another kind, or does not fit the style or the other file | `ValueError` |
+//! | anything else (a bug) | `RuntimeError` |
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -21,8 +24,10 @@ use pyo3::prelude::*;
 
 use crate::audio::{AudioError, AudioErrorKind};
 use crate::batch::BatchError;
+use crate::choreo::LibraryError;
 use crate::export::ExportError;
 use crate::features::SongError;
+use crate::model::ModelError;
 use crate::pipeline::DanceError;
 
 /// Runs `work` with the GIL released. A panic in it becomes a
@@ -56,9 +61,34 @@ pub fn from_dance(e: DanceError) -> PyErr {
         e @ (DanceError::Options(_) | DanceError::NoBeat(_)) => {
             PyValueError::new_err(e.to_string())
         }
-        e @ (DanceError::Model(_) | DanceError::Library(_) | DanceError::Retarget(_)) => {
-            internal(e)
-        }
+        DanceError::Model(e) => from_model(e),
+        DanceError::Library(e) => from_library(e),
+        e @ DanceError::Retarget(_) => internal(e),
+    }
+}
+
+/// A model file that cannot be used as the Python exception it stands for.
+pub fn from_model(e: ModelError) -> PyErr {
+    match &e {
+        ModelError::Io { source, .. } => from_io(source, e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// A unit library that cannot be used as the Python exception it stands
+/// for.
+pub fn from_library(e: LibraryError) -> PyErr {
+    match &e {
+        LibraryError::Io { source, .. } => from_io(source, e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// A file that cannot be read: `FileNotFoundError` when it is not there.
+fn from_io(source: &std::io::Error, message: String) -> PyErr {
+    match source.kind() {
+        std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
+        _ => PyOSError::new_err(message),
     }
 }
 

@@ -32,11 +32,13 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::choreo::Library;
 use crate::features::{FPS, Matrix, analyze_file};
+use crate::model::ModelFile;
 use crate::motion::Style;
 use crate::pipeline::{Engine, Options, Session, Stage};
 use dance::PyDance;
-use errors::{from_dance, from_song, run_detached};
+use errors::{from_dance, from_library, from_model, from_song, run_detached};
 
 /// The Python module `dance2gltf`.
 #[pymodule]
@@ -98,10 +100,15 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// ``progress``, if given, is called as each stage starts with the stage's
 /// index, the number of stages and what it does.
 ///
+/// ``model`` and ``library`` name a model file (``dance2gltf train``) and a
+/// unit library (``dance2gltf build-library``) to dance with in place of
+/// the built-in ones; the library must have been built with the model.
+///
 /// Raises FileNotFoundError for a missing file, OSError for an unreadable
-/// one, ValueError for audio that cannot be danced or bad options.
+/// one, ValueError for audio that cannot be danced, a model or library
+/// that cannot be used, or bad options.
 #[pyfunction]
-#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true))]
+#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true, model = None, library = None))]
 #[allow(clippy::too_many_arguments)]
 fn synthesize(
     py: Python<'_>,
@@ -114,6 +121,8 @@ fn synthesize(
     progress: Option<Py<PyAny>>,
     engine: &str,
     foot_lock: bool,
+    model: Option<PathBuf>,
+    library: Option<PathBuf>,
 ) -> PyResult<PyDance> {
     let options = Options {
         style: parse_style(style)?,
@@ -132,7 +141,25 @@ fn synthesize(
         foot_lock,
     };
     let dance = run_detached(py, || {
-        session()
+        // Files of one's own make a session for this call; the built-in
+        // ones are kept for the process.
+        let own = match (&model, &library) {
+            (None, None) => None,
+            _ => Some(Session::with_files(
+                model
+                    .as_deref()
+                    .map(ModelFile::load)
+                    .transpose()
+                    .map_err(from_model)?,
+                library
+                    .as_deref()
+                    .map(Library::load)
+                    .transpose()
+                    .map_err(from_library)?,
+            )),
+        };
+        own.as_ref()
+            .unwrap_or_else(|| session())
             .dance(&path, &options, &mut |stage| {
                 if let Some(callback) = &progress {
                     report(callback, stage);

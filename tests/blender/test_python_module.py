@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import SONG_BPM, SONG_SECONDS
+from conftest import REPO, SONG_BPM, SONG_SECONDS
 
 
 def test_analyze_gives_the_features(d2g, song):
@@ -153,3 +153,17 @@ def test_errors_are_ordinary_exceptions(d2g, song, dance, tmp_path):
             assert str(e), "the message says what is wrong"
         else:
             pytest.fail(f"no {expected.__name__} raised")
+
+
+def test_model_and_library_files(d2g, song, dance, tmp_path):
+    model = str(REPO / "assets" / "models" / "ae-mask-all.d2g")
+    library = str(REPO / "assets" / "choreo" / "units.d2u")
+    # The shipped files dance as the built-in model and library do.
+    own = d2g.synthesize(str(song), fps=25, model=model, library=library)
+    np.testing.assert_array_equal(own.joints, dance.joints)
+    with pytest.raises(FileNotFoundError, match="missing.d2g"):
+        d2g.synthesize(str(song), model=str(tmp_path / "missing.d2g"))
+    with pytest.raises(ValueError, match="not a dance2gltf model file"):
+        d2g.synthesize(str(song), model=library)
+    with pytest.raises(ValueError, match="not a dance2gltf unit library"):
+        d2g.synthesize(str(song), library=model)
