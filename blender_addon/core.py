@@ -54,6 +54,12 @@ def dance_fps(scene_fps, use_scene_fps):
     return 25
 
 
+def own_files(model, library):
+    """The ``synthesize`` options for a model file and a unit library of
+    one's own: an empty path keeps the built-in one."""
+    return {name: path for name, path in (("model", model), ("library", library)) if path}
+
+
 def frame_range(frames, dance_fps, scene_fps):
     """First and last scene frame of a dance of ``frames`` frames at
     ``dance_fps`` played in a scene at ``scene_fps`` (frame 0 is t = 0)."""

@@ -28,6 +28,11 @@ PRESET_ITEMS = [
 ]
 
 
+def _path(path):
+    """A file path property as an absolute path ("" stays "")."""
+    return bpy.path.abspath(path) if path else ""
+
+
 class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
     """Dance to a song: a dancing armature with its action, the frame range
     and the song in the sequencer"""
@@ -54,6 +59,17 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
         description="Hold the feet in place while they stand on the floor",
         default=True,
     )
+    model_file: StringProperty(
+        name="Model File",
+        description="A model of your own (dance2gltf train); empty: the built-in model",
+        subtype="FILE_PATH",
+    )
+    library_file: StringProperty(
+        name="Unit Library",
+        description="A unit library of your own, built with that model "
+        "(dance2gltf build-library); empty: the built-in library",
+        subtype="FILE_PATH",
+    )
 
     def invoke(self, context, event):
         if self.filepath:
@@ -68,6 +84,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
             "fps": fps,
             "engine": self.engine,
             "foot_lock": self.foot_lock,
+            **core.own_files(_path(self.model_file), _path(self.library_file)),
         }
         if bpy.app.background or context.window is None:
             return self._run_now(context, options)

@@ -17,6 +17,8 @@ class DanceSettings(bpy.types.PropertyGroup):
     use_scene_fps: BoolProperty(name="Use Scene Frame Rate", default=True)
     add_mesh: BoolProperty(name="Add Mannequin", default=True)
     foot_lock: BoolProperty(name="Lock Feet", default=True)
+    model_file: StringProperty(name="Model File", subtype="FILE_PATH")
+    library_file: StringProperty(name="Unit Library", subtype="FILE_PATH")
     source: PointerProperty(
         name="Dance", type=bpy.types.Object, poll=lambda self, obj: obj.type == "ARMATURE"
     )
@@ -41,6 +43,8 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         layout.prop(settings, "use_scene_fps")
         layout.prop(settings, "add_mesh")
         layout.prop(settings, "foot_lock")
+        layout.prop(settings, "model_file")
+        layout.prop(settings, "library_file")
         row = layout.row()
         row.enabled = bool(settings.song)
         op = row.operator("import_scene.dance_from_music", text="Dance", icon="SOUND")
@@ -51,6 +55,8 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         op.use_scene_fps = settings.use_scene_fps
         op.add_mesh = settings.add_mesh
         op.foot_lock = settings.foot_lock
+        op.model_file = settings.model_file
+        op.library_file = settings.library_file
         layout.separator()
         layout.label(text="Transfer to the active armature")
         layout.prop(settings, "source")

@@ -84,3 +84,9 @@ def test_dance_job_runs_in_the_background(d2g, song):
     while not broken.done:
         time.sleep(0.01)
     assert isinstance(broken.error, FileNotFoundError) and broken.dance is None
+
+
+def test_own_files_keep_the_built_in_ones_for_empty_paths():
+    assert core.own_files("", "") == {}
+    assert core.own_files("/m.d2g", "") == {"model": "/m.d2g"}
+    assert core.own_files("", "/u.d2u") == {"library": "/u.d2u"}

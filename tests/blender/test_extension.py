@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from conftest import SONG_SECONDS
+from conftest import REPO, SONG_SECONDS
 
 TOLERANCE = 0.01  # metres
 # What the shipped model's small moves still clear, well above float noise.
@@ -277,3 +277,22 @@ def test_unreadable_song_is_an_error_and_changes_nothing(extension, tmp_path):
         with pytest.raises(RuntimeError, match="broken.mp3"):
             bpy.ops.import_scene.dance_from_music(filepath=str(broken), **options)
         assert state() == before
+
+
+def test_a_model_and_library_of_ones_own(extension, song, tmp_path):
+    model = REPO / "assets" / "models" / "ae-mask-all.d2g"
+    library = REPO / "assets" / "choreo" / "units.d2u"
+    reset(25)
+    built_in = import_song(song, seed=3)
+    bpy.context.scene.frame_set(100)
+    ours = [built_in.matrix_world @ b.head for b in built_in.pose.bones]
+    reset(25)
+    own = import_song(song, seed=3, model_file=str(model), library_file=str(library))
+    bpy.context.scene.frame_set(100)
+    theirs = [own.matrix_world @ b.head for b in own.pose.bones]
+    assert max((a - b).length for a, b in zip(ours, theirs)) < 1e-6
+    # A file of the wrong kind is the operator's error, and adds nothing.
+    scene = reset(25)
+    with pytest.raises(RuntimeError, match="not a dance2gltf unit library"):
+        bpy.ops.import_scene.dance_from_music(filepath=str(song), library_file=str(model))
+    assert not [o for o in scene.objects if o.type == "ARMATURE"]
