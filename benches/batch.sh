@@ -14,14 +14,10 @@
 # DANCE2GLTF_BIN times an already built binary instead of building one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source benches/lib.sh
 
 data="${DANCE2GLTF_DATA:-../shared/dataset}"
-if [ -n "${DANCE2GLTF_BIN:-}" ]; then
-    bin="$DANCE2GLTF_BIN"
-else
-    cargo build --release --quiet
-    bin="${CARGO_TARGET_DIR:-target}/release/dance2gltf"
-fi
+bench_binary
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 

@@ -18,12 +18,7 @@ cd "$(dirname "$0")/.."
 source benches/lib.sh
 bench_inputs "$@"
 
-if [ -n "${DANCE2GLTF_BIN:-}" ]; then
-    bin="$DANCE2GLTF_BIN"
-else
-    cargo build --release --quiet
-    bin="${CARGO_TARGET_DIR:-target}/release/dance2gltf"
-fi
+bench_binary
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 

@@ -22,3 +22,14 @@ bench_inputs() {
     [ -f "$song" ] || { echo "no song at $song (set DANCE2GLTF_DATA or pass a song)" >&2; exit 1; }
     "$python" -c "import librosa" || { echo "$python has no librosa: run tests/run.sh first" >&2; exit 1; }
 }
+
+# bench_binary: sets $bin to $DANCE2GLTF_BIN, or builds the release binary
+# and sets it to that.
+bench_binary() {
+    if [ -n "${DANCE2GLTF_BIN:-}" ]; then
+        bin="$DANCE2GLTF_BIN"
+    else
+        cargo build --release --quiet
+        bin="${CARGO_TARGET_DIR:-target}/release/dance2gltf"
+    fi
+}
