@@ -10,10 +10,10 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use serde::Serialize;
 
-use super::dance::{FormatArg, draw_target, parse_engine, parse_style};
-use super::parse_fps;
+use super::choices::DanceChoices;
+use super::dance::{FormatArg, draw_target};
 use crate::batch::{self, OutputFolder, Row, Status};
-use crate::pipeline::{Engine, Options};
+use crate::pipeline::Engine;
 
 /// Arguments of `dance2gltf batch`.
 #[derive(Debug, clap::Args)]
@@ -31,26 +31,8 @@ pub struct Args {
     /// core).
     #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
-    /// Dance style: auto (from each song's tempo and metre), waltz, tango,
-    /// cha-cha or rumba.
-    #[arg(long, default_value = "auto")]
-    pub style: String,
-    /// Picks one of the dances to each song: the same seed gives the same
-    /// files.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Which engine makes the dances: choreo or model (as for
-    /// `dance2gltf SONG`).
-    #[arg(long, default_value = "choreo")]
-    pub engine: String,
     #[command(flatten)]
-    pub files: super::session::SessionArgs,
-    /// Leave the feet as the dances move them (as for `dance2gltf SONG`).
-    #[arg(long)]
-    pub no_foot_lock: bool,
-    /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
-    #[arg(long, default_value_t = 25, value_parser = parse_fps)]
-    pub fps: u32,
+    pub choices: DanceChoices,
     /// Output format: glb, gltf (with a .bin beside each) or bvh.
     #[arg(long, value_enum, default_value = "glb")]
     pub format: FormatArg,
@@ -80,14 +62,7 @@ struct Summary<'a> {
 
 /// Runs the batch.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let options = Options {
-        style: parse_style(&args.style)?,
-        seed: args.seed,
-        fps: args.fps,
-        engine: parse_engine(&args.engine)?,
-        foot_lock: !args.no_foot_lock,
-        ..Options::default()
-    };
+    let options = args.choices.options()?;
     let workers = args.jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         usize::from,
@@ -110,7 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .num_threads(workers)
         .build_global()
         .context("cannot start the worker threads")?;
-    let session = args.files.session()?;
+    let session = args.choices.session()?;
     if options.engine == Engine::Choreo {
         session.preload_library()?;
     }

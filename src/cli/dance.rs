@@ -8,10 +8,9 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
-use super::parse_fps;
+use super::choices::DanceChoices;
 use crate::export::{self, File, Format};
-use crate::motion::Style;
-use crate::pipeline::{Dance, Engine, Options, Stage};
+use crate::pipeline::{Dance, Options, Stage};
 
 /// Arguments of `dance2gltf SONG`.
 #[derive(Debug, clap::Args)]
@@ -24,22 +23,8 @@ pub struct Args {
     /// folder.
     #[arg(short, long, value_name = "OUT")]
     pub out: Option<PathBuf>,
-    /// Dance style: auto (from the tempo and metre), waltz, tango, cha-cha or
-    /// rumba.
-    #[arg(long, default_value = "auto")]
-    pub style: String,
-    /// Picks one of the dances to the song: the same seed gives the same
-    /// file.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Which engine makes the dance: choreo (bars of captured dances
-    /// composed to the song's bars, guided by the model) or model (the
-    /// LSTM-autoencoder's own dance).
-    #[arg(long, default_value = "choreo")]
-    pub engine: String,
-    /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
-    #[arg(long, default_value_t = 25, value_parser = parse_fps)]
-    pub fps: u32,
+    #[command(flatten)]
+    pub choices: DanceChoices,
     /// Output format when OUT is not given (or must agree with OUT's
     /// extension).
     #[arg(long, value_enum)]
@@ -53,12 +38,6 @@ pub struct Args {
     /// How many seconds to dance (default: to the end of the song).
     #[arg(long, value_name = "D")]
     pub duration: Option<f64>,
-    /// Leave the feet as the model moves them instead of holding them in
-    /// place while they stand on the floor.
-    #[arg(long)]
-    pub no_foot_lock: bool,
-    #[command(flatten)]
-    pub files: super::session::SessionArgs,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     pub json: bool,
@@ -113,45 +92,19 @@ struct Summary<'a> {
     start: f64,
 }
 
-/// The engine an `--engine` value names.
-pub(super) fn parse_engine(name: &str) -> anyhow::Result<Engine> {
-    name.parse().map_err(|_| {
-        anyhow::anyhow!(
-            "unknown engine {name:?}: use {}",
-            Engine::names().join(" or ")
-        )
-    })
-}
-
-/// The style a `--style` value asks for: `None` for `auto`.
-pub(super) fn parse_style(name: &str) -> anyhow::Result<Option<Style>> {
-    match name {
-        "auto" => Ok(None),
-        name => Ok(Some(Style::from_name(name).with_context(|| {
-            format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
-        })?)),
-    }
-}
-
 /// Runs the main job.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let song = args.song.clone().context("no song given")?;
-    let style = parse_style(&args.style)?;
-    let engine = parse_engine(&args.engine)?;
+    let options = Options {
+        start: args.start,
+        duration: args.duration,
+        ..args.choices.options()?
+    };
     let targets = output_paths(&args, &song)?;
     for path in &targets {
         check_target(path, &song, args.force)?;
     }
-    let options = Options {
-        style,
-        seed: args.seed,
-        fps: args.fps,
-        start: args.start,
-        duration: args.duration,
-        engine,
-        foot_lock: !args.no_foot_lock,
-    };
-    let session = args.files.session()?;
+    let session = args.choices.session()?;
     let bar = progress_bar(args.quiet);
     let dance = session.dance(&song, &options, &mut |stage: Stage| {
         bar.set_message(stage.label());
@@ -265,7 +218,7 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             files: names,
             duration: dance.duration,
             frames: dance.frames(),
-            fps: args.fps,
+            fps: args.choices.fps,
             style: dance.style.name(),
             style_reason: &dance.style_reason,
             tempo: dance.tempo,
@@ -281,7 +234,7 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             "duration: {:.2} s, {} frames at {} fps",
             dance.duration,
             dance.frames(),
-            args.fps
+            args.choices.fps
         );
         println!("style: {}", dance.style_reason);
         println!("tempo: {:.1} BPM, {} beats", dance.tempo, dance.beats);

@@ -9,13 +9,13 @@ use crate::export::resample::FRAME_RATES;
 
 mod batch;
 mod build_library;
+mod choices;
 mod dance;
 mod dataset;
 mod demo_song;
 mod eval;
 mod export_dataset;
 mod features;
-mod session;
 #[cfg(feature = "train")]
 mod train;
 

@@ -1,0 +1,89 @@
+//! What `dance2gltf SONG` and `dance2gltf batch` both ask of each dance:
+//! style, seed, engine, frame rate, the feet, and the model and unit library
+//! to dance with.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use super::parse_fps;
+use crate::choreo::Library;
+use crate::model::ModelFile;
+use crate::motion::Style;
+use crate::pipeline::{Engine, Options, Session};
+
+/// The dance options both commands share.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DanceChoices {
+    /// Dance style: auto (from the song's tempo and metre), waltz, tango,
+    /// cha-cha or rumba.
+    #[arg(long, default_value = "auto")]
+    pub style: String,
+    /// Picks one of the dances to a song: the same seed gives the same
+    /// files.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Which engine makes the dance: choreo (bars of captured dances
+    /// composed to the song's bars, guided by the model) or model (the
+    /// LSTM-autoencoder's own dance).
+    #[arg(long, default_value = "choreo")]
+    pub engine: String,
+    /// Frames per second: 25 (the model's) or 24, 30, 60 (resampled).
+    #[arg(long, default_value_t = 25, value_parser = parse_fps)]
+    pub fps: u32,
+    /// Leave the feet as the dance moves them instead of holding them in
+    /// place while they stand on the floor.
+    #[arg(long)]
+    pub no_foot_lock: bool,
+    /// A model file (from `dance2gltf train`) in place of the built-in
+    /// model.
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// A unit library (from `dance2gltf build-library`) in place of the
+    /// built-in one, for the choreo engine; it must have been built with
+    /// the model that dances.
+    #[arg(long, value_name = "FILE")]
+    pub library: Option<PathBuf>,
+}
+
+impl DanceChoices {
+    /// The pipeline's options for the whole song.
+    pub fn options(&self) -> anyhow::Result<Options> {
+        Ok(Options {
+            style: parse_style(&self.style)?,
+            seed: self.seed,
+            fps: self.fps,
+            engine: parse_engine(&self.engine)?,
+            foot_lock: !self.no_foot_lock,
+            ..Options::default()
+        })
+    }
+
+    /// A session with the model and library files read (their errors name
+    /// them).
+    pub fn session(&self) -> anyhow::Result<Session> {
+        let model = self.model.as_deref().map(ModelFile::load).transpose()?;
+        let library = self.library.as_deref().map(Library::load).transpose()?;
+        Ok(Session::with_files(model, library))
+    }
+}
+
+/// The engine an `--engine` value names.
+fn parse_engine(name: &str) -> anyhow::Result<Engine> {
+    name.parse().map_err(|_| {
+        anyhow::anyhow!(
+            "unknown engine {name:?}: use {}",
+            Engine::names().join(" or ")
+        )
+    })
+}
+
+/// The style a `--style` value asks for: `None` for `auto`.
+fn parse_style(name: &str) -> anyhow::Result<Option<Style>> {
+    match name {
+        "auto" => Ok(None),
+        name => Ok(Some(Style::from_name(name).with_context(|| {
+            format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
+        })?)),
+    }
+}
