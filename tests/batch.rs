@@ -16,24 +16,9 @@ fn bin() -> PathBuf {
     assert_cmd::cargo::cargo_bin("dance2gltf")
 }
 
-/// Runs the binary in `dir`; returns (exit code, stdout, stderr). Never a
-/// panic; a failure ends with one error line.
+/// Runs the binary in `dir` ([`common::run_cli`]).
 fn run(dir: &Path, args: &[&str]) -> (i32, String, String) {
-    let output = Command::new(bin())
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run");
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-    let code = output.status.code().expect("an exit code");
-    if code != 0 {
-        assert_eq!(code, 1, "{stderr}");
-        let last = stderr.lines().last().unwrap_or("");
-        assert!(last.starts_with("dance2gltf: error: "), "{stderr}");
-    }
-    (code, stdout, stderr)
+    common::run_cli(dir, args)
 }
 
 /// Writes a generated song of `seconds` at `bpm` (in 3/4 when `waltz`).

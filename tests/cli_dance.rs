@@ -5,12 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use dance2gltf::audio::synth::Tune;
-
-fn bin() -> Command {
-    Command::cargo_bin("dance2gltf").expect("the dance2gltf binary")
-}
 
 /// A folder with a 12 s, 125 BPM song in it.
 fn folder_with_song() -> (tempfile::TempDir, PathBuf) {
@@ -25,18 +20,12 @@ fn folder_with_song() -> (tempfile::TempDir, PathBuf) {
     (dir, song)
 }
 
-/// Runs the binary in `dir`; returns (exit code, stdout, stderr). Never a
-/// panic; a failure is one line of stderr.
+/// Runs the binary in `dir` ([`common::run_cli`]); a failure is one line
+/// of stderr.
 fn run(dir: &Path, args: &[&str]) -> (i32, String, String) {
-    let output = bin().current_dir(dir).args(args).output().expect("run");
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-    let code = output.status.code().expect("an exit code");
+    let (code, stdout, stderr) = common::run_cli(dir, args);
     if code != 0 {
-        assert_eq!(code, 1, "{stderr}");
         assert_eq!(stderr.lines().count(), 1, "one line of error: {stderr}");
-        assert!(stderr.starts_with("dance2gltf: error: "), "{stderr}");
     }
     (code, stdout, stderr)
 }

@@ -143,3 +143,24 @@ pub fn noise_bytes(seed: u64, len: usize) -> Vec<u8> {
         })
         .collect()
 }
+
+/// Runs the dance2gltf binary in `dir`; returns (exit code, stdout,
+/// stderr). Asserts that it never panics and that a failure exits with 1
+/// and ends with a `dance2gltf: error: ` line.
+pub fn run_cli(dir: &Path, args: &[&str]) -> (i32, String, String) {
+    let output = Command::new(assert_cmd::cargo::cargo_bin("dance2gltf"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    let code = output.status.code().expect("an exit code");
+    if code != 0 {
+        assert_eq!(code, 1, "{stderr}");
+        let last = stderr.lines().last().unwrap_or("");
+        assert!(last.starts_with("dance2gltf: error: "), "{stderr}");
+    }
+    (code, stdout, stderr)
+}
