@@ -42,7 +42,7 @@ fn main() {
         started.elapsed().as_secs_f64(),
         analysis.frames()
     );
-    let dancer = Dancer::embedded(Style::Waltz).expect("embedded model");
+    let dancer = Dancer::embedded(Style::WALTZ).expect("embedded model");
     let times: Vec<f64> = (0..5)
         .map(|seed| {
             let t = Instant::now();
@@ -58,7 +58,7 @@ fn main() {
 
     // Training steps on a generated song with a made-up dance.
     let analysis = song(60.0);
-    let input = SongInput::new(&analysis, Style::Waltz);
+    let input = SongInput::new(&analysis, 0);
     let targets: Vec<Target> = (0..input.frames)
         .map(|t| std::array::from_fn(|d| ((t as f32) * 0.1 + d as f32).sin()))
         .collect();
@@ -73,7 +73,7 @@ fn main() {
         let config = ModelConfig::new(variant);
         let song = DatasetSong {
             name: "generated".into(),
-            style: Style::Waltz,
+            style: Style::WALTZ,
             input: input.clone(),
             start: 0,
             targets: targets.clone(),
@@ -81,7 +81,7 @@ fn main() {
         let mut trainer = Trainer::new(
             config.clone(),
             stats.clone(),
-            &[Style::Waltz],
+            &[Style::WALTZ],
             vec![song],
             0,
         )

@@ -5,6 +5,7 @@ offset, bone mappings, the rotations a retargeted armature is keyed with).
 Matrices are 3x3 numpy arrays acting on column vectors.
 """
 
+import os
 import re
 import threading
 
@@ -58,6 +59,36 @@ def own_files(model, library):
     """The ``synthesize`` options for a model file and a unit library of
     one's own: an empty path keeps the built-in one."""
     return {name: path for name, path in (("model", model), ("library", library)) if path}
+
+
+#: What ``offered_styles`` has answered, by files (with their change times)
+#: and engine.
+_OFFERED = {}
+
+
+def _stamp(path):
+    """A file's path with its change time, or None for none (or missing)."""
+    if not path:
+        return None
+    try:
+        return (path, os.stat(path).st_mtime_ns)
+    except OSError:
+        return (path, None)
+
+
+def offered_styles(module, model="", library="", engine="choreo"):
+    """``auto`` and the styles ``module.styles`` says the model and library
+    (empty: the built-in ones) offer with ``engine``; files that cannot be
+    read offer the built-in styles, and dancing reports why. Kept per file
+    version, as the interface asks on every redraw."""
+    key = (_stamp(model), _stamp(library), engine)
+    if key not in _OFFERED:
+        try:
+            styles = list(module.styles(engine=engine, **own_files(model, library)))
+        except Exception:
+            styles = list(module.STYLES)
+        _OFFERED[key] = ["auto", *styles]
+    return _OFFERED[key]
 
 
 def frame_range(frames, dance_fps, scene_fps):

@@ -7,13 +7,20 @@ from bpy_extras.io_utils import ImportHelper
 
 from . import core, scene
 
-STYLE_ITEMS = [
-    ("auto", "Auto", "Pick the style from the music's tempo and metre"),
-    ("waltz", "Waltz", ""),
-    ("tango", "Tango", ""),
-    ("cha-cha", "Cha-cha", ""),
-    ("rumba", "Rumba", ""),
-]
+STYLE_DESCRIPTION = (
+    "auto (from the music's tempo and metre) or a style the model and unit "
+    "library offer: the built-in waltz, tango, cha-cha and rumba, or your own"
+)
+
+
+def style_search(props, context, edit_text):
+    """The styles the chosen model and library offer, for the Style field."""
+    import dance2gltf
+
+    offered = core.offered_styles(
+        dance2gltf, _path(props.model_file), _path(props.library_file), props.engine
+    )
+    return [s for s in offered if edit_text.lower() in s]
 
 ENGINE_ITEMS = [
     ("choreo", "Choreography", "Bars of captured dances composed to the song's bars, guided by the model"),
@@ -44,7 +51,9 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
     filter_glob: StringProperty(
         default=";".join(f"*{e}" for e in core.SONG_EXTENSIONS), options={"HIDDEN"}
     )
-    style: EnumProperty(name="Style", items=STYLE_ITEMS, default="auto")
+    style: StringProperty(
+        name="Style", description=STYLE_DESCRIPTION, default="auto", search=style_search
+    )
     seed: IntProperty(name="Seed", description="The same seed gives the same dance", min=0)
     engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default="choreo")
     use_scene_fps: BoolProperty(
@@ -79,7 +88,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         fps = core.dance_fps(scene.scene_fps(context.scene), self.use_scene_fps)
         options = {
-            "style": self.style,
+            "style": self.style.strip() or "auto",
             "seed": self.seed,
             "fps": fps,
             "engine": self.engine,

@@ -4,14 +4,16 @@ on the scene."""
 import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty, PointerProperty, StringProperty
 
-from .operators import ENGINE_ITEMS, PRESET_ITEMS, STYLE_ITEMS
+from .operators import ENGINE_ITEMS, PRESET_ITEMS, STYLE_DESCRIPTION, style_search
 
 
 class DanceSettings(bpy.types.PropertyGroup):
     """What the panel's buttons pass to the operators."""
 
     song: StringProperty(name="Song", subtype="FILE_PATH")
-    style: EnumProperty(name="Style", items=STYLE_ITEMS, default="auto")
+    style: StringProperty(
+        name="Style", description=STYLE_DESCRIPTION, default="auto", search=style_search
+    )
     seed: IntProperty(name="Seed", min=0)
     engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default="choreo")
     use_scene_fps: BoolProperty(name="Use Scene Frame Rate", default=True)

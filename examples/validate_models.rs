@@ -12,12 +12,19 @@ use dance2gltf::motion::{dataset_dir, load_sequence};
 
 fn main() -> anyhow::Result<()> {
     let dir = dataset_dir(None);
-    let songs = VALIDATION
+    let sequences = VALIDATION
         .iter()
-        .map(|name| Ok(DatasetSong::prepare(&load_sequence(&dir, name)?)?))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .map(|name| load_sequence(&dir, name))
+        .collect::<Result<Vec<_>, _>>()?;
     for path in std::env::args().skip(1) {
         let model = ModelFile::load(Path::new(&path))?;
+        // Each song with the style's one-hot position in this model; songs
+        // of styles it does not dance are left out.
+        let songs = sequences
+            .iter()
+            .filter_map(|seq| Some((seq, model.header.slot(seq.style)?)))
+            .map(|(seq, slot)| DatasetSong::prepare(seq, slot))
+            .collect::<Result<Vec<_>, _>>()?;
         let report = validate(&model.network, &model.header, &songs, 0);
         println!(
             "{path}: {} at step {} (seed 0)\n{}",

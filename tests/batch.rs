@@ -171,7 +171,9 @@ fn a_folder_of_songs_becomes_a_folder_of_dances_and_resumes() {
         assert_eq!(row["duration"], "8.0");
         assert_eq!(row["frames"], "201");
         assert!(
-            dance2gltf::motion::Style::from_name(&row["style"]).is_some(),
+            dance2gltf::motion::Style::DATASET
+                .iter()
+                .any(|s| s.name() == row["style"]),
             "{row:?}"
         );
         let tempo: f64 = row["tempo"].parse().unwrap();
@@ -457,7 +459,7 @@ fn what_cannot_be_a_batch_is_one_error() {
         ),
         (
             &["batch", "tune.wav", "-o", "out", "--style", "polka"],
-            "unknown style \"polka\"",
+            "the model does not dance polka (the model knows waltz, tango, cha-cha, rumba)",
         ),
         (
             &["batch", "tune.wav", "-o", "out", "--engine", "disco"],

@@ -27,17 +27,17 @@ fn the_bars_found_in_the_music_agree_with_the_waltzers() {
     let mut locked = 0;
     let waltzes: Vec<_> = sequences
         .iter()
-        .filter(|s| s.style == Style::Waltz)
+        .filter(|s| s.style == Style::WALTZ)
         .collect();
     for seq in &waltzes {
         let (_, analysis) = analyze_file(&seq.audio).unwrap();
-        let grid = bars(&analysis, Style::Waltz.beats_per_bar());
+        let grid = bars(&analysis, Style::WALTZ.default_beats_per_bar());
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
         let poses = world_joints(&features.targets(), features.start);
         let offset = seq.start_position as f64;
         let beats: Vec<f64> = grid.beats.iter().map(|b| b - offset).collect();
         let lock = Circular::of(
-            events(&poses, Style::Waltz)
+            events(&poses, Style::WALTZ)
                 .into_iter()
                 .filter_map(|t| phase(t as f64, &beats, 3)),
         );
@@ -75,13 +75,13 @@ fn the_embedded_library_is_the_training_split_and_rebuilds_byte_for_byte() {
             source.name
         );
     }
-    for style in Style::ALL {
+    for style in Style::DATASET {
         assert!(!library.of_style(style).is_empty(), "no {style} units");
     }
     let bytes = std::fs::read("assets/choreo/units.d2u").unwrap();
     assert!(bytes.len() <= 12_000_000, "{} bytes", bytes.len());
     // The shipped model is the one the library's code came from.
-    let dancer = Dancer::embedded(Style::Waltz).unwrap();
+    let dancer = Dancer::embedded(Style::WALTZ).unwrap();
     library.check_model(dancer.model()).unwrap();
 
     let out = common::scratch("choreo-library").join("units.d2u");
@@ -108,11 +108,11 @@ fn the_embedded_library_is_the_training_split_and_rebuilds_byte_for_byte() {
 #[test]
 fn the_tango_has_one_capture_and_repeats_itself_in_a_long_song() {
     let library = Library::embedded().unwrap();
-    let tango = library.of_style(Style::Tango);
+    let tango = library.of_style(Style::TANGO);
     let sources: std::collections::BTreeSet<usize> =
         tango.iter().map(|&u| library.units[u].source).collect();
     assert_eq!(sources.len(), 1);
-    let graph = Graph::for_style(library, Style::Tango);
+    let graph = Graph::for_style(library, Style::TANGO);
     eprintln!(
         "tango: {} units, {} in the transition graph (largest edge {} cm)",
         tango.len(),
@@ -129,7 +129,7 @@ fn the_tango_has_one_capture_and_repeats_itself_in_a_long_song() {
     };
     common::write_tune(&path, &tune, 1);
     let (_, analysis) = analyze_file(&path).unwrap();
-    let dancer = Dancer::embedded(Style::Tango).unwrap();
+    let dancer = Dancer::embedded(Style::TANGO).unwrap();
     let c = choreo::for_song(library, &dancer, &analysis, 0, &Settings::default()).unwrap();
     let mut uses = std::collections::BTreeMap::new();
     for p in &c.placed {

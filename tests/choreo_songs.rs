@@ -59,7 +59,8 @@ fn dance(path: &Path, style: Style, seed: u64) -> Danced {
     Danced {
         frames: analysis.frames(),
         choreography,
-        downbeat: choreo::song_bars(&analysis, style).downbeat,
+        downbeat: dance2gltf::features::bars::bars(&analysis, library.beats_per_bar(style))
+            .downbeat,
     }
 }
 
@@ -112,7 +113,7 @@ fn slow_and_fast_click_tracks_dance_in_double_and_half_time() {
     // 40 BPM in 4/4: a rumba whose steps come twice or more a beat.
     let slow = dir.path().join("slow.wav");
     wav(&slow, &clicks(40.0, 4, 45.0));
-    let d = dance(&slow, Style::Rumba, 0);
+    let d = dance(&slow, Style::RUMBA, 0);
     check(&d, "40 BPM");
     assert!(
         matches!(d.choreography.time, Time::Double(_)),
@@ -123,11 +124,11 @@ fn slow_and_fast_click_tracks_dance_in_double_and_half_time() {
     // 220 BPM: counted as 110 by the bars (half beats), a cha-cha's beat.
     let fast = dir.path().join("fast.wav");
     wav(&fast, &clicks(220.0, 4, 30.0));
-    let d = dance(&fast, Style::ChaCha, 0);
+    let d = dance(&fast, Style::CHA_CHA, 0);
     check(&d, "220 BPM");
     assert!(cli(&fast, dir.path(), &[]));
     // And as a waltz the fast track's bars are three dance beats.
-    let d = dance(&fast, Style::Waltz, 0);
+    let d = dance(&fast, Style::WALTZ, 0);
     check(&d, "220 BPM waltz");
 }
 
@@ -142,7 +143,7 @@ fn a_short_clip_and_too_few_beats_still_dance() {
         ..Tune::default()
     };
     common::write_tune(&short, &tune, 1);
-    let d = dance(&short, Style::ChaCha, 0);
+    let d = dance(&short, Style::CHA_CHA, 0);
     check(&d, "3 s clip");
     assert_eq!(d.downbeat, Downbeat::FirstBeat);
     assert!(cli(&short, dir.path(), &[]));
@@ -156,7 +157,7 @@ fn a_short_clip_and_too_few_beats_still_dance() {
         ..Tune::default()
     };
     common::write_tune(&few, &tune, 1);
-    let d = dance(&few, Style::Waltz, 3);
+    let d = dance(&few, Style::WALTZ, 3);
     check(&d, "12 beats");
     assert_eq!(d.downbeat, Downbeat::FirstBeat);
 }
@@ -168,7 +169,7 @@ fn a_tempo_change_mid_song_dances_both_halves() {
     let mut samples = clicks(100.0, 4, 20.0);
     samples.extend(clicks(140.0, 4, 20.0));
     wav(&path, &samples);
-    let d = dance(&path, Style::Rumba, 0);
+    let d = dance(&path, Style::RUMBA, 0);
     check(&d, "tempo change");
     assert!(cli(&path, dir.path(), &["--style", "auto"]));
 }
@@ -197,14 +198,14 @@ fn two_seeds_differ_by_a_third_of_two_songs() {
         };
         common::write_tune(path, &tune, 1);
     }
-    let one = dance(&a, Style::Waltz, 0);
-    let other_seed = dance(&a, Style::Waltz, 1);
-    let other_song = dance(&b, Style::Waltz, 0);
+    let one = dance(&a, Style::WALTZ, 0);
+    let other_seed = dance(&a, Style::WALTZ, 1);
+    let other_song = dance(&b, Style::WALTZ, 0);
     let seeds = metric_per_frame(&one.choreography.targets, &other_seed.choreography.targets);
     let songs = metric_per_frame(&one.choreography.targets, &other_song.choreography.targets);
     eprintln!("seeds {seeds:.1} cm a frame apart, songs {songs:.1}");
     assert!(seeds >= songs / 3.0, "seeds {seeds:.1}, songs {songs:.1}");
     // And the same seed gives the same dance.
-    let again = dance(&a, Style::Waltz, 0);
+    let again = dance(&a, Style::WALTZ, 0);
     assert_eq!(again.choreography.targets, one.choreography.targets);
 }

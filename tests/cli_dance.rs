@@ -247,7 +247,14 @@ fn unwritable_outputs_are_reported_and_leave_nothing() {
             &["tune.wav", "-o", "d.glb", "--format", "bvh"],
             "does not match --format bvh",
         ),
-        (&["tune.wav", "--style", "salsa"], "unknown style \"salsa\""),
+        (
+            &["tune.wav", "--style", "salsa"],
+            "the model does not dance salsa (the model knows waltz, tango, cha-cha, rumba)",
+        ),
+        (
+            &["tune.wav", "--style", "two steps"],
+            "\"two steps\" is not a style name",
+        ),
         (
             &["tune.wav", "--start", "30"],
             "past the end of the song (12.00 s)",
@@ -396,7 +403,7 @@ fn a_model_or_library_that_cannot_be_used_is_one_clear_error() {
     waltz_model.header.styles = vec!["waltz".into()];
     waltz_model.save(&dir.path().join("waltz.d2g")).unwrap();
     let mut waltz_units = Library::load(&library).unwrap();
-    waltz_units.units.retain(|u| u.style == Style::Waltz);
+    waltz_units.units.retain(|u| u.style == Style::WALTZ);
     waltz_units.save(&dir.path().join("waltz.d2u")).unwrap();
 
     let cases: [(&[&str], &[&str]); 6] = [

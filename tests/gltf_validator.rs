@@ -9,53 +9,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
+use common::{validate, validator_dir};
 use dance2gltf::export::{self, Metadata, resample::resample};
 use dance2gltf::retarget::{Armature, armature::DANCER_HEIGHT, plant_feet, solve};
-
-/// Where the validator package is: $GLTF_VALIDATOR_DIR, else the default
-/// tools folder. Panics with instructions when it is not installed.
-fn validator_dir() -> PathBuf {
-    let dir = std::env::var_os("GLTF_VALIDATOR_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            let tools = std::env::var_os("DANCE2GLTF_TOOLS")
-                .map(PathBuf::from)
-                .unwrap_or_else(|| {
-                    PathBuf::from(std::env::var_os("HOME").unwrap_or_default())
-                        .join(".cache/dance2gltf")
-                });
-            tools.join("npm")
-        });
-    assert!(
-        dir.join("node_modules/gltf-validator/package.json")
-            .is_file(),
-        "the Khronos glTF-Validator is not installed in {}: run tests/setup/gltf_validator.sh \
-         and export the GLTF_VALIDATOR_DIR it prints",
-        dir.display()
-    );
-    dir
-}
-
-/// The validator's report on one file.
-fn validate(dir: &Path, file: &Path) -> serde_json::Value {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validate_gltf.js");
-    let out = Command::new("node")
-        .arg(script)
-        .arg(file)
-        .env("GLTF_VALIDATOR_DIR", dir)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run node (is it installed?): {e}"));
-    assert!(
-        out.status.success(),
-        "validator failed on {}: {}",
-        file.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("validator report is JSON")
-}
 
 #[test]
 fn validator_reports_no_errors_and_no_warnings() {

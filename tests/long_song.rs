@@ -28,7 +28,7 @@ fn an_hour_of_music_has_no_seams() {
         sample_rate: audio::SAMPLE_RATE,
     };
     let analysis = analyze(&audio::Audio::from_samples(synth::synthesize(&tune))).unwrap();
-    let dancer = Dancer::embedded(Style::Rumba).unwrap();
+    let dancer = Dancer::embedded(Style::RUMBA).unwrap();
     let dance = dancer.dance(&analysis, 0);
     assert_eq!(dance.len(), 90_001);
     assert!(dance.iter().flatten().all(|v| v.is_finite()));

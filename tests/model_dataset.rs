@@ -15,9 +15,14 @@ use dance2gltf::motion::target::Target;
 
 fn validation_songs() -> Vec<DatasetSong> {
     let dir = common::dataset_dir();
+    let model = dance2gltf::model::weights::pretrained().unwrap();
     VALIDATION
         .iter()
-        .map(|name| DatasetSong::prepare(&load_sequence(&dir, name).unwrap()).unwrap())
+        .map(|name| {
+            let seq = load_sequence(&dir, name).unwrap();
+            let slot = model.header.slot(seq.style).unwrap();
+            DatasetSong::prepare(&seq, slot).unwrap()
+        })
         .collect()
 }
 

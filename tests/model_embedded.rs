@@ -18,7 +18,7 @@ fn every_style_dances_a_generated_song() {
         sample_rate: audio::SAMPLE_RATE,
     };
     let analysis = analyze(&audio::Audio::from_samples(synth::synthesize(&tune))).unwrap();
-    for style in Style::ALL {
+    for style in Style::DATASET {
         let dancer = Dancer::embedded(style).unwrap();
         assert_eq!(dancer.style(), style);
         let dance = dancer.dance(&analysis, 1);

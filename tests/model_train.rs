@@ -23,7 +23,8 @@ fn data() -> (Vec<DatasetSong>, Stats) {
         sample_rate: audio::SAMPLE_RATE,
     };
     let analysis = analyze(&audio::Audio::from_samples(synth::synthesize(&tune))).unwrap();
-    let input = SongInput::new(&analysis, Style::Rumba);
+    // The style list is [rumba], so rumba is one-hot position 0.
+    let input = SongInput::new(&analysis, 0);
     let targets: Vec<Target> = (0..input.frames)
         .map(|t| {
             let phase = analysis.temporal.get(t, 2) * std::f32::consts::TAU;
@@ -33,7 +34,7 @@ fn data() -> (Vec<DatasetSong>, Stats) {
     let stats = Stats::compute(&targets);
     let song = DatasetSong {
         name: "generated".into(),
-        style: Style::Rumba,
+        style: Style::RUMBA,
         input,
         start: 0,
         targets,
@@ -54,7 +55,7 @@ fn tiny(variant: Variant) -> ModelConfig {
 
 fn trainer(variant: Variant, seed: u64) -> Trainer {
     let (songs, stats) = data();
-    Trainer::new(tiny(variant), stats, &[Style::Rumba], songs, seed).unwrap()
+    Trainer::new(tiny(variant), stats, &[Style::RUMBA], songs, seed).unwrap()
 }
 
 /// The trained network's dance of the generated song (seed 3).
@@ -158,7 +159,7 @@ fn the_dynamics_term_makes_the_dance_move() {
             dynamics,
             ..tiny(Variant::AeMask)
         };
-        let mut t = Trainer::new(config, stats.clone(), &[Style::Rumba], songs.clone(), 3).unwrap();
+        let mut t = Trainer::new(config, stats.clone(), &[Style::RUMBA], songs.clone(), 3).unwrap();
         let losses: Vec<Option<f32>> = (0..300).map(|_| t.step().dynamics).collect();
         assert_eq!(losses[0].is_some(), dynamics > 0.0);
         dance2gltf::model::metric::joint_speed(&dance(&t))

@@ -146,7 +146,7 @@ fn facing_puts_the_waist_line_along_x_and_keeps_bone_lengths() {
 fn spur_threshold_follows_from_the_data() {
     let mut devs: Vec<f32> = Vec::new();
     let mut per_style = Vec::new();
-    for style in Style::ALL {
+    for style in Style::DATASET {
         let mut worst = 0.0f32;
         for seq in all().iter().filter(|s| s.style == style) {
             let d = spur::deviations(&MotionFeatures::new(seq, None).points);
@@ -222,7 +222,7 @@ fn spur_removal_removes_an_injected_30_cm_spike() {
             let left = dist(spiked[t][j], clean[t][j]);
             tried += 1;
             cut += usize::from(left < 10.0);
-            if seq.style == Style::Tango {
+            if seq.style == Style::TANGO {
                 worst_tango = worst_tango.max(left);
             } else {
                 worst_left = worst_left.max(left);
@@ -246,7 +246,7 @@ fn the_split_is_stratified_and_fixed() {
         split::stratified(&names, VALIDATION_SHARE),
         VALIDATION.map(String::from).to_vec()
     );
-    for style in Style::ALL {
+    for style in Style::DATASET {
         let own: Vec<&Sequence> = all().iter().filter(|s| s.style == style).collect();
         let val = own
             .iter()
@@ -259,7 +259,7 @@ fn the_split_is_stratified_and_fixed() {
         );
         assert!(own.len() == 1 || val < own.len(), "{style}");
     }
-    let tango = all().iter().find(|s| s.style == Style::Tango).unwrap();
+    let tango = all().iter().find(|s| s.style == Style::TANGO).unwrap();
     assert_eq!(Part::of(&tango.name), Part::Train);
     let val_frames: usize = all()
         .iter()
@@ -284,7 +284,7 @@ fn validation_frames_are_measured_against_training() {
         .iter()
         .map(|s| (s, MotionFeatures::new(s, None).targets()))
         .collect();
-    for style in Style::ALL {
+    for style in Style::DATASET {
         let of = |part| {
             features
                 .iter()

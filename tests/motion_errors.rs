@@ -55,7 +55,7 @@ fn loads_a_sequence_and_aligns_it_from_start_position() {
     assert_eq!(names, ["DANCE_W_9", "DANCE_W_10", "DANCE_R_2"]);
 
     let seq = motion::load_sequence(dir.path(), "DANCE_R_2").unwrap();
-    assert_eq!(seq.style, Style::Rumba);
+    assert_eq!(seq.style, Style::RUMBA);
     assert_eq!((seq.start_position, seq.end_position), (40, 55));
     assert_eq!(seq.frames(), 12);
     let world = seq.world_joints();
@@ -65,13 +65,15 @@ fn loads_a_sequence_and_aligns_it_from_start_position() {
 
 #[test]
 fn styles_come_from_names_and_letters() {
-    for style in Style::ALL {
-        assert_eq!(Style::from_name(style.name()), Some(style));
-        assert_eq!(Style::from_letter(style.letter()), Some(style));
+    let letters = ['W', 'T', 'C', 'R'];
+    for (style, letter) in Style::DATASET.into_iter().zip(letters) {
+        assert_eq!(Style::new(style.name()), Ok(style));
+        assert_eq!(style.letter(), Some(letter));
+        assert_eq!(Style::from_letter(letter), Some(style));
     }
-    assert_eq!(Style::from_name("Cha-Cha"), Some(Style::ChaCha));
-    assert_eq!(Style::from_letter('t'), Some(Style::Tango));
-    assert_eq!(Style::from_name("salsa"), None);
+    assert_eq!(Style::new("Cha-Cha"), Ok(Style::CHA_CHA));
+    assert_eq!(Style::from_letter('t'), Some(Style::TANGO));
+    assert_eq!(Style::new("salsa").unwrap().letter(), None);
     assert_eq!(Style::from_letter('X'), None);
 }
 

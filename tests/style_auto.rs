@@ -14,7 +14,7 @@ fn auto_style_matches_the_dataset_for_most_songs() {
     assert_eq!(names.len(), 40);
     // confusion[real][picked]
     let mut confusion = [[0usize; 4]; 4];
-    let index = |s: Style| Style::ALL.iter().position(|&a| a == s).unwrap();
+    let index = |s: Style| Style::DATASET.iter().position(|&a| a == s).unwrap();
     for name in &names {
         let seq = motion::load_sequence(&dir, name).unwrap();
         let (_, analysis) = analyze_file(&seq.audio).unwrap();
@@ -23,7 +23,7 @@ fn auto_style_matches_the_dataset_for_most_songs() {
         confusion[index(seq.style)][index(choice.style)] += 1;
     }
     println!("real \\ picked  waltz  tango  cha-cha  rumba");
-    for (real, row) in Style::ALL.iter().zip(&confusion) {
+    for (real, row) in Style::DATASET.iter().zip(&confusion) {
         println!(
             "{:13} {:6} {:6} {:8} {:6}",
             real.name(),
@@ -36,7 +36,7 @@ fn auto_style_matches_the_dataset_for_most_songs() {
     let right: usize = (0..4).map(|i| confusion[i][i]).sum();
     println!("right: {right} of {}", names.len());
     // Waltzes must be told from the rest by their metre.
-    let waltz = confusion[index(Style::Waltz)];
+    let waltz = confusion[index(Style::WALTZ)];
     assert!(waltz[0] >= 22, "waltzes found: {waltz:?}");
     let others_as_waltz: usize = (1..4).map(|i| confusion[i][0]).sum();
     assert!(

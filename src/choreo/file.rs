@@ -288,7 +288,7 @@ mod tests {
     /// A small library of two units of made-up motion.
     pub(crate) fn tiny() -> Library {
         let unit = |bar: usize, phase: f32| Unit {
-            style: Style::Waltz,
+            style: Style::WALTZ,
             source: 0,
             bar,
             frames: (0..52)
@@ -313,7 +313,7 @@ mod tests {
             code_dims: 8,
             sources: vec![Source {
                 name: "DANCE_W_1".into(),
-                style: Style::Waltz,
+                style: Style::WALTZ,
                 tempo: 88.2,
                 beat_frames: 17.0,
                 lock: Circular {

@@ -261,7 +261,7 @@ mod tests {
     pub(crate) fn glide(source: usize, bar: usize, from: f32, to: f32) -> Unit {
         let n = 18;
         Unit {
-            style: Style::Waltz,
+            style: Style::WALTZ,
             source,
             bar,
             frames: (0..n)
@@ -278,7 +278,7 @@ mod tests {
         let sources = (0..=units.iter().map(|u| u.source).max().unwrap_or(0))
             .map(|i| Source {
                 name: format!("DANCE_W_{i}"),
-                style: Style::Waltz,
+                style: Style::WALTZ,
                 tempo: 88.0,
                 beat_frames: 6.0,
                 lock: Circular::default(),
@@ -305,7 +305,7 @@ mod tests {
             glide(2, 0, 50.0, 50.0),
         ]);
         assert!(transition(&lib.units[1], &lib.units[2]).unwrap() < 2.0);
-        let g = Graph::build(&lib, Style::Waltz, 2.0);
+        let g = Graph::build(&lib, Style::WALTZ, 2.0);
         assert_eq!(g.units, [0, 1, 2]);
         assert_eq!(g.pruned, 1);
         // Every unit has a way on, and the captured edge is marked.
@@ -336,11 +336,11 @@ mod tests {
             })
             .collect();
         let lib = library(units);
-        let g = Graph::for_style(&lib, Style::Waltz);
+        let g = Graph::for_style(&lib, Style::WALTZ);
         assert_eq!(g.max_cost, COST_LADDER_CM[0]);
         assert_eq!(g.len(), 12);
         // Below that, only one kind joins up.
-        assert_eq!(Graph::build(&lib, Style::Waltz, 0.5).len(), 6);
-        assert!(Graph::for_style(&lib, Style::Tango).is_empty());
+        assert_eq!(Graph::build(&lib, Style::WALTZ, 0.5).len(), 6);
+        assert!(Graph::for_style(&lib, Style::TANGO).is_empty());
     }
 }

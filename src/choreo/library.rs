@@ -59,6 +59,16 @@ pub enum LibraryError {
         /// What went wrong.
         source: SongError,
     },
+    /// A sequence's style is not one the model dances.
+    #[error(
+        "{name} is a {style} but the model does not dance {style}: train it on this data first"
+    )]
+    StyleNotInModel {
+        /// The sequence.
+        name: String,
+        /// Its style.
+        style: String,
+    },
     /// The model has no autoencoder, so it gives no code for the music.
     #[error("the model ({0}) has no autoencoder to describe the music with")]
     NoCode(String),
@@ -161,12 +171,25 @@ impl Library {
             .collect()
     }
 
-    /// The styles with units, in [`Style::ALL`]'s order.
+    /// The styles with units, in [`Style`]'s order.
     pub fn styles(&self) -> Vec<Style> {
-        Style::ALL
+        let mut styles: Vec<Style> = self.units.iter().map(|u| u.style).collect();
+        styles.sort();
+        styles.dedup();
+        styles
+    }
+
+    /// Beats in a bar of `style`'s units (the most common count, the
+    /// style's default without units).
+    pub fn beats_per_bar(&self, style: Style) -> usize {
+        let mut counts = std::collections::BTreeMap::new();
+        for u in self.units.iter().filter(|u| u.style == style) {
+            *counts.entry(u.beats_per_bar()).or_insert(0usize) += 1;
+        }
+        counts
             .into_iter()
-            .filter(|&s| self.units.iter().any(|u| u.style == s))
-            .collect()
+            .max_by_key(|&(beats, n)| (n, std::cmp::Reverse(beats)))
+            .map_or(style.default_beats_per_bar(), |(beats, _)| beats)
     }
 
     /// The unit that follows unit `i` in its captured dance, if the library
@@ -205,14 +228,14 @@ impl Library {
         // music can be a beat off, see `features::bars`).
         let waltz = Circular::of(
             cuts.iter()
-                .filter(|c| c.style == Style::Waltz && c.lock.r >= WALTZ_LOCK_MIN)
+                .filter(|c| c.style == Style::WALTZ && c.lock.r >= WALTZ_LOCK_MIN)
                 .map(|c| c.lock.mean),
         );
         let mut sources = Vec::new();
         let mut units = Vec::new();
         for cut in &cuts {
-            let kept = cut.style != Style::Waltz || cut.lock.r >= WALTZ_LOCK_MIN;
-            let shift = if cut.style == Style::Waltz && waltz.n > 0 {
+            let kept = cut.style != Style::WALTZ || cut.lock.r >= WALTZ_LOCK_MIN;
+            let shift = if cut.style == Style::WALTZ && waltz.n > 0 {
                 nearest_shift(cut.lock.mean, waltz.mean, cut.grid.beats_per_bar)
             } else {
                 0
@@ -294,8 +317,15 @@ impl Dance {
             name: seq.name.clone(),
             source: e,
         })?;
-        let grid = bars(&analysis, seq.style.beats_per_bar());
-        let input = SongInput::new(&analysis, seq.style);
+        let grid = bars(&analysis, seq.beats_per_bar);
+        let slot = model
+            .header
+            .slot(seq.style)
+            .ok_or_else(|| LibraryError::StyleNotInModel {
+                name: seq.name.clone(),
+                style: seq.style.name().into(),
+            })?;
+        let input = SongInput::new(&analysis, slot);
         let codes = code(&model.network, &model.header, &input).unwrap_or_default();
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
         let mut targets = features.targets();

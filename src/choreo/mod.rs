@@ -127,7 +127,8 @@ pub fn runs(placed: &[Placed]) -> Vec<usize> {
 /// A song as the choreography reads it.
 #[derive(Clone, Debug)]
 pub struct Song<'a> {
-    /// Its bars with the style's beats per bar ([`song_bars`]).
+    /// Its bars with the style's beats per bar
+    /// ([`Library::beats_per_bar`]).
     pub bars: &'a Bars,
     /// The model's input for it, whose acoustic features the music term
     /// compares.
@@ -137,12 +138,6 @@ pub struct Song<'a> {
     /// The autoencoder's code of each frame (frames × the library's code
     /// dimensions), or empty.
     pub code: &'a [f32],
-}
-
-/// A song's bars for dancing `style`: [`bars`] with the style's beats per
-/// bar.
-pub fn song_bars(analysis: &Analysis, style: Style) -> Bars {
-    bars(analysis, style.beats_per_bar())
 }
 
 /// Composes a dance in `style` for a song; `seed` picks among near-best
@@ -161,7 +156,7 @@ pub fn choreograph(
     if graph.is_empty() {
         return Err(LibraryError::NoStyle(style.name().into()));
     }
-    let per_bar = style.beats_per_bar();
+    let per_bar = library.beats_per_bar(style);
     let unit_beat = median_unit_beat(library, &graph);
     let grid = dance_grid(song.bars, unit_beat, per_bar);
     let (input, guide, code) = (song.input, song.guide, song.code);
@@ -231,8 +226,8 @@ pub fn for_song(
     let style = dancer.style();
     let guide = dancer.dance(analysis, seed);
     let code = dancer.code(analysis).unwrap_or_default();
-    let bars = song_bars(analysis, style);
-    let input = SongInput::new(analysis, style);
+    let bars = bars(analysis, library.beats_per_bar(style));
+    let input = dancer.input(analysis);
     let song = Song {
         bars: &bars,
         input: &input,

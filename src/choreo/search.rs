@@ -443,7 +443,7 @@ mod tests {
     /// itself), unit `i`'s captured successor `i + 1`.
     fn complete(n: usize) -> Graph {
         Graph {
-            style: Style::Waltz,
+            style: Style::WALTZ,
             units: (0..n).collect(),
             edges: (0..n)
                 .map(|b| {

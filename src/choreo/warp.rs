@@ -204,7 +204,7 @@ mod tests {
     fn counting(beats: Vec<f32>, offset: f32) -> Unit {
         let n = beats.last().unwrap().round() as usize + 1;
         Unit {
-            style: crate::motion::Style::Waltz,
+            style: crate::motion::Style::WALTZ,
             source: 0,
             bar: 0,
             frames: (0..n).map(|t| [t as f32 + offset; DIMS]).collect(),

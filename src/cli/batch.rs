@@ -67,6 +67,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         usize::from,
     );
+    // One pool of `workers` threads for the whole process: the songs and
+    // each song's parallel work share it.
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build_global()
+        .context("cannot start the worker threads")?;
+    // The model and library first: a batch they cannot dance writes nothing.
+    let session = args.choices.session()?;
+    if options.engine == Engine::Choreo {
+        session.preload_library()?;
+    }
     let songs = batch::find_songs(&args.inputs)?;
     let folder = OutputFolder::open(&args.out)?;
     let jobs = batch::plan(&songs, folder.path(), args.format.format());
@@ -79,16 +90,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .map(|(job, _)| job.clone())
         .collect();
 
-    // One pool of `workers` threads for the whole process: the songs and
-    // each song's parallel work share it.
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(workers)
-        .build_global()
-        .context("cannot start the worker threads")?;
-    let session = args.choices.session()?;
-    if options.engine == Engine::Choreo {
-        session.preload_library()?;
-    }
     let bar = progress_bar(todo.len(), args.quiet);
     let started = Instant::now();
     let danced = batch::run(&todo, &session, &options, workers, &|row: &Row| {

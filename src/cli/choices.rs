@@ -4,8 +4,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-
 use super::parse_fps;
 use crate::choreo::Library;
 use crate::model::ModelFile;
@@ -15,8 +13,9 @@ use crate::pipeline::{Engine, Options, Session};
 /// The dance options both commands share.
 #[derive(Debug, Clone, clap::Args)]
 pub struct DanceChoices {
-    /// Dance style: auto (from the song's tempo and metre), waltz, tango,
-    /// cha-cha or rumba.
+    /// Dance style: auto (from the song's tempo and metre), or one the model
+    /// and library offer (the built-in ones: waltz, tango, cha-cha and
+    /// rumba).
     #[arg(long, default_value = "auto")]
     pub style: String,
     /// Picks one of the dances to a song: the same seed gives the same
@@ -60,11 +59,15 @@ impl DanceChoices {
     }
 
     /// A session with the model and library files read (their errors name
-    /// them).
+    /// them), checked to offer the style asked for.
     pub fn session(&self) -> anyhow::Result<Session> {
         let model = self.model.as_deref().map(ModelFile::load).transpose()?;
         let library = self.library.as_deref().map(Library::load).transpose()?;
-        Ok(Session::with_files(model, library))
+        let session = Session::with_files(model, library);
+        if let Some(style) = parse_style(&self.style)? {
+            session.check_style(style, parse_engine(&self.engine)?)?;
+        }
+        Ok(session)
     }
 }
 
@@ -82,8 +85,6 @@ fn parse_engine(name: &str) -> anyhow::Result<Engine> {
 fn parse_style(name: &str) -> anyhow::Result<Option<Style>> {
     match name {
         "auto" => Ok(None),
-        name => Ok(Some(Style::from_name(name).with_context(|| {
-            format!("unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba")
-        })?)),
+        name => Ok(Some(Style::new(name)?)),
     }
 }

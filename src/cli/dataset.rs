@@ -45,7 +45,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "style", "sequences", "frames", "minutes", "tempo (BPM)", "joint speed cm/s"
     );
     let mut tempo_missing = false;
-    for style in Style::ALL {
+    let mut styles: Vec<Style> = sequences.iter().map(|s| s.style).collect();
+    styles.sort();
+    styles.dedup();
+    for style in styles {
         let own: Vec<&Sequence> = sequences.iter().filter(|s| s.style == style).collect();
         if own.is_empty() {
             continue;

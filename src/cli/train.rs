@@ -17,8 +17,9 @@ pub struct Args {
     /// The dataset folder (default: $DANCE2GLTF_DATA, else ../shared/dataset).
     #[arg(long, value_name = "DIR")]
     pub data: Option<PathBuf>,
-    /// Style to learn: waltz, tango, cha-cha, rumba, or all (one model
-    /// conditioned on style).
+    /// Styles to learn: all (every style the data has), one style, or
+    /// several separated by commas; a model of more than one is conditioned
+    /// on style, and holds up to four.
     #[arg(long, default_value = "all")]
     pub style: String,
     /// Model: lstm, ae (autoencoder) or ae-mask (autoencoder with masking).
@@ -71,10 +72,11 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let styles = match args.style.as_str() {
-        "all" => Style::ALL.to_vec(),
-        name => vec![Style::from_name(name).with_context(|| {
-            format!("unknown style {name:?}: use waltz, tango, cha-cha, rumba or all")
-        })?],
+        "all" => Vec::new(),
+        names => names
+            .split(',')
+            .map(|name| Style::new(name.trim()))
+            .collect::<Result<Vec<_>, _>>()?,
     };
     let variant = Variant::from_name(&args.variant).with_context(|| {
         format!(

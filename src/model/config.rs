@@ -8,7 +8,8 @@ use crate::motion::target::DIMS;
 
 /// Acoustic input dimensions per frame (the paper's Table 1).
 pub const ACOUSTIC_DIMS: usize = 16;
-/// Number of dance styles the style one-hot distinguishes.
+/// Positions in the style one-hot: a model dances up to this many styles,
+/// each in the position of its place in the model's style list.
 pub const STYLE_DIMS: usize = 4;
 /// The control signal fed to every recurrent layer: the three temporal
 /// indexes followed by the style one-hot.

@@ -30,10 +30,11 @@ pub struct DatasetSong {
 
 impl DatasetSong {
     /// Analyses the sequence's song (about half a second) and computes its
-    /// motion features.
-    pub fn prepare(seq: &Sequence) -> Result<DatasetSong, SongError> {
+    /// motion features; `slot` is the style's one-hot position in the model
+    /// ([`super::Header::slot`]).
+    pub fn prepare(seq: &Sequence, slot: usize) -> Result<DatasetSong, SongError> {
         let (_, analysis) = analyze_file(&seq.audio)?;
-        let input = SongInput::new(&analysis, seq.style);
+        let input = SongInput::new(&analysis, slot);
         let mut targets = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM)).targets();
         targets.truncate(input.frames.saturating_sub(seq.start_position));
         Ok(DatasetSong {

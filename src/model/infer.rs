@@ -30,20 +30,22 @@ use super::weights::{Header, ModelError, ModelFile};
 pub struct Dancer {
     model: ModelFile,
     style: Style,
+    /// The style's one-hot position in the model.
+    slot: usize,
 }
 
 impl Dancer {
     /// A dancer of `style` from a model; the model must have been trained on
     /// that style.
     pub fn new(model: ModelFile, style: Style) -> Result<Dancer, ModelError> {
-        if !model.header.dances(style) {
+        let Some(slot) = model.header.slot(style) else {
             return Err(ModelError::NoModel(format!(
                 "{} (the model knows {})",
                 style.name(),
                 model.header.styles.join(", ")
             )));
-        }
-        Ok(Dancer { model, style })
+        };
+        Ok(Dancer { model, style, slot })
     }
 
     /// A dancer of `style` from a model file.
@@ -66,12 +68,18 @@ impl Dancer {
         self.style
     }
 
+    /// The network's input for a song's analysis danced in the dancer's
+    /// style.
+    pub fn input(&self, analysis: &Analysis) -> SongInput {
+        SongInput::new(analysis, self.slot)
+    }
+
     /// A dance for a song's analysis: one target frame (67 values, cm and
     /// radians as in [`crate::motion::target`]) per music frame. The seed
     /// picks the random initial state of each window, so different seeds
     /// give different dances to the same song.
     pub fn dance(&self, analysis: &Analysis, seed: u64) -> Vec<Target> {
-        self.dance_input(&SongInput::new(analysis, self.style), seed)
+        self.dance_input(&self.input(analysis), seed)
     }
 
     /// The autoencoder's code `Z'` of every frame of a song (frames × code
@@ -81,7 +89,7 @@ impl Dancer {
         code(
             &self.model.network,
             &self.model.header,
-            &SongInput::new(analysis, self.style),
+            &self.input(analysis),
         )
     }
 

@@ -2,10 +2,8 @@
 //! normalised over the song (as the paper normalises every sequence), and the
 //! control signal (the three temporal indexes and the style one-hot).
 
+use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS, STYLE_DIMS};
 use crate::features::{Analysis, Width};
-use crate::motion::Style;
-
-use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS};
 
 /// Column of the control signal that is 1 on the first frame of each beat
 /// (the second temporal index), which the masking layer keeps.
@@ -25,17 +23,18 @@ pub struct SongInput {
 }
 
 impl SongInput {
-    /// The input for a song's analysis danced in `style`.
-    pub fn new(analysis: &Analysis, style: Style) -> SongInput {
+    /// The input for a song's analysis danced in the style a model keeps in
+    /// one-hot position `slot` ([`super::Header::slot`]; 0 to
+    /// [`STYLE_DIMS`] - 1).
+    pub fn new(analysis: &Analysis, slot: usize) -> SongInput {
         let (acoustic, _) = analysis.acoustic(Width::Paper);
         let frames = acoustic.rows();
         let mut values = acoustic.as_slice().to_vec();
         normalise_columns(&mut values, ACOUSTIC_DIMS);
-        let style_index = Style::ALL.iter().position(|&s| s == style).unwrap_or(0);
         let mut control = Vec::with_capacity(frames * CONTROL_DIMS);
         for t in 0..frames {
             control.extend_from_slice(analysis.temporal.row(t));
-            control.extend((0..Style::ALL.len()).map(|s| f32::from(u8::from(s == style_index))));
+            control.extend((0..STYLE_DIMS).map(|s| f32::from(u8::from(s == slot))));
         }
         SongInput {
             frames,

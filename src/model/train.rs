@@ -22,7 +22,7 @@ use crate::motion::stats::training_stats;
 use crate::motion::target::{DIMS, Target};
 use crate::motion::{DatasetError, Sequence, Stats, Style, load_all};
 
-use super::config::{ACOUSTIC_DIMS, ConfigError, ModelConfig};
+use super::config::{ACOUSTIC_DIMS, ConfigError, ModelConfig, STYLE_DIMS};
 use super::eval::{DatasetSong, Report, validate};
 use super::loss::{DynamicsTerm, MovementScale, losses};
 use super::network::Window;
@@ -45,6 +45,12 @@ pub enum TrainError {
     /// No training sequence of the chosen styles.
     #[error("no training sequence of the chosen styles in {}", .0.display())]
     NoTrainingSongs(PathBuf),
+    /// More styles than a model's style one-hot has positions.
+    #[error(
+        "{} styles ({}) are more than a model holds ({STYLE_DIMS}): train one model per group of styles with --style",
+        .0.len(), .0.join(", ")
+    )]
+    TooManyStyles(Vec<String>),
     /// Every training song is shorter than a window.
     #[error("no training song has a dance of at least {0} frames")]
     TooShort(usize),
@@ -411,7 +417,8 @@ fn step_rng(seed: u64, step: usize) -> StdRng {
 pub struct Options {
     /// Dataset folder.
     pub data: PathBuf,
-    /// Styles to train on (all four for a style-conditioned model).
+    /// Styles to train on; empty for every style the data has (more than
+    /// one makes a style-conditioned model).
     pub styles: Vec<Style>,
     /// Sizes and variant.
     pub config: ModelConfig,
@@ -469,30 +476,55 @@ pub struct Summary {
     pub report: Report,
 }
 
-/// The dataset's sequences of the given styles, prepared, split into
-/// training and validation songs, with the training statistics.
-pub fn prepare_data(
-    data: &Path,
-    styles: &[Style],
-) -> Result<(Vec<DatasetSong>, Vec<DatasetSong>, Stats), TrainError> {
+/// The songs a training reads: its styles, then its training and
+/// validation songs, with the training statistics.
+pub struct TrainingData {
+    /// The styles, in [`Style`]'s order: the model's style list.
+    pub styles: Vec<Style>,
+    /// The training split's songs.
+    pub train: Vec<DatasetSong>,
+    /// The validation split's songs.
+    pub valid: Vec<DatasetSong>,
+    /// The motion statistics of the training split.
+    pub stats: Stats,
+}
+
+/// The dataset's sequences of the given styles (empty: every style it has),
+/// prepared and split into training and validation songs, with the training
+/// statistics.
+pub fn prepare_data(data: &Path, styles: &[Style]) -> Result<TrainingData, TrainError> {
     let sequences: Vec<Sequence> = load_all(data)?
         .into_iter()
-        .filter(|s| styles.contains(&s.style))
+        .filter(|s| styles.is_empty() || styles.contains(&s.style))
         .collect();
     if !sequences.iter().any(|s| Part::of(&s.name) == Part::Train) {
         return Err(TrainError::NoTrainingSongs(data.to_path_buf()));
+    }
+    let mut styles: Vec<Style> = sequences.iter().map(|s| s.style).collect();
+    styles.sort();
+    styles.dedup();
+    if styles.len() > STYLE_DIMS {
+        return Err(TrainError::TooManyStyles(
+            styles.iter().map(|s| s.name().to_string()).collect(),
+        ));
     }
     let stats = training_stats(&sequences);
     let mut train = Vec::new();
     let mut valid = Vec::new();
     for seq in &sequences {
-        let song = DatasetSong::prepare(seq)?;
+        let slot = styles.iter().position(|&s| s == seq.style).unwrap_or(0);
+        let song = DatasetSong::prepare(seq, slot)?;
         match Part::of(&seq.name) {
             Part::Train => train.push(song),
             Part::Validation => valid.push(song),
         }
     }
-    Ok((train, valid, stats))
+    Ok(TrainingData {
+        styles,
+        train,
+        valid,
+        stats,
+    })
 }
 
 /// Runs a training as `dance2gltf train` does: prepares the data, trains
@@ -500,14 +532,23 @@ pub fn prepare_data(
 /// validates it. `progress` hears every step.
 pub fn run(options: &Options, progress: &mut dyn FnMut(&Progress)) -> Result<Summary, TrainError> {
     let started = Instant::now();
-    let (train_songs, valid_songs, stats) = prepare_data(&options.data, &options.styles)?;
+    let TrainingData {
+        styles,
+        train: train_songs,
+        valid: valid_songs,
+        stats,
+    } = prepare_data(&options.data, &options.styles)?;
     let resumable = options.resume && options.checkpoint.join("model.d2g").exists();
     let (mut trainer, mut curve) = if resumable {
         let (trainer, curve) = Trainer::resume(&options.checkpoint, train_songs)?;
-        if trainer.header().config != options.config || trainer.header().seed != options.seed {
+        let names: Vec<String> = styles.iter().map(|s| s.name().to_string()).collect();
+        if trainer.header().config != options.config
+            || trainer.header().seed != options.seed
+            || trainer.header().styles != names
+        {
             return Err(TrainError::Checkpoint {
                 path: options.checkpoint.clone(),
-                message: "of another configuration or seed; remove it or train without --resume"
+                message: "of another configuration, seed or style list; remove it or train without --resume"
                     .into(),
             });
         }
@@ -516,7 +557,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&Progress)) -> Result<Sum
         let trainer = Trainer::new(
             options.config.clone(),
             stats,
-            &options.styles,
+            &styles,
             train_songs,
             options.seed,
         )?;

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use crate::motion::target::DIMS;
 use crate::motion::{Stats, Style};
 
-use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS, MOTION_DIMS, ModelConfig};
+use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS, MOTION_DIMS, ModelConfig, STYLE_DIMS};
 use super::network::{Dense, Lstm, Network, Stage};
 
 /// First bytes of every model file.
@@ -87,7 +87,9 @@ pub struct Header {
     /// Mean and standard deviation of the 67 motion values the network
     /// predicts normalised.
     pub stats: Stats,
-    /// The styles (names as in [`Style::name`]) the model was trained on.
+    /// The styles (names as in [`Style::name`]) the model was trained on,
+    /// each danced with the one-hot position of its place in this list (at
+    /// most [`STYLE_DIMS`] of them).
     pub styles: Vec<String>,
     /// Training steps done.
     pub steps: usize,
@@ -128,7 +130,21 @@ impl Header {
 
     /// Whether the model was trained on `style`.
     pub fn dances(&self, style: Style) -> bool {
-        self.styles.iter().any(|s| s == style.name())
+        self.slot(style).is_some()
+    }
+
+    /// The one-hot position the model dances `style` with: its place in
+    /// [`Header::styles`].
+    pub fn slot(&self, style: Style) -> Option<usize> {
+        self.styles.iter().position(|s| s == style.name())
+    }
+
+    /// The styles the model dances, in its list's order.
+    pub fn style_list(&self) -> Vec<Style> {
+        self.styles
+            .iter()
+            .filter_map(|s| Style::new(s).ok())
+            .collect()
     }
 }
 
@@ -365,6 +381,15 @@ impl ModelFile {
             .ok_or_else(|| ModelError::Format("it ends inside the header".into()))?;
         let mut header: Header = serde_json::from_slice(json)?;
         header.config.check()?;
+        if header.styles.is_empty() || header.styles.len() > STYLE_DIMS {
+            return Err(ModelError::Format(format!(
+                "it names {} styles, not 1 to {STYLE_DIMS}",
+                header.styles.len()
+            )));
+        }
+        if let Some(bad) = header.styles.iter().find(|s| Style::new(s).is_err()) {
+            return Err(ModelError::Format(format!("{bad:?} is not a style name")));
+        }
         if header.stats.dims() != DIMS {
             return Err(ModelError::Format(format!(
                 "its statistics have {} dimensions, not {DIMS}",

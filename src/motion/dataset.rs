@@ -1,13 +1,18 @@
-//! Loading the music-dance dataset: one folder per sequence, `DANCE_<S>_<N>`,
-//! each with `audio.mp3`, `config.json` and `skeletons.json`.
+//! Loading the music-dance dataset: one folder per sequence, each with the
+//! song (`audio.mp3`, or `audio.<ext>` for any format we decode),
+//! `config.json` and `skeletons.json`.
+//!
+//! The paper's folders are named `DANCE_<S>_<N>`, the letter giving the
+//! style. A folder `dance2gltf import-capture` made has any name and says its
+//! style (and its beats per bar) in `config.json` (`docs/capture.md`).
 
-use std::fmt;
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
 use super::joints::POINTS;
+use super::style::Style;
 
 /// Environment variable naming the dataset folder when no flag is given.
 pub const DATA_ENV: &str = "DANCE2GLTF_DATA";
@@ -17,76 +22,6 @@ pub const DEFAULT_DATA_DIR: &str = "../shared/dataset";
 /// Frame rate of both the motion and the music frames.
 pub const FPS: f64 = 25.0;
 
-/// The four dance styles of the dataset.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum Style {
-    /// Waltz, sequences `DANCE_W_*`.
-    Waltz,
-    /// Tango, sequences `DANCE_T_*`.
-    Tango,
-    /// Cha-cha, sequences `DANCE_C_*`.
-    ChaCha,
-    /// Rumba, sequences `DANCE_R_*`.
-    Rumba,
-}
-
-impl Style {
-    /// All styles, in a fixed order.
-    pub const ALL: [Style; 4] = [Style::Waltz, Style::Tango, Style::ChaCha, Style::Rumba];
-
-    /// The style's name: "waltz", "tango", "cha-cha" or "rumba".
-    pub fn name(self) -> &'static str {
-        match self {
-            Style::Waltz => "waltz",
-            Style::Tango => "tango",
-            Style::ChaCha => "cha-cha",
-            Style::Rumba => "rumba",
-        }
-    }
-
-    /// The letter that stands for the style in sequence names (W, T, C, R).
-    pub fn letter(self) -> char {
-        match self {
-            Style::Waltz => 'W',
-            Style::Tango => 'T',
-            Style::ChaCha => 'C',
-            Style::Rumba => 'R',
-        }
-    }
-
-    /// Beats in a bar of the style's music: 3 for the waltz, 4 for the
-    /// others.
-    pub fn beats_per_bar(self) -> usize {
-        match self {
-            Style::Waltz => 3,
-            Style::Tango | Style::ChaCha | Style::Rumba => 4,
-        }
-    }
-
-    /// The style with this name (as [`Style::name`] gives it, any case).
-    pub fn from_name(name: &str) -> Option<Style> {
-        Style::ALL
-            .into_iter()
-            .find(|s| s.name().eq_ignore_ascii_case(name))
-    }
-
-    /// The style with this letter (W, T, C or R, any case).
-    pub fn from_letter(letter: char) -> Option<Style> {
-        Style::ALL
-            .into_iter()
-            .find(|s| s.letter().eq_ignore_ascii_case(&letter))
-    }
-}
-
-impl fmt::Display for Style {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
 /// What can go wrong when reading the dataset.
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
@@ -95,8 +30,11 @@ pub enum DatasetError {
         "dataset folder {0} not found (give it with --data DIR or the {DATA_ENV} environment variable)"
     )]
     DirMissing(PathBuf),
-    /// A sequence name does not follow `DANCE_<W|T|C|R>_<number>`.
-    #[error("{0:?} is not a sequence name (expected DANCE_<W|T|C|R>_<number>)")]
+    /// A sequence's style is neither in its `config.json` nor in its name
+    /// (`DANCE_<W|T|C|R>_<number>`).
+    #[error(
+        "{0:?} has no style: name it DANCE_<W|T|C|R>_<number> or give \"style\" in its config.json"
+    )]
     BadName(String),
     /// A file could not be read.
     #[error("cannot read {path}: {source}")]
@@ -145,8 +83,11 @@ fn field_prefix(field: &str) -> String {
 pub struct Sequence {
     /// Folder name, like `DANCE_W_12`.
     pub name: String,
-    /// Style, from the letter in the name.
+    /// Style: from `config.json`, else from the letter in the name.
     pub style: Style,
+    /// Beats in a bar of its music: from `config.json`, else the style's
+    /// [`Style::default_beats_per_bar`].
+    pub beats_per_bar: usize,
     /// Music frame (25 fps) of the first motion frame.
     pub start_position: usize,
     /// Music frame where the dance's segment of the song ends.
@@ -204,8 +145,9 @@ pub fn parse_name(name: &str) -> Option<(Style, u32)> {
     Some((style, number.parse().ok()?))
 }
 
-/// Names of the sequence folders in `dir`, ordered by style
-/// ([`Style::ALL`]) and then by number.
+/// Names of the sequence folders in `dir`: those named `DANCE_<S>_<N>` and
+/// any other folder with a `skeletons.json`, ordered by style (the
+/// dataset's four first, see [`Style`]), then by number, then by name.
 pub fn sequence_names(dir: &Path) -> Result<Vec<String>, DatasetError> {
     if !dir.is_dir() {
         return Err(DatasetError::DirMissing(dir.to_path_buf()));
@@ -220,20 +162,64 @@ pub fn sequence_names(dir: &Path) -> Result<Vec<String>, DatasetError> {
         let Ok(name) = entry.file_name().into_string() else {
             continue;
         };
-        if let Some(key) = parse_name(&name)
-            && entry.path().is_dir()
-        {
-            names.push((key, name));
+        let folder = entry.path();
+        if !folder.is_dir() {
+            continue;
         }
+        let key = match parse_name(&name) {
+            Some((style, number)) => (Some(style), number),
+            // Another folder counts if it has a capture; an unreadable style
+            // sorts last and is reported when the sequence is loaded.
+            None if folder.join(SKELETONS).is_file() => {
+                (read_config(&folder).ok().and_then(|c| c.style), 0)
+            }
+            None => continue,
+        };
+        names.push((key, name));
     }
-    names.sort();
+    names.sort_by(|((sa, na), a), ((sb, nb), b)| {
+        let style = |s: &Option<Style>| (s.is_none(), *s);
+        (style(sa), na, a).cmp(&(style(sb), nb, b))
+    });
     Ok(names.into_iter().map(|(_, name)| name).collect())
 }
 
+/// The motion's file in a sequence folder.
+const SKELETONS: &str = "skeletons.json";
+/// The settings' file in a sequence folder.
+const CONFIG: &str = "config.json";
+
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Config {
     start_position: usize,
     end_position: usize,
+    /// The style, for a folder not named after it.
+    #[serde(default)]
+    style: Option<Style>,
+    /// Beats in a bar of the song, when not the style's default.
+    #[serde(default)]
+    beats_per_bar: Option<usize>,
+}
+
+fn read_config(folder: &Path) -> Result<Config, DatasetError> {
+    read_json(&folder.join(CONFIG))
+}
+
+/// The song of a sequence folder: `audio.mp3`, else the first `audio.<ext>`
+/// by name.
+fn find_song(folder: &Path) -> Option<PathBuf> {
+    let mp3 = folder.join("audio.mp3");
+    if mp3.is_file() {
+        return Some(mp3);
+    }
+    let mut songs: Vec<PathBuf> = fs::read_dir(folder)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.file_stem().is_some_and(|s| s == "audio"))
+        .collect();
+    songs.sort();
+    songs.into_iter().next()
 }
 
 #[derive(Deserialize)]
@@ -266,21 +252,37 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, DatasetErro
 /// files are there, that `length` matches the arrays and that every
 /// coordinate is a finite number.
 pub fn load_sequence(dir: &Path, name: &str) -> Result<Sequence, DatasetError> {
-    let (style, _) = parse_name(name).ok_or_else(|| DatasetError::BadName(name.to_string()))?;
     if !dir.is_dir() {
         return Err(DatasetError::DirMissing(dir.to_path_buf()));
     }
     let folder = dir.join(name);
-    let audio = folder.join("audio.mp3");
-    if !audio.is_file() {
+    let named = parse_name(name).map(|(style, _)| style);
+    if named.is_none() && !folder.join(SKELETONS).is_file() {
+        return Err(DatasetError::BadName(name.to_string()));
+    }
+    let Some(audio) = find_song(&folder) else {
         return Err(DatasetError::Io {
-            path: audio,
+            path: folder.join("audio.mp3"),
             source: std::io::Error::new(std::io::ErrorKind::NotFound, "the song is missing"),
         });
-    }
+    };
 
-    let config_path = folder.join("config.json");
-    let config: Config = read_json(&config_path)?;
+    let config_path = folder.join(CONFIG);
+    let config = read_config(&folder)?;
+    let style = config
+        .style
+        .or(named)
+        .ok_or_else(|| DatasetError::BadName(name.to_string()))?;
+    let beats_per_bar = config
+        .beats_per_bar
+        .unwrap_or(style.default_beats_per_bar());
+    if !(2..=12).contains(&beats_per_bar) {
+        return Err(DatasetError::Invalid {
+            path: config_path,
+            field: "beats_per_bar".into(),
+            message: format!("{beats_per_bar} is not 2 to 12"),
+        });
+    }
     if config.end_position < config.start_position {
         return Err(DatasetError::Invalid {
             path: config_path,
@@ -292,7 +294,7 @@ pub fn load_sequence(dir: &Path, name: &str) -> Result<Sequence, DatasetError> {
         });
     }
 
-    let skel_path = folder.join("skeletons.json");
+    let skel_path = folder.join(SKELETONS);
     let skel: Skeletons = read_json(&skel_path)?;
     let invalid = |field: String, message: String| DatasetError::Invalid {
         path: skel_path.clone(),
@@ -328,6 +330,7 @@ pub fn load_sequence(dir: &Path, name: &str) -> Result<Sequence, DatasetError> {
     Ok(Sequence {
         name: name.to_string(),
         style,
+        beats_per_bar,
         start_position: config.start_position,
         end_position: config.end_position,
         center: skel.center,

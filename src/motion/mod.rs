@@ -2,6 +2,7 @@
 //! root motion they leave out.
 //!
 //! - [`dataset`]: finding and loading the sequences;
+//! - [`style`]: dance styles, named by the data;
 //! - [`joints`]: the 23 points, their names and the stick figure's bones;
 //! - [`facing`]: turning every frame to face the audience;
 //! - [`spur`]: the paper's spur removal;
@@ -17,11 +18,11 @@ pub mod root;
 pub mod split;
 pub mod spur;
 pub mod stats;
+pub mod style;
 pub mod target;
 
-pub use dataset::{
-    DatasetError, Sequence, Style, dataset_dir, load_all, load_sequence, sequence_names,
-};
+pub use dataset::{DatasetError, Sequence, dataset_dir, load_all, load_sequence, sequence_names};
 pub use split::Part;
 pub use stats::Stats;
+pub use style::{Style, StyleNameError};
 pub use target::MotionFeatures;

@@ -6,14 +6,17 @@
 //! gives 4 of the 29 waltzes, 1 of the 6 rumbas, 1 of the 4 cha-chas and none
 //! of the tangos: the dataset has a single tango sequence, and it trains.
 //! The result is fixed in [`VALIDATION`] so that every user of the data (and
-//! a dataset folder missing some sequences) sees the same split.
+//! a dataset folder missing some sequences) sees the same split. The
+//! sequences of a folder of one's own (`dance2gltf import-capture`) are not
+//! in it: they all train.
 //!
 //! The sequences of a style share material: 94% of the sampled waltz
 //! validation frames have a training frame within 0.1 cm rms per joint (13%
 //! for cha-cha, 12% for rumba), so waltz validation says little about
 //! generalisation; the tests measure this.
 
-use super::dataset::{Style, parse_name};
+use super::dataset::parse_name;
+use super::style::Style;
 
 /// Share of each style's sequences that validate.
 pub const VALIDATION_SHARE: f64 = 0.15;
@@ -55,7 +58,7 @@ impl Part {
 /// left out.
 pub fn stratified(names: &[String], share: f64) -> Vec<String> {
     let mut picked = Vec::new();
-    for style in Style::ALL {
+    for style in Style::DATASET {
         let mut own: Vec<(u32, &String)> = names
             .iter()
             .filter_map(|n| match parse_name(n) {

@@ -124,6 +124,16 @@ pub enum DanceError {
     /// The dance could not be retargeted.
     #[error(transparent)]
     Retarget(#[from] RetargetError),
+    /// The model and the unit library share no style to dance.
+    #[error(
+        "the model ({model}) and the unit library ({library}) have no style in common: build the library with this model"
+    )]
+    NoStyle {
+        /// The model's styles.
+        model: String,
+        /// The library's styles.
+        library: String,
+    },
 }
 
 /// A song's dance on an armature, ready to export.
@@ -206,7 +216,30 @@ fn dance_in(
             style,
             reason: format!("{}, as asked", style.name()),
         },
-        None => style::choose(&analysis),
+        None => {
+            let offered = session.styles(options.engine)?;
+            if offered.is_empty() {
+                let names = |styles: Vec<Style>| {
+                    styles
+                        .iter()
+                        .map(|s| s.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                return Err(DanceError::NoStyle {
+                    model: names(session.model()?.header.style_list()),
+                    library: names(session.library()?.styles()),
+                });
+            }
+            let metres: Vec<(Style, usize)> = offered
+                .into_iter()
+                .map(|s| match options.engine {
+                    Engine::Choreo => session.library().map(|l| (s, l.beats_per_bar(s))),
+                    Engine::Model => Ok((s, s.default_beats_per_bar())),
+                })
+                .collect::<Result<_, _>>()?;
+            style::choose_among(&analysis, &metres)
+        }
     };
     progress(Stage::Synthesise);
     let dancer = session.dancer(choice.style)?;

@@ -15,18 +15,22 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use crate::choreo::Library;
+use crate::model::config::STYLE_DIMS;
 use crate::model::{Dancer, ModelFile};
 use crate::motion::Style;
 
-use super::{Dance, DanceError, Options, Stage};
+use super::{Dance, DanceError, Engine, Options, Stage};
 
 /// The dancers and the unit library kept for the songs danced with it.
 #[derive(Debug, Default)]
 pub struct Session {
-    /// One dancer per style, in [`Style::ALL`]'s order, made on first use.
-    dancers: [OnceLock<Dancer>; Style::ALL.len()],
-    /// The model the dancers come from; `None` for the embedded one.
+    /// One dancer per style of the model, at the style's one-hot position,
+    /// made on first use.
+    dancers: [OnceLock<Dancer>; STYLE_DIMS],
+    /// The model the dancers come from; `None` for the embedded one, read
+    /// into [`Session::embedded`] on first use.
     model: Option<ModelFile>,
+    embedded: OnceLock<ModelFile>,
     /// The unit library; `None` for the embedded one.
     library: Option<Library>,
 }
@@ -59,21 +63,54 @@ impl Session {
         }
     }
 
+    /// The model the dancers come from.
+    pub fn model(&self) -> Result<&ModelFile, DanceError> {
+        if let Some(model) = &self.model {
+            return Ok(model);
+        }
+        if let Some(model) = self.embedded.get() {
+            return Ok(model);
+        }
+        // Two threads meeting it unread both read it; one copy is kept.
+        let model = crate::model::weights::pretrained()?;
+        Ok(self.embedded.get_or_init(|| model))
+    }
+
     /// The model's dancer of `style`, made on the first call for that style
     /// and kept.
     pub fn dancer(&self, style: Style) -> Result<&Dancer, DanceError> {
-        let index = Style::ALL.iter().position(|&s| s == style).unwrap_or(0);
-        let slot = &self.dancers[index];
-        if let Some(dancer) = slot.get() {
+        let model = self.model()?;
+        let index = model.header.slot(style).unwrap_or(0);
+        let kept = &self.dancers[index.min(STYLE_DIMS - 1)];
+        if let Some(dancer) = kept.get().filter(|d| d.style() == style) {
             return Ok(dancer);
         }
-        // Two threads meeting an empty slot both read the model; one
-        // dancer is kept. Reading is quick and the dancers are equal.
-        let dancer = match &self.model {
-            Some(model) => Dancer::new(model.clone(), style)?,
-            None => Dancer::embedded(style)?,
-        };
-        Ok(slot.get_or_init(|| dancer))
+        // A style the model lacks fails here, with the styles it knows.
+        let dancer = Dancer::new(model.clone(), style)?;
+        Ok(kept.get_or_init(|| dancer))
+    }
+
+    /// The styles this session can dance with `engine`: those of the model,
+    /// and for the choreography those the unit library also has units of.
+    pub fn styles(&self, engine: Engine) -> Result<Vec<Style>, DanceError> {
+        let mut styles = self.model()?.header.style_list();
+        if engine == Engine::Choreo {
+            let library = self.library()?.styles();
+            styles.retain(|s| library.contains(s));
+        }
+        styles.sort();
+        Ok(styles)
+    }
+
+    /// Checks that this session can dance `style` with `engine` (the model
+    /// dances it and, for the choreography, the library has units of it),
+    /// so that a command fails before any song when it cannot.
+    pub fn check_style(&self, style: Style, engine: Engine) -> Result<(), DanceError> {
+        self.dancer(style)?;
+        if engine == Engine::Choreo && self.library()?.of_style(style).is_empty() {
+            return Err(crate::choreo::LibraryError::NoStyle(style.name().into()).into());
+        }
+        Ok(())
     }
 
     /// Reads the unit library now rather than with the first song, so that
@@ -104,11 +141,11 @@ mod tests {
     #[test]
     fn a_style_is_read_once_and_kept() {
         let session = Session::new();
-        let first: *const Dancer = session.dancer(Style::Tango).unwrap();
-        let again: *const Dancer = session.dancer(Style::Tango).unwrap();
+        let first: *const Dancer = session.dancer(Style::TANGO).unwrap();
+        let again: *const Dancer = session.dancer(Style::TANGO).unwrap();
         assert_eq!(first, again, "the second call gives the kept dancer");
-        assert_eq!(session.dancer(Style::Tango).unwrap().style(), Style::Tango);
-        assert_eq!(session.dancer(Style::Waltz).unwrap().style(), Style::Waltz);
+        assert_eq!(session.dancer(Style::TANGO).unwrap().style(), Style::TANGO);
+        assert_eq!(session.dancer(Style::WALTZ).unwrap().style(), Style::WALTZ);
     }
 
     #[test]

@@ -43,6 +43,42 @@ pub fn choose(analysis: &Analysis) -> Choice {
     choose_from(analysis.tempo, estimate)
 }
 
+/// Picks a style for a song among those offered, each with its beats per
+/// bar (a model and library of one's own may offer others than the
+/// dataset's four): the table's style when offered, else the first offered
+/// style with as many beats to the bar as the song, else the first offered.
+/// `offered` must not be empty.
+pub fn choose_among(analysis: &Analysis, offered: &[(Style, usize)]) -> Choice {
+    let estimate = metre(&analysis.onset, &analysis.beats);
+    choose_offered(choose_from(analysis.tempo, estimate), estimate, offered)
+}
+
+/// [`choose_among`] given the table's choice and the metre estimate.
+fn choose_offered(rule: Choice, estimate: Option<Metre>, offered: &[(Style, usize)]) -> Choice {
+    if offered.iter().any(|&(s, _)| s == rule.style) || offered.is_empty() {
+        return rule;
+    }
+    let per_bar = estimate.map_or(4, |m| m.beats_per_bar);
+    let (style, metre_fits) = offered
+        .iter()
+        .find(|&&(_, beats)| beats == per_bar)
+        .map_or((offered[0].0, false), |&(s, _)| (s, true));
+    let names: Vec<&str> = offered.iter().map(|(s, _)| s.name()).collect();
+    let why = if metre_fits {
+        format!("its {per_bar} beats a bar")
+    } else {
+        "no offered style has the song's metre".to_string()
+    };
+    Choice {
+        style,
+        reason: format!(
+            "{style} ({why}): the table would pick {}, which the model and library do not offer (they offer {})",
+            rule.style,
+            names.join(", ")
+        ),
+    }
+}
+
 /// [`choose`] for a tempo (BPM, 0 if unknown) and a metre estimate.
 pub fn choose_from(tempo: f64, estimate: Option<Metre>) -> Choice {
     let beat = if tempo > HALVE_ABOVE {
@@ -59,16 +95,16 @@ pub fn choose_from(tempo: f64, estimate: Option<Metre>) -> Choice {
     };
     let triple = estimate.is_some_and(|m| m.beats_per_bar == 3);
     let (style, rule) = if triple {
-        (Style::Waltz, "a triple metre".to_string())
+        (Style::WALTZ, "a triple metre".to_string())
     } else if beat < RUMBA_BELOW {
-        (Style::Rumba, format!("duple and below {RUMBA_BELOW} BPM"))
+        (Style::RUMBA, format!("duple and below {RUMBA_BELOW} BPM"))
     } else if beat < TANGO_FROM {
         (
-            Style::ChaCha,
+            Style::CHA_CHA,
             format!("duple and {RUMBA_BELOW} to {TANGO_FROM} BPM"),
         )
     } else {
-        (Style::Tango, format!("duple and {TANGO_FROM} BPM or more"))
+        (Style::TANGO, format!("duple and {TANGO_FROM} BPM or more"))
     };
     let halved = if beat != tempo {
         format!(" (counted as {beat:.1})")
@@ -98,15 +134,37 @@ mod tests {
 
     #[test]
     fn the_table_of_rules() {
-        assert_eq!(choose_from(88.0, metre_of(3)).style, Style::Waltz);
-        assert_eq!(choose_from(167.0, metre_of(3)).style, Style::Waltz);
-        assert_eq!(choose_from(100.0, metre_of(4)).style, Style::Rumba);
-        assert_eq!(choose_from(122.0, metre_of(4)).style, Style::ChaCha);
-        assert_eq!(choose_from(130.0, metre_of(4)).style, Style::Tango);
-        assert_eq!(choose_from(0.0, None).style, Style::Rumba);
+        assert_eq!(choose_from(88.0, metre_of(3)).style, Style::WALTZ);
+        assert_eq!(choose_from(167.0, metre_of(3)).style, Style::WALTZ);
+        assert_eq!(choose_from(100.0, metre_of(4)).style, Style::RUMBA);
+        assert_eq!(choose_from(122.0, metre_of(4)).style, Style::CHA_CHA);
+        assert_eq!(choose_from(130.0, metre_of(4)).style, Style::TANGO);
+        assert_eq!(choose_from(0.0, None).style, Style::RUMBA);
         // Double time is halved: 200 BPM counted in eighths is a 100 BPM rumba.
         let c = choose_from(200.0, metre_of(4));
-        assert_eq!(c.style, Style::Rumba);
+        assert_eq!(c.style, Style::RUMBA);
         assert!(c.reason.contains("counted as 100.0"), "{}", c.reason);
+    }
+
+    #[test]
+    fn only_offered_styles_are_picked() {
+        let foxtrot = Style::new("foxtrot").unwrap();
+        let slow = Style::new("slow-waltz").unwrap();
+        let offered = [(foxtrot, 4), (slow, 3)];
+        let waltz = choose_from(88.0, metre_of(3));
+        let c = choose_offered(waltz.clone(), metre_of(3), &offered);
+        assert_eq!(c.style, slow);
+        assert!(
+            c.reason.contains("offer foxtrot, slow-waltz"),
+            "{}",
+            c.reason
+        );
+        let rumba = choose_from(100.0, metre_of(4));
+        assert_eq!(choose_offered(rumba, metre_of(4), &offered).style, foxtrot);
+        let c = choose_offered(waltz.clone(), metre_of(3), &offered[..1]);
+        assert_eq!(c.style, foxtrot);
+        assert!(c.reason.contains("no offered style"), "{}", c.reason);
+        let own = [(Style::WALTZ, 3), (foxtrot, 4)];
+        assert_eq!(choose_offered(waltz.clone(), metre_of(3), &own), waltz);
     }
 }

@@ -58,7 +58,7 @@ pub fn internal(e: impl std::fmt::Display) -> PyErr {
 pub fn from_dance(e: DanceError) -> PyErr {
     match e {
         DanceError::Song(e) => from_song(e),
-        e @ (DanceError::Options(_) | DanceError::NoBeat(_)) => {
+        e @ (DanceError::Options(_) | DanceError::NoBeat(_) | DanceError::NoStyle { .. }) => {
             PyValueError::new_err(e.to_string())
         }
         DanceError::Model(e) => from_model(e),

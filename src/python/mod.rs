@@ -23,7 +23,7 @@ mod batch_folder;
 mod dance;
 mod errors;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use numpy::ndarray::Array2;
@@ -44,12 +44,13 @@ use errors::{from_dance, from_library, from_model, from_song, run_detached};
 #[pymodule]
 fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("STYLES", Style::ALL.map(Style::name).to_vec())?;
+    m.add("STYLES", Style::DATASET.map(Style::name).to_vec())?;
     m.add("FRAME_RATES", crate::export::resample::FRAME_RATES.to_vec())?;
     m.add("STAGES", Stage::ALL.map(Stage::label).to_vec())?;
     m.add("ENGINES", Engine::names())?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(synthesize, m)?)?;
+    m.add_function(wrap_pyfunction!(styles, m)?)?;
     m.add_function(wrap_pyfunction!(batch::plan_batch, m)?)?;
     m.add("SUMMARY_COLUMNS", crate::batch::COLUMNS.to_vec())?;
     m.add("SONG_EXTENSIONS", crate::batch::SONG_EXTENSIONS.to_vec())?;
@@ -88,8 +89,9 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 }
 
 /// Dances a song: analyses it, picks a style (``"auto"``: from its tempo and
-/// metre) unless one is given (``waltz``, ``tango``, ``cha-cha``,
-/// ``rumba``), dances it with ``seed`` and retargets the dance onto an
+/// metre) unless one is given (the built-in ``waltz``, ``tango``,
+/// ``cha-cha``, ``rumba``, or one a model of one's own offers: ``styles``),
+/// dances it with ``seed`` and retargets the dance onto an
 /// armature at ``fps`` frames per second (24, 25, 30 or 60). ``start`` and
 /// ``duration`` (seconds) pick a part of the song. ``engine`` is
 /// ``"choreo"`` (bars of captured dances composed to the song's bars,
@@ -141,33 +143,46 @@ fn synthesize(
         foot_lock,
     };
     let dance = run_detached(py, || {
-        // Files of one's own make a session for this call; the built-in
-        // ones are kept for the process.
-        let own = match (&model, &library) {
-            (None, None) => None,
-            _ => Some(Session::with_files(
-                model
-                    .as_deref()
-                    .map(ModelFile::load)
-                    .transpose()
-                    .map_err(from_model)?,
-                library
-                    .as_deref()
-                    .map(Library::load)
-                    .transpose()
-                    .map_err(from_library)?,
-            )),
-        };
-        own.as_ref()
-            .unwrap_or_else(|| session())
-            .dance(&path, &options, &mut |stage| {
-                if let Some(callback) = &progress {
-                    report(callback, stage);
-                }
-            })
-            .map_err(from_dance)
+        with_session(model.as_deref(), library.as_deref(), |session| {
+            session
+                .dance(&path, &options, &mut |stage| {
+                    if let Some(callback) = &progress {
+                        report(callback, stage);
+                    }
+                })
+                .map_err(from_dance)
+        })
     })?;
     Ok(PyDance::new(dance))
+}
+
+/// The styles ``synthesize`` can dance with ``engine``: those of the model,
+/// and for ``"choreo"`` those the unit library also has units of.
+/// ``model`` and ``library`` name files of one's own as for ``synthesize``
+/// (default: the built-in ones, whose styles are ``STYLES``).
+///
+/// Raises FileNotFoundError, OSError or ValueError for a model or library
+/// that cannot be read, and ValueError for an unknown engine.
+#[pyfunction]
+#[pyo3(signature = (model = None, library = None, engine = "choreo"))]
+fn styles(
+    py: Python<'_>,
+    model: Option<PathBuf>,
+    library: Option<PathBuf>,
+    engine: &str,
+) -> PyResult<Vec<String>> {
+    let engine: Engine = engine.parse().map_err(|_| {
+        PyValueError::new_err(format!(
+            "unknown engine {engine:?}: use {}",
+            Engine::names().join(" or ")
+        ))
+    })?;
+    run_detached(py, || {
+        with_session(model.as_deref(), library.as_deref(), |session| {
+            let styles = session.styles(engine).map_err(from_dance)?;
+            Ok(styles.iter().map(|s| s.name().to_string()).collect())
+        })
+    })
 }
 
 /// The process's session: the dancers read for the first song of each
@@ -182,11 +197,29 @@ fn parse_style(name: &str) -> PyResult<Option<Style>> {
     if name.eq_ignore_ascii_case("auto") {
         return Ok(None);
     }
-    Style::from_name(name).map(Some).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "unknown style {name:?}: use auto, waltz, tango, cha-cha or rumba"
-        ))
-    })
+    Style::new(name)
+        .map(Some)
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// Runs `work` with the session for a call: the process's own for the
+/// built-in model and library, else one for this call with the files
+/// named.
+fn with_session<T>(
+    model: Option<&Path>,
+    library: Option<&Path>,
+    work: impl FnOnce(&Session) -> PyResult<T>,
+) -> PyResult<T> {
+    if model.is_none() && library.is_none() {
+        return work(session());
+    }
+    work(&Session::with_files(
+        model.map(ModelFile::load).transpose().map_err(from_model)?,
+        library
+            .map(Library::load)
+            .transpose()
+            .map_err(from_library)?,
+    ))
 }
 
 /// Calls a progress callback with the GIL held; an exception it raises is

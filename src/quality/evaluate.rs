@@ -391,7 +391,11 @@ impl Prepared {
             name: seq.name.clone(),
             source,
         })?;
-        let input = SongInput::new(&analysis, seq.style);
+        let slot = model
+            .header
+            .slot(seq.style)
+            .ok_or_else(|| EvalError::NoStyle(model.header.styles.join(", ")))?;
+        let input = SongInput::new(&analysis, slot);
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
         let mut targets = features.targets();
         targets.truncate(input.frames.saturating_sub(seq.start_position));
@@ -405,7 +409,7 @@ impl Prepared {
         Ok(Prepared {
             name: seq.name.clone(),
             style: seq.style,
-            bars: choreo::song_bars(&analysis, seq.style),
+            bars: crate::features::bars::bars(&analysis, seq.beats_per_bar),
             code: code(&model.network, &model.header, &input).unwrap_or_default(),
             model: model.header.fingerprint(),
             input,

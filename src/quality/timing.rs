@@ -94,18 +94,19 @@ pub fn phase(t: f64, beats: &[f64], per_bar: usize) -> Option<f64> {
 
 /// The bar events of a dance in `style` (see the module's introduction).
 pub fn events(poses: &[Pose], style: Style) -> Vec<usize> {
-    match style {
-        Style::Waltz => hip_lows(poses),
-        _ => foot_plants(poses),
+    if style == Style::WALTZ {
+        hip_lows(poses)
+    } else {
+        foot_plants(poses)
     }
 }
 
 /// How well a dance in `style` keeps to the bar of the music beats `beats`
 /// (frames of the dance): the phases of its [`events`] in the grid folded by
-/// the style's [`Style::beats_per_bar`].
+/// the style's [`Style::default_beats_per_bar`].
 pub fn bar_lock(poses: &[Pose], beats: &[usize], style: Style) -> Circular {
     let grid: Vec<f64> = beats.iter().map(|&b| b as f64).collect();
-    let per_bar = style.beats_per_bar();
+    let per_bar = style.default_beats_per_bar();
     Circular::of(
         events(poses, style)
             .into_iter()
@@ -208,10 +209,10 @@ mod tests {
             "{} lows, {bars} bars",
             lows.len()
         );
-        let lock = bar_lock(&poses, &beats, Style::Waltz);
+        let lock = bar_lock(&poses, &beats, Style::WALTZ);
         assert!(lock.r > 0.95, "{lock:?}");
         // Dipping once every 2.5 beats drifts through the bar.
         let drifting = bobbing(beats[59], 2.5 * beat, 0.0);
-        assert!(bar_lock(&drifting, &beats, Style::Waltz).r < 0.3);
+        assert!(bar_lock(&drifting, &beats, Style::WALTZ).r < 0.3);
     }
 }

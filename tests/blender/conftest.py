@@ -66,6 +66,18 @@ def binary() -> pathlib.Path:
 
 
 @pytest.fixture(scope="session")
+def own_dances() -> pathlib.Path:
+    """The model, unit library and songs tests/own_dances.rs made from an
+    imported capture folder (styles foxtrot and slow-waltz)."""
+    path = TARGET / "tmp" / "own-dances"
+    assert (path / "own.d2g").is_file() and (path / "own.d2u").is_file(), (
+        f"no own model and library in {path}: run "
+        "cargo test --release --features train --test own_dances first (tests/run.sh does)"
+    )
+    return path
+
+
+@pytest.fixture(scope="session")
 def dataset() -> pathlib.Path:
     path = pathlib.Path(os.environ.get("DANCE2GLTF_DATA") or REPO.parent / "shared" / "dataset")
     assert (path / SEQUENCE).is_dir(), (

@@ -296,3 +296,28 @@ def test_a_model_and_library_of_ones_own(extension, song, tmp_path):
     with pytest.raises(RuntimeError, match="not a dance2gltf unit library"):
         bpy.ops.import_scene.dance_from_music(filepath=str(song), library_file=str(model))
     assert not [o for o in scene.objects if o.type == "ARMATURE"]
+
+
+def test_a_model_and_library_of_ones_own_dance_their_styles(extension, own_dances):
+    files = {
+        "model_file": str(own_dances / "own.d2g"),
+        "library_file": str(own_dances / "own.d2u"),
+    }
+    scene = reset(25)
+    arm = import_song(own_dances / "four.wav", style="foxtrot", **files)
+    assert arm.animation_data.action is not None
+    assert scene.frame_end - scene.frame_start > 400
+    # The Style field offers what the files offer.
+    operators = importlib.import_module(f"{extension}.operators")
+
+    class Props:
+        model_file, library_file, engine = files["model_file"], files["library_file"], "choreo"
+
+    assert operators.style_search(Props, bpy.context, "") == ["auto", "foxtrot", "slow-waltz"]
+    assert operators.style_search(Props, bpy.context, "fox") == ["foxtrot"]
+    reset(25)
+    with pytest.raises(RuntimeError, match="does not dance rumba"):
+        bpy.ops.import_scene.dance_from_music(
+            filepath=str(own_dances / "four.wav"), style="rumba", **files
+        )
+    assert not [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]

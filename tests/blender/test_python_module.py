@@ -167,3 +167,23 @@ def test_model_and_library_files(d2g, song, dance, tmp_path):
         d2g.synthesize(str(song), model=library)
     with pytest.raises(ValueError, match="not a dance2gltf unit library"):
         d2g.synthesize(str(song), library=model)
+
+
+def test_a_model_and_library_of_ones_own_offer_their_styles(d2g, own_dances, tmp_path):
+    files = {"model": str(own_dances / "own.d2g"), "library": str(own_dances / "own.d2u")}
+    assert d2g.styles(**files) == ["foxtrot", "slow-waltz"]
+    assert d2g.styles(engine="model", model=files["model"]) == ["foxtrot", "slow-waltz"]
+    assert d2g.styles() == list(d2g.STYLES)
+    dance = d2g.synthesize(str(own_dances / "four.wav"), style="foxtrot", seed=2, **files)
+    assert dance.style == "foxtrot" and dance.frames > 400
+    assert np.isfinite(dance.joints).all()
+    # Auto picks among the offered styles by the song's metre.
+    auto = d2g.synthesize(str(own_dances / "three.wav"), **files)
+    assert auto.style == "slow-waltz", auto.style_reason
+    out = tmp_path / "foxtrot.glb"
+    dance.save_gltf(str(out))
+    assert out.stat().st_size > 10_000
+    with pytest.raises(ValueError, match="does not dance waltz"):
+        d2g.synthesize(str(own_dances / "four.wav"), style="waltz", **files)
+    with pytest.raises(ValueError, match="build-library --model"):
+        d2g.synthesize(str(own_dances / "four.wav"), style="foxtrot", model=files["model"])
