@@ -168,7 +168,7 @@ mod tests {
         assert_eq!(foxtrot.letter(), None);
         assert_eq!(foxtrot.default_beats_per_bar(), 4);
         assert_eq!(Style::WALTZ.default_beats_per_bar(), 3);
-        let mut styles = vec![
+        let mut styles = [
             foxtrot,
             Style::RUMBA,
             Style::new("bolero").unwrap(),
