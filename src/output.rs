@@ -55,6 +55,73 @@ pub fn write_all_atomically(files: &[(&Path, &[u8])]) -> Result<(), OutputError>
     Ok(())
 }
 
+/// Writes a folder of files that belong together (`dir/name` for each
+/// `(name, bytes)`): into a temporary folder beside `dir` first, renamed
+/// into place only once every file is written, so an error leaves no folder
+/// behind. An existing `dir` is an error unless `replace`, in which case it
+/// is moved aside, the new folder renamed in and the old one removed.
+pub fn write_folder_atomically(
+    dir: &Path,
+    files: &[(&str, &[u8])],
+    replace: bool,
+) -> Result<(), OutputError> {
+    let err = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| OutputError { path, source }
+    };
+    let parent = match dir.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let tmp = tempfile::Builder::new()
+        .prefix(TEMP_PREFIX)
+        .suffix(TEMP_SUFFIX)
+        .tempdir_in(parent)
+        .map_err(err(dir))?;
+    for (name, bytes) in files {
+        let path = tmp.path().join(name);
+        let mut file = std::fs::File::create(&path).map_err(err(&dir.join(name)))?;
+        file.write_all(bytes).map_err(err(&dir.join(name)))?;
+        file.sync_all().map_err(err(&dir.join(name)))?;
+    }
+    #[cfg(unix)]
+    {
+        // Temporary folders are private; the output is an ordinary folder.
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::Permissions::from_mode(0o755);
+        std::fs::set_permissions(tmp.path(), mode).map_err(err(dir))?;
+    }
+    if dir.exists() {
+        if !replace {
+            return Err(OutputError {
+                path: dir.to_path_buf(),
+                source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, "it exists"),
+            });
+        }
+        let old = tempfile::Builder::new()
+            .prefix(TEMP_PREFIX)
+            .suffix(TEMP_SUFFIX)
+            .tempdir_in(parent)
+            .map_err(err(dir))?;
+        let aside = old.path().join("old");
+        std::fs::rename(dir, &aside).map_err(err(dir))?;
+        if let Err(source) = std::fs::rename(tmp.path(), dir) {
+            // Put the old folder back before giving up.
+            let _ = std::fs::rename(&aside, dir);
+            return Err(OutputError {
+                path: dir.to_path_buf(),
+                source,
+            });
+        }
+        // `old` removes the old folder when dropped.
+    } else {
+        std::fs::rename(tmp.path(), dir).map_err(err(dir))?;
+    }
+    // The folder is in place: nothing left for the guard to remove.
+    let _ = tmp.keep();
+    Ok(())
+}
+
 /// A temporary file in `path`'s folder holding `bytes`, flushed to disk.
 fn stage(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile, OutputError> {
     let err = |source| OutputError {
@@ -93,5 +160,22 @@ mod tests {
         assert!(is_temporary(tmp.path().file_name().unwrap()));
         assert!(!is_temporary(OsStr::new("out.glb")));
         assert!(!is_temporary(OsStr::new(".dance2gltf-batch.lock")));
+    }
+
+    #[test]
+    fn folders_are_written_whole_and_replaced_only_when_asked() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("take");
+        write_folder_atomically(&out, &[("a.json", b"1"), ("b.json", b"2")], false).unwrap();
+        assert_eq!(std::fs::read(out.join("b.json")).unwrap(), b"2");
+        assert!(write_folder_atomically(&out, &[("a.json", b"3")], false).is_err());
+        write_folder_atomically(&out, &[("a.json", b"3")], true).unwrap();
+        assert_eq!(std::fs::read(out.join("a.json")).unwrap(), b"3");
+        assert!(!out.join("b.json").exists());
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("take")]);
     }
 }
