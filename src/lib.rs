@@ -16,6 +16,8 @@
 //! - [`pipeline`]: the stages in order, song file to dance, for the front
 //!   ends;
 //! - [`batch`]: many songs to a folder of dances, resumable;
+//! - [`capture`]: motion capture (BVH and its song) into the dataset's
+//!   layout;
 //! - `cli` (cargo feature `cli`, on by default): the `dance2gltf` command
 //!   line;
 //! - `python` (cargo feature `python`): the `dance2gltf` Python module, which
@@ -25,6 +27,7 @@
 
 pub mod audio;
 pub mod batch;
+pub mod capture;
 pub mod choreo;
 #[cfg(feature = "cli")]
 pub mod cli;
