@@ -16,6 +16,7 @@ mod demo_song;
 mod eval;
 mod export_dataset;
 mod features;
+mod import_capture;
 #[cfg(feature = "train")]
 mod train;
 
@@ -52,6 +53,9 @@ enum Command {
     /// Cut the training dances into bar units: the library the choreography
     /// engine composes dances from.
     BuildLibrary(build_library::Args),
+    /// Convert a folder of motion capture (BVH files, each with its song) into
+    /// the dataset's layout.
+    ImportCapture(import_capture::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
     /// Train a dance model on the dataset and write a model file.
@@ -108,6 +112,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Dataset(args) => dataset::run(args),
         Command::Eval(args) => eval::run(args),
         Command::ExportDataset(args) => export_dataset::run(args),
+        Command::ImportCapture(args) => import_capture::run(args),
         Command::BuildLibrary(args) => build_library::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),
