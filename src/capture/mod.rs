@@ -238,7 +238,8 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
     })?;
 
     let placement = points::Placement::new(&bvh, &mapping, conv, tail).map_err(no_tail)?;
-    let frames = resample::to_25fps(&placement.frames(), bvh.frame_time);
+    let frame_time = resample::frame_time(bvh.frame_time);
+    let frames = resample::to_25fps(&placement.frames(), frame_time);
 
     let song = dataset::find_song(path)?;
     let sidecar_path = path.with_extension("json");
@@ -275,7 +276,7 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
     Ok(Imported {
         out: out.to_path_buf(),
         source_frames: bvh.frames(),
-        source_fps: 1.0 / bvh.frame_time,
+        source_fps: 1.0 / frame_time,
         frames: frames.len(),
         unit: conv.unit,
         up: conv.up,

@@ -17,6 +17,24 @@ use crate::motion::joints::POINTS;
 /// The output frame rate.
 pub const FPS: f64 = 25.0;
 
+/// How far, relative, a file's frame rate may be from a whole number of
+/// frames a second and be taken as that whole number.
+const WHOLE_RATE_TOLERANCE: f64 = 1e-4;
+
+/// The frame time a file means: exporters round it (Blender writes six
+/// decimals, 0.033333 for 30 fps, which would lose the last frame of a
+/// 2 s take at 25 fps), so a rate within 0.01 % of a whole number of frames
+/// a second is taken as that number.
+pub fn frame_time(declared: f64) -> f64 {
+    let rate = 1.0 / declared;
+    let whole = rate.round();
+    if whole >= 1.0 && (rate - whole).abs() <= WHOLE_RATE_TOLERANCE * whole {
+        1.0 / whole
+    } else {
+        declared
+    }
+}
+
 /// The frames at k / [`FPS`] for every k with k / FPS within the capture
 /// (`frame_time` seconds a frame).
 pub fn to_25fps(frames: &[[DVec3; POINTS]], frame_time: f64) -> Vec<[DVec3; POINTS]> {
@@ -49,5 +67,13 @@ mod tests {
         assert!((out[1][0].x - 2.4).abs() < 1e-9);
         assert!((out[25][22].x - 60.0).abs() < 1e-9);
         assert_eq!(to_25fps(&frames[..1], 1.0 / 60.0).len(), 1);
+    }
+
+    #[test]
+    fn rounded_frame_times_mean_whole_rates() {
+        assert_eq!(frame_time(0.033333), 1.0 / 30.0);
+        assert_eq!(frame_time(0.0083333), 1.0 / 120.0);
+        assert_eq!(frame_time(0.0416667), 1.0 / 24.0);
+        assert_eq!(frame_time(1.0 / 29.97), 1.0 / 29.97);
     }
 }
