@@ -456,6 +456,31 @@ Frame Time: 0.0333333
                 let _ = parse_str(&SMALL[..end]);
             }
         }
+        // Words swapped, dropped and doubled at random.
+        let words: Vec<&str> = SMALL.split_whitespace().collect();
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |n: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n as u64) as usize
+        };
+        for _ in 0..2000 {
+            let mut w = words.clone();
+            for _ in 0..3 {
+                let (i, j) = (next(w.len()), next(w.len()));
+                match next(3) {
+                    0 => w.swap(i, j),
+                    1 => {
+                        w.remove(i);
+                    }
+                    _ => w.insert(i, words[j % words.len()]),
+                }
+            }
+            if let Ok(bvh) = parse_str(&w.join("\n")) {
+                assert_eq!(bvh.values.len(), bvh.frames() * bvh.channels);
+            }
+        }
         let deep = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n".to_string()
             + &"JOINT b\n{\nOFFSET 0 0 0\nCHANNELS 0\n".repeat(100_000);
         assert!(parse_str(&deep).is_err());

@@ -122,6 +122,15 @@ pub enum CaptureError {
         /// Head top to feet in the rest pose, in the file's units.
         height: f32,
     },
+    /// The motion takes a joint out of any finite place (numbers so large
+    /// that the forward kinematics overflow).
+    #[error("{}: frame {frame}: a joint is at no finite position", path.display())]
+    NotFinite {
+        /// The BVH file.
+        path: PathBuf,
+        /// The first such frame (at 25 fps).
+        frame: usize,
+    },
     /// No song beside the BVH.
     #[error("{}: no song beside it (looked for {stem}.wav, .mp3, .flac, .ogg, .oga, .m4a, .mp4, .aac)", path.display())]
     NoSong {

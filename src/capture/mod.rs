@@ -240,6 +240,12 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
     let placement = points::Placement::new(&bvh, &mapping, conv, tail).map_err(no_tail)?;
     let frame_time = resample::frame_time(bvh.frame_time);
     let frames = resample::to_25fps(&placement.frames(), frame_time);
+    if let Some(frame) = frames.iter().position(|f| f.iter().any(|p| !p.is_finite())) {
+        return Err(CaptureError::NotFinite {
+            path: path.to_path_buf(),
+            frame,
+        });
+    }
 
     let song = dataset::find_song(path)?;
     let sidecar_path = path.with_extension("json");

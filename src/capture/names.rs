@@ -215,6 +215,105 @@ mod tests {
         }
     }
 
+    /// A skeleton of bare names (no offsets or channels).
+    fn named(names: &[String]) -> Bvh {
+        Bvh {
+            joints: names
+                .iter()
+                .map(|n| crate::capture::bvh::Joint {
+                    name: n.clone(),
+                    parent: None,
+                    offset: glam::DVec3::ZERO,
+                    channels: Vec::new(),
+                    first_channel: 0,
+                    end_site: None,
+                })
+                .collect(),
+            frame_time: 0.04,
+            channels: 0,
+            values: Vec::new(),
+        }
+    }
+
+    fn sides(names: &[&str], left: &str, right: &str) -> Vec<String> {
+        let mut out = Vec::new();
+        for n in names {
+            if n.contains('#') {
+                out.push(n.replace('#', left));
+                out.push(n.replace('#', right));
+            } else {
+                out.push(n.to_string());
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn each_preset_is_recognised() {
+        let cmu = sides(
+            &[
+                "Hips",
+                "LowerBack",
+                "Spine",
+                "Spine1",
+                "Neck",
+                "Neck1",
+                "Head",
+                "#Shoulder",
+                "#Arm",
+                "#ForeArm",
+                "#Hand",
+                "#FingerBase",
+                "#HandIndex1",
+                "#UpLeg",
+                "#Leg",
+                "#Foot",
+                "#ToeBase",
+                "LHipJoint",
+                "RHipJoint",
+                "LThumb",
+                "RThumb",
+            ],
+            "Left",
+            "Right",
+        );
+        assert_eq!(map(&named(&cmu)).unwrap().preset, Preset::Cmu);
+        let ours: Vec<String> = Bone::ALL.iter().map(|b| b.name().to_string()).collect();
+        assert_eq!(map(&named(&ours)).unwrap().preset, Preset::Dance2gltf);
+        let mixamo: Vec<String> = ours.iter().map(|n| format!("mixamorig1:{n}")).collect();
+        let m = map(&named(&mixamo)).unwrap();
+        assert_eq!(m.preset, Preset::Mixamo);
+        assert_eq!(
+            m.joint(Bone::LeftForeArm),
+            ours.iter().position(|n| n == "LeftForeArm").unwrap()
+        );
+        let rigify = sides(
+            &[
+                "DEF-spine",
+                "DEF-spine.001",
+                "DEF-spine.002",
+                "DEF-spine.003",
+                "DEF-spine.004",
+                "DEF-spine.005",
+                "DEF-spine.006",
+                "DEF-shoulder.#",
+                "DEF-upper_arm.#",
+                "DEF-forearm.#",
+                "DEF-hand.#",
+                "DEF-thigh.#",
+                "DEF-shin.#",
+                "DEF-foot.#",
+                "DEF-toe.#",
+            ],
+            "L",
+            "R",
+        );
+        assert_eq!(map(&named(&rigify)).unwrap().preset, Preset::Rigify);
+        let mut broken = mixamo.clone();
+        broken.retain(|n| !n.ends_with("RightLeg"));
+        assert_eq!(map(&named(&broken)), Err("RightLeg"));
+    }
+
     #[test]
     fn rigify_names() {
         let p = Preset::Rigify;
