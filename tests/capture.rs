@@ -75,10 +75,19 @@ fn imported(out: &Path, name: &str) -> (Sequence, Vec<[Vec3; 23]>) {
 
 /// Mean and largest distance over the 21 joints of every frame.
 fn error(a: &[[Vec3; 23]], b: impl Fn(usize) -> [Vec3; 21]) -> (f32, f32) {
+    error_of(a, b, &(0..21).collect::<Vec<_>>())
+}
+
+/// The joints that are bone heads or tails (all but the head markers and
+/// the heels, which the importer places by rule).
+const BONE_ENDS: [usize; 17] = [2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14, 15, 16, 17, 18, 20];
+
+/// Mean and largest distance over some joints of every frame.
+fn error_of(a: &[[Vec3; 23]], b: impl Fn(usize) -> [Vec3; 21], joints: &[usize]) -> (f32, f32) {
     let (mut sum, mut max, mut n) = (0.0f64, 0.0f32, 0usize);
     for (k, frame) in a.iter().enumerate() {
         let want = b(k);
-        for j in 0..21 {
+        for &j in joints {
             let d = frame[j].distance(want[j]);
             sum += f64::from(d);
             max = max.max(d);
@@ -131,15 +140,22 @@ fn dataset_dances_come_back_onto_the_armature() {
         assert_eq!(config["style"], seq.style.name());
         assert_eq!(config["beats_per_bar"], seq.style.beats_per_bar());
         let (mean, max) = error(&joints, |k| armature_joints(armature, clip, k));
+        let (ends, ends_max) =
+            error_of(&joints, |k| armature_joints(armature, clip, k), &BONE_ENDS);
         // The dataset's joints, as the armature is scaled (its 1.62 m).
         let scale = armature.scale * 100.0;
         let (mean_data, max_data) = error(&joints, |k| {
             std::array::from_fn(|j| motion.frames[k][j] * scale)
         });
         println!(
-            "{}: {} frames; vs the exported armature's joints mean {mean:.3} cm, max {max:.2} cm; vs the dataset's joints mean {mean_data:.2} cm, max {max_data:.2} cm",
+            "{}: {} frames; vs the exported armature's joints mean {mean:.3} cm, max {max:.2} cm (bone ends mean {ends:.4} cm, max {ends_max:.4} cm); vs the dataset's joints mean {mean_data:.2} cm, max {max_data:.2} cm",
             seq.name,
             joints.len()
+        );
+        assert!(
+            ends_max <= 0.01,
+            "{}: bone ends up to {ends_max} cm off",
+            seq.name
         );
         assert!(
             mean <= 1.0,
