@@ -389,3 +389,147 @@ fn a_missing_or_empty_folder_is_one_error() {
         );
     }
 }
+
+/// A CMU-style BVH: CMU's names and hierarchy (LowerBack, hip joints,
+/// finger bases, thumbs), Y up, in the CMU library's unit, at 120 fps, the
+/// root walking along +Z with every joint at rest.
+fn cmu_bvh(frames: usize) -> String {
+    // (name, parent, offset); joints listed parents first.
+    let mut joints: Vec<(String, Option<String>, [f64; 3])> = vec![
+        ("Hips".into(), None, [0.0, 0.0, 0.0]),
+        ("LowerBack".into(), Some("Hips".into()), [0.0, 0.0, 0.0]),
+        ("Spine".into(), Some("LowerBack".into()), [0.0, 2.0, 0.0]),
+        ("Spine1".into(), Some("Spine".into()), [0.0, 2.0, 0.0]),
+        ("Neck".into(), Some("Spine1".into()), [0.0, 4.0, 0.0]),
+        ("Neck1".into(), Some("Neck".into()), [0.0, 0.8, 0.0]),
+        ("Head".into(), Some("Neck1".into()), [0.0, 0.8, 0.0]),
+    ];
+    for (side, s, short) in [("Left", 1.0, "L"), ("Right", -1.0, "R")] {
+        let j = |n: &str| format!("{side}{n}");
+        joints.extend([
+            (
+                format!("{short}HipJoint"),
+                Some("Hips".into()),
+                [0.0, 0.0, 0.0],
+            ),
+            (
+                j("UpLeg"),
+                Some(format!("{short}HipJoint")),
+                [s * 1.6, -1.0, 0.0],
+            ),
+            (j("Leg"), Some(j("UpLeg")), [0.0, -7.3, 0.0]),
+            (j("Foot"), Some(j("Leg")), [0.0, -7.3, 0.0]),
+            (j("ToeBase"), Some(j("Foot")), [0.0, -1.3, 2.2]),
+            (j("Shoulder"), Some("Spine1".into()), [s * 0.3, 3.6, 0.0]),
+            (j("Arm"), Some(j("Shoulder")), [s * 2.8, 0.0, 0.0]),
+            (j("ForeArm"), Some(j("Arm")), [s * 5.0, 0.0, 0.0]),
+            (j("Hand"), Some(j("ForeArm")), [s * 4.4, 0.0, 0.0]),
+            (j("FingerBase"), Some(j("Hand")), [s * 0.8, 0.0, 0.0]),
+            (j("HandIndex1"), Some(j("FingerBase")), [s * 0.7, 0.0, 0.0]),
+            (
+                format!("{short}Thumb"),
+                Some(j("Hand")),
+                [s * 0.4, 0.0, 0.6],
+            ),
+        ]);
+    }
+    let children = |name: &str| -> Vec<usize> {
+        (0..joints.len())
+            .filter(|&k| joints[k].1.as_deref() == Some(name))
+            .collect()
+    };
+    fn write(
+        out: &mut String,
+        joints: &[(String, Option<String>, [f64; 3])],
+        children: &dyn Fn(&str) -> Vec<usize>,
+        k: usize,
+        order: &mut Vec<usize>,
+    ) {
+        let (name, parent, o) = &joints[k];
+        order.push(k);
+        let kind = if parent.is_none() { "ROOT" } else { "JOINT" };
+        out.push_str(&format!(
+            "{kind} {name}\n{{\nOFFSET {} {} {}\n",
+            o[0], o[1], o[2]
+        ));
+        if parent.is_none() {
+            out.push_str(
+                "CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n",
+            );
+        } else {
+            out.push_str("CHANNELS 3 Zrotation Yrotation Xrotation\n");
+        }
+        let kids = children(name);
+        if kids.is_empty() {
+            out.push_str("End Site\n{\nOFFSET 0 1.0 0\n}\n");
+        }
+        for c in kids {
+            write(out, joints, children, c, order);
+        }
+        out.push_str("}\n");
+    }
+    let mut text = String::from("HIERARCHY\n");
+    let mut order = Vec::new();
+    write(&mut text, &joints, &children, 0, &mut order);
+    text.push_str(&format!("MOTION\nFrames: {frames}\nFrame Time: 0.008333\n"));
+    for f in 0..frames {
+        let mut row = vec![0.0, 17.0, f as f64 * 0.1, 0.0, 0.0, 0.0];
+        row.extend(std::iter::repeat_n(0.0, 3 * (joints.len() - 1)));
+        let row: Vec<String> = row.iter().map(|v| v.to_string()).collect();
+        text.push_str(&row.join(" "));
+        text.push('\n');
+    }
+    text
+}
+
+#[test]
+fn a_cmu_capture_in_cmu_units_at_120_fps() {
+    let input = fresh("cmu-in");
+    let out = fresh("cmu-out");
+    std::fs::write(input.join("DANCE_R_901.bvh"), cmu_bvh(121)).unwrap();
+    // The loader reads audio.mp3 only: an MP3 song from the dataset.
+    std::fs::copy(
+        common::dataset_song("DANCE_R_5"),
+        input.join("DANCE_R_901.mp3"),
+    )
+    .unwrap();
+    let (code, stdout, stderr) = run_cli(
+        Path::new("."),
+        &[
+            "import-capture",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--style",
+            "rumba",
+        ],
+    );
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(
+        stdout.contains(
+            "121 frames at 120.0000 fps -> 26 at 25 fps, CMU names, unit CMU (in / 0.45), Y up"
+        ),
+        "{stdout}"
+    );
+    let (seq, joints) = imported(&out, "DANCE_R_901");
+    assert_eq!(seq.frames(), 26);
+    let unit = 2.54 / 0.45;
+    // In the armature's axes (X negated back): the left knee at rest, the
+    // root 17 units up and walking 0.1 units a 120 fps frame along +Z.
+    for (k, frame) in joints.iter().enumerate() {
+        let z = (k as f64 / 25.0 * 120.0 * 0.1) as f32;
+        let knee = Vec3::new(1.6, 17.0 - 1.0 - 7.3, z) * unit as f32;
+        assert!(
+            frame[8].distance(knee) < 1e-3,
+            "frame {k}: {} vs {knee}",
+            frame[8]
+        );
+        // The hand ends at the finger base, not the thumb or the mean.
+        let hand = Vec3::new(0.3 + 2.8 + 5.0 + 4.4 + 0.8, 17.0 + 4.0 + 3.6, z) * unit as f32;
+        assert!(
+            frame[6].distance(hand) < 1e-3,
+            "frame {k}: {} vs {hand}",
+            frame[6]
+        );
+    }
+}

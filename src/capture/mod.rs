@@ -226,7 +226,12 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
                 .position(mapping.joint(toe), &rest),
         );
     }
-    let conv = units::detect(head_top, &feet).map_err(|m| match m {
+    let extra: &[Unit] = if mapping.preset == Preset::Cmu {
+        &[Unit::Cmu]
+    } else {
+        &[]
+    };
+    let conv = units::detect(head_top, &feet, extra).map_err(|m| match m {
         Mismatch::Up(direction) => CaptureError::UpAxis {
             path: path.to_path_buf(),
             direction,

@@ -19,7 +19,7 @@ use super::bvh::Bvh;
 
 /// The bones a capture must have: the ones whose heads or tails give the 21
 /// joints (the waist is the Spine's head, the head markers sit on the Head).
-pub const NEEDED: [Bone; 18] = [
+pub const NEEDED: [Bone; 16] = [
     Bone::Spine,
     Bone::Head,
     Bone::LeftArm,
@@ -36,13 +36,7 @@ pub const NEEDED: [Bone; 18] = [
     Bone::RightLeg,
     Bone::RightFoot,
     Bone::RightToeBase,
-    Bone::Neck,
-    Bone::Hips,
 ];
-
-/// Of [`NEEDED`], how many a skeleton must have: Neck and Hips are only
-/// looked up (for the report), not required.
-const REQUIRED: usize = 16;
 
 /// A naming scheme of skeletons.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -150,22 +144,21 @@ fn rigify(bone: Bone) -> Option<String> {
 pub struct Mapping {
     /// The scheme that named them.
     pub preset: Preset,
-    /// Per bone ([`Bone::index`]), the BVH joint; `None` for bones not
-    /// looked up or not there (only the unrequired Neck and Hips may be
-    /// missing).
+    /// Per bone ([`Bone::index`]), the BVH joint; `None` for the bones not
+    /// [`NEEDED`].
     pub joints: [Option<usize>; crate::retarget::BONE_COUNT],
 }
 
 impl Mapping {
     /// The joint of a needed bone.
     pub fn joint(&self, bone: Bone) -> usize {
-        // `map` only returns mappings with every required bone.
+        // `map` only returns mappings with every needed bone.
         self.joints[bone.index()].unwrap_or(0)
     }
 }
 
-/// The mapping of the first preset that names every required bone, or the
-/// first required bone that the best-matching preset lacks.
+/// The mapping of the first preset that names every needed bone, or the
+/// first needed bone that the best-matching preset lacks.
 pub fn map(bvh: &Bvh) -> Result<Mapping, &'static str> {
     let mut best: Option<(usize, &'static str)> = None;
     for preset in Preset::ALL {
@@ -179,22 +172,22 @@ pub fn map(bvh: &Bvh) -> Result<Mapping, &'static str> {
                 .iter()
                 .position(|j| preset.matches(bone, &j.name));
         }
-        let found = NEEDED[..REQUIRED]
+        let found = NEEDED
             .iter()
             .filter(|b| joints[b.index()].is_some())
             .count();
-        if found == REQUIRED {
+        if found == NEEDED.len() {
             return Ok(Mapping { preset, joints });
         }
-        let missing = NEEDED[..REQUIRED]
+        let missing = NEEDED
             .iter()
             .find(|b| joints[b.index()].is_none())
-            .map_or("Hips", |b| b.name());
+            .map_or(NEEDED[0].name(), |b| b.name());
         if best.is_none_or(|(n, _)| found > n) {
             best = Some((found, missing));
         }
     }
-    Err(best.map_or("Hips", |(_, missing)| missing))
+    Err(best.map_or(NEEDED[0].name(), |(_, missing)| missing))
 }
 
 #[cfg(test)]

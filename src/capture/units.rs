@@ -53,10 +53,14 @@ pub enum Unit {
     Mm,
     /// Inches.
     Inch,
+    /// The CMU library's BVH unit: an inch divided by 0.45 (5.644 cm), as
+    /// its widely used BVH conversion scaled it. Tried only for CMU
+    /// skeletons.
+    Cmu,
 }
 
 impl Unit {
-    /// Every unit tried.
+    /// The units tried for every skeleton.
     pub const ALL: [Unit; 4] = [Unit::Cm, Unit::M, Unit::Mm, Unit::Inch];
 
     /// Centimetres per unit.
@@ -66,6 +70,7 @@ impl Unit {
             Unit::M => 100.0,
             Unit::Mm => 0.1,
             Unit::Inch => 2.54,
+            Unit::Cmu => 2.54 / 0.45,
         }
     }
 
@@ -76,6 +81,7 @@ impl Unit {
             Unit::M => "m",
             Unit::Mm => "mm",
             Unit::Inch => "in",
+            Unit::Cmu => "CMU (in / 0.45)",
         }
     }
 }
@@ -115,8 +121,9 @@ pub enum Mismatch {
 }
 
 /// The file's convention from the rest pose: the top of the head and every
-/// foot point (ankles, toes), in file units.
-pub fn detect(head_top: DVec3, feet: &[DVec3]) -> Result<Convention, Mismatch> {
+/// foot point (ankles, toes), in file units; `extra` are units tried after
+/// [`Unit::ALL`] (the CMU unit for CMU skeletons).
+pub fn detect(head_top: DVec3, feet: &[DVec3], extra: &[Unit]) -> Result<Convention, Mismatch> {
     let n = feet.len().max(1) as f64;
     let feet_mid = feet.iter().copied().sum::<DVec3>() / n;
     let dir = (head_top - feet_mid).normalize_or_zero();
@@ -135,7 +142,9 @@ pub fn detect(head_top: DVec3, feet: &[DVec3]) -> Result<Convention, Mismatch> {
     let lowest = feet.iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
     let height = head_top[axis] - lowest;
     let unit = Unit::ALL
-        .into_iter()
+        .iter()
+        .chain(extra)
+        .copied()
         .find(|u| {
             let m = height * u.cm() / 100.0;
             (HEIGHT_RANGE.0..=HEIGHT_RANGE.1).contains(&m)
@@ -163,30 +172,40 @@ mod tests {
         let c = detect(
             DVec3::new(0.0, 170.0, 0.0),
             &[DVec3::new(10.0, 5.0, 0.0), DVec3::ZERO],
+            &[],
         )
         .unwrap();
         assert_eq!((c.up, c.unit), (Up::Y, Unit::Cm));
         assert!((c.height_m - 1.7).abs() < 1e-9);
-        let c = detect(DVec3::new(0.0, 0.0, 1.7), &[DVec3::ZERO]).unwrap();
+        let c = detect(DVec3::new(0.0, 0.0, 1.7), &[DVec3::ZERO], &[]).unwrap();
         assert_eq!((c.up, c.unit), (Up::Z, Unit::M));
         assert_eq!(
             c.point(DVec3::new(1.0, 2.0, 3.0)),
             DVec3::new(-100.0, 300.0, -200.0)
         );
-        let c = detect(DVec3::new(0.0, 67.0, 0.0), &[DVec3::ZERO]).unwrap();
+        let c = detect(DVec3::new(0.0, 67.0, 0.0), &[DVec3::ZERO], &[]).unwrap();
         assert_eq!(c.unit, Unit::Inch);
-        let c = detect(DVec3::new(0.0, 1750.0, 0.0), &[DVec3::ZERO]).unwrap();
+        let c = detect(DVec3::new(0.0, 1750.0, 0.0), &[DVec3::ZERO], &[]).unwrap();
         assert_eq!(c.unit, Unit::Mm);
+        // A CMU dancer is some 31 units tall: in no common unit, but in CMU's.
+        let cmu = DVec3::new(0.0, 31.0, 0.0);
         assert_eq!(
-            detect(DVec3::new(0.0, 3500.0, 0.0), &[DVec3::ZERO]),
+            detect(cmu, &[DVec3::ZERO], &[]),
+            Err(Mismatch::Height(31.0))
+        );
+        let c = detect(cmu, &[DVec3::ZERO], &[Unit::Cmu]).unwrap();
+        assert_eq!(c.unit, Unit::Cmu);
+        assert!((c.height_m - 1.7497).abs() < 1e-3);
+        assert_eq!(
+            detect(DVec3::new(0.0, 3500.0, 0.0), &[DVec3::ZERO], &[]),
             Err(Mismatch::Height(3500.0))
         );
         assert!(matches!(
-            detect(DVec3::new(170.0, 0.0, 0.0), &[DVec3::ZERO]),
+            detect(DVec3::new(170.0, 0.0, 0.0), &[DVec3::ZERO], &[]),
             Err(Mismatch::Up(_))
         ));
         assert!(matches!(
-            detect(DVec3::new(0.0, -170.0, 0.0), &[DVec3::ZERO]),
+            detect(DVec3::new(0.0, -170.0, 0.0), &[DVec3::ZERO], &[]),
             Err(Mismatch::Up(_))
         ));
     }
@@ -194,7 +213,7 @@ mod tests {
     #[test]
     fn the_change_of_axes_is_a_mirror_that_keeps_rotations_proper() {
         for up in [DVec3::Y, DVec3::Z] {
-            let c = detect(up * 170.0, &[DVec3::ZERO]).unwrap();
+            let c = detect(up * 170.0, &[DVec3::ZERO], &[]).unwrap();
             assert!((c.axes.determinant() + 1.0).abs() < 1e-12);
             let r = DMat3::from_rotation_x(0.3) * DMat3::from_rotation_z(1.1);
             assert!((c.rotation(r).determinant() - 1.0).abs() < 1e-12);
