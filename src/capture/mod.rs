@@ -146,14 +146,20 @@ pub fn find_captures(dir: &Path) -> Result<Vec<PathBuf>, CaptureError> {
 
 /// Imports every BVH of `dir` into `out` (created if missing), calling
 /// `progress` with each capture's report as it is done. A failing capture
-/// is reported and the others go on; only a missing or empty `dir` or an
-/// output folder that cannot be made is an error of the whole.
+/// is reported and the others go on; only a style option that is no style
+/// name, a missing or empty `dir` or an output folder that cannot be made
+/// is an error of the whole.
 pub fn import_folder(
     dir: &Path,
     out: &Path,
     options: &Options,
     progress: &mut dyn FnMut(&Report),
 ) -> Result<Vec<Report>, CaptureError> {
+    if let Some(style) = &options.style
+        && !sidecar::valid_style(style)
+    {
+        return Err(CaptureError::BadStyle(style.clone()));
+    }
     let captures = find_captures(dir)?;
     std::fs::create_dir_all(out).map_err(|source| CaptureError::Io {
         path: out.to_path_buf(),
@@ -267,6 +273,9 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
             });
         }
     };
+    if !sidecar::valid_style(&style) {
+        return Err(CaptureError::BadStyle(style));
+    }
     let beats_per_bar = sidecar
         .beats_per_bar
         .unwrap_or_else(|| sidecar::default_beats_per_bar(&style));
