@@ -17,7 +17,7 @@ use crate::motion::joints::POINTS;
 
 /// How far, in 25 fps frames, a capture may run past its song's end and be
 /// cut to it (the rounding of the offset and of the song's length).
-const OVERRUN_FRAMES: usize = 1;
+pub const OVERRUN_FRAMES: usize = 1;
 
 /// `config.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -74,7 +74,7 @@ pub fn song_seconds(song: &Path) -> Result<f64, CaptureError> {
 /// `start_position` and `end_position` of a capture of `frames` frames
 /// starting `offset` seconds into the song: S = round(offset · 25),
 /// E = S + frames, cut to the song's length; a capture that runs past the
-/// song by more than [`OVERRUN_FRAMES`] is an error.
+/// song by more than one frame is an error.
 pub fn placement_in_song(
     bvh: &Path,
     song: &Path,
