@@ -138,7 +138,8 @@ fn dataset_dances_come_back_onto_the_armature() {
         )
         .unwrap();
         assert_eq!(config["style"], seq.style.name());
-        assert_eq!(config["beats_per_bar"], seq.style.beats_per_bar());
+        assert_eq!(config["beats_per_bar"], seq.beats_per_bar);
+        assert_eq!(back.beats_per_bar, seq.beats_per_bar);
         let (mean, max) = error(&joints, |k| armature_joints(armature, clip, k));
         let (ends, ends_max) =
             error_of(&joints, |k| armature_joints(armature, clip, k), &BONE_ENDS);

@@ -87,6 +87,7 @@ fn a_capture_folder_becomes_a_model_a_library_and_dances() {
     // Import: one folder per capture, the styles from the sidecars.
     let (code, out, err) = run_cli(dir, &["import-capture", "capture", "-o", "data"]);
     assert_eq!(code, 0, "{out}{err}");
+    print!("{out}");
     let (code, out, err) = run_cli(dir, &["dataset", "--data", "data"]);
     assert_eq!(code, 0, "{err}");
     assert!(

@@ -13,6 +13,7 @@ use super::points;
 use super::resample::FPS;
 use crate::audio::MonoDecoder;
 use crate::batch::SONG_EXTENSIONS;
+use crate::motion::Style;
 use crate::motion::joints::POINTS;
 
 /// How far, in 25 fps frames, a capture may run past its song's end and be
@@ -27,7 +28,7 @@ pub struct Config {
     /// Music frame where the dance ends.
     pub end_position: usize,
     /// The dance's style.
-    pub style: String,
+    pub style: Style,
     /// Beats in a bar.
     pub beats_per_bar: u32,
 }

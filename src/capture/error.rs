@@ -167,9 +167,6 @@ pub enum CaptureError {
         /// What is wrong (names the field).
         message: String,
     },
-    /// The style given with the options is not a style name.
-    #[error("{}", crate::capture::sidecar::style_rule(.0))]
-    BadStyle(String),
     /// Neither the sidecar nor `--style` gives the dance's style.
     #[error("{}: no style: give it in {sidecar} (\"style\") or with --style", path.display())]
     NoStyle {

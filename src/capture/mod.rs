@@ -29,6 +29,8 @@ pub mod units;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
+use crate::motion::Style;
+
 pub use error::{BvhError, BvhErrorKind, CaptureError};
 
 use crate::retarget::Bone;
@@ -39,7 +41,7 @@ use units::{Mismatch, Unit, Up};
 #[derive(Debug, Clone, Default)]
 pub struct Options {
     /// The style of captures whose sidecar gives none.
-    pub style: Option<String>,
+    pub style: Option<Style>,
     /// Import captures whose output folder exists again, replacing it.
     pub force: bool,
 }
@@ -64,7 +66,7 @@ pub struct Imported {
     /// The naming scheme of the bones.
     pub preset: Preset,
     /// The style written.
-    pub style: String,
+    pub style: Style,
     /// `start_position` written.
     pub start: usize,
     /// `end_position` written.
@@ -146,20 +148,14 @@ pub fn find_captures(dir: &Path) -> Result<Vec<PathBuf>, CaptureError> {
 
 /// Imports every BVH of `dir` into `out` (created if missing), calling
 /// `progress` with each capture's report as it is done. A failing capture
-/// is reported and the others go on; only a style option that is no style
-/// name, a missing or empty `dir` or an output folder that cannot be made
-/// is an error of the whole.
+/// is reported and the others go on; only a missing or empty `dir` or an
+/// output folder that cannot be made is an error of the whole.
 pub fn import_folder(
     dir: &Path,
     out: &Path,
     options: &Options,
     progress: &mut dyn FnMut(&Report),
 ) -> Result<Vec<Report>, CaptureError> {
-    if let Some(style) = &options.style
-        && !sidecar::valid_style(style)
-    {
-        return Err(CaptureError::BadStyle(style.clone()));
-    }
     let captures = find_captures(dir)?;
     std::fs::create_dir_all(out).map_err(|source| CaptureError::Io {
         path: out.to_path_buf(),
@@ -261,8 +257,8 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
     let song = dataset::find_song(path)?;
     let sidecar_path = path.with_extension("json");
     let sidecar = sidecar::read(&sidecar_path)?.unwrap_or_default();
-    let style = match (&sidecar.style, &options.style) {
-        (Some(s), _) | (None, Some(s)) => s.clone(),
+    let style = match (sidecar.style, options.style) {
+        (Some(s), _) | (None, Some(s)) => s,
         (None, None) => {
             return Err(CaptureError::NoStyle {
                 path: path.to_path_buf(),
@@ -273,12 +269,9 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
             });
         }
     };
-    if !sidecar::valid_style(&style) {
-        return Err(CaptureError::BadStyle(style));
-    }
     let beats_per_bar = sidecar
         .beats_per_bar
-        .unwrap_or_else(|| sidecar::default_beats_per_bar(&style));
+        .unwrap_or(style.default_beats_per_bar() as u32);
     let offset = sidecar.offset.unwrap_or(0.0);
     let (start, end) = dataset::placement_in_song(path, &song, offset, frames.len())?;
     dataset::write(
@@ -287,7 +280,7 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
         &dataset::Config {
             start_position: start,
             end_position: end,
-            style: style.clone(),
+            style,
             beats_per_bar,
         },
         &frames,

@@ -1,11 +1,12 @@
 //! The optional sidecar `<stem>.json` beside a capture:
 //! `{"style": "foxtrot", "offset": 1.5, "beats_per_bar": 4}`.
 //!
-//! - `style`: the dance's style, 1 to 32 lowercase letters, digits or `-`;
+//! - `style`: the dance's style, a [`Style`] name (lowercase letters,
+//!   digits and `-`, starting with a letter, at most 32);
 //! - `offset`: seconds into the song at which the capture's first frame
 //!   falls (default 0, never negative);
-//! - `beats_per_bar`: beats in a bar of the song (1 to 16; default 3 for a
-//!   waltz, else 4).
+//! - `beats_per_bar`: beats in a bar of the song (2 to 12; default
+//!   [`Style::default_beats_per_bar`]: 3 for a waltz, else 4).
 //!
 //! Any other field is an error that names it.
 
@@ -14,38 +15,19 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::error::CaptureError;
+use crate::motion::Style;
+use crate::motion::dataset::BEATS_PER_BAR;
 
 /// The sidecar's fields.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sidecar {
-    /// The style's name.
-    pub style: Option<String>,
+    /// The style.
+    pub style: Option<Style>,
     /// Seconds into the song of the first frame.
     pub offset: Option<f64>,
     /// Beats in a bar.
     pub beats_per_bar: Option<u32>,
-}
-
-/// Longest style name.
-const STYLE_MAX: usize = 32;
-
-/// Whether a style name is 1 to 32 lowercase letters, digits and `-`.
-pub fn valid_style(name: &str) -> bool {
-    (1..=STYLE_MAX).contains(&name.len())
-        && name
-            .bytes()
-            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-')
-}
-
-/// The reason a style name is refused, for messages.
-pub fn style_rule(name: &str) -> String {
-    format!("style {name:?} must be 1 to {STYLE_MAX} lowercase letters, digits or '-'")
-}
-
-/// Beats a bar when the sidecar does not say: 3 for a waltz, else 4.
-pub fn default_beats_per_bar(style: &str) -> u32 {
-    if style == "waltz" { 3 } else { 4 }
 }
 
 /// Reads and checks the sidecar at `path`; `None` when there is none.
@@ -74,11 +56,6 @@ pub fn read(path: &Path) -> Result<Option<Sidecar>, CaptureError> {
             bad(format!("field `{field}`: {inner}"))
         }
     })?;
-    if let Some(style) = &sidecar.style
-        && !valid_style(style)
-    {
-        return Err(bad(format!("field `style`: {}", style_rule(style))));
-    }
     if let Some(offset) = sidecar.offset
         && !(offset.is_finite() && offset >= 0.0)
     {
@@ -87,10 +64,12 @@ pub fn read(path: &Path) -> Result<Option<Sidecar>, CaptureError> {
         )));
     }
     if let Some(beats) = sidecar.beats_per_bar
-        && !(1..=16).contains(&beats)
+        && !BEATS_PER_BAR.contains(&(beats as usize))
     {
         return Err(bad(format!(
-            "field `beats_per_bar`: {beats} is not 1 to 16 beats"
+            "field `beats_per_bar`: {beats} is not {} to {} beats",
+            BEATS_PER_BAR.start(),
+            BEATS_PER_BAR.end()
         )));
     }
     Ok(Some(sidecar))
@@ -112,7 +91,7 @@ mod tests {
         let s = read_str(r#"{"style": "foxtrot", "offset": 1.5, "beats_per_bar": 4}"#)
             .unwrap()
             .unwrap();
-        assert_eq!(s.style.as_deref(), Some("foxtrot"));
+        assert_eq!(s.style.map(Style::name), Some("foxtrot"));
         assert_eq!(s.offset, Some(1.5));
         let err = read_str(r#"{"style": "waltz", "tempo": 90}"#)
             .unwrap_err()
@@ -126,8 +105,8 @@ mod tests {
         assert!(err.contains("field `offset`"), "{err}");
         let err = read_str(r#"{"offset": "soon"}"#).unwrap_err().to_string();
         assert!(err.contains("field `offset`"), "{err}");
+        let err = read_str(r#"{"beats_per_bar": 1}"#).unwrap_err().to_string();
+        assert!(err.contains("field `beats_per_bar`"), "{err}");
         assert!(read(Path::new("/nonexistent/x.json")).unwrap().is_none());
-        assert_eq!(default_beats_per_bar("waltz"), 3);
-        assert_eq!(default_beats_per_bar("tango"), 4);
     }
 }

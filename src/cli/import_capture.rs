@@ -5,7 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::capture::{self, Options, Outcome, Report, sidecar};
+use crate::capture::{self, Options, Outcome, Report};
+use crate::motion::Style;
 
 /// Arguments of `dance2gltf import-capture`.
 #[derive(Debug, clap::Args)]
@@ -21,18 +22,14 @@ pub struct Args {
     /// The style of captures whose sidecar names none (lowercase letters,
     /// digits and '-').
     #[arg(long, value_name = "NAME", value_parser = parse_style)]
-    pub style: Option<String>,
+    pub style: Option<Style>,
     /// Import captures whose output folder exists again, replacing it.
     #[arg(short, long)]
     pub force: bool,
 }
 
-fn parse_style(s: &str) -> Result<String, String> {
-    if sidecar::valid_style(s) {
-        Ok(s.to_string())
-    } else {
-        Err(sidecar::style_rule(s))
-    }
+fn parse_style(s: &str) -> Result<Style, String> {
+    Style::new(s).map_err(|e| e.to_string())
 }
 
 /// A file's name for the report lines.

@@ -19,6 +19,9 @@ pub const DATA_ENV: &str = "DANCE2GLTF_DATA";
 /// Dataset folder used when neither a flag nor [`DATA_ENV`] is given,
 /// relative to the current directory.
 pub const DEFAULT_DATA_DIR: &str = "../shared/dataset";
+/// Beats a bar of a sequence's music may have (`config.json`'s
+/// `beats_per_bar`).
+pub const BEATS_PER_BAR: std::ops::RangeInclusive<usize> = 2..=12;
 /// Frame rate of both the motion and the music frames.
 pub const FPS: f64 = 25.0;
 
@@ -276,11 +279,15 @@ pub fn load_sequence(dir: &Path, name: &str) -> Result<Sequence, DatasetError> {
     let beats_per_bar = config
         .beats_per_bar
         .unwrap_or(style.default_beats_per_bar());
-    if !(2..=12).contains(&beats_per_bar) {
+    if !BEATS_PER_BAR.contains(&beats_per_bar) {
         return Err(DatasetError::Invalid {
             path: config_path,
             field: "beats_per_bar".into(),
-            message: format!("{beats_per_bar} is not 2 to 12"),
+            message: format!(
+                "{beats_per_bar} is not {} to {}",
+                BEATS_PER_BAR.start(),
+                BEATS_PER_BAR.end()
+            ),
         });
     }
     if config.end_position < config.start_position {

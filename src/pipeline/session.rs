@@ -103,12 +103,17 @@ impl Session {
     }
 
     /// Checks that this session can dance `style` with `engine` (the model
-    /// dances it and, for the choreography, the library has units of it),
-    /// so that a command fails before any song when it cannot.
+    /// dances it and, for the choreography, the library was built with the
+    /// model and has units of it), so that a command fails before any song
+    /// when it cannot.
     pub fn check_style(&self, style: Style, engine: Engine) -> Result<(), DanceError> {
-        self.dancer(style)?;
-        if engine == Engine::Choreo && self.library()?.of_style(style).is_empty() {
-            return Err(crate::choreo::LibraryError::NoStyle(style.name().into()).into());
+        let dancer = self.dancer(style)?;
+        if engine == Engine::Choreo {
+            let library = self.library()?;
+            library.check_model(dancer.model())?;
+            if library.of_style(style).is_empty() {
+                return Err(crate::choreo::LibraryError::NoStyle(style.name().into()).into());
+            }
         }
         Ok(())
     }
