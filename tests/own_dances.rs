@@ -17,11 +17,12 @@ use std::path::Path;
 
 use common::{run_cli, validate, validator_dir};
 
-/// The captures: a dataset sequence and the style its sidecar gives it.
-const CAPTURES: [(&str, &str, usize); 3] = [
-    ("DANCE_R_2", "foxtrot", 4),
-    ("DANCE_C_2", "foxtrot", 4),
-    ("DANCE_W_1", "slow-waltz", 3),
+/// The captures: a take's name, the dataset sequence it is, and the style
+/// and beats per bar its sidecar gives it.
+const CAPTURES: [(&str, &str, &str, usize); 3] = [
+    ("studio take 1", "DANCE_R_2", "foxtrot", 4),
+    ("studio take 2", "DANCE_C_2", "foxtrot", 4),
+    ("studio take 3", "DANCE_W_1", "slow-waltz", 3),
 ];
 
 /// Training steps: enough for a model that dances, few enough for a test.
@@ -31,8 +32,8 @@ const STEPS: &str = "300";
 fn capture_folder(dir: &Path) {
     let data = common::dataset_dir();
     fs::create_dir_all(dir).unwrap();
-    for (name, style, beats) in CAPTURES {
-        let bvh = dir.join(format!("{name}.bvh"));
+    for (take, name, style, beats) in CAPTURES {
+        let bvh = dir.join(format!("{take}.bvh"));
         let (code, _, err) = run_cli(
             dir,
             &[
@@ -47,7 +48,7 @@ fn capture_folder(dir: &Path) {
         assert_eq!(code, 0, "{err}");
         fs::copy(
             data.join(name).join("audio.mp3"),
-            dir.join(format!("{name}.mp3")),
+            dir.join(format!("{take}.mp3")),
         )
         .unwrap();
         let config: serde_json::Value =
@@ -55,7 +56,7 @@ fn capture_folder(dir: &Path) {
                 .unwrap();
         let offset = config["start_position"].as_f64().unwrap() / 25.0;
         let sidecar = serde_json::json!({"style": style, "offset": offset, "beats_per_bar": beats});
-        fs::write(dir.join(format!("{name}.json")), sidecar.to_string()).unwrap();
+        fs::write(dir.join(format!("{take}.json")), sidecar.to_string()).unwrap();
     }
 }
 
@@ -88,6 +89,12 @@ fn a_capture_folder_becomes_a_model_a_library_and_dances() {
     let (code, out, err) = run_cli(dir, &["import-capture", "capture", "-o", "data"]);
     assert_eq!(code, 0, "{out}{err}");
     print!("{out}");
+    for i in 1..=3 {
+        assert!(
+            dir.join(format!("data/studio_take_{i}/skeletons.json"))
+                .is_file()
+        );
+    }
     let (code, out, err) = run_cli(dir, &["dataset", "--data", "data"]);
     assert_eq!(code, 0, "{err}");
     assert!(
@@ -122,6 +129,7 @@ fn a_capture_folder_becomes_a_model_a_library_and_dances() {
         out.contains("foxtrot:") && out.contains("slow-waltz:"),
         "{out}"
     );
+    print!("{out}");
 
     // Dance generated songs with them.
     song(dir, "four.wav", "120", "4");
@@ -144,6 +152,8 @@ fn a_capture_folder_becomes_a_model_a_library_and_dances() {
         let (code, out, err) = dance(song, "auto.glb", &["--style", "auto", "--force"]);
         assert_eq!(code, 0, "{err}");
         assert!(out.contains(&format!("style: {style} ")), "{song}: {out}");
+        let reason = out.lines().find(|l| l.starts_with("style:"));
+        println!("{song}: {}", reason.unwrap_or_default());
     }
     // The model engine dances from the model alone.
     let (code, _, err) = dance(
