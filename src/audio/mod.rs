@@ -18,6 +18,11 @@ pub use resample::StreamResampler;
 /// The analysis sample rate in Hz (librosa's default `sr`).
 pub const SAMPLE_RATE: u32 = 22_050;
 
+/// The file extensions of songs (compared without regard to case): the
+/// formats the decoder reads, WAV, MP3, FLAC, OGG/Vorbis and AAC (in MP4 or
+/// bare).
+pub const SONG_EXTENSIONS: [&str; 8] = ["wav", "mp3", "flac", "ogg", "oga", "m4a", "mp4", "aac"];
+
 /// A mono song at [`SAMPLE_RATE`], ready for analysis.
 #[derive(Debug, Clone)]
 pub struct Audio {

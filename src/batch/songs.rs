@@ -14,10 +14,7 @@ use std::path::{Component, Path, PathBuf};
 
 use super::BatchError;
 
-/// The file extensions of songs (compared without regard to case): the
-/// formats the decoder reads, WAV, MP3, FLAC, OGG/Vorbis and AAC (in MP4 or
-/// bare).
-pub const SONG_EXTENSIONS: [&str; 8] = ["wav", "mp3", "flac", "ogg", "oga", "m4a", "mp4", "aac"];
+pub use crate::audio::SONG_EXTENSIONS;
 
 /// A song to dance.
 #[derive(Debug, Clone, PartialEq, Eq)]

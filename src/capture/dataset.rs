@@ -11,8 +11,7 @@ use serde::Serialize;
 use super::error::CaptureError;
 use super::points;
 use super::resample::FPS;
-use crate::audio::MonoDecoder;
-use crate::batch::SONG_EXTENSIONS;
+use crate::audio::{MonoDecoder, SONG_EXTENSIONS};
 use crate::motion::Style;
 use crate::motion::joints::POINTS;
 

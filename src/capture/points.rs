@@ -25,6 +25,7 @@ use super::skeleton::{self, Tail, World};
 use super::units::Convention;
 use crate::motion::joints::{self as joint, JOINTS, POINTS};
 use crate::retarget::Bone;
+use crate::retarget::armature::Side;
 
 /// Where the heel sits in the rest pose, from the ankle, in ankle-to-toe-tip
 /// lengths: along the shin's direction (knee to ankle, so below the ankle
@@ -87,28 +88,9 @@ pub struct Placement<'a> {
 }
 
 /// The bones of one side: arm, forearm, hand, thigh, shin, foot, toe.
-fn side_bones(side: usize) -> [Bone; 7] {
-    use Bone::*;
-    [
-        [
-            LeftArm,
-            LeftForeArm,
-            LeftHand,
-            LeftUpLeg,
-            LeftLeg,
-            LeftFoot,
-            LeftToeBase,
-        ],
-        [
-            RightArm,
-            RightForeArm,
-            RightHand,
-            RightUpLeg,
-            RightLeg,
-            RightFoot,
-            RightToeBase,
-        ],
-    ][side]
+fn side_bones(side: Side) -> [Bone; 7] {
+    let ([arm, fore, hand], [up, leg, foot, toe]) = (side.arm(), side.leg());
+    [arm, fore, hand, up, leg, foot, toe]
 }
 
 impl<'a> Placement<'a> {
@@ -139,14 +121,14 @@ impl<'a> Placement<'a> {
         let along = (top - head).normalize_or_zero();
         p.head_side =
             (left - along * left.dot(along)).normalize_or_zero() * 0.5 * head.distance(top);
-        for side in 0..2 {
-            let [.., shin, foot, toe] = side_bones(side);
+        for side in Side::BOTH {
+            let [_, shin, foot, toe] = side.leg();
             let ankle = at(foot);
-            let tip = conv.point(p.toe_tail[side].position(p.joints[toe.index()], &rest));
+            let tip = conv.point(p.toe_tail[side.index()].position(p.joints[toe.index()], &rest));
             let length = tip.distance(ankle);
             let down = (ankle - at(shin)).normalize_or_zero();
             let forward = (tip - ankle).reject_from(down).normalize_or_zero();
-            p.heel[side] = (down * HEEL[0] + forward * HEEL[1]) * length;
+            p.heel[side.index()] = (down * HEEL[0] + forward * HEEL[1]) * length;
         }
         Ok(p)
     }
@@ -161,8 +143,8 @@ impl<'a> Placement<'a> {
         for f in 0..n {
             let world = skeleton::pose(self.bvh, Some(self.bvh.row(f)));
             out.push(self.points(&world));
-            hand_rot.push([0, 1].map(|side| {
-                let j = self.joints[side_bones(side)[2].index()];
+            hand_rot.push(Side::BOTH.map(|side| {
+                let j = self.joints[side.arm()[2].index()];
                 self.conv.rotation(DMat3::from_quat(world[j].rotation))
             }));
         }
@@ -182,8 +164,9 @@ impl<'a> Placement<'a> {
         p[joint::HEAD_LEFT] = head + side;
         p[joint::HEAD_RIGHT] = head - side;
         p[joint::WAIST] = at(Bone::Spine);
-        for s in 0..2 {
-            let [arm, fore, hand, up, leg, foot, toe] = side_bones(s);
+        for side in Side::BOTH {
+            let s = side.index();
+            let [arm, fore, hand, up, leg, foot, toe] = side_bones(side);
             let base = [joint::SHOULDER_LEFT, joint::SHOULDER_RIGHT][s];
             p[base] = at(arm);
             p[base + 1] = at(fore);
@@ -200,7 +183,7 @@ impl<'a> Placement<'a> {
 
     /// Fills points 21 (right) and 22 (left) of every frame.
     fn hand_directions(&self, frames: &mut [[DVec3; POINTS]], hand_rot: &[[DMat3; 2]]) {
-        for side in 0..2 {
+        for side in Side::BOTH.map(Side::index) {
             let [elbow, wrist, hand] = [
                 [joint::ELBOW_LEFT, joint::WRIST_LEFT, joint::HAND_LEFT],
                 [joint::ELBOW_RIGHT, joint::WRIST_RIGHT, joint::HAND_RIGHT],

@@ -210,7 +210,7 @@ fn read_config(folder: &Path) -> Result<Config, DatasetError> {
 }
 
 /// The song of a sequence folder: `audio.mp3`, else the first `audio.<ext>`
-/// by name.
+/// of a song format ([`crate::audio::SONG_EXTENSIONS`]) by name.
 fn find_song(folder: &Path) -> Option<PathBuf> {
     let mp3 = folder.join("audio.mp3");
     if mp3.is_file() {
@@ -219,7 +219,14 @@ fn find_song(folder: &Path) -> Option<PathBuf> {
     let mut songs: Vec<PathBuf> = fs::read_dir(folder)
         .ok()?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.file_stem().is_some_and(|s| s == "audio"))
+        .filter(|p| {
+            let song = p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                crate::audio::SONG_EXTENSIONS
+                    .iter()
+                    .any(|s| s.eq_ignore_ascii_case(e))
+            });
+            song && p.is_file() && p.file_stem().is_some_and(|s| s == "audio")
+        })
         .collect();
     songs.sort();
     songs.into_iter().next()

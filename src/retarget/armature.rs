@@ -195,6 +195,15 @@ impl Side {
         }
     }
 
+    /// The upper arm, forearm and hand bones of the side's arm, shoulder
+    /// first.
+    pub fn arm(self) -> [Bone; 3] {
+        match self {
+            Side::Left => [Bone::LeftArm, Bone::LeftForeArm, Bone::LeftHand],
+            Side::Right => [Bone::RightArm, Bone::RightForeArm, Bone::RightHand],
+        }
+    }
+
     /// The thigh, shin, foot and toe bones of the side's leg, hip first.
     pub fn leg(self) -> [Bone; 4] {
         match self {
