@@ -435,7 +435,7 @@ fn a_model_or_library_that_cannot_be_used_is_one_clear_error() {
         ),
         (
             &["--library", "waltz.d2u", "--style", "tango"],
-            &["no tango units"],
+            &["no tango units (it has waltz)"],
         ),
     ];
     for (extra, expected) in cases {

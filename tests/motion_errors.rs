@@ -222,3 +222,94 @@ fn the_dataset_command_fails_clearly_without_a_dataset() {
         "{err}"
     );
 }
+
+#[test]
+fn a_folder_of_ones_own_names_its_style_in_its_config() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    let style_of = |name: &str, style: &str, beats: Option<usize>| {
+        edit_json(&root.join(name).join("config.json"), |c| {
+            c["style"] = json!(style);
+            if let Some(beats) = beats {
+                c["beats_per_bar"] = json!(beats);
+            }
+        });
+    };
+    write_sequence(root, "studio_take_1", 6, 0);
+    style_of("studio_take_1", "foxtrot", None);
+    fs::rename(
+        root.join("studio_take_1/audio.mp3"),
+        root.join("studio_take_1/audio.wav"),
+    )
+    .unwrap();
+    write_sequence(root, "DANCE_W_2", 5, 0);
+    // The config's style wins over the name's letter.
+    write_sequence(root, "DANCE_R_3", 5, 0);
+    style_of("DANCE_R_3", "Bolero", Some(3));
+    fs::create_dir(root.join("notes")).unwrap();
+
+    let names = motion::sequence_names(root).unwrap();
+    assert_eq!(names, ["DANCE_W_2", "DANCE_R_3", "studio_take_1"]);
+    let take = motion::load_sequence(root, "studio_take_1").unwrap();
+    assert_eq!(take.style, Style::new("foxtrot").unwrap());
+    assert_eq!(take.beats_per_bar, 4);
+    assert_eq!(take.audio, root.join("studio_take_1/audio.wav"));
+    let bolero = motion::load_sequence(root, "DANCE_R_3").unwrap();
+    assert_eq!((bolero.style.name(), bolero.beats_per_bar), ("bolero", 3));
+    let waltz = motion::load_sequence(root, "DANCE_W_2").unwrap();
+    assert_eq!((waltz.style, waltz.beats_per_bar), (Style::WALTZ, 3));
+
+    // What cannot be read is named.
+    style_of("studio_take_1", "two words", None);
+    let (_, message) = load_error(root, "studio_take_1");
+    assert!(
+        message.contains("config.json") && message.contains("`style`"),
+        "{message}"
+    );
+    style_of("studio_take_1", "foxtrot", Some(1));
+    let (_, message) = load_error(root, "studio_take_1");
+    assert!(
+        message.contains("`beats_per_bar`: 1 is not 2 to 12"),
+        "{message}"
+    );
+    edit_json(&root.join("studio_take_1/config.json"), |c| {
+        c.as_object_mut().unwrap().remove("style");
+        c.as_object_mut().unwrap().remove("beats_per_bar");
+    });
+    let (err, message) = load_error(root, "studio_take_1");
+    assert!(matches!(err, DatasetError::BadName(_)), "{err:?}");
+    assert!(message.contains("has no style"), "{message}");
+    edit_json(&root.join("DANCE_W_2/config.json"), |c| {
+        c["tempo"] = json!(90)
+    });
+    let (_, message) = load_error(root, "DANCE_W_2");
+    assert!(message.contains("unknown field `tempo`"), "{message}");
+}
+
+#[cfg(feature = "train")]
+#[test]
+fn a_model_holds_at_most_four_styles() {
+    use dance2gltf::model::train::{TrainError, prepare_data};
+
+    let dir = tempfile::tempdir().unwrap();
+    for (i, style) in ["foxtrot", "bolero", "samba", "jive", "polka"]
+        .iter()
+        .enumerate()
+    {
+        let name = format!("take_{i}");
+        write_sequence(dir.path(), &name, 5, 0);
+        edit_json(&dir.path().join(&name).join("config.json"), |c| {
+            c["style"] = json!(style)
+        });
+    }
+    let Err(err) = prepare_data(dir.path(), &[]) else {
+        panic!("five styles were taken");
+    };
+    assert!(matches!(err, TrainError::TooManyStyles(_)), "{err:?}");
+    let message = err.to_string();
+    assert!(
+        message.contains("5 styles (bolero, foxtrot, jive, polka, samba)")
+            && message.contains("one model per group"),
+        "{message}"
+    );
+}

@@ -95,8 +95,13 @@ pub enum LibraryError {
     #[error("not a dance2gltf unit library: {0}")]
     Format(String),
     /// The library has no units of this style.
-    #[error("the unit library has no {0} units")]
-    NoStyle(String),
+    #[error("the unit library has no {style} units (it has {has})")]
+    NoStyle {
+        /// The style asked for.
+        style: String,
+        /// The styles it has units of.
+        has: String,
+    },
     /// The library was built with another model than the one dancing.
     #[error(
         "the unit library was built with model {library:08x}, not the model dancing ({model:08x}): build one for this model with `dance2gltf build-library --model FILE` and dance with it (--library), or use --engine model"
@@ -162,6 +167,19 @@ impl Library {
             });
         }
         Ok(())
+    }
+
+    /// The error for a style without units here.
+    pub fn no_style(&self, style: Style) -> LibraryError {
+        let has: Vec<&str> = self.styles().iter().map(|s| s.name()).collect();
+        LibraryError::NoStyle {
+            style: style.name().into(),
+            has: if has.is_empty() {
+                "none".into()
+            } else {
+                has.join(", ")
+            },
+        }
     }
 
     /// The units of a style (indexes into [`Library::units`]).

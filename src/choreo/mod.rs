@@ -154,7 +154,7 @@ pub fn choreograph(
         None => Graph::for_style(library, style),
     };
     if graph.is_empty() {
-        return Err(LibraryError::NoStyle(style.name().into()));
+        return Err(library.no_style(style));
     }
     let per_bar = library.beats_per_bar(style);
     let unit_beat = median_unit_beat(library, &graph);

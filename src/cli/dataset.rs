@@ -92,6 +92,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .filter(|s| Part::of(&s.name) == Part::Validation)
         .map(|s| s.name.as_str())
         .collect();
-    println!("validation split: {}", validation.join(", "));
+    if validation.is_empty() {
+        println!("validation split: none (every sequence trains)");
+    } else {
+        println!("validation split: {}", validation.join(", "));
+    }
     Ok(())
 }

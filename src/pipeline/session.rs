@@ -112,7 +112,7 @@ impl Session {
             let library = self.library()?;
             library.check_model(dancer.model())?;
             if library.of_style(style).is_empty() {
-                return Err(crate::choreo::LibraryError::NoStyle(style.name().into()).into());
+                return Err(library.no_style(style).into());
             }
         }
         Ok(())
