@@ -98,6 +98,22 @@ fn error_of(a: &[[Vec3; 23]], b: impl Fn(usize) -> [Vec3; 21], joints: &[usize])
     ((sum / n as f64) as f32, max)
 }
 
+/// Runs `import-capture` from `input` to `out`, which must succeed; its
+/// report.
+fn import(input: &Path, out: &Path) -> String {
+    let (code, stdout, stderr) = run_cli(
+        Path::new("."),
+        &[
+            "import-capture",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    stdout
+}
+
 fn armature_joints(armature: &Armature, clip: &Clip, k: usize) -> [Vec3; 21] {
     armature
         .marker_positions(&clip.globals(armature, k))
@@ -116,16 +132,7 @@ fn dataset_dances_come_back_onto_the_armature() {
         write_capture(&input, name, &seq, &armature, &clip);
         exported.push((seq, armature, clip, motion));
     }
-    let (code, stdout, stderr) = run_cli(
-        Path::new("."),
-        &[
-            "import-capture",
-            input.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ],
-    );
-    assert_eq!(code, 0, "{stdout}{stderr}");
+    let stdout = import(&input, &out);
     println!("{stdout}");
     for (seq, armature, clip, motion) in &exported {
         let (back, joints) = imported(&out, &seq.name);
@@ -182,16 +189,7 @@ fn a_60_fps_capture_is_resampled_to_25() {
     let (armature, clip25, _) = retarget(&seq, 25, false);
     let clip60 = export::resample::resample(&clip25, 60.0).unwrap();
     write_capture(&input, "DANCE_C_6", &seq, &armature, &clip60);
-    let (code, stdout, stderr) = run_cli(
-        Path::new("."),
-        &[
-            "import-capture",
-            input.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ],
-    );
-    assert_eq!(code, 0, "{stdout}{stderr}");
+    let stdout = import(&input, &out);
     assert!(stdout.contains("at 60.0000 fps"), "{stdout}");
     let (_, joints) = imported(&out, "DANCE_C_6");
     // Every k / 25 s up to the 60 fps clip's last frame (which falls short
