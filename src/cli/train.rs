@@ -118,7 +118,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!(
         "trained {} ({}) to step {} in {:.0} s ({:.0} s of training steps, {:.2} steps/s); wrote {}",
         variant.name(),
-        args.style,
+        summary
+            .styles
+            .iter()
+            .map(|s| s.name())
+            .collect::<Vec<_>>()
+            .join(", "),
         summary.steps,
         summary.seconds,
         summary.train_seconds,
@@ -129,7 +134,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("final loss {:.4} (pred {:.4})", last.loss, last.pred);
     }
     if summary.report.songs.is_empty() {
-        println!("no validation songs for this style: validation report empty");
+        println!(
+            "no validation songs among the data's (the split names the paper's sequences): validation report empty"
+        );
     } else {
         print!("validation (seed 0):\n{}", summary.report.table());
         println!(

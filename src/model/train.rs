@@ -462,6 +462,8 @@ pub struct Progress {
 /// What a finished run reports.
 #[derive(Clone, Debug)]
 pub struct Summary {
+    /// The styles trained, the model's style list.
+    pub styles: Vec<Style>,
     /// Steps done in total.
     pub steps: usize,
     /// Wall time of this invocation (s), data preparation included.
@@ -613,6 +615,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&Progress)) -> Result<Sum
     }
     let report = trainer.validate(&valid_songs);
     Ok(Summary {
+        styles,
         steps: trainer.steps(),
         seconds: started.elapsed().as_secs_f64(),
         steps_run: trainer.steps() - first_step,
