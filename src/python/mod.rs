@@ -24,7 +24,7 @@ mod dance;
 mod errors;
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -203,8 +203,10 @@ fn parse_style(name: &str) -> PyResult<Option<Style>> {
 }
 
 /// Runs `work` with the session for a call: the process's own for the
-/// built-in model and library, else one for this call with the files
-/// named.
+/// built-in model and library, else one with the files named. The session
+/// of the last files named is kept while they are unchanged (same paths,
+/// sizes and change times), so an add-on dancing song after song with the
+/// same files reads them once.
 fn with_session<T>(
     model: Option<&Path>,
     library: Option<&Path>,
@@ -213,12 +215,44 @@ fn with_session<T>(
     if model.is_none() && library.is_none() {
         return work(session());
     }
-    work(&Session::with_files(
-        model.map(ModelFile::load).transpose().map_err(from_model)?,
-        library
-            .map(Library::load)
-            .transpose()
-            .map_err(from_library)?,
+    type Kept = Option<(Vec<FileStamp>, Arc<Session>)>;
+    static KEPT: Mutex<Kept> = Mutex::new(None);
+    let key: Vec<FileStamp> = [model, library].into_iter().map(stamp).collect();
+    let kept = KEPT
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+        .as_ref()
+        .filter(|(k, _)| *k == key)
+        .map(|(_, session)| Arc::clone(session));
+    let session = match kept {
+        Some(session) => session,
+        None => {
+            let session = Arc::new(Session::with_files(
+                model.map(ModelFile::load).transpose().map_err(from_model)?,
+                library
+                    .map(Library::load)
+                    .transpose()
+                    .map_err(from_library)?,
+            ));
+            *KEPT.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) =
+                Some((key, Arc::clone(&session)));
+            session
+        }
+    };
+    work(&session)
+}
+
+/// A file named for a session, as it is now: its path, size and change
+/// time (`None` for no file, or one that cannot be read).
+type FileStamp = Option<(PathBuf, u64, Option<std::time::SystemTime>)>;
+
+fn stamp(path: Option<&Path>) -> FileStamp {
+    let path = path?;
+    let meta = std::fs::metadata(path).ok();
+    Some((
+        path.to_path_buf(),
+        meta.as_ref().map_or(0, |m| m.len()),
+        meta.and_then(|m| m.modified().ok()),
     ))
 }
 

@@ -187,3 +187,17 @@ def test_a_model_and_library_of_ones_own_offer_their_styles(d2g, own_dances, tmp
         d2g.synthesize(str(own_dances / "four.wav"), style="waltz", **files)
     with pytest.raises(ValueError, match="build-library --model"):
         d2g.synthesize(str(own_dances / "four.wav"), style="foxtrot", model=files["model"])
+
+
+def test_a_changed_model_file_is_read_again(d2g, own_dances, tmp_path):
+    import shutil
+
+    model = tmp_path / "mine.d2g"
+    shutil.copy(own_dances / "own.d2g", model)
+    assert d2g.styles(model=str(model), engine="model") == ["foxtrot", "slow-waltz"]
+    assert d2g.styles(model=str(model), engine="model") == ["foxtrot", "slow-waltz"]
+    shutil.copy(REPO / "assets" / "models" / "ae-mask-all.d2g", model)
+    assert d2g.styles(model=str(model), engine="model") == list(d2g.STYLES)
+    model.unlink()
+    with pytest.raises(FileNotFoundError):
+        d2g.styles(model=str(model), engine="model")
