@@ -131,6 +131,20 @@ fn a_capture_folder_becomes_a_model_a_library_and_dances() {
     );
     print!("{out}");
 
+    // The styles they offer, as --style takes them.
+    let (code, out, err) = run_cli(
+        dir,
+        &["styles", "--model", "own.d2g", "--library", "own.d2u"],
+    );
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 2, "{out}");
+    assert!(lines[0].starts_with("foxtrot: 4 beats a bar, "), "{out}");
+    assert!(lines[1].starts_with("slow-waltz: 3 beats a bar, "), "{out}");
+    let (code, _, err) = run_cli(dir, &["styles", "--model", "own.d2g"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("build-library --model"), "{err}");
+
     // Dance generated songs with them.
     song(dir, "four.wav", "120", "4");
     song(dir, "three.wav", "90", "3");

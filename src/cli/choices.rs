@@ -15,7 +15,7 @@ use crate::pipeline::{Engine, Options, Session};
 pub struct DanceChoices {
     /// Dance style: auto (from the song's tempo and metre), or one the model
     /// and library offer (the built-in ones: waltz, tango, cha-cha and
-    /// rumba).
+    /// rumba; `dance2gltf styles` lists them).
     #[arg(long, default_value = "auto")]
     pub style: String,
     /// Picks one of the dances to a song: the same seed gives the same
@@ -72,7 +72,7 @@ impl DanceChoices {
 }
 
 /// The engine an `--engine` value names.
-fn parse_engine(name: &str) -> anyhow::Result<Engine> {
+pub fn parse_engine(name: &str) -> anyhow::Result<Engine> {
     name.parse().map_err(|_| {
         anyhow::anyhow!(
             "unknown engine {name:?}: use {}",

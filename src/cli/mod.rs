@@ -17,6 +17,7 @@ mod eval;
 mod export_dataset;
 mod features;
 mod import_capture;
+mod styles;
 #[cfg(feature = "train")]
 mod train;
 
@@ -56,6 +57,9 @@ enum Command {
     /// Convert a folder of motion capture (BVH files, each with its song) into
     /// the dataset's layout.
     ImportCapture(import_capture::Args),
+    /// List the styles a model and unit library offer (`--style` takes
+    /// them).
+    Styles(styles::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
     /// Train a dance model on the dataset and write a model file.
@@ -113,6 +117,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Eval(args) => eval::run(args),
         Command::ExportDataset(args) => export_dataset::run(args),
         Command::ImportCapture(args) => import_capture::run(args),
+        Command::Styles(args) => styles::run(args),
         Command::BuildLibrary(args) => build_library::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),
