@@ -9,7 +9,7 @@
 //! | waist-left/right (7, 16) | the thighs' heads |
 //! | knee, ankle | the shin's and foot's heads |
 //! | toe | the toe bone's tail |
-//! | heel | fixed in the foot: in the rest pose, below the ankle along the shin and a little behind it ([`HEEL`]) |
+//! | heel | fixed in the foot: in the rest pose, behind, under and inside the ankle in the frame of the foot and the hip line ([`HEEL`]) |
 //! | head-left/right (0, 1) | fixed in the head: in the rest pose, at the Head bone's head, half the head bone's length to either side |
 //! | hand directions (21 right, 22 left) | fixed in the hand, at the dataset's median place in the frame of the elbow-wrist-hand plane ([`HAND_DIRECTION_RIGHT`], [`HAND_DIRECTION_LEFT`]) |
 //!
@@ -27,14 +27,17 @@ use crate::motion::joints::{self as joint, JOINTS, POINTS};
 use crate::retarget::Bone;
 use crate::retarget::armature::Side;
 
-/// Where the heel sits in the rest pose, from the ankle, in ankle-to-toe-tip
-/// lengths: along the shin's direction (knee to ankle, so below the ankle
-/// of a standing leg) and along the foot (ankle to toe tip, made
-/// perpendicular to the shin; negative is behind). The mean, over the
-/// dataset's 40 dances and both feet, of where our armature's fit puts its
-/// heel marker (`Armature::fit`: per dance 0.59 to 0.82 down, 0.26 behind
-/// to 0.08 in front).
-pub const HEEL: [f64; 2] = [0.714, -0.048];
+/// Where the heel marker sits from the ankle, in ankle-to-toe-tip lengths,
+/// in the foot's frame: along the foot (ankle to toe tip; negative is
+/// behind) and along the foot's up (the hip line, left, crossed with the
+/// foot, in the dataset's axes; negative is below). The medians over every
+/// frame of the dataset's 40 dances, both feet. The dataset's heel marker
+/// also sits 0.38 lengths inside the ankle marker (which is on the outside
+/// of the ankle); our armature keeps its heel in the foot's middle plane
+/// (`Armature::fit`), and so does the importer. Measured in the rest pose's
+/// foot and carried with the foot bone, so a standing foot's heel lands
+/// near its toe's height.
+pub const HEEL: [f64; 2] = [-0.042, -0.554];
 
 /// Point 21 relative to the right wrist in the frame (x, y, z) of the hand:
 /// y from wrist to hand, x normal to the elbow-wrist-hand plane
@@ -122,13 +125,14 @@ impl<'a> Placement<'a> {
         p.head_side =
             (left - along * left.dot(along)).normalize_or_zero() * 0.5 * head.distance(top);
         for side in Side::BOTH {
-            let [_, shin, foot, toe] = side.leg();
+            let [_, _, foot, toe] = side.leg();
             let ankle = at(foot);
             let tip = conv.point(p.toe_tail[side.index()].position(p.joints[toe.index()], &rest));
             let length = tip.distance(ankle);
-            let down = (ankle - at(shin)).normalize_or_zero();
-            let forward = (tip - ankle).reject_from(down).normalize_or_zero();
-            p.heel[side.index()] = (down * HEEL[0] + forward * HEEL[1]) * length;
+            let along = (tip - ankle).normalize_or_zero();
+            let lateral = left.reject_from(along).normalize_or_zero();
+            let up = lateral.cross(along);
+            p.heel[side.index()] = (along * HEEL[0] + up * HEEL[1]) * length;
         }
         Ok(p)
     }

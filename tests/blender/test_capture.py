@@ -160,3 +160,35 @@ def test_blender_bvh_export_imports_onto_blenders_bone_heads(binary, tmp_path):
     print(f"Blender BVH export -> import-capture: {len(errors)} bone heads over "
           f"{expected_frames} frames, mean {mean:.3f} cm, max {max(errors):.3f} cm")
     assert mean <= TOLERANCE_CM, f"mean {mean:.3f} cm"
+
+
+def test_a_standing_rig_gets_its_heels_on_its_floor(binary, tmp_path):
+    """The heels, which no bone marks, are placed by rule: on a Mixamo rig
+    standing on its toes' floor they land at about the toes' height, behind
+    the ankles."""
+    import addon_utils
+
+    addon_utils.enable("io_anim_bvh", default_set=True)
+    arm = build_armature()
+    captures = tmp_path / "captures"
+    captures.mkdir()
+    bpy.context.view_layer.objects.active = arm
+    assert bpy.ops.export_anim.bvh(filepath=str(captures / "rest.bvh"), frame_start=1,
+                                   frame_end=5) == {"FINISHED"}
+    write_song(captures / "rest.wav", 2.0)
+    out = tmp_path / "dataset"
+    run = subprocess.run([str(binary), "import-capture", str(captures), "-o", str(out),
+                          "--style", "waltz"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    skeletons = json.loads((out / "rest" / "skeletons.json").read_text())
+    centre = Vector(skeletons["center"][0])
+    points = [centre + Vector(p) for p in skeletons["skeletons"][0]]
+    for ankle, heel, toe in ((9, 10, 11), (18, 19, 20)):
+        drop = points[heel].y - points[toe].y
+        print(f"heel {drop:+.1f} cm above the toe, {points[ankle].y - points[heel].y:.1f} cm "
+              f"below the ankle")
+        assert abs(drop) < 3.0, f"heel {drop:+.1f} cm from the toe's height"
+        forward = points[toe] - points[ankle]
+        forward.y = 0.0
+        behind = forward.normalized().dot(points[heel] - points[ankle])
+        assert behind < -2.0, f"heel {behind:.1f} cm forward of the ankle"
