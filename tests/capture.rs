@@ -387,6 +387,26 @@ fn a_missing_or_empty_folder_is_one_error() {
             "{stderr}"
         );
     }
+    // An output that cannot be a folder.
+    let input = fresh("unwritable-in");
+    std::fs::write(input.join("take.bvh"), "HIERARCHY\n").unwrap();
+    let file = out.join("a file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let (code, _, stderr) = run_cli(
+        Path::new("."),
+        &[
+            "import-capture",
+            input.to_str().unwrap(),
+            "-o",
+            file.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("cannot make the output folder") && stderr.contains("a file"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
 }
 
 /// A CMU-style BVH: CMU's names and hierarchy (LowerBack, hip joints,

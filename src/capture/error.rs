@@ -87,6 +87,14 @@ pub enum CaptureError {
         /// Why.
         source: std::io::Error,
     },
+    /// The output folder could not be made.
+    #[error("cannot make the output folder {}: {source}", path.display())]
+    OutputFolder {
+        /// The folder.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
     /// The skeleton's bone names match none of the known presets.
     #[error("{}: unknown skeleton: no bone for {bone} (names known: Mixamo, CMU, Rigify, dance2gltf)", path.display())]
     UnknownSkeleton {

@@ -157,7 +157,7 @@ pub fn import_folder(
     progress: &mut dyn FnMut(&Report),
 ) -> Result<Vec<Report>, CaptureError> {
     let captures = find_captures(dir)?;
-    std::fs::create_dir_all(out).map_err(|source| CaptureError::Io {
+    std::fs::create_dir_all(out).map_err(|source| CaptureError::OutputFolder {
         path: out.to_path_buf(),
         source,
     })?;
