@@ -98,18 +98,23 @@ fn error_of(a: &[[Vec3; 23]], b: impl Fn(usize) -> [Vec3; 21], joints: &[usize])
     ((sum / n as f64) as f32, max)
 }
 
+/// Runs `import-capture` from `input` to `out` with `extra` options;
+/// (exit code, stdout, stderr).
+fn run_import(input: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec![
+        "import-capture",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    run_cli(Path::new("."), &args)
+}
+
 /// Runs `import-capture` from `input` to `out`, which must succeed; its
 /// report.
 fn import(input: &Path, out: &Path) -> String {
-    let (code, stdout, stderr) = run_cli(
-        Path::new("."),
-        &[
-            "import-capture",
-            input.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ],
-    );
+    let (code, stdout, stderr) = run_import(input, out, &[]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     stdout
 }
@@ -278,13 +283,7 @@ fn bad_captures_fail_one_line_each_and_leave_nothing() {
         1,
     );
 
-    let args = [
-        "import-capture",
-        input.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ];
-    let (code, stdout, stderr) = run_cli(Path::new("."), &args);
+    let (code, stdout, stderr) = run_import(&input, &out, &[]);
     println!("{stdout}{stderr}");
     assert_eq!(code, 1);
     let line = |stem: &str| {
@@ -341,7 +340,7 @@ fn bad_captures_fail_one_line_each_and_leave_nothing() {
     assert_eq!(files, ["audio.mp3", "config.json", "skeletons.json"]);
 
     // Again: the good one is there and skipped; --force imports it again.
-    let (code, stdout, _) = run_cli(Path::new("."), &args);
+    let (code, stdout, _) = run_import(&input, &out, &[]);
     assert_eq!(code, 1);
     assert!(stdout.contains("skipped good.bvh: good exists"), "{stdout}");
     for stem in [
@@ -354,9 +353,7 @@ fn bad_captures_fail_one_line_each_and_leave_nothing() {
     ] {
         std::fs::remove_file(input.join(format!("{stem}.bvh"))).unwrap();
     }
-    let mut forced = args.to_vec();
-    forced.extend(["--force", "--style", "waltz"]);
-    let (code, stdout, stderr) = run_cli(Path::new("."), &forced);
+    let (code, stdout, stderr) = run_import(&input, &out, &["--force", "--style", "waltz"]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(stdout.contains("imported good.bvh"), "{stdout}");
     assert!(
@@ -370,15 +367,7 @@ fn a_missing_or_empty_folder_is_one_error() {
     let empty = fresh("empty");
     let out = fresh("empty-out");
     for dir in [empty.join("missing"), empty.clone()] {
-        let (code, stdout, stderr) = run_cli(
-            Path::new("."),
-            &[
-                "import-capture",
-                dir.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-            ],
-        );
+        let (code, stdout, stderr) = run_import(&dir, &out, &[]);
         assert_eq!(code, 1);
         assert!(stdout.is_empty(), "{stdout}");
         assert_eq!(stderr.lines().count(), 1, "{stderr}");
@@ -392,15 +381,7 @@ fn a_missing_or_empty_folder_is_one_error() {
     std::fs::write(input.join("take.bvh"), "HIERARCHY\n").unwrap();
     let file = out.join("a file");
     std::fs::write(&file, "not a folder").unwrap();
-    let (code, _, stderr) = run_cli(
-        Path::new("."),
-        &[
-            "import-capture",
-            input.to_str().unwrap(),
-            "-o",
-            file.to_str().unwrap(),
-        ],
-    );
+    let (code, _, stderr) = run_import(&input, &file, &[]);
     assert_eq!(code, 1);
     assert!(
         stderr.contains("cannot make the output folder") && stderr.contains("a file"),
@@ -512,17 +493,7 @@ fn a_cmu_capture_in_cmu_units_at_120_fps() {
         input.join("DANCE_R_901.mp3"),
     )
     .unwrap();
-    let (code, stdout, stderr) = run_cli(
-        Path::new("."),
-        &[
-            "import-capture",
-            input.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--style",
-            "rumba",
-        ],
-    );
+    let (code, stdout, stderr) = run_import(&input, &out, &["--style", "rumba"]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(
         stdout.contains(

@@ -23,6 +23,25 @@ pub const SAMPLE_RATE: u32 = 22_050;
 /// bare).
 pub const SONG_EXTENSIONS: [&str; 8] = ["wav", "mp3", "flac", "ogg", "oga", "m4a", "mp4", "aac"];
 
+/// Whether a path names a song file by its extension ([`SONG_EXTENSIONS`],
+/// any case).
+pub fn is_song(path: &std::path::Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| SONG_EXTENSIONS.iter().any(|s| s.eq_ignore_ascii_case(e)))
+}
+
+/// The song file beside `path` with the same stem (`take.bvh` finds
+/// `take.wav`, `dir/audio` finds `dir/audio.mp3`): the first of
+/// [`SONG_EXTENSIONS`], in lower or upper case, that is a file.
+pub fn song_beside(path: &std::path::Path) -> Option<std::path::PathBuf> {
+    SONG_EXTENSIONS
+        .iter()
+        .flat_map(|ext| [ext.to_string(), ext.to_ascii_uppercase()])
+        .map(|ext| path.with_extension(ext))
+        .find(|song| song.is_file())
+}
+
 /// A mono song at [`SAMPLE_RATE`], ready for analysis.
 #[derive(Debug, Clone)]
 pub struct Audio {

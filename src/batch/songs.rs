@@ -31,12 +31,7 @@ pub fn extensions() -> String {
     SONG_EXTENSIONS.map(|e| format!(".{e}")).join(", ")
 }
 
-/// Whether a path names a song file by its extension.
-pub fn is_song(path: &Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| SONG_EXTENSIONS.iter().any(|s| s.eq_ignore_ascii_case(e)))
-}
+pub use crate::audio::is_song;
 
 /// The songs of `inputs`, in their order (each folder's songs sorted by
 /// path), each song once however often it is named. Fails on an input that

@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::error::CaptureError;
 use super::points;
 use super::resample::FPS;
-use crate::audio::{MonoDecoder, SONG_EXTENSIONS};
+use crate::audio::MonoDecoder;
 use crate::motion::Style;
 use crate::motion::joints::POINTS;
 
@@ -40,18 +40,10 @@ struct Skeletons {
     skeletons: Vec<Vec<[f64; 3]>>,
 }
 
-/// The song beside a BVH: the same stem with a song extension (lower or
-/// upper case), the first of [`SONG_EXTENSIONS`] found.
+/// The song beside a BVH: the same stem with a song extension
+/// ([`crate::audio::song_beside`]).
 pub fn find_song(bvh: &Path) -> Result<PathBuf, CaptureError> {
-    for ext in SONG_EXTENSIONS {
-        for e in [ext.to_string(), ext.to_ascii_uppercase()] {
-            let song = bvh.with_extension(e);
-            if song.is_file() {
-                return Ok(song);
-            }
-        }
-    }
-    Err(CaptureError::NoSong {
+    crate::audio::song_beside(bvh).ok_or_else(|| CaptureError::NoSong {
         path: bvh.to_path_buf(),
         stem: bvh
             .file_stem()

@@ -209,27 +209,10 @@ fn read_config(folder: &Path) -> Result<Config, DatasetError> {
     read_json(&folder.join(CONFIG))
 }
 
-/// The song of a sequence folder: `audio.mp3`, else the first `audio.<ext>`
-/// of a song format ([`crate::audio::SONG_EXTENSIONS`]) by name.
+/// The song of a sequence folder: `audio.<ext>` in any song format
+/// ([`crate::audio::song_beside`]).
 fn find_song(folder: &Path) -> Option<PathBuf> {
-    let mp3 = folder.join("audio.mp3");
-    if mp3.is_file() {
-        return Some(mp3);
-    }
-    let mut songs: Vec<PathBuf> = fs::read_dir(folder)
-        .ok()?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            let song = p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
-                crate::audio::SONG_EXTENSIONS
-                    .iter()
-                    .any(|s| s.eq_ignore_ascii_case(e))
-            });
-            song && p.is_file() && p.file_stem().is_some_and(|s| s == "audio")
-        })
-        .collect();
-    songs.sort();
-    songs.into_iter().next()
+    crate::audio::song_beside(&folder.join("audio"))
 }
 
 #[derive(Deserialize)]
