@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use dance2gltf::export::{self, Metadata};
 use dance2gltf::motion::{self, Sequence};
-use dance2gltf::retarget::{Armature, Clip, Motion, armature::DANCER_HEIGHT, plant_feet, solve};
+use dance2gltf::retarget::{Armature, Motion, armature::DANCER_HEIGHT, plant_feet, solve};
+use dance2gltf::skeleton::Clip;
 use glam::Vec3;
 
 use common::{dataset_dir, run_cli};
@@ -121,7 +122,7 @@ fn import(input: &Path, out: &Path) -> String {
 
 fn armature_joints(armature: &Armature, clip: &Clip, k: usize) -> [Vec3; 21] {
     armature
-        .marker_positions(&clip.globals(armature, k))
+        .marker_positions(&armature.pose_globals(&clip.poses[k]))
         .map(|p| p * 100.0)
 }
 

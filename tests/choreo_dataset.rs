@@ -11,11 +11,11 @@ use dance2gltf::choreo::graph::Graph;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
 use dance2gltf::features::bars::bars;
+use dance2gltf::measure::timing::{Circular, events, phase};
 use dance2gltf::model::Dancer;
 use dance2gltf::motion::split::VALIDATION;
 use dance2gltf::motion::target::world_joints;
 use dance2gltf::motion::{MotionFeatures, Style, load_all, spur};
-use dance2gltf::quality::timing::{Circular, events, phase};
 
 #[test]
 fn the_bars_found_in_the_music_agree_with_the_waltzers() {

@@ -5,15 +5,17 @@
 
 mod common;
 
-use dance2gltf::motion::{self, joints::NAMES};
+use dance2gltf::motion;
 use dance2gltf::retarget::{
-    Armature, JOINT_COUNT, Motion, armature::DANCER_HEIGHT, plant_feet, solve, solver::joint_errors,
+    Armature, Motion, armature::DANCER_HEIGHT, plant_feet, solve, solver::joint_errors,
 };
+use dance2gltf::skeleton::JOINTS;
+use dance2gltf::skeleton::joint::NAMES;
 
 /// Share of frames in which a thigh or an upper arm (waist-to-knee,
 /// shoulder-to-elbow) is more than 5 cm off its median length over the dance.
 fn stray_share(motion: &Motion) -> f32 {
-    use dance2gltf::retarget::joint::*;
+    use dance2gltf::skeleton::joint::*;
     let pairs = [
         (WAIST_LEFT, KNEE_LEFT),
         (WAIST_RIGHT, KNEE_RIGHT),
@@ -46,7 +48,7 @@ fn dataset_dances_are_reproduced_within_tolerance() {
     let dir = common::dataset_dir();
     let names = motion::sequence_names(&dir).unwrap();
     assert!(!names.is_empty(), "no sequences in {}", dir.display());
-    let mut per_joint: Vec<Vec<f32>> = vec![Vec::new(); JOINT_COUNT];
+    let mut per_joint: Vec<Vec<f32>> = vec![Vec::new(); JOINTS];
     let mut frames = 0usize;
     // Per frame, the mean error over the 21 joints.
     let mut per_frame: Vec<f32> = Vec::new();
@@ -54,7 +56,7 @@ fn dataset_dances_are_reproduced_within_tolerance() {
     // and toes, which the leg IK moves), summed, without and with the feet
     // locked.
     let on_legs = {
-        use dance2gltf::retarget::joint::*;
+        use dance2gltf::skeleton::joint::*;
         [
             KNEE_LEFT,
             ANKLE_LEFT,
@@ -93,7 +95,7 @@ fn dataset_dances_are_reproduced_within_tolerance() {
         let errors = joint_errors(&armature, &clip, &input);
         let (locked, _) = plant_feet(&armature, &clip);
         for (free, held) in errors.iter().zip(joint_errors(&armature, &locked, &input)) {
-            for j in (0..JOINT_COUNT).filter(|j| !on_legs.contains(j)) {
+            for j in (0..JOINTS).filter(|j| !on_legs.contains(j)) {
                 off_legs += f64::from(free[j]);
                 off_legs_locked += f64::from(held[j]);
                 off_legs_count += 1;
@@ -107,7 +109,7 @@ fn dataset_dances_are_reproduced_within_tolerance() {
             100.0 * stray_share(&input)
         );
         for e in &errors {
-            per_frame.push(e.iter().sum::<f32>() / JOINT_COUNT as f32);
+            per_frame.push(e.iter().sum::<f32>() / JOINTS as f32);
             for (j, v) in e.iter().enumerate() {
                 per_joint[j].push(*v);
             }

@@ -10,14 +10,17 @@
 
 mod common;
 
+use dance2gltf::evaluation::foot_lock::{below_floor, bone_skating, contact_drift, knee_speed};
 use dance2gltf::motion::{self, split::VALIDATION};
 use dance2gltf::pipeline::{Engine, Options, dance_song};
-use dance2gltf::quality::foot_lock::{
-    below_floor, bone_skating, contact_drift, knee_speed, quantile,
-};
-use dance2gltf::retarget::{
-    Armature, Clip, FootPart, Motion, Side, armature::DANCER_HEIGHT, contact, plant_feet, solve,
-};
+use dance2gltf::retarget::{Armature, Motion, armature::DANCER_HEIGHT, contact, plant_feet, solve};
+use dance2gltf::skeleton::{Clip, FootPart, Side};
+use dance2gltf::stats;
+
+/// The `q` quantile of some values ([`stats::quantile`]), 0 for none.
+fn quantile(values: &mut [f64], q: f64) -> f64 {
+    stats::quantile(values, q).unwrap_or(0.0)
+}
 
 /// The measures of a set of dances, pooled (drift, knee speed, depth) or
 /// averaged over the dances (skating), locked and unlocked.
@@ -63,7 +66,7 @@ impl Set {
         // contacts' lasting height of where they are standing flat).
         let half = (thresholds.speed_window * free.fps / 2.0).round() as usize;
         let globals: Vec<_> = (0..free.poses.len())
-            .map(|i| free.globals(armature, i))
+            .map(|i| armature.pose_globals(&free.poses[i]))
             .collect();
         for side in Side::BOTH {
             for part in FootPart::BOTH {

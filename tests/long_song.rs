@@ -7,12 +7,11 @@ use dance2gltf::model::Dancer;
 use dance2gltf::model::infer::window_starts;
 use dance2gltf::model::metric::joint_speed;
 use dance2gltf::motion::Style;
+use dance2gltf::stats;
 
-/// The p-th quantile (0..=1) of some values.
+/// The p-th quantile (0..=1) of some values ([`stats::quantile`]).
 fn quantile(values: &[f64], p: f64) -> f64 {
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
+    stats::quantile(&mut values.to_vec(), p).expect("values")
 }
 
 fn mean(values: &[f64]) -> f64 {

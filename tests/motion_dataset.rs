@@ -6,15 +6,15 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use dance2gltf::motion::facing::{self, FORWARD};
-use dance2gltf::motion::joints::{
-    BONES, HEEL_LEFT, HEEL_RIGHT, JOINTS, POINTS, TOE_LEFT, TOE_RIGHT, WAIST_LEFT, WAIST_RIGHT,
-};
 use dance2gltf::motion::root::{self, Start};
 use dance2gltf::motion::split::{self, Part, VALIDATION, VALIDATION_SHARE};
 use dance2gltf::motion::spur::{self, THRESHOLD_CM, THRESHOLD_PERCENTILE};
 use dance2gltf::motion::stats::{self, Stats};
 use dance2gltf::motion::target::{self, DIMS};
 use dance2gltf::motion::{self, MotionFeatures, Sequence, Style};
+use dance2gltf::skeleton::joint::{
+    BONES, HEEL_LEFT, HEEL_RIGHT, JOINTS, POINTS, TOE_LEFT, TOE_RIGHT, WAIST_LEFT, WAIST_RIGHT,
+};
 
 fn data_dir() -> PathBuf {
     match std::env::var_os("DANCE2GLTF_DATA") {

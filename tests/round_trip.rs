@@ -7,9 +7,10 @@ mod common;
 
 use dance2gltf::export::{self, ExportError, Metadata, bvh, resample::resample};
 use dance2gltf::retarget::{
-    Armature, BONE_COUNT, Bone, Clip, Motion, armature::DANCER_HEIGHT, joint::*, solve,
-    solver::joint_errors,
+    Armature, Motion, armature::DANCER_HEIGHT, solve, solver::joint_errors,
 };
+use dance2gltf::skeleton::joint::*;
+use dance2gltf::skeleton::{BONE_COUNT, Bone, Clip};
 use glam::Vec3;
 
 fn solved(frames: usize, noise: f32) -> (Motion, Armature, Clip) {
@@ -52,7 +53,7 @@ fn gltf_files_read_back_to_the_solved_animation() {
             }
             let mut worst = 0.0f32;
             for k in 0..clip.poses.len() {
-                let ours = clip.globals(&armature, k);
+                let ours = armature.pose_globals(&clip.poses[k]);
                 let theirs = read.world_positions(k);
                 for b in 0..BONE_COUNT {
                     worst = worst.max(ours[b].position.distance(theirs[b]));
@@ -114,7 +115,7 @@ fn bvh_reads_back_to_the_solved_animation() {
         assert!((read.frame_time - 1.0 / fps as f64).abs() < 1e-9);
         let mut worst = 0.0f32;
         for k in 0..clip.poses.len() {
-            let ours = clip.globals(&armature, k);
+            let ours = armature.pose_globals(&clip.poses[k]);
             let theirs = read.world_positions(k);
             for (j, b) in order.iter().enumerate() {
                 worst = worst.max(ours[b.index()].position.distance(theirs[j] / 100.0));

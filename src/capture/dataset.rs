@@ -13,7 +13,7 @@ use super::points;
 use super::resample::FPS;
 use crate::audio::MonoDecoder;
 use crate::motion::Style;
-use crate::motion::joints::POINTS;
+use crate::skeleton::joint::POINTS;
 
 /// How far, in 25 fps frames, a capture may run past its song's end and be
 /// cut to it (the rounding of the offset and of the song's length).

@@ -33,8 +33,8 @@ use crate::motion::Style;
 
 pub use error::{BvhError, BvhErrorKind, CaptureError};
 
-use crate::retarget::Bone;
-use names::Preset;
+use crate::skeleton::Bone;
+use crate::skeleton::Preset;
 use units::{Mismatch, Unit, Up};
 
 /// What the caller chooses for every capture of a folder.

@@ -1,19 +1,8 @@
-//! Bone names: which joint of a BVH plays which of our bones, by preset.
-//!
-//! One table per naming scheme:
-//!
-//! - dance2gltf: our own BVH writer's names (Mixamo's stems, no prefix);
-//! - Mixamo: `mixamorig:Hips`, `mixamorig1:Hips`, `Character_Hips`,
-//!   `mixamorigHips`: the name after any `:` or `|` namespace, less a
-//!   `mixamorig<digits>` or `..._` prefix, is our name;
-//! - CMU: the CMU motion-capture library's BVH names (Hips, LowerBack,
-//!   Spine, Spine1, Neck, Neck1, Head, LeftShoulder, LeftArm, LeftForeArm,
-//!   LeftHand, LeftFingerBase, LThumb, LHipJoint, LeftUpLeg, LeftLeg,
-//!   LeftFoot, LeftToeBase, ...), known by its LowerBack or hip joints;
-//! - Rigify: the deform bones (DEF-spine.001, DEF-upper_arm.L, ...), as the
-//!   Blender add-on's table has them.
+//! Bone names: which joint of a BVH plays which of our bones, by the first
+//! of the skeleton's presets ([`crate::skeleton::names`]) that names every
+//! bone a capture needs.
 
-use crate::retarget::Bone;
+use crate::skeleton::{BONE_COUNT, Bone, Preset};
 
 use super::bvh::Bvh;
 
@@ -38,107 +27,6 @@ pub const NEEDED: [Bone; 16] = [
     Bone::RightToeBase,
 ];
 
-/// A naming scheme of skeletons.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Preset {
-    /// The CMU motion-capture library.
-    Cmu,
-    /// dance2gltf's own BVH writer.
-    Dance2gltf,
-    /// Mixamo, with any prefix.
-    Mixamo,
-    /// Rigify's deform bones.
-    Rigify,
-}
-
-impl Preset {
-    /// The presets in the order they are tried when several match.
-    pub const ALL: [Preset; 4] = [
-        Preset::Cmu,
-        Preset::Dance2gltf,
-        Preset::Mixamo,
-        Preset::Rigify,
-    ];
-
-    /// The preset's name as reports show it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Preset::Cmu => "CMU",
-            Preset::Dance2gltf => "dance2gltf",
-            Preset::Mixamo => "Mixamo",
-            Preset::Rigify => "Rigify",
-        }
-    }
-
-    /// Whether a joint's name is this preset's name for `bone`.
-    fn matches(self, bone: Bone, name: &str) -> bool {
-        match self {
-            Preset::Dance2gltf => name == bone.name(),
-            Preset::Mixamo => mixamo_stem(name) == bone.name(),
-            Preset::Cmu => name.eq_ignore_ascii_case(bone.name()),
-            Preset::Rigify => rigify(bone).is_some_and(|r| name.eq_ignore_ascii_case(&r)),
-        }
-    }
-
-    /// Whether the skeleton is of this scheme at all, beyond its bones'
-    /// names: CMU's has a LowerBack or LHipJoint (its other names are
-    /// Mixamo's stems).
-    fn fits(self, bvh: &Bvh) -> bool {
-        match self {
-            Preset::Cmu => bvh.joints.iter().any(|j| {
-                ["LowerBack", "LHipJoint", "RHipJoint"]
-                    .iter()
-                    .any(|n| j.name.eq_ignore_ascii_case(n))
-            }),
-            _ => true,
-        }
-    }
-}
-
-/// A Mixamo name without its namespace and prefix: `mixamorig:Hips`,
-/// `mixamorig1:Hips`, `Character_Hips` and `mixamorigHips` give `Hips`.
-pub fn mixamo_stem(name: &str) -> &str {
-    let stem = name.rsplit([':', '|']).next().unwrap_or(name);
-    if let Some(rest) = stem.strip_prefix("mixamorig") {
-        let rest = rest.trim_start_matches(|c: char| c.is_ascii_digit());
-        return rest.strip_prefix('_').unwrap_or(rest);
-    }
-    match stem.rfind('_') {
-        Some(i) => &stem[i + 1..],
-        None => stem,
-    }
-}
-
-/// Rigify's deform bone for one of ours.
-fn rigify(bone: Bone) -> Option<String> {
-    use Bone::*;
-    let side = |b: &str, s: &str| Some(format!("DEF-{b}.{s}"));
-    match bone {
-        Hips => Some("DEF-spine".into()),
-        Spine => Some("DEF-spine.001".into()),
-        Spine1 => Some("DEF-spine.002".into()),
-        Spine2 => Some("DEF-spine.003".into()),
-        Neck => Some("DEF-spine.004".into()),
-        Head => Some("DEF-spine.006".into()),
-        LeftShoulder => side("shoulder", "L"),
-        LeftArm => side("upper_arm", "L"),
-        LeftForeArm => side("forearm", "L"),
-        LeftHand => side("hand", "L"),
-        LeftUpLeg => side("thigh", "L"),
-        LeftLeg => side("shin", "L"),
-        LeftFoot => side("foot", "L"),
-        LeftToeBase => side("toe", "L"),
-        RightShoulder => side("shoulder", "R"),
-        RightArm => side("upper_arm", "R"),
-        RightForeArm => side("forearm", "R"),
-        RightHand => side("hand", "R"),
-        RightUpLeg => side("thigh", "R"),
-        RightLeg => side("shin", "R"),
-        RightFoot => side("foot", "R"),
-        RightToeBase => side("toe", "R"),
-    }
-}
-
 /// Which joint of a BVH is each of our bones.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mapping {
@@ -146,7 +34,7 @@ pub struct Mapping {
     pub preset: Preset,
     /// Per bone ([`Bone::index`]), the BVH joint; `None` for the bones not
     /// [`NEEDED`].
-    pub joints: [Option<usize>; crate::retarget::BONE_COUNT],
+    pub joints: [Option<usize>; BONE_COUNT],
 }
 
 impl Mapping {
@@ -162,10 +50,10 @@ impl Mapping {
 pub fn map(bvh: &Bvh) -> Result<Mapping, &'static str> {
     let mut best: Option<(usize, &'static str)> = None;
     for preset in Preset::ALL {
-        if !preset.fits(bvh) {
+        if !preset.fits(bvh.joints.iter().map(|j| j.name.as_str())) {
             continue;
         }
-        let mut joints = [None; crate::retarget::BONE_COUNT];
+        let mut joints = [None; BONE_COUNT];
         for bone in NEEDED {
             joints[bone.index()] = bvh
                 .joints
@@ -193,20 +81,6 @@ pub fn map(bvh: &Bvh) -> Result<Mapping, &'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn mixamo_stems() {
-        for n in [
-            "mixamorig:Hips",
-            "mixamorig1:Hips",
-            "Character_Hips",
-            "mixamorigHips",
-            "Hips",
-            "a|b:mixamorig_Hips",
-        ] {
-            assert_eq!(mixamo_stem(n), "Hips", "{n}");
-        }
-    }
 
     /// A skeleton of bare names (no offsets or channels).
     fn named(names: &[String]) -> Bvh {
@@ -305,13 +179,5 @@ mod tests {
         let mut broken = mixamo.clone();
         broken.retain(|n| !n.ends_with("RightLeg"));
         assert_eq!(map(&named(&broken)), Err("RightLeg"));
-    }
-
-    #[test]
-    fn rigify_names() {
-        let p = Preset::Rigify;
-        assert!(p.matches(Bone::LeftForeArm, "DEF-forearm.L"));
-        assert!(p.matches(Bone::Spine, "def-spine.001"));
-        assert!(!p.matches(Bone::Spine, "DEF-spine"));
     }
 }

@@ -23,9 +23,9 @@ use super::bvh::Bvh;
 use super::names::Mapping;
 use super::skeleton::{self, Tail, World};
 use super::units::Convention;
-use crate::motion::joints::{self as joint, JOINTS, POINTS};
-use crate::retarget::Bone;
-use crate::retarget::armature::Side;
+use crate::skeleton::Bone;
+use crate::skeleton::Side;
+use crate::skeleton::joint::{self as joint, JOINTS, POINTS};
 
 /// Where the heel marker sits from the ankle, in ankle-to-toe-tip lengths,
 /// in the foot's frame: along the foot (ankle to toe tip; negative is
@@ -80,7 +80,7 @@ pub fn centre(points: &[DVec3; POINTS]) -> DVec3 {
 pub struct Placement<'a> {
     bvh: &'a Bvh,
     conv: Convention,
-    joints: [usize; crate::retarget::BONE_COUNT],
+    joints: [usize; crate::skeleton::BONE_COUNT],
     head_tail: Tail,
     hand_tail: [Tail; 2],
     toe_tail: [Tail; 2],

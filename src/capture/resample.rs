@@ -12,7 +12,7 @@
 
 use glam::DVec3;
 
-use crate::motion::joints::POINTS;
+use crate::skeleton::joint::POINTS;
 
 /// The output frame rate.
 pub const FPS: f64 = 25.0;

@@ -283,7 +283,7 @@ fn decode_unit(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::quality::timing::Circular;
+    use crate::measure::timing::Circular;
 
     /// A small library of two units of made-up motion.
     pub(crate) fn tiny() -> Library {

@@ -21,8 +21,8 @@ use petgraph::graph::DiGraph;
 use petgraph::visit::EdgeRef;
 
 use crate::motion::Style;
-use crate::motion::joints::JOINTS;
 use crate::motion::target::{POSE_DIMS, Target};
+use crate::skeleton::joint::JOINTS;
 
 use super::library::Library;
 use super::unit::Unit;
@@ -253,8 +253,8 @@ impl Graph {
 mod tests {
     use super::*;
     use crate::choreo::library::Source;
+    use crate::measure::timing::Circular;
     use crate::motion::target::DIMS;
-    use crate::quality::timing::Circular;
 
     /// A unit of source `source`, bar `bar`, standing still at `from` and
     /// gliding to `to` (every channel), the left foot planted.

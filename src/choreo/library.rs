@@ -1,7 +1,7 @@
 //! The unit library: every dance of the training split cut into bars at its
 //! song's downbeats ([`crate::features::bars`]), each bar a [`Unit`] with
 //! its motion, beats, feet and music. Each dance's centre height is
-//! measured from its own floor ([`crate::quality::feet::floor`]), so that
+//! measured from its own floor ([`crate::measure::feet::floor`]), so that
 //! units of different captures stand on the same floor.
 //!
 //! [`Library::build`] makes it from dataset sequences and the model whose
@@ -13,15 +13,15 @@ use std::collections::BTreeMap;
 
 use crate::features::bars::{Bars, bars};
 use crate::features::{SongError, analyze_file};
+use crate::measure::feet::{floor, planted};
+use crate::measure::timing::{Circular, events, phase};
 use crate::model::ModelFile;
 use crate::model::config::ACOUSTIC_DIMS;
 use crate::model::infer::code;
 use crate::model::song::SongInput;
 use crate::motion::target::{POSE_DIMS, world_joints};
 use crate::motion::{MotionFeatures, Sequence, Style, spur};
-use crate::quality::Pose;
-use crate::quality::feet::{floor, planted};
-use crate::quality::timing::{Circular, events, phase};
+use crate::skeleton::Joints;
 
 use super::unit::Unit;
 
@@ -36,7 +36,7 @@ pub struct Source {
     pub tempo: f64,
     /// The median beat of its bars (frames).
     pub beat_frames: f64,
-    /// How its bar events ([`crate::quality::timing::events`]) lie in its
+    /// How its bar events ([`crate::measure::timing::events`]) lie in its
     /// bars (after [`Source::downbeat_shift`]): their mean phase and
     /// phase-locking value.
     pub lock: Circular,
@@ -427,7 +427,7 @@ impl Dance {
 
 /// How the dance's bar events lie in the bars of its song (music frames,
 /// the dance starting at music frame `offset`).
-fn dance_lock(grid: &Bars, poses: &[Pose], style: Style, offset: f64) -> Circular {
+fn dance_lock(grid: &Bars, poses: &[Joints], style: Style, offset: f64) -> Circular {
     let beats: Vec<f64> = grid.beats.iter().map(|b| b - offset).collect();
     Circular::of(
         events(poses, style)

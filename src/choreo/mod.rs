@@ -247,7 +247,7 @@ fn median_unit_beat(library: &Library, graph: &Graph) -> f64 {
             f64::from(unit.length()) / unit.beats_per_bar().max(1) as f64
         })
         .collect();
-    crate::features::median(&mut beats).unwrap_or(12.5)
+    crate::stats::median(&mut beats).unwrap_or(12.5)
 }
 
 #[cfg(test)]

@@ -41,8 +41,8 @@ use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal};
 
 use crate::model::config::ACOUSTIC_DIMS;
-use crate::motion::joints::JOINTS;
 use crate::motion::target::{POSE_DIMS, Target};
+use crate::skeleton::joint::JOINTS;
 
 use super::graph::Graph;
 use super::library::Library;
@@ -306,7 +306,7 @@ fn rms(a: &[f32], b: &[f32]) -> f64 {
 
 fn median(values: &[f64]) -> f64 {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    crate::features::median(&mut v).unwrap_or(0.0)
+    crate::stats::median(&mut v).unwrap_or(0.0)
 }
 
 /// A path in the beam.

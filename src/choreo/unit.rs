@@ -1,16 +1,16 @@
 //! A unit: one bar of a captured dance, the piece a choreography is
 //! composed of, with what the search compares it by.
 
+use crate::measure::beats::kinematic_beats;
+use crate::measure::feet::sliding;
 use crate::model::config::ACOUSTIC_DIMS;
 use crate::motion::Style;
 use crate::motion::root::Start;
 use crate::motion::target::world_joints;
 use crate::motion::target::{DIMS, POSE_DIMS, Target};
-use crate::quality::beats::kinematic_beats;
-use crate::quality::feet::sliding;
 
 /// Whether each foot (left, right) is planted in a frame: its lower point,
-/// heel or toe, near the floor ([`crate::quality::feet::planted`]).
+/// heel or toe, near the floor ([`crate::measure::feet::planted`]).
 pub type Feet = [bool; 2];
 
 /// One bar of a captured dance.
@@ -73,7 +73,7 @@ impl Unit {
     }
 
     /// The unit's planted foot-frames ([`Unit::feet`]) and how many of
-    /// them slide ([`crate::quality::feet::sliding`]).
+    /// them slide ([`crate::measure::feet::sliding`]).
     pub fn skating(&self) -> (f64, f64) {
         let poses = world_joints(&self.frames, Start::default());
         let s = sliding(&poses, &self.feet);
@@ -87,7 +87,7 @@ impl Unit {
     /// and each beat between them moved to the dancer's nearest pause
     /// within `reach` beats of it, where the unit has one. A pause is
     /// a kinematic beat, a local minimum of the smoothed mean joint speed
-    /// ([`crate::quality::beats::kinematic_beats`], whose step `t` from
+    /// ([`crate::measure::beats::kinematic_beats`], whose step `t` from
     /// frame `t` to `t + 1` counts as frame `t`, as the beat alignment score
     /// counts it). A dancer's pauses then fall on the new song's beats, as
     /// they fell near their own song's; with `reach` 0 the beats are the

@@ -9,8 +9,8 @@
 //! frames to cover the same ground). [`render`] joins the placed units with
 //! [`super::blend`]'s inertialization.
 
-use crate::motion::joints::{ANKLE_LEFT, ANKLE_RIGHT, HEEL_LEFT, HEEL_RIGHT, TOE_LEFT, TOE_RIGHT};
 use crate::motion::target::{DIMS, POSE_DIMS, Target};
+use crate::skeleton::joint::{ANKLE_LEFT, ANKLE_RIGHT, HEEL_LEFT, HEEL_RIGHT, TOE_LEFT, TOE_RIGHT};
 
 use super::blend::{Offset, VELOCITY_FRAMES, blend_frames};
 use super::slots::Slot;

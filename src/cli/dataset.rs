@@ -2,7 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::motion::{self, Part, Sequence, Style, dataset::FPS, joints::JOINTS};
+use crate::motion::{self, Part, Sequence, Style, dataset::FPS};
+use crate::skeleton::JOINTS;
 use crate::{audio, features};
 
 /// Arguments of `dance2gltf dataset`.

@@ -7,7 +7,8 @@ use serde::Serialize;
 use super::parse_fps;
 use crate::export::{self, Metadata};
 use crate::motion;
-use crate::retarget::{Armature, Bone, Clip, Motion, armature::DANCER_HEIGHT, plant_feet, solve};
+use crate::retarget::{Armature, Motion, armature::DANCER_HEIGHT, plant_feet, solve};
+use crate::skeleton::{Bone, Clip};
 
 /// Arguments of `dance2gltf export-dataset`.
 #[derive(Debug, clap::Args)]
@@ -47,7 +48,8 @@ struct JointsJson<'a> {
 pub fn write_joints_json(path: &Path, armature: &Armature, clip: &Clip) -> anyhow::Result<()> {
     let frames = (0..clip.poses.len())
         .map(|i| {
-            clip.globals(armature, i)
+            armature
+                .pose_globals(&clip.poses[i])
                 .iter()
                 .map(|g| g.position.to_array())
                 .collect()

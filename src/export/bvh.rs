@@ -8,7 +8,8 @@ use std::fmt::Write as _;
 
 use glam::{EulerRot, Quat, Vec3};
 
-use crate::retarget::{Armature, BONE_COUNT, Bone, Clip};
+use crate::retarget::Armature;
+use crate::skeleton::{BONE_COUNT, Bone, Clip};
 
 use super::{ExportError, check};
 

@@ -16,7 +16,8 @@ use gltf_json as json;
 use json::validation::{Checked::Valid, USize64};
 
 use crate::retarget::mannequin::Mesh;
-use crate::retarget::{Armature, BONE_COUNT, Bone, Clip, Contacts, FootPart, Side};
+use crate::retarget::{Armature, Contacts};
+use crate::skeleton::{BONE_COUNT, Bone, Clip, FootPart, Side};
 
 use super::{ExportError, File, Metadata, check};
 

@@ -15,7 +15,8 @@ pub mod resample;
 
 use std::path::{Path, PathBuf};
 
-use crate::retarget::{Armature, Clip, Contacts};
+use crate::retarget::{Armature, Contacts};
+use crate::skeleton::Clip;
 
 /// What the exported file says about the dance besides the motion.
 #[derive(Debug, Clone, Default, PartialEq)]

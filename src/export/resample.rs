@@ -1,7 +1,7 @@
 //! Frame-rate conversion of a clip: the root position is interpolated
 //! linearly and every rotation by slerp, at the new rate's instants.
 
-use crate::retarget::{Clip, Pose};
+use crate::skeleton::{Clip, Pose};
 
 use super::ExportError;
 

@@ -264,7 +264,7 @@ pub fn downbeat_phase(cues: &[Vec<f64>], period: usize) -> (usize, f64) {
 /// The median gap between consecutive values, or `None` with fewer than two.
 fn median_gap(values: &[f64]) -> Option<f64> {
     let mut gaps: Vec<f64> = values.windows(2).map(|w| w[1] - w[0]).collect();
-    super::median(&mut gaps)
+    crate::stats::median(&mut gaps)
 }
 
 #[cfg(test)]

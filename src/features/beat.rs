@@ -146,7 +146,7 @@ fn last_beat(cumulative: &[f64]) -> usize {
         .filter(|&i| is_peak(i))
         .map(|i| cumulative[i])
         .collect();
-    let Some(median) = super::median(&mut peaks) else {
+    let Some(median) = crate::stats::median(&mut peaks) else {
         return n - 1;
     };
     let threshold = 0.5 * median;

@@ -41,18 +41,3 @@ pub const HOP: usize = 882;
 pub fn frame_count(n_samples: usize) -> usize {
     1 + n_samples / HOP
 }
-
-/// The median of `values` (the mean of the middle two for an even count, as
-/// numpy's), or `None` if there are none. Sorts `values`.
-pub fn median(values: &mut [f64]) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    Some(if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    })
-}

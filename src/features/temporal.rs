@@ -50,7 +50,7 @@ pub fn temporal_indexes(frames: usize, beats: &[usize], bpm: f64) -> Matrix {
 
 fn median_gap(beats: &[usize]) -> Option<f64> {
     let mut gaps: Vec<f64> = beats.windows(2).map(|w| (w[1] - w[0]) as f64).collect();
-    super::median(&mut gaps)
+    crate::stats::median(&mut gaps)
 }
 
 #[cfg(test)]

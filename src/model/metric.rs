@@ -2,8 +2,8 @@
 //! Eq. 10 and the joint speed.
 
 use crate::features::FPS;
-use crate::motion::joints::{JOINTS, WAIST_LEFT, WAIST_RIGHT};
 use crate::motion::target::{POSE_DIMS, Target};
+use crate::skeleton::joint::{JOINTS, WAIST_LEFT, WAIST_RIGHT};
 
 /// Eq. 10 divided by the number of frames: the mean over frames of the
 /// Euclidean distance between the 63 pose features (cm) of two dances, over

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::joints::POINTS;
 use super::style::Style;
+use crate::skeleton::joint::POINTS;
 
 /// Environment variable naming the dataset folder when no flag is given.
 pub const DATA_ENV: &str = "DANCE2GLTF_DATA";

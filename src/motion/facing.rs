@@ -9,7 +9,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::joints::{POINTS, WAIST_LEFT, WAIST_RIGHT};
+use crate::skeleton::joint::{POINTS, WAIST_LEFT, WAIST_RIGHT};
 
 /// The direction the dancer faces after normalisation (towards the audience):
 /// +Z. With waist-left to waist-right along +X and +Y up, heel to toe points

@@ -3,7 +3,6 @@
 //!
 //! - [`dataset`]: finding and loading the sequences;
 //! - [`style`]: dance styles, named by the data;
-//! - [`joints`]: the 23 points, their names and the stick figure's bones;
 //! - [`facing`]: turning every frame to face the audience;
 //! - [`spur`]: the paper's spur removal;
 //! - [`root`]: root-motion channels and their integration back to a path;
@@ -13,7 +12,6 @@
 
 pub mod dataset;
 pub mod facing;
-pub mod joints;
 pub mod root;
 pub mod split;
 pub mod spur;

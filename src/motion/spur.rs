@@ -17,7 +17,7 @@
 //! 20 joints (that sum reaches 204 cm at its 99.99th percentile in the dataset).
 
 use super::facing::Frame;
-use super::joints::JOINTS;
+use crate::skeleton::joint::JOINTS;
 
 /// Deviation (cm) above which a window is taken for a spur.
 ///
@@ -148,7 +148,7 @@ pub fn remove_spurs(frames: &mut [Frame], threshold: f32) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::joints::POINTS;
+    use crate::skeleton::joint::POINTS;
 
     /// Every point moving along a straight line, 2 cm a frame.
     fn straight(frames: usize) -> Vec<Frame> {

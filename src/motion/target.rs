@@ -6,9 +6,9 @@ use glam::{DMat3, DVec3};
 
 use super::dataset::Sequence;
 use super::facing::{self, Frame};
-use super::joints::{HAND_DIRECTION_A, HAND_DIRECTION_B, JOINTS, NAMES};
 use super::root::{self, RootMotion, Start, Trajectory};
 use super::spur;
+use crate::skeleton::joint::{HAND_DIRECTION_A, HAND_DIRECTION_B, JOINTS, NAMES};
 
 /// Number of pose features per frame (21 joints × 3).
 pub const POSE_DIMS: usize = JOINTS * 3;

@@ -29,8 +29,9 @@ use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
-    Armature, Clip, JOINT_COUNT, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
+    Armature, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
 };
+use crate::skeleton::{Clip, JOINTS};
 
 /// What to make of a song.
 #[derive(Debug, Clone, PartialEq)]
@@ -178,11 +179,11 @@ impl Dance {
     /// The 21 joints of the animated armature per frame, in metres in glTF's
     /// axes (+Y up, the dancer starting at the origin facing +Z): where the
     /// exported file puts them.
-    pub fn joints(&self) -> Vec<[Vec3; JOINT_COUNT]> {
+    pub fn joints(&self) -> Vec<[Vec3; JOINTS]> {
         (0..self.frames())
             .map(|i| {
                 self.armature
-                    .marker_positions(&self.clip.globals(&self.armature, i))
+                    .marker_positions(&self.armature.pose_globals(&self.clip.poses[i]))
             })
             .collect()
     }

@@ -12,7 +12,7 @@ use pyo3::types::{PyBytes, PyDict};
 use super::errors::{from_export, internal, run_detached};
 use crate::export::{self, Format};
 use crate::pipeline::Dance;
-use crate::retarget::{BONE_COUNT, Bone, FootPart, JOINT_COUNT, Side};
+use crate::skeleton::{BONE_COUNT, Bone, FootPart, JOINTS, Side};
 
 /// A song's dance on an armature, from ``synthesize``.
 ///
@@ -56,7 +56,7 @@ impl PyDance {
             .iter()
             .flat_map(|frame| frame.iter().flat_map(|p| p.to_array()))
             .collect();
-        array3(py, (self.dance.frames(), JOINT_COUNT, 3), flat)
+        array3(py, (self.dance.frames(), JOINTS, 3), flat)
     }
 
     /// Each bone's rotation relative to its parent (the root's: to the

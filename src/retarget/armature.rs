@@ -8,10 +8,9 @@
 
 use glam::{Mat3, Quat, Vec3};
 
-use super::{JOINT_COUNT, Motion, RetargetError, joint};
-
-/// Number of bones of the armature.
-pub const BONE_COUNT: usize = 22;
+use super::{Motion, RetargetError};
+use crate::skeleton::joint::{self, JOINTS, POINTS};
+use crate::skeleton::{BONE_COUNT, Bone, Pose};
 
 /// Standing height of the armature in metres (the dancer's height in the paper).
 pub const DANCER_HEIGHT: f32 = 1.62;
@@ -20,213 +19,24 @@ pub const DANCER_HEIGHT: f32 = 1.62;
 /// the median ankle-to-toe distance.
 const BALL_FRACTION: f32 = 0.6;
 
-/// A bone of the armature; the discriminant is its index in [`Bone::ALL`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[allow(missing_docs)]
-pub enum Bone {
-    Hips,
-    Spine,
-    Spine1,
-    Spine2,
-    Neck,
-    Head,
-    LeftShoulder,
-    LeftArm,
-    LeftForeArm,
-    LeftHand,
-    RightShoulder,
-    RightArm,
-    RightForeArm,
-    RightHand,
-    LeftUpLeg,
-    LeftLeg,
-    LeftFoot,
-    LeftToeBase,
-    RightUpLeg,
-    RightLeg,
-    RightFoot,
-    RightToeBase,
-}
-
-impl Bone {
-    /// All bones, every parent before its children.
-    pub const ALL: [Bone; BONE_COUNT] = [
-        Bone::Hips,
-        Bone::Spine,
-        Bone::Spine1,
-        Bone::Spine2,
-        Bone::Neck,
-        Bone::Head,
-        Bone::LeftShoulder,
-        Bone::LeftArm,
-        Bone::LeftForeArm,
-        Bone::LeftHand,
-        Bone::RightShoulder,
-        Bone::RightArm,
-        Bone::RightForeArm,
-        Bone::RightHand,
-        Bone::LeftUpLeg,
-        Bone::LeftLeg,
-        Bone::LeftFoot,
-        Bone::LeftToeBase,
-        Bone::RightUpLeg,
-        Bone::RightLeg,
-        Bone::RightFoot,
-        Bone::RightToeBase,
-    ];
-
-    /// Index of the bone in [`Bone::ALL`] and in every per-bone array.
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// The bone's name (Mixamo's, without the `mixamorig:` prefix).
-    pub fn name(self) -> &'static str {
-        match self {
-            Bone::Hips => "Hips",
-            Bone::Spine => "Spine",
-            Bone::Spine1 => "Spine1",
-            Bone::Spine2 => "Spine2",
-            Bone::Neck => "Neck",
-            Bone::Head => "Head",
-            Bone::LeftShoulder => "LeftShoulder",
-            Bone::LeftArm => "LeftArm",
-            Bone::LeftForeArm => "LeftForeArm",
-            Bone::LeftHand => "LeftHand",
-            Bone::RightShoulder => "RightShoulder",
-            Bone::RightArm => "RightArm",
-            Bone::RightForeArm => "RightForeArm",
-            Bone::RightHand => "RightHand",
-            Bone::LeftUpLeg => "LeftUpLeg",
-            Bone::LeftLeg => "LeftLeg",
-            Bone::LeftFoot => "LeftFoot",
-            Bone::LeftToeBase => "LeftToeBase",
-            Bone::RightUpLeg => "RightUpLeg",
-            Bone::RightLeg => "RightLeg",
-            Bone::RightFoot => "RightFoot",
-            Bone::RightToeBase => "RightToeBase",
+/// The bone's orientation in the world in the T-pose, as the columns
+/// (x, y, z) of its frame: y along the bone, x the axis the solver takes
+/// from the body (the hip or shoulder line, a limb's bend axis).
+pub fn rest_frame(bone: Bone) -> Mat3 {
+    use Bone::*;
+    match bone {
+        Hips | Spine | Spine1 | Spine2 | Neck | Head => Mat3::IDENTITY,
+        LeftShoulder | LeftArm | LeftForeArm | LeftHand => {
+            Mat3::from_cols(Vec3::NEG_Y, Vec3::X, Vec3::Z)
         }
-    }
-
-    /// The parent bone; `None` for the root, [`Bone::Hips`].
-    pub fn parent(self) -> Option<Bone> {
-        use Bone::*;
-        Some(match self {
-            Hips => return None,
-            Spine | LeftUpLeg | RightUpLeg => Hips,
-            Spine1 => Spine,
-            Spine2 => Spine1,
-            Neck | LeftShoulder | RightShoulder => Spine2,
-            Head => Neck,
-            LeftArm => LeftShoulder,
-            LeftForeArm => LeftArm,
-            LeftHand => LeftForeArm,
-            RightArm => RightShoulder,
-            RightForeArm => RightArm,
-            RightHand => RightForeArm,
-            LeftLeg => LeftUpLeg,
-            LeftFoot => LeftLeg,
-            LeftToeBase => LeftFoot,
-            RightLeg => RightUpLeg,
-            RightFoot => RightLeg,
-            RightToeBase => RightFoot,
-        })
-    }
-
-    /// The bones whose parent is this one.
-    pub fn children(self) -> impl Iterator<Item = Bone> {
-        Bone::ALL
-            .into_iter()
-            .filter(move |b| b.parent() == Some(self))
-    }
-
-    /// True for bones without children (they end in an End Site in BVH).
-    pub fn is_leaf(self) -> bool {
-        self.children().next().is_none()
-    }
-
-    /// The bone's orientation in the world in the T-pose, as the columns
-    /// (x, y, z) of its frame: y along the bone, x the axis the solver takes
-    /// from the body (the hip or shoulder line, a limb's bend axis).
-    pub fn rest_frame(self) -> Mat3 {
-        use Bone::*;
-        match self {
-            Hips | Spine | Spine1 | Spine2 | Neck | Head => Mat3::IDENTITY,
-            LeftShoulder | LeftArm | LeftForeArm | LeftHand => {
-                Mat3::from_cols(Vec3::NEG_Y, Vec3::X, Vec3::Z)
-            }
-            RightShoulder | RightArm | RightForeArm | RightHand => {
-                Mat3::from_cols(Vec3::Y, Vec3::NEG_X, Vec3::Z)
-            }
-            LeftUpLeg | LeftLeg | RightUpLeg | RightLeg => {
-                Mat3::from_cols(Vec3::X, Vec3::NEG_Y, Vec3::NEG_Z)
-            }
-            LeftFoot | LeftToeBase | RightFoot | RightToeBase => {
-                Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::NEG_Y)
-            }
+        RightShoulder | RightArm | RightForeArm | RightHand => {
+            Mat3::from_cols(Vec3::Y, Vec3::NEG_X, Vec3::Z)
         }
-    }
-}
-
-/// A side of the body, as the dancer sees it (the dancer's left is +X in
-/// the rest pose).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// The dancer's left.
-    Left,
-    /// The dancer's right.
-    Right,
-}
-
-impl Side {
-    /// Both sides, left first (the order of every per-side array).
-    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
-
-    /// Index of the side in per-side arrays: 0 left, 1 right.
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// The side's name in lower case (`left`, `right`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Side::Left => "left",
-            Side::Right => "right",
+        LeftUpLeg | LeftLeg | RightUpLeg | RightLeg => {
+            Mat3::from_cols(Vec3::X, Vec3::NEG_Y, Vec3::NEG_Z)
         }
-    }
-
-    /// The upper arm, forearm and hand bones of the side's arm, shoulder
-    /// first.
-    pub fn arm(self) -> [Bone; 3] {
-        match self {
-            Side::Left => [Bone::LeftArm, Bone::LeftForeArm, Bone::LeftHand],
-            Side::Right => [Bone::RightArm, Bone::RightForeArm, Bone::RightHand],
-        }
-    }
-
-    /// The thigh, shin, foot and toe bones of the side's leg, hip first.
-    pub fn leg(self) -> [Bone; 4] {
-        match self {
-            Side::Left => [
-                Bone::LeftUpLeg,
-                Bone::LeftLeg,
-                Bone::LeftFoot,
-                Bone::LeftToeBase,
-            ],
-            Side::Right => [
-                Bone::RightUpLeg,
-                Bone::RightLeg,
-                Bone::RightFoot,
-                Bone::RightToeBase,
-            ],
-        }
-    }
-
-    /// The side's heel and toe joints (indices into the 21 joints).
-    pub fn heel_and_toe(self) -> [usize; 2] {
-        match self {
-            Side::Left => [joint::HEEL_LEFT, joint::TOE_LEFT],
-            Side::Right => [joint::HEEL_RIGHT, joint::TOE_RIGHT],
+        LeftFoot | LeftToeBase | RightFoot | RightToeBase => {
+            Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::NEG_Y)
         }
     }
 }
@@ -252,7 +62,7 @@ pub struct Armature {
     /// for a leaf, to its end.
     pub lengths: [f32; BONE_COUNT],
     /// Where each of the 21 body joints sits: a bone and a point in its frame.
-    pub markers: [(Bone, Vec3); JOINT_COUNT],
+    pub markers: [(Bone, Vec3); JOINTS],
     /// Per side (left, right), the Foot bone's rotation relative to the
     /// frame the solver measures from heel, ankle and toe (see
     /// [`foot_frame`]).
@@ -299,7 +109,7 @@ pub(crate) struct Landmarks {
 
 impl Landmarks {
     /// The landmarks of one frame.
-    pub fn of(p: &[Vec3; super::POINT_COUNT]) -> Landmarks {
+    pub fn of(p: &[Vec3; POINTS]) -> Landmarks {
         Landmarks {
             hip_mid: (p[joint::WAIST_LEFT] + p[joint::WAIST_RIGHT]) * 0.5,
             neck_base: (p[joint::SHOULDER_LEFT] + p[joint::SHOULDER_RIGHT]) * 0.5,
@@ -319,7 +129,7 @@ pub(crate) fn frame_from(y: Vec3, x: Vec3) -> Option<Mat3> {
 /// The frame of a foot's rigid part (0 left, 1 right) as columns (x, y, z):
 /// x normal to the heel-ankle-toe plane (the foot's lateral axis, which toe
 /// bending leaves alone), y from the heel to the ankle.
-pub fn foot_frame(p: &[Vec3; super::POINT_COUNT], side: usize) -> Option<Mat3> {
+pub fn foot_frame(p: &[Vec3; POINTS], side: usize) -> Option<Mat3> {
     use joint::*;
     let [ankle, heel, toe] = [
         [ANKLE_LEFT, HEEL_LEFT, TOE_LEFT],
@@ -579,11 +389,11 @@ impl Armature {
         let mut offsets = [Vec3::ZERO; BONE_COUNT];
         let mut rest_local = [Quat::IDENTITY; BONE_COUNT];
         for b in Bone::ALL {
-            let rest = Quat::from_mat3(&b.rest_frame());
+            let rest = Quat::from_mat3(&rest_frame(b));
             match b.parent() {
                 None => rest_local[b.index()] = rest,
                 Some(parent) => {
-                    let parent_rest = Quat::from_mat3(&parent.rest_frame());
+                    let parent_rest = Quat::from_mat3(&rest_frame(parent));
                     rest_local[b.index()] = (parent_rest.inverse() * rest).normalize();
                     offsets[b.index()] = Vec3::Y * lengths[parent.index()];
                 }
@@ -668,13 +478,18 @@ impl Armature {
         out
     }
 
+    /// World transforms of all bones in one pose of a clip.
+    pub fn pose_globals(&self, pose: &Pose) -> [Transform; BONE_COUNT] {
+        self.globals(pose.root, &pose.rotations)
+    }
+
     /// World transforms of all bones in the rest pose.
     pub fn rest_globals(&self) -> [Transform; BONE_COUNT] {
         self.globals(self.offsets[0], &self.rest_local)
     }
 
     /// Positions of the 21 body joints given the bones' world transforms.
-    pub fn marker_positions(&self, globals: &[Transform; BONE_COUNT]) -> [Vec3; JOINT_COUNT] {
+    pub fn marker_positions(&self, globals: &[Transform; BONE_COUNT]) -> [Vec3; JOINTS] {
         std::array::from_fn(|i| {
             let (bone, local) = self.markers[i];
             let g = globals[bone.index()];

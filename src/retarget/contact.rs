@@ -32,7 +32,7 @@
 //! other at no more than [`super::lock::REPLANT_SPEED`], and at least
 //! [`Thresholds::min_gap`] after.
 //!
-//! The floor is found as [`crate::quality::feet::floor`] finds it, on the
+//! The floor is found as [`crate::measure::feet::floor`] finds it, on the
 //! armature's heel and toe joints, but over the [`FLOOR_WINDOW_S`] around
 //! each frame rather than the whole dance: the floor of the captured dances
 //! rises over the dance, by up to half a metre over the longest
@@ -46,11 +46,12 @@ use std::ops::Range;
 
 use glam::Vec3;
 
-use super::armature::{Side, Transform};
+use super::Armature;
+use super::armature::Transform;
 use super::ik::drop_to_reach;
 use super::lock::{HIP_DROP_LIMIT, REPLANT_SPEED};
-use super::{Armature, BONE_COUNT, Bone, Clip};
-use crate::quality::feet::floor as quantile_floor;
+use crate::measure::feet::floor as quantile_floor;
+use crate::skeleton::{BONE_COUNT, Bone, Clip, FootPart, Side};
 
 /// The stretch of the dance over which the floor under a frame is found,
 /// seconds: long enough to hold a step on each foot, short enough that a
@@ -67,44 +68,6 @@ pub const FLOOR_STEP_S: f32 = 0.5;
 /// orientations).
 const FLOOR_SLACK: f64 = 0.1;
 
-/// A part of a foot that can stand on the floor.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum FootPart {
-    /// The heel; the ankle (the foot bone's head) holds still while it stands.
-    Heel,
-    /// The toe; the ball of the foot (the toe bone's head) holds still while
-    /// it stands, and the foot pivots about it when the heel lifts.
-    Toe,
-}
-
-impl FootPart {
-    /// Both parts, heel first (the order of every per-part array).
-    pub const BOTH: [FootPart; 2] = [FootPart::Heel, FootPart::Toe];
-
-    /// Index of the part in per-part arrays: 0 heel, 1 toe.
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// The part's name in lower case (`heel`, `toe`).
-    pub fn name(self) -> &'static str {
-        match self {
-            FootPart::Heel => "heel",
-            FootPart::Toe => "toe",
-        }
-    }
-
-    /// The bone whose head holds still while this part of `side`'s foot
-    /// stands: the foot bone for the heel, the toe bone for the toe.
-    pub fn anchor(self, side: Side) -> Bone {
-        let [_, _, foot, toe] = side.leg();
-        match self {
-            FootPart::Heel => foot,
-            FootPart::Toe => toe,
-        }
-    }
-}
-
 /// The thresholds of contact detection (see the module's documentation),
 /// with the reason for each; `docs/export.md` has the measurements behind
 /// them.
@@ -115,10 +78,10 @@ pub struct Thresholds {
     /// the floor starts one.
     pub low_in: f32,
     /// Highest an anchor keeps a contact (m): 5 cm, the height under which
-    /// [`crate::quality::feet`] counts a foot as planted.
+    /// [`crate::measure::feet`] counts a foot as planted.
     pub low_out: f32,
     /// Fastest an anchor starts a contact (m/s): 0.25 m/s, the speed above
-    /// which [`crate::quality::feet`] counts a planted foot as skating.
+    /// which [`crate::measure::feet`] counts a planted foot as skating.
     pub slow_in: f32,
     /// Fastest an anchor keeps a contact (m/s): half as fast again as
     /// [`Thresholds::slow_in`], so that a contact is not split by a frame of
@@ -211,15 +174,15 @@ impl Contacts {
 }
 
 /// The floor's height under each frame of a clip (m): every [`FLOOR_STEP_S`],
-/// [`crate::quality::feet::floor`] of the armature's heel and toe joints
+/// [`crate::measure::feet::floor`] of the armature's heel and toe joints
 /// over the [`FLOOR_WINDOW_S`] around it, interpolated linearly in between.
 pub fn floor(armature: &Armature, clip: &Clip) -> Vec<f32> {
     let n = clip.poses.len();
     // The quality module's poses are the 21 joints in centimetres.
-    let poses: Vec<crate::quality::Pose> = (0..n)
+    let poses: Vec<crate::skeleton::Joints> = (0..n)
         .map(|i| {
             armature
-                .marker_positions(&clip.globals(armature, i))
+                .marker_positions(&armature.pose_globals(&clip.poses[i]))
                 .map(|p| (p * 100.0).to_array())
         })
         .collect();
@@ -340,7 +303,9 @@ impl Foot {
 pub fn detect(armature: &Armature, clip: &Clip, thresholds: &Thresholds) -> Contacts {
     let floor = floor(armature, clip);
     let n = clip.poses.len();
-    let globals: Vec<_> = (0..n).map(|i| clip.globals(armature, i)).collect();
+    let globals: Vec<_> = (0..n)
+        .map(|i| armature.pose_globals(&clip.poses[i]))
+        .collect();
     let frames = |seconds: f32| (seconds * clip.fps).round() as usize;
     let half = frames(thresholds.speed_window / 2.0).max(1);
     let (min_frames, gap) = (
@@ -594,7 +559,8 @@ mod tests {
             let right = contacts.of(Side::Right, part);
             assert_eq!(right.len(), 1, "{part:?}: {right:?}");
             assert!(right[0].frames.len() >= 45, "{part:?}: {right:?}");
-            let anchor = clip.globals(&armature, 25)[part.anchor(Side::Right).index()].position;
+            let anchor =
+                armature.pose_globals(&clip.poses[25])[part.anchor(Side::Right).index()].position;
             assert!(right[0].place.distance(anchor) < 1e-3, "{part:?}");
         }
     }
@@ -611,7 +577,7 @@ mod tests {
         assert!(contacts.frames() > 2 * 75, "{contacts:?}");
         for (side, part, contact) in contacts.iter() {
             for i in contact.frames.clone() {
-                let at = clip.globals(&armature, i)[part.anchor(side).index()].position;
+                let at = armature.pose_globals(&clip.poses[i])[part.anchor(side).index()].position;
                 assert!(at.distance(contact.place) <= 2.0 * thresholds.radius + 0.01);
             }
         }
@@ -639,7 +605,7 @@ mod tests {
         let floor = floor(&armature, &clip);
         let lowest = |i: usize| {
             armature
-                .marker_positions(&clip.globals(&armature, i))
+                .marker_positions(&armature.pose_globals(&clip.poses[i]))
                 .iter()
                 .map(|m| m.y)
                 .fold(f32::INFINITY, f32::min)

@@ -4,13 +4,15 @@
 use glam::Vec3;
 
 use super::armature::DANCER_HEIGHT;
-use super::{Armature, Clip, Motion, POINT_COUNT, joint::*, solve};
+use super::{Armature, Motion, solve};
+use crate::skeleton::Clip;
+use crate::skeleton::joint::*;
 
 /// The points (cm, +Y up, facing +Z) of a dancer standing with the hips'
 /// midpoint above `at` on the floor, the left foot `lift` cm off the floor
 /// and both knees bent a little (so that the legs can reach further).
-pub fn standing(at: Vec3, lift: f32) -> [Vec3; POINT_COUNT] {
-    let mut p = [Vec3::ZERO; POINT_COUNT];
+pub fn standing(at: Vec3, lift: f32) -> [Vec3; POINTS] {
+    let mut p = [Vec3::ZERO; POINTS];
     let base = Vec3::new(at.x, 0.0, at.z);
     let put = |v: [f32; 3]| base + Vec3::from_array(v);
     p[WAIST_LEFT] = put([12.0, 88.0, 0.0]);
@@ -75,7 +77,7 @@ pub fn standing(at: Vec3, lift: f32) -> [Vec3; POINT_COUNT] {
 
 /// A motion of `frames` frames at 25 fps whose frame `k` is `figure(k)`,
 /// fitted and solved.
-pub fn solved(frames: usize, figure: impl Fn(usize) -> [Vec3; POINT_COUNT]) -> (Armature, Clip) {
+pub fn solved(frames: usize, figure: impl Fn(usize) -> [Vec3; POINTS]) -> (Armature, Clip) {
     let motion = Motion {
         frames: (0..frames).map(figure).collect(),
         fps: 25.0,

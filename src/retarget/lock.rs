@@ -32,10 +32,11 @@
 
 use glam::{Quat, Vec3, Vec4};
 
-use super::armature::{Side, Transform};
-use super::contact::{Contact, Contacts, FootPart};
+use super::Armature;
+use super::armature::Transform;
+use super::contact::{Contact, Contacts};
 use super::ik::{Chain, arc, drop_to_reach, lift_about};
-use super::{Armature, BONE_COUNT, Bone, Clip, Pose};
+use crate::skeleton::{BONE_COUNT, Bone, Clip, FootPart, Pose, Side};
 
 /// Seconds over which a contact's hold eases in before it and out after it
 /// (at least).
@@ -195,7 +196,9 @@ impl Placed {
 /// every contact's anchor held (see the module's documentation).
 pub fn lock(armature: &Armature, clip: &Clip, contacts: &Contacts) -> Clip {
     let n = clip.poses.len();
-    let globals: Vec<[Transform; BONE_COUNT]> = (0..n).map(|i| clip.globals(armature, i)).collect();
+    let globals: Vec<[Transform; BONE_COUNT]> = (0..n)
+        .map(|i| armature.pose_globals(&clip.poses[i]))
+        .collect();
     let feet = Side::BOTH.map(|side| place_foot(armature, clip.fps, &globals, contacts, side));
     let ease = ((EASE_S * clip.fps).round() as usize).max(1);
     let need: Vec<f32> = (0..n)
@@ -389,7 +392,8 @@ mod tests {
         assert_eq!(locked.poses.len(), clip.poses.len());
         for (side, part, contact) in contacts.iter() {
             for i in contact.frames.clone() {
-                let at = locked.globals(&armature, i)[part.anchor(side).index()].position;
+                let at =
+                    armature.pose_globals(&locked.poses[i])[part.anchor(side).index()].position;
                 assert!(
                     at.distance(contact.place) < 2e-3,
                     "{side:?} {part:?} frame {i}"
@@ -422,9 +426,9 @@ mod tests {
         for side in Side::BOTH {
             let ankle = side.leg()[2].index();
             for i in 1..locked.poses.len() {
-                let step = locked.globals(&armature, i)[ankle]
+                let step = armature.pose_globals(&locked.poses[i])[ankle]
                     .position
-                    .distance(locked.globals(&armature, i - 1)[ankle].position);
+                    .distance(armature.pose_globals(&locked.poses[i - 1])[ankle].position);
                 assert!(step <= bound, "{side:?} frame {i}: {step}");
             }
         }

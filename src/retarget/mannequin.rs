@@ -7,7 +7,8 @@ use std::f32::consts::{FRAC_PI_2, TAU};
 
 use glam::Vec3;
 
-use super::{Armature, Bone};
+use super::Armature;
+use crate::skeleton::Bone;
 
 /// Points around each ring of a capsule.
 const SEGMENTS: usize = 10;

@@ -22,9 +22,11 @@ pub mod solver;
 
 use glam::Vec3;
 
-pub use armature::{Armature, BONE_COUNT, Bone, Side};
-pub use contact::{Contacts, FootPart};
-pub use solver::{Clip, Pose, solve};
+pub use armature::Armature;
+pub use contact::Contacts;
+pub use solver::solve;
+
+use crate::skeleton::Clip;
 
 /// Finds a clip's foot contacts ([`contact::detect`] with the default
 /// thresholds) and locks its feet to them ([`lock::lock`]): the locked clip
@@ -34,22 +36,14 @@ pub fn plant_feet(armature: &Armature, clip: &Clip) -> (Clip, Contacts) {
     (lock::lock(armature, clip, &contacts), contacts)
 }
 
-/// Number of points per frame of a [`Motion`]: the dataset's 21 joints plus the
-/// two hand-direction points.
-pub const POINT_COUNT: usize = joint::POINTS;
-
-/// Number of body joints (points 0..=20) the armature reproduces.
-pub const JOINT_COUNT: usize = joint::JOINTS;
-
-/// Indices of the points of one frame, in the dataset's order.
-pub use crate::motion::joints as joint;
+use crate::skeleton::joint::{self, JOINTS, Joints, POINTS, Points};
 
 /// A dance as joint positions: per frame the 23 points in the dataset's order,
 /// in centimetres, +Y up, at `fps` frames per second.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
     /// Points per frame.
-    pub frames: Vec<[Vec3; POINT_COUNT]>,
+    pub frames: Vec<[Vec3; POINTS]>,
     /// Frames per second.
     pub fps: f32,
 }
@@ -65,7 +59,7 @@ impl Motion {
             return Err(RetargetError::FrameRate(self.fps));
         }
         for (frame, points) in self.frames.iter().enumerate() {
-            if let Some(point) = points[..JOINT_COUNT].iter().position(|p| !p.is_finite()) {
+            if let Some(point) = points[..JOINTS].iter().position(|p| !p.is_finite()) {
                 return Err(RetargetError::NotFinite { frame, point });
             }
         }
@@ -73,7 +67,7 @@ impl Motion {
     }
 
     /// Builds a motion from plain arrays (as the dataset loader gives them).
-    pub fn from_arrays(frames: &[[[f32; 3]; POINT_COUNT]], fps: f32) -> Motion {
+    pub fn from_arrays(frames: &[Points], fps: f32) -> Motion {
         let frames = frames
             .iter()
             .map(|f| std::array::from_fn(|i| Vec3::from_array(f[i])))
@@ -85,7 +79,7 @@ impl Motion {
     /// with its left and right labels, are left-handed (heel to toe points
     /// along left x up, not along up x left); negating X makes them the
     /// right-handed axes of glTF and BVH without swapping any labels.
-    pub fn from_dataset(frames: &[[[f32; 3]; POINT_COUNT]], fps: f32) -> Motion {
+    pub fn from_dataset(frames: &[Points], fps: f32) -> Motion {
         let mut motion = Motion::from_arrays(frames, fps);
         for f in &mut motion.frames {
             for p in f.iter_mut() {
@@ -98,8 +92,8 @@ impl Motion {
     /// Builds a motion from the 21 body joints alone, in the dataset's axes
     /// (as a generated dance has them), the two hand-direction points
     /// unknown (NaN), which the solver allows.
-    pub fn from_body_joints(frames: &[[[f32; 3]; JOINT_COUNT]], fps: f32) -> Motion {
-        let frames: Vec<[[f32; 3]; POINT_COUNT]> = frames
+    pub fn from_body_joints(frames: &[Joints], fps: f32) -> Motion {
+        let frames: Vec<Points> = frames
             .iter()
             .map(|joints| std::array::from_fn(|i| joints.get(i).copied().unwrap_or([f32::NAN; 3])))
             .collect();

@@ -21,8 +21,10 @@
 use glam::{Mat3, Quat, Vec3};
 use rayon::prelude::*;
 
-use super::armature::{Landmarks, Transform, foot_frame, frame_from};
-use super::{Armature, BONE_COUNT, Bone, JOINT_COUNT, Motion, POINT_COUNT, RetargetError, joint};
+use super::armature::{Landmarks, foot_frame, frame_from};
+use super::{Armature, Motion, RetargetError};
+use crate::skeleton::joint::{self, JOINTS, POINTS};
+use crate::skeleton::{BONE_COUNT, Bone, Clip, Pose};
 
 /// Weight of the previous frame's twist axis for limbs and hands; the bend
 /// axis has weight sin²(bend angle), so this takes over below 30 degrees.
@@ -47,52 +49,6 @@ type Vector = nalgebra::SVector<f64, UNKNOWNS>;
 /// Unknowns of the refinement: the root's translation and, per bone, a
 /// rotation vector applied to its world rotation.
 const UNKNOWNS: usize = 3 + 3 * BONE_COUNT;
-
-/// One frame of animation: the root's position and each bone's rotation
-/// relative to its parent (the root's: relative to the world).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
-    /// Position of the root (the hips' midpoint), metres.
-    pub root: Vec3,
-    /// Local rotation of each bone, indexed like [`Bone::ALL`].
-    pub rotations: [Quat; BONE_COUNT],
-}
-
-/// An animation of the armature: poses at a fixed frame rate.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Clip {
-    /// Frames per second.
-    pub fps: f32,
-    /// One pose per frame.
-    pub poses: Vec<Pose>,
-}
-
-impl Clip {
-    /// Duration in seconds from the first frame to the last.
-    pub fn duration(&self) -> f32 {
-        self.poses.len().saturating_sub(1) as f32 / self.fps
-    }
-
-    /// Makes every bone's quaternion have a non-negative dot product with the
-    /// previous frame's (q and -q are the same rotation; LINEAR
-    /// interpolation between keys needs the short way round).
-    pub fn make_continuous(&mut self) {
-        for i in 1..self.poses.len() {
-            let prev = self.poses[i - 1].rotations;
-            for (q, p) in self.poses[i].rotations.iter_mut().zip(prev) {
-                if q.dot(p) < 0.0 {
-                    *q = -*q;
-                }
-            }
-        }
-    }
-
-    /// World transforms of every bone at frame `i`.
-    pub fn globals(&self, armature: &Armature, i: usize) -> [Transform; BONE_COUNT] {
-        let pose = &self.poses[i];
-        armature.globals(pose.root, &pose.rotations)
-    }
-}
 
 /// Where a bone's orientation comes from in a frame. `tail` is the input
 /// point the bone should reach: the bone's +Y aims at it from where the
@@ -137,11 +93,11 @@ fn unit(v: Vec3) -> Vec3 {
 }
 
 /// The second axis towards a hand-direction point, if it was captured.
-fn hand_axis(p: &[Vec3; POINT_COUNT], hand: usize, dir: usize) -> Option<Vec3> {
+fn hand_axis(p: &[Vec3; POINTS], hand: usize, dir: usize) -> Option<Vec3> {
     p[dir].is_finite().then(|| unit(p[dir] - p[hand]))
 }
 
-fn rule(bone: Bone, p: &[Vec3; POINT_COUNT], l: &Landmarks, armature: &Armature) -> Rule {
+fn rule(bone: Bone, p: &[Vec3; POINTS], l: &Landmarks, armature: &Armature) -> Rule {
     use Bone::*;
     use joint::*;
     let hips = unit(p[WAIST_LEFT] - p[WAIST_RIGHT]);
@@ -271,7 +227,7 @@ struct Rig {
     /// Head of each bone in its parent's frame.
     offsets: [Vec3; BONE_COUNT],
     /// Each of the 21 joints: its bone and its place in that bone's frame.
-    markers: [(Bone, Vec3); JOINT_COUNT],
+    markers: [(Bone, Vec3); JOINTS],
 }
 
 impl Rig {
@@ -306,7 +262,7 @@ impl WorldPose {
     }
 
     /// Where the pose puts the 21 joints, given its bones' heads.
-    fn joints(&self, rig: &Rig, head: &[Vec3; BONE_COUNT]) -> [Vec3; JOINT_COUNT] {
+    fn joints(&self, rig: &Rig, head: &[Vec3; BONE_COUNT]) -> [Vec3; JOINTS] {
         rig.markers
             .map(|(b, m)| head[b.index()] + self.world[b.index()] * m)
     }
@@ -320,9 +276,9 @@ impl WorldPose {
     /// The refinement's cost: the summed squared distance from the 21 joints
     /// to the input points, plus [`RULE_PRIOR`] times each bone's squared
     /// turn from its rotation in `rule`.
-    fn cost(&self, rig: &Rig, points: &[Vec3; POINT_COUNT], rule: &[Quat; BONE_COUNT]) -> f32 {
+    fn cost(&self, rig: &Rig, points: &[Vec3; POINTS], rule: &[Quat; BONE_COUNT]) -> f32 {
         let joints = self.joints(rig, &self.heads(rig));
-        let fit: f32 = (0..JOINT_COUNT)
+        let fit: f32 = (0..JOINTS)
             .map(|j| joints[j].distance_squared(points[j]))
             .sum();
         let turns: f32 = (0..BONE_COUNT)
@@ -346,7 +302,7 @@ impl WorldPose {
 /// joint unless the bone carries a point off that axis (the hip joints, the
 /// head markers, the heel), so the other bones keep the twist their rule
 /// gave them.
-fn refine(rig: &Rig, points: &[Vec3; POINT_COUNT], mut pose: WorldPose) -> WorldPose {
+fn refine(rig: &Rig, points: &[Vec3; POINTS], mut pose: WorldPose) -> WorldPose {
     let rule = pose.world;
     let mut cost = pose.cost(rig, points, &rule);
     for _ in 0..REFINE_STEPS {
@@ -392,7 +348,7 @@ fn add_block(normal: &mut Normal, row: usize, col: usize, m: Mat3) {
 /// to first order, the identity as derivative.
 fn gauss_newton_step(
     rig: &Rig,
-    points: &[Vec3; POINT_COUNT],
+    points: &[Vec3; POINTS],
     pose: &WorldPose,
     rule: &[Quat; BONE_COUNT],
 ) -> Option<WorldPose> {
@@ -460,7 +416,7 @@ fn to_local(world: &[Quat; BONE_COUNT]) -> [Quat; BONE_COUNT] {
 fn solve_frame(
     armature: &Armature,
     rig: &Rig,
-    points: &[Vec3; POINT_COUNT],
+    points: &[Vec3; POINTS],
     landmarks: &Landmarks,
     previous: Option<[Quat; BONE_COUNT]>,
 ) -> [Quat; BONE_COUNT] {
@@ -506,14 +462,10 @@ fn solve_frame(
 
 /// Per frame, the distance in input centimetres from each of the 21 body
 /// joints to where the solved armature puts it.
-pub fn joint_errors(
-    armature: &Armature,
-    clip: &Clip,
-    motion: &Motion,
-) -> Vec<[f32; super::JOINT_COUNT]> {
+pub fn joint_errors(armature: &Armature, clip: &Clip, motion: &Motion) -> Vec<[f32; JOINTS]> {
     (0..clip.poses.len().min(motion.frames.len()))
         .map(|i| {
-            let solved = armature.marker_positions(&clip.globals(armature, i));
+            let solved = armature.marker_positions(&armature.pose_globals(&clip.poses[i]));
             std::array::from_fn(|j| {
                 solved[j].distance(motion.frames[i][j] * armature.scale) / armature.scale
             })

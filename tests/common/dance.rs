@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use dance2gltf::retarget::{Motion, POINT_COUNT, joint::*};
+use dance2gltf::retarget::Motion;
+use dance2gltf::skeleton::joint::*;
 use glam::{Mat3, Quat, Vec3};
 
 /// A deterministic pseudo-random number in [-1, 1) (xorshift).
@@ -32,7 +33,7 @@ pub fn synthetic_motion(frames: usize, fps: f32, noise: f32) -> Motion {
     let frames = (0..frames)
         .map(|k| {
             let t = k as f32 / fps;
-            let mut p = [Vec3::ZERO; POINT_COUNT];
+            let mut p = [Vec3::ZERO; POINTS];
             let hip_mid = Vec3::new(
                 120.0 * (0.2 * t).sin(),
                 95.0 + 3.0 * (2.0 * t).sin(),

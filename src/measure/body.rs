@@ -6,10 +6,10 @@
 //! the variation is zero and what it measured shows as pose error instead.
 
 use crate::features::FPS;
-use crate::motion::joints::BONES;
+use crate::skeleton::joint::BONES;
 
-use super::Pose;
 use super::beats::distance;
+use crate::skeleton::Joints;
 
 /// How much the stick figure's bones ([`BONES`]) change length over a motion.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -22,7 +22,7 @@ pub struct BoneVariation {
 }
 
 /// The bone-length variation of a motion (zero without frames).
-pub fn bone_variation(poses: &[Pose]) -> BoneVariation {
+pub fn bone_variation(poses: &[Joints]) -> BoneVariation {
     if poses.is_empty() {
         return BoneVariation::default();
     }
@@ -48,7 +48,7 @@ pub fn bone_variation(poses: &[Pose]) -> BoneVariation {
 
 /// Mean jerk (m/s³): the magnitude of the third finite difference of each
 /// joint's position, averaged over joints and frames (0 under four frames).
-pub fn jerk(poses: &[Pose]) -> f64 {
+pub fn jerk(poses: &[Joints]) -> f64 {
     if poses.len() < 4 {
         return 0.0;
     }
@@ -71,12 +71,12 @@ pub fn jerk(poses: &[Pose]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::joints::{JOINTS, KNEE_LEFT, WAIST_LEFT};
+    use crate::skeleton::joint::{JOINTS, KNEE_LEFT, WAIST_LEFT};
 
     #[test]
     fn a_rigid_motion_keeps_its_bones_and_a_stretch_shows() {
-        let base: Pose = std::array::from_fn(|j| [j as f32 * 3.0, 100.0 - j as f32, 0.0]);
-        let rigid: Vec<Pose> = (0..20)
+        let base: Joints = std::array::from_fn(|j| [j as f32 * 3.0, 100.0 - j as f32, 0.0]);
+        let rigid: Vec<Joints> = (0..20)
             .map(|t| base.map(|p| [p[0] + t as f32, p[1], p[2] - 0.5 * t as f32]))
             .collect();
         let v = bone_variation(&rigid);
@@ -102,12 +102,12 @@ mod tests {
 
     #[test]
     fn jerk_is_zero_for_constant_acceleration_and_known_for_a_cubic() {
-        let parabola: Vec<Pose> = (0..10)
+        let parabola: Vec<Joints> = (0..10)
             .map(|t| [[0.0, 0.5 * (t * t) as f32, 0.0]; JOINTS])
             .collect();
         assert!(jerk(&parabola).abs() < 1e-9);
         // x = t³ cm (t in frames): third difference 6 cm, so 0.06 m · 25³.
-        let cubic: Vec<Pose> = (0..10)
+        let cubic: Vec<Joints> = (0..10)
             .map(|t| [[(t * t * t) as f32, 0.0, 0.0]; JOINTS])
             .collect();
         assert!((jerk(&cubic) - 0.06 * 15625.0).abs() < 1e-6);

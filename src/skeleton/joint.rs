@@ -1,13 +1,27 @@
-//! The 23 points of the dataset's skeletons: indices, names and the bones of
-//! the stick figure drawn from them.
+//! The 23 points of the dataset's skeletons: indices, names, the bones of
+//! the stick figure drawn from them, and the frame types that carry them
+//! between stages.
 //!
 //! Points 0 to 20 are the paper's 21 joints (Table 3), in that order; points 21
 //! and 22 only give the direction of the hands.
+//!
+//! Where stages meet, a dancer's frame is [`Joints`] (the 21 body joints) or
+//! [`Points`] (all 23 points): world positions in centimetres, +Y up, in the
+//! dataset's axes (left-handed with its left and right labels; the
+//! retargeting negates X to reach glTF's axes).
 
 /// Number of points in every frame of `skeletons.json`.
 pub const POINTS: usize = 23;
 /// Number of joints the paper's motion features use (points 0 to 20).
 pub const JOINTS: usize = 21;
+
+/// One frame of the 21 body joints: world positions in centimetres, +Y up,
+/// in the dataset's axes.
+pub type Joints = [[f32; 3]; JOINTS];
+
+/// One frame of all 23 points (the 21 joints and the two hand-direction
+/// points), in the units and axes of [`Joints`].
+pub type Points = [[f32; 3]; POINTS];
 
 /// Head, left side.
 pub const HEAD_LEFT: usize = 0;

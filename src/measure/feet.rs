@@ -16,10 +16,10 @@
 //! foot-frames. The floor is the motion's [`floor`].
 
 use crate::features::FPS;
-use crate::motion::joints::{ANKLE_LEFT, ANKLE_RIGHT, HEEL_LEFT, HEEL_RIGHT, TOE_LEFT, TOE_RIGHT};
-use crate::motion::joints::{WAIST_LEFT, WAIST_RIGHT};
+use crate::skeleton::joint::{ANKLE_LEFT, ANKLE_RIGHT, HEEL_LEFT, HEEL_RIGHT, TOE_LEFT, TOE_RIGHT};
+use crate::skeleton::joint::{WAIST_LEFT, WAIST_RIGHT};
 
-use super::Pose;
+use crate::skeleton::Joints;
 
 /// Height (cm) over the floor below which a foot counts as planted.
 pub const PLANTED_CM: f64 = 5.0;
@@ -36,7 +36,7 @@ const FEET: [[usize; 2]; 2] = [[HEEL_LEFT, TOE_LEFT], [HEEL_RIGHT, TOE_RIGHT]];
 
 /// The floor height (cm): the [`FLOOR_QUANTILE`] quantile over frames of the
 /// lowest heel or toe; 0 without frames.
-pub fn floor(poses: &[Pose]) -> f64 {
+pub fn floor(poses: &[Joints]) -> f64 {
     let mut lowest: Vec<f64> = poses
         .iter()
         .map(|p| {
@@ -65,7 +65,7 @@ pub struct Skating {
 }
 
 /// The lower point (heel or toe) of each foot, left then right, in a frame.
-fn lower_points(pose: &Pose) -> [usize; 2] {
+fn lower_points(pose: &Joints) -> [usize; 2] {
     FEET.map(|[heel, toe]| {
         if pose[toe][1] < pose[heel][1] {
             toe
@@ -77,7 +77,7 @@ fn lower_points(pose: &Pose) -> [usize; 2] {
 
 /// Per frame, whether the left and the right foot are planted: the foot's
 /// [`lower_points`] within [`PLANTED_CM`] of the motion's [`floor`].
-pub fn planted(poses: &[Pose]) -> Vec<[bool; 2]> {
+pub fn planted(poses: &[Joints]) -> Vec<[bool; 2]> {
     let floor = floor(poses);
     poses
         .iter()
@@ -87,13 +87,13 @@ pub fn planted(poses: &[Pose]) -> Vec<[bool; 2]> {
 
 /// The skating of a motion's feet (frames from the second on, as speeds
 /// need the frame before).
-pub fn skating(poses: &[Pose]) -> Skating {
+pub fn skating(poses: &[Joints]) -> Skating {
     sliding(poses, &planted(poses))
 }
 
 /// The skating of a motion's feet given which are planted in each frame
 /// (as [`planted`] gives them, or from another floor).
-pub fn sliding(poses: &[Pose], planted: &[[bool; 2]]) -> Skating {
+pub fn sliding(poses: &[Joints], planted: &[[bool; 2]]) -> Skating {
     let (mut planted_frames, mut skating, mut total) = (0usize, 0usize, 0usize);
     for (t, w) in poses.windows(2).enumerate() {
         for (foot, lower) in lower_points(&w[1]).into_iter().enumerate() {
@@ -125,13 +125,13 @@ pub fn sliding(poses: &[Pose], planted: &[[bool; 2]]) -> Skating {
 
 /// EDGE's physical foot contact score of one clip (not yet × 10⁴); 0 for a
 /// clip under three frames or whose pelvis never accelerates.
-pub fn pfc(poses: &[Pose]) -> f64 {
+pub fn pfc(poses: &[Joints]) -> f64 {
     if poses.len() < 3 {
         return 0.0;
     }
     // Differences in cm first (exact for exact positions), then metres.
     let cm = |p: [f32; 3]| p.map(f64::from);
-    let root = |p: &Pose| {
+    let root = |p: &Joints| {
         let (l, r) = (cm(p[WAIST_LEFT]), cm(p[WAIST_RIGHT]));
         [
             0.5 * (l[0] + r[0]),
@@ -171,11 +171,11 @@ pub fn pfc(poses: &[Pose]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::joints::JOINTS;
+    use crate::skeleton::joint::JOINTS;
 
     /// A figure whose joints all sit at height `y` (cm) and move `dx` cm a
     /// frame along x, with the pelvis joints lifted by `lift(t)` cm.
-    fn moving(frames: usize, y: f32, dx: f32, lift: impl Fn(usize) -> f32) -> Vec<Pose> {
+    fn moving(frames: usize, y: f32, dx: f32, lift: impl Fn(usize) -> f32) -> Vec<Joints> {
         (0..frames)
             .map(|t| {
                 let mut p = [[dx * t as f32, y, 0.0]; JOINTS];

@@ -13,10 +13,10 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::features::FPS;
 
-use super::Pose;
+use crate::skeleton::Joints;
 
 /// Number of kinetic features: three per joint.
-pub const KINETIC_DIMS: usize = 3 * crate::motion::joints::JOINTS;
+pub const KINETIC_DIMS: usize = 3 * crate::skeleton::joint::JOINTS;
 
 /// Frames either side of a frame the kinetic velocities span (AIST++'s
 /// sliding window of 2).
@@ -27,7 +27,7 @@ pub const KINETIC_WINDOW: usize = 2;
 /// acceleration magnitude (m/s²). Velocities and accelerations are central
 /// differences over ±[`KINETIC_WINDOW`] frames (the mean of the frame
 /// velocities in that window), y up. Zeros for a clip too short to have any.
-pub fn kinetic_features(poses: &[Pose]) -> Vec<f64> {
+pub fn kinetic_features(poses: &[Joints]) -> Vec<f64> {
     let w = KINETIC_WINDOW;
     let joints = poses.first().map_or(0, |p| p.len());
     let mut out = vec![0.0; 3 * joints];
@@ -57,7 +57,7 @@ pub fn kinetic_features(poses: &[Pose]) -> Vec<f64> {
 /// Cuts a motion into consecutive clips of `len` frames, dropping a shorter
 /// rest; the whole motion is one clip when it is shorter than `len` but not
 /// empty.
-pub fn clips(poses: &[Pose], len: usize) -> Vec<&[Pose]> {
+pub fn clips(poses: &[Joints], len: usize) -> Vec<&[Joints]> {
     if poses.len() < len {
         return if poses.is_empty() {
             Vec::new()
@@ -181,7 +181,7 @@ pub fn diversity(set: &[Vec<f64>]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::joints::JOINTS;
+    use crate::skeleton::joint::JOINTS;
 
     fn set(seed: u64, n: usize, dims: usize, shift: f64) -> Vec<Vec<f64>> {
         // A small deterministic generator: enough spread for a covariance.
@@ -248,7 +248,7 @@ mod tests {
     #[test]
     fn kinetic_features_of_a_constant_horizontal_drift() {
         // Every joint moves 2 cm a frame along x: 0.5 m/s, no acceleration.
-        let poses: Vec<Pose> = (0..30)
+        let poses: Vec<Joints> = (0..30)
             .map(|t| [[2.0 * t as f32, 90.0, 0.0]; JOINTS])
             .collect();
         let f = kinetic_features(&poses);

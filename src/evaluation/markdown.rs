@@ -4,12 +4,12 @@
 
 use std::fmt::Write;
 
-use super::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
 use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
-use super::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S};
-use super::fid::KINETIC_WINDOW;
 use super::foot_lock::FootLockQuality;
-use super::timing::{LOW_SHARE, LOW_WINDOW_SECONDS};
+use crate::measure::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
+use crate::measure::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S};
+use crate::measure::fid::KINETIC_WINDOW;
+use crate::measure::timing::{LOW_SHARE, LOW_WINDOW_SECONDS};
 use crate::retarget::contact::FLOOR_WINDOW_S;
 
 /// Where the figures are, relative to the report.

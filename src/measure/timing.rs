@@ -21,11 +21,11 @@ use std::f64::consts::TAU;
 
 use crate::features::FPS;
 use crate::motion::Style;
-use crate::motion::joints::{WAIST_LEFT, WAIST_RIGHT};
+use crate::skeleton::joint::{WAIST_LEFT, WAIST_RIGHT};
 
-use super::Pose;
 use super::beats::gaussian_smooth;
 use super::feet::planted;
+use crate::skeleton::Joints;
 
 /// σ (frames) of the Gaussian smoothing the pelvis height: 80 ms, which
 /// keeps a step's dip (a third of a 2 s waltz bar) and drops marker jitter.
@@ -93,7 +93,7 @@ pub fn phase(t: f64, beats: &[f64], per_bar: usize) -> Option<f64> {
 }
 
 /// The bar events of a dance in `style` (see the module's introduction).
-pub fn events(poses: &[Pose], style: Style) -> Vec<usize> {
+pub fn events(poses: &[Joints], style: Style) -> Vec<usize> {
     if style == Style::WALTZ {
         hip_lows(poses)
     } else {
@@ -104,7 +104,7 @@ pub fn events(poses: &[Pose], style: Style) -> Vec<usize> {
 /// How well a dance in `style` keeps to the bar of the music beats `beats`
 /// (frames of the dance): the phases of its [`events`] in the grid folded by
 /// the style's [`Style::default_beats_per_bar`].
-pub fn bar_lock(poses: &[Pose], beats: &[usize], style: Style) -> Circular {
+pub fn bar_lock(poses: &[Joints], beats: &[usize], style: Style) -> Circular {
     let grid: Vec<f64> = beats.iter().map(|&b| b as f64).collect();
     let per_bar = style.default_beats_per_bar();
     Circular::of(
@@ -115,7 +115,7 @@ pub fn bar_lock(poses: &[Pose], beats: &[usize], style: Style) -> Circular {
 }
 
 /// The pelvis height per frame: the mean height of the two waist sides.
-pub fn pelvis_height(poses: &[Pose]) -> Vec<f64> {
+pub fn pelvis_height(poses: &[Joints]) -> Vec<f64> {
     poses
         .iter()
         .map(|p| 0.5 * f64::from(p[WAIST_LEFT][1] + p[WAIST_RIGHT][1]))
@@ -125,7 +125,7 @@ pub fn pelvis_height(poses: &[Pose]) -> Vec<f64> {
 /// The hips' low points: frames where the smoothed [`pelvis_height`] is a
 /// strict local minimum and among the lowest [`LOW_SHARE`] of the heights
 /// within [`LOW_WINDOW_SECONDS`] around it.
-pub fn hip_lows(poses: &[Pose]) -> Vec<usize> {
+pub fn hip_lows(poses: &[Joints]) -> Vec<usize> {
     let h = gaussian_smooth(&pelvis_height(poses), SMOOTH_FRAMES);
     let n = h.len();
     let half = (LOW_WINDOW_SECONDS * FPS / 2.0).round() as usize;
@@ -141,7 +141,7 @@ pub fn hip_lows(poses: &[Pose]) -> Vec<usize> {
 
 /// Foot plants: frames where either foot becomes planted after a frame
 /// where it was not.
-pub fn foot_plants(poses: &[Pose]) -> Vec<usize> {
+pub fn foot_plants(poses: &[Joints]) -> Vec<usize> {
     let planted = planted(poses);
     (1..planted.len())
         .filter(|&t| (0..2).any(|f| planted[t][f] && !planted[t - 1][f]))
@@ -151,7 +151,7 @@ pub fn foot_plants(poses: &[Pose]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::joints::JOINTS;
+    use crate::skeleton::joint::JOINTS;
 
     #[test]
     fn phases_that_agree_lock_and_spread_ones_do_not() {
@@ -180,7 +180,7 @@ mod tests {
 
     /// A dancer whose pelvis dips once every `bar` frames, at `offset`, and a
     /// little between.
-    fn bobbing(frames: usize, bar: f64, offset: f64) -> Vec<Pose> {
+    fn bobbing(frames: usize, bar: f64, offset: f64) -> Vec<Joints> {
         (0..frames)
             .map(|t| {
                 let x = TAU * (t as f64 - offset) / bar;

@@ -18,7 +18,7 @@
 
 use crate::features::FPS;
 
-use super::Pose;
+use crate::skeleton::Joints;
 
 /// The σ of the alignment Gaussian: 50 ms (Bailando's 3 frames at 60 fps).
 pub const SIGMA_SECONDS: f64 = 0.05;
@@ -33,7 +33,7 @@ pub const FACT_ORDER: usize = 4;
 
 /// Mean speed (cm/s) of the joints from frame `t` to `t + 1`, one value per
 /// step (one fewer than the frames).
-pub fn mean_joint_speed(poses: &[Pose]) -> Vec<f64> {
+pub fn mean_joint_speed(poses: &[Joints]) -> Vec<f64> {
     poses
         .windows(2)
         .map(|w| {
@@ -102,14 +102,14 @@ pub fn local_minima(x: &[f64], order: usize) -> Vec<usize> {
 
 /// Bailando's kinematic beats (frame indexes): strict local minima of the
 /// Gaussian-smoothed [`mean_joint_speed`].
-pub fn kinematic_beats(poses: &[Pose]) -> Vec<usize> {
+pub fn kinematic_beats(poses: &[Joints]) -> Vec<usize> {
     local_minima(&gaussian_smooth(&mean_joint_speed(poses), SMOOTH_FRAMES), 1)
 }
 
 /// FACT's kinematic beats (frame indexes): minima over ±[`FACT_ORDER`]
 /// frames of the summed joint speed into each frame (frame 0 has speed 0),
 /// not smoothed.
-pub fn fact_kinematic_beats(poses: &[Pose]) -> Vec<usize> {
+pub fn fact_kinematic_beats(poses: &[Joints]) -> Vec<usize> {
     let Some(first) = poses.first() else {
         return Vec::new();
     };
@@ -149,7 +149,7 @@ pub fn alignment(from: &[usize], to: &[usize]) -> f64 {
 /// over its mean over the whole dance: the dance's speed around a beat. A
 /// value below 1 at `k = 0` means the dance slows down on the beats, as BAS
 /// rewards; 1 (no change) where there are no beats or no motion.
-pub fn beat_profile(poses: &[Pose], music_beats: &[usize], radius: usize) -> Vec<f64> {
+pub fn beat_profile(poses: &[Joints], music_beats: &[usize], radius: usize) -> Vec<f64> {
     let envelope = gaussian_smooth(&mean_joint_speed(poses), SMOOTH_FRAMES);
     let mean = envelope.iter().sum::<f64>() / envelope.len().max(1) as f64;
     (-(radius as isize)..=radius as isize)
@@ -168,30 +168,30 @@ pub fn beat_profile(poses: &[Pose], music_beats: &[usize], radius: usize) -> Vec
 }
 
 /// [`beat_profile`] on the beats themselves.
-pub fn speed_at_beats(poses: &[Pose], music_beats: &[usize]) -> f64 {
+pub fn speed_at_beats(poses: &[Joints], music_beats: &[usize]) -> f64 {
     beat_profile(poses, music_beats, 0)[0]
 }
 
 /// Bailando's beat alignment score of a dance to music beats (frame
 /// indexes of the dance's own frames): averaged over the music beats.
-pub fn bas_bailando(poses: &[Pose], music_beats: &[usize]) -> f64 {
+pub fn bas_bailando(poses: &[Joints], music_beats: &[usize]) -> f64 {
     alignment(music_beats, &kinematic_beats(poses))
 }
 
 /// FACT's beat alignment score: averaged over the kinematic beats.
-pub fn bas_fact(poses: &[Pose], music_beats: &[usize]) -> f64 {
+pub fn bas_fact(poses: &[Joints], music_beats: &[usize]) -> f64 {
     alignment(&fact_kinematic_beats(poses), music_beats)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::joints::JOINTS;
+    use crate::skeleton::joint::JOINTS;
 
     /// A dance whose joints all move along x by `1.5 - cos(2π (t - phase) /
     /// period)` cm per frame: its speed is lowest exactly at the frames
     /// `phase + k · period`, and symmetric about them.
-    fn pulsing(frames: usize, period: f64, phase: f64) -> Vec<Pose> {
+    fn pulsing(frames: usize, period: f64, phase: f64) -> Vec<Joints> {
         let mut x = 0.0f64;
         (0..frames)
             .map(|t| {

@@ -17,12 +17,12 @@
 use glam::DVec3;
 
 use crate::features::FPS;
-use crate::motion::joints::{
+use crate::skeleton::joint::{
     ANKLE_LEFT, ANKLE_RIGHT, ELBOW_LEFT, ELBOW_RIGHT, KNEE_LEFT, KNEE_RIGHT, SHOULDER_LEFT,
     SHOULDER_RIGHT, TOE_LEFT, TOE_RIGHT, WAIST, WAIST_LEFT, WAIST_RIGHT, WRIST_LEFT, WRIST_RIGHT,
 };
 
-use super::Pose;
+use crate::skeleton::Joints;
 
 /// Number of geometric features.
 pub const GEOMETRIC_DIMS: usize = 32;
@@ -41,7 +41,7 @@ pub struct Scale {
 impl Scale {
     /// The median lengths over the frames of a set of motions (all zero
     /// without frames).
-    pub fn measure<'a>(motions: impl IntoIterator<Item = &'a [Pose]>) -> Scale {
+    pub fn measure<'a>(motions: impl IntoIterator<Item = &'a [Joints]>) -> Scale {
         let (mut hl, mut sw, mut hw) = (Vec::new(), Vec::new(), Vec::new());
         for pose in motions.into_iter().flatten() {
             let p = |j: usize| v(pose[j]);
@@ -52,7 +52,7 @@ impl Scale {
             sw.push(p(SHOULDER_LEFT).distance(p(SHOULDER_RIGHT)));
             hw.push(p(WAIST_LEFT).distance(p(WAIST_RIGHT)));
         }
-        let med = |mut x: Vec<f64>| crate::features::median(&mut x).unwrap_or(0.0);
+        let med = |mut x: Vec<f64>| crate::stats::median(&mut x).unwrap_or(0.0);
         Scale {
             humerus: med(hl),
             shoulders: med(sw),
@@ -170,7 +170,7 @@ const RELATIONS: [Relation; GEOMETRIC_DIMS] = [
 
 /// Positions of a frame's named points.
 struct Frame<'a> {
-    pose: &'a Pose,
+    pose: &'a Joints,
     floor: f64,
 }
 
@@ -228,7 +228,7 @@ fn holds(r: Relation, now: &Frame, before: &Frame, scale: &Scale) -> bool {
 /// The geometric features of a clip: for each of the 32 relations, the
 /// share of its frames (from the second on) where it holds; zeros for a clip
 /// of fewer than two frames. `floor` is the floor height (cm).
-pub fn geometric_features(poses: &[Pose], scale: &Scale, floor: f64) -> Vec<f64> {
+pub fn geometric_features(poses: &[Joints], scale: &Scale, floor: f64) -> Vec<f64> {
     let mut out = vec![0.0; GEOMETRIC_DIMS];
     if poses.len() < 2 {
         return out;
@@ -253,12 +253,12 @@ pub fn geometric_features(poses: &[Pose], scale: &Scale, floor: f64) -> Vec<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::joints::{HEAD_LEFT, HEAD_RIGHT, JOINTS};
+    use crate::skeleton::joint::{HEAD_LEFT, HEAD_RIGHT, JOINTS};
 
     /// A standing figure facing +Z, arms hanging, in cm.
-    fn standing() -> Pose {
+    fn standing() -> Joints {
         let mut p = [[0.0f32; 3]; JOINTS];
-        let side = |p: &mut Pose, l: usize, r: usize, y: f32, x: f32| {
+        let side = |p: &mut Joints, l: usize, r: usize, y: f32, x: f32| {
             p[l] = [x, y, 0.0];
             p[r] = [-x, y, 0.0];
         };
@@ -269,8 +269,8 @@ mod tests {
         side(&mut p, WRIST_LEFT, WRIST_RIGHT, 90.0, 22.0);
         side(
             &mut p,
-            crate::motion::joints::HAND_LEFT,
-            crate::motion::joints::HAND_RIGHT,
+            crate::skeleton::joint::HAND_LEFT,
+            crate::skeleton::joint::HAND_RIGHT,
             82.0,
             22.0,
         );
@@ -279,8 +279,8 @@ mod tests {
         side(&mut p, ANKLE_LEFT, ANKLE_RIGHT, 8.0, 12.0);
         side(
             &mut p,
-            crate::motion::joints::HEEL_LEFT,
-            crate::motion::joints::HEEL_RIGHT,
+            crate::skeleton::joint::HEEL_LEFT,
+            crate::skeleton::joint::HEEL_RIGHT,
             2.0,
             12.0,
         );

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::choreo::{self, Library, LibraryError, Settings, Song};
 use crate::features::bars::Bars;
-use crate::features::{SongError, analyze_file, median};
+use crate::features::{SongError, analyze_file};
 use crate::model::ModelFile;
 use crate::model::config::CONTROL_DIMS;
 use crate::model::infer::{code, dance};
@@ -22,18 +22,19 @@ use crate::motion::split::VALIDATION;
 use crate::motion::target::{Target, world_joints};
 use crate::motion::{DatasetError, MotionFeatures, Part, Sequence, Style, load_all, spur};
 use crate::retarget::RetargetError;
+use crate::stats::median;
 
-use super::Pose;
-use super::beats::{
+use super::foot_lock::FootLockQuality;
+use crate::measure::beats::{
     SMOOTH_FRAMES, bas_bailando, bas_fact, beat_profile, gaussian_smooth, kinematic_beats,
     mean_joint_speed, speed_at_beats,
 };
-use super::body::{bone_variation, jerk};
-use super::feet::{floor, pfc, skating};
-use super::fid::{Normaliser, clips, diversity, frechet_distance, kinetic_features};
-use super::foot_lock::FootLockQuality;
-use super::geometric::{Scale, geometric_features};
-use super::timing::bar_lock;
+use crate::measure::body::{bone_variation, jerk};
+use crate::measure::feet::{floor, pfc, skating};
+use crate::measure::fid::{Normaliser, clips, diversity, frechet_distance, kinetic_features};
+use crate::measure::geometric::{Scale, geometric_features};
+use crate::measure::timing::bar_lock;
+use crate::skeleton::Joints;
 
 /// Length of the clips the feature distributions are made of: 10 s.
 pub const CLIP_FRAMES: usize = 250;
@@ -155,7 +156,7 @@ impl MotionQuality {
     /// Fails when the dance cannot be retargeted (for the foot lock).
     pub fn of(
         targets: &[Target],
-        poses: &[Pose],
+        poses: &[Joints],
         beats: &[usize],
         style: Style,
     ) -> Result<MotionQuality, RetargetError> {
@@ -382,7 +383,7 @@ struct Prepared {
     code: Vec<f32>,
     /// The fingerprint of the model the code is of.
     model: u32,
-    real: Vec<Pose>,
+    real: Vec<Joints>,
 }
 
 impl Prepared {
@@ -460,17 +461,17 @@ impl Prepared {
 
 /// A method's dance of a song: target frames, world joints and, for a
 /// choreography, its runs.
-type Danced = (Vec<Target>, Vec<Pose>, Vec<usize>);
+type Danced = (Vec<Target>, Vec<Joints>, Vec<usize>);
 
 /// Kinematic beats per minute of a dance.
-fn beat_rate(poses: &[Pose]) -> f64 {
+fn beat_rate(poses: &[Joints]) -> f64 {
     let minutes = poses.len() as f64 / crate::features::FPS / 60.0;
     kinematic_beats(poses).len() as f64 / minutes.max(1e-9)
 }
 
 /// Real world joints of a training sequence (spurs removed, as the model
 /// learns them).
-fn real_poses(seq: &Sequence) -> Vec<Pose> {
+fn real_poses(seq: &Sequence) -> Vec<Joints> {
     let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
     world_joints(&features.targets(), features.start)
 }
@@ -614,16 +615,16 @@ pub fn evaluate(
     }
 
     progress("feature distributions");
-    let reference: Vec<Vec<Pose>> = sequences
+    let reference: Vec<Vec<Joints>> = sequences
         .iter()
         .filter(|s| Part::of(&s.name) == Part::Train && model.header.dances(s.style))
         .map(real_poses)
         .collect();
-    let real_sets: Vec<&[Pose]> = validation
+    let real_sets: Vec<&[Joints]> = validation
         .iter()
         .map(|s| prepared[&s.name].real.as_slice())
         .collect();
-    let mut sets: Vec<Vec<&[Pose]>> = danced
+    let mut sets: Vec<Vec<&[Joints]>> = danced
         .iter()
         .map(|own| {
             validation
@@ -695,7 +696,7 @@ pub fn evaluate(
 }
 
 /// Adds a dance's beat profile, over `songs`, to `sum`.
-fn add_profile(sum: &mut [f64], poses: &[Pose], beats: &[usize], songs: usize) {
+fn add_profile(sum: &mut [f64], poses: &[Joints], beats: &[usize], songs: usize) {
     for (s, v) in sum
         .iter_mut()
         .zip(beat_profile(poses, beats, PROFILE_RADIUS))
@@ -707,11 +708,11 @@ fn add_profile(sum: &mut [f64], poses: &[Pose], beats: &[usize], songs: usize) {
 /// FID_k, FID_g, Div_k and Div_g of each set of validation dances against
 /// the reference dances, all cut into [`CLIP_FRAMES`] clips.
 fn distribution(
-    reference: &[Vec<Pose>],
-    sets: &[Vec<&[Pose]>],
+    reference: &[Vec<Joints>],
+    sets: &[Vec<&[Joints]>],
 ) -> (Distribution, Vec<[Option<f64>; 4]>) {
     let scale = Scale::measure(reference.iter().map(Vec::as_slice));
-    let features = |motions: &mut dyn Iterator<Item = &[Pose]>| {
+    let features = |motions: &mut dyn Iterator<Item = &[Joints]>| {
         let mut kinetic = Vec::new();
         let mut geometric = Vec::new();
         for motion in motions {
@@ -772,7 +773,7 @@ fn matching(
     rows: &mut [SongQuality],
 ) -> MatchingTotals {
     let sets = danced.len() + 1;
-    let poses = |k: usize, name: &str| -> &[Pose] {
+    let poses = |k: usize, name: &str| -> &[Joints] {
         if k < danced.len() {
             &danced[k][name].1
         } else {

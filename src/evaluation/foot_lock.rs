@@ -14,13 +14,12 @@
 //! - [`FootLockQuality`]: all of them for one dance, locked against
 //!   unlocked.
 
+use crate::measure::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S, Skating};
 use crate::retarget::{
-    Armature, Bone, Clip, Contacts, FootPart, Motion, RetargetError, Side, armature::DANCER_HEIGHT,
-    plant_feet, solve,
+    Armature, Contacts, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
 };
-
-use super::Pose;
-use super::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S, Skating};
+use crate::skeleton::{Bone, Clip, FootPart, Joints, Side};
+use crate::stats::quantile;
 
 /// Centimetres per metre of the armature.
 const CM: f64 = 100.0;
@@ -50,7 +49,7 @@ impl FootLockQuality {
     /// The measures of a dance whose clip `free` was locked to `contacts`
     /// (found in it) as `locked`, on `armature`.
     pub fn of(armature: &Armature, free: &Clip, locked: &Clip, contacts: &Contacts) -> Self {
-        let p99 = |mut v: Vec<f64>| quantile(&mut v, 0.99);
+        let p99 = |mut v: Vec<f64>| quantile(&mut v, 0.99).unwrap_or(0.0);
         FootLockQuality {
             held_share: contacts.frames() as f64 / (4 * free.poses.len().max(1)) as f64,
             drift_p99_cm: p99(contact_drift(armature, locked, contacts)),
@@ -65,7 +64,7 @@ impl FootLockQuality {
     /// The measures of a dance given as world joints (cm, 25 fps, as the
     /// evaluation has them), retargeted as `dance2gltf SONG` retargets a
     /// dance: an armature fitted to it, solved, its feet locked.
-    pub fn of_joints(poses: &[Pose]) -> Result<Self, RetargetError> {
+    pub fn of_joints(poses: &[Joints]) -> Result<Self, RetargetError> {
         let motion = Motion::from_body_joints(poses, crate::features::FPS as f32).facing_plus_z();
         let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
         let free = solve(&armature, &motion)?;
@@ -101,7 +100,7 @@ pub fn contact_drift(armature: &Armature, clip: &Clip, contacts: &Contacts) -> V
             .frames
             .clone()
             .filter(|&i| i < clip.poses.len())
-            .map(|i| clip.globals(armature, i)[bone].position)
+            .map(|i| armature.pose_globals(&clip.poses[i])[bone].position)
             .collect();
         if at.is_empty() {
             continue;
@@ -125,7 +124,7 @@ pub fn bone_skating(armature: &Armature, clip: &Clip) -> Skating {
     // Per frame and foot, the lower bone head.
     let lower: Vec<[glam::Vec3; 2]> = (0..clip.poses.len())
         .map(|i| {
-            let g = clip.globals(armature, i);
+            let g = armature.pose_globals(&clip.poses[i]);
             feet.map(|[ankle, ball]| {
                 let (a, b) = (g[ankle].position, g[ball].position);
                 if b.y < a.y { b } else { a }
@@ -136,10 +135,10 @@ pub fn bone_skating(armature: &Armature, clip: &Clip) -> Skating {
         .iter()
         .map(|f| f64::from(f[0].y.min(f[1].y)) * CM)
         .collect();
-    let floor = quantile(&mut lowest, FLOOR_QUANTILE);
+    let floor = quantile(&mut lowest, FLOOR_QUANTILE).unwrap_or(0.0);
     let heads: Vec<[[glam::Vec3; 2]; 2]> = (0..clip.poses.len())
         .map(|i| {
-            let g = clip.globals(armature, i);
+            let g = armature.pose_globals(&clip.poses[i]);
             feet.map(|[ankle, ball]| [g[ankle].position, g[ball].position])
         })
         .collect();
@@ -178,7 +177,7 @@ pub fn bone_skating(armature: &Armature, clip: &Clip) -> Skating {
 pub fn below_floor(armature: &Armature, clip: &Clip, floor: &[f32]) -> Vec<f64> {
     let mut depth = Vec::with_capacity(2 * clip.poses.len());
     for (i, &level) in floor.iter().enumerate().take(clip.poses.len()) {
-        let joints = armature.marker_positions(&clip.globals(armature, i));
+        let joints = armature.marker_positions(&armature.pose_globals(&clip.poses[i]));
         for side in Side::BOTH {
             let [heel, toe] = side.heel_and_toe();
             let low = joints[heel].y.min(joints[toe].y);
@@ -208,16 +207,6 @@ pub fn knee_speed(clip: &Clip) -> Vec<f64> {
         .collect()
 }
 
-/// The `q` quantile of `values` (sorted in place; the nearest rank), or 0
-/// for none.
-pub fn quantile(values: &mut [f64], q: f64) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    values[((values.len() - 1) as f64 * q).round() as usize]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -235,8 +224,8 @@ mod tests {
         let mut before = contact_drift(&armature, &clip, &contacts);
         let mut after = contact_drift(&armature, &lock(&armature, &clip, &contacts), &contacts);
         assert_eq!(before.len(), contacts.frames());
-        assert!(quantile(&mut before, 0.99) > 2.0, "{before:?}");
-        assert!(quantile(&mut after, 1.0) < 0.2, "{after:?}");
+        assert!(quantile(&mut before, 0.99).unwrap() > 2.0, "{before:?}");
+        assert!(quantile(&mut after, 1.0).unwrap() < 0.2, "{after:?}");
     }
 
     #[test]
@@ -271,7 +260,7 @@ mod tests {
     fn depth_below_the_floor_and_knee_speed() {
         let (armature, clip) = solved(10, |_| standing(Vec3::ZERO, 0.0));
         let lowest = armature
-            .marker_positions(&clip.globals(&armature, 0))
+            .marker_positions(&armature.pose_globals(&clip.poses[0]))
             .iter()
             .map(|m| m.y)
             .fold(f32::INFINITY, f32::min);

@@ -1,0 +1,106 @@
+//! Sides of the body and parts of the foot, with the bones and joints each
+//! names.
+
+use super::Bone;
+use super::joint;
+
+/// A side of the body, as the dancer sees it (the dancer's left is +X in
+/// the rest pose).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    /// The dancer's left.
+    Left,
+    /// The dancer's right.
+    Right,
+}
+
+impl Side {
+    /// Both sides, left first (the order of every per-side array).
+    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
+
+    /// Index of the side in per-side arrays: 0 left, 1 right.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The side's name in lower case (`left`, `right`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+
+    /// The upper arm, forearm and hand bones of the side's arm, shoulder
+    /// first.
+    pub fn arm(self) -> [Bone; 3] {
+        match self {
+            Side::Left => [Bone::LeftArm, Bone::LeftForeArm, Bone::LeftHand],
+            Side::Right => [Bone::RightArm, Bone::RightForeArm, Bone::RightHand],
+        }
+    }
+
+    /// The thigh, shin, foot and toe bones of the side's leg, hip first.
+    pub fn leg(self) -> [Bone; 4] {
+        match self {
+            Side::Left => [
+                Bone::LeftUpLeg,
+                Bone::LeftLeg,
+                Bone::LeftFoot,
+                Bone::LeftToeBase,
+            ],
+            Side::Right => [
+                Bone::RightUpLeg,
+                Bone::RightLeg,
+                Bone::RightFoot,
+                Bone::RightToeBase,
+            ],
+        }
+    }
+
+    /// The side's heel and toe joints (indices into the 21 joints).
+    pub fn heel_and_toe(self) -> [usize; 2] {
+        match self {
+            Side::Left => [joint::HEEL_LEFT, joint::TOE_LEFT],
+            Side::Right => [joint::HEEL_RIGHT, joint::TOE_RIGHT],
+        }
+    }
+}
+
+/// A part of a foot that can stand on the floor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FootPart {
+    /// The heel; the ankle (the foot bone's head) holds still while it stands.
+    Heel,
+    /// The toe; the ball of the foot (the toe bone's head) holds still while
+    /// it stands, and the foot pivots about it when the heel lifts.
+    Toe,
+}
+
+impl FootPart {
+    /// Both parts, heel first (the order of every per-part array).
+    pub const BOTH: [FootPart; 2] = [FootPart::Heel, FootPart::Toe];
+
+    /// Index of the part in per-part arrays: 0 heel, 1 toe.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The part's name in lower case (`heel`, `toe`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FootPart::Heel => "heel",
+            FootPart::Toe => "toe",
+        }
+    }
+
+    /// The bone whose head holds still while this part of `side`'s foot
+    /// stands: the foot bone for the heel, the toe bone for the toe.
+    pub fn anchor(self, side: Side) -> Bone {
+        let [_, _, foot, toe] = side.leg();
+        match self {
+            FootPart::Heel => foot,
+            FootPart::Toe => toe,
+        }
+    }
+}
