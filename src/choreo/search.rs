@@ -225,8 +225,10 @@ pub fn terms(
             stretch_term.push(s.ln() / MAX_STRETCH.ln() + over);
         }
     }
+    // Each term in units of its median over the finite values.
     let scaled = |v: Vec<f64>| {
-        let m = median(&v);
+        let mut finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        let m = crate::stats::median(&mut finite).unwrap_or(0.0);
         if m > 1e-12 {
             v.into_iter().map(|x| x / m).collect()
         } else {
@@ -302,11 +304,6 @@ fn rms(a: &[f32], b: &[f32]) -> f64 {
     }
     let sum: f32 = a.iter().zip(b).map(|(p, q)| (p - q).powi(2)).sum();
     f64::from(sum / n as f32).sqrt()
-}
-
-fn median(values: &[f64]) -> f64 {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    crate::stats::median(&mut v).unwrap_or(0.0)
 }
 
 /// A path in the beam.

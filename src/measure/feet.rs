@@ -1,5 +1,5 @@
-//! The feet: EDGE's physical foot contact score (PFC) and a foot-skating
-//! ratio.
+//! The feet: the floor, EDGE's physical foot contact score (PFC), our
+//! foot-skating ratio and Lodge's.
 //!
 //! **PFC** ([`pfc`]): per frame, the product of the two feet's horizontal
 //! speeds (each foot the slower of its ankle and toe, m per frame) and the
@@ -14,12 +14,24 @@
 //! when, planted, that point moves horizontally faster than
 //! [`SKATE_CM_S`]. The ratio is skating foot-frames over planted
 //! foot-frames. The floor is the motion's [`floor`].
+//!
+//! **Lodge's skating** ([`lodge_skating`]), by the definition of Lodge's
+//! `metric/foot_skating.py` (Li et al., CVPR 2024): the floor is the toes'
+//! height in the first frame (their mean when within 2 cm of each other,
+//! else the lower); a foot is in contact while its ankle is at most
+//! [`LODGE_ANKLE_CM`] and its toe at most [`LODGE_TOE_CM`] above that floor,
+//! and slides in a contact frame when its ankle or toe moves to the next
+//! frame by more than [`LODGE_SLIDE_CM`] in the mean of the x and z
+//! components (as Lodge measures it, the absolute value of their mean, not
+//! the horizontal distance). Each foot's ratio is its sliding frames over
+//! its contact frames; the score is the mean of the two feet's.
 
 use crate::features::FPS;
-use crate::skeleton::joint::{ANKLE_LEFT, ANKLE_RIGHT, HEEL_LEFT, HEEL_RIGHT, TOE_LEFT, TOE_RIGHT};
-use crate::skeleton::joint::{WAIST_LEFT, WAIST_RIGHT};
-
-use crate::skeleton::Joints;
+use crate::skeleton::joint::{
+    ANKLE_LEFT, ANKLE_RIGHT, TOE_LEFT, TOE_RIGHT, WAIST_LEFT, WAIST_RIGHT,
+};
+use crate::skeleton::{Joints, Side};
+use crate::stats::quantile;
 
 /// Height (cm) over the floor below which a foot counts as planted.
 pub const PLANTED_CM: f64 = 5.0;
@@ -31,27 +43,41 @@ pub const SKATE_CM_S: f64 = 25.0;
 /// ([`floor`] is this low quantile, robust to a few bad frames).
 pub const FLOOR_QUANTILE: f64 = 0.02;
 
+/// Lodge's contact: the ankle at most this high over the floor (cm).
+pub const LODGE_ANKLE_CM: f64 = 8.0;
+
+/// Lodge's contact: the toe at most this high over the floor (cm).
+pub const LODGE_TOE_CM: f64 = 5.0;
+
+/// Lodge's slide: a move from one frame to the next above this (cm).
+pub const LODGE_SLIDE_CM: f64 = 1.0;
+
+/// Lodge's floor: the toes' first-frame heights are averaged when within
+/// this of each other (cm), else the lower is taken.
+const LODGE_LEVEL_CM: f64 = 2.0;
+
 /// The heel and toe of the left and right foot.
-const FEET: [[usize; 2]; 2] = [[HEEL_LEFT, TOE_LEFT], [HEEL_RIGHT, TOE_RIGHT]];
+const FEET: [[usize; 2]; 2] = [Side::Left.heel_and_toe(), Side::Right.heel_and_toe()];
+
+/// The height of a frame's lowest heel or toe (cm).
+pub fn lowest_foot(pose: &Joints) -> f64 {
+    FEET.iter()
+        .flatten()
+        .map(|&j| f64::from(pose[j][1]))
+        .fold(f64::INFINITY, f64::min)
+}
 
 /// The floor height (cm): the [`FLOOR_QUANTILE`] quantile over frames of the
-/// lowest heel or toe; 0 without frames.
+/// lowest heel or toe ([`lowest_foot`]); 0 without frames.
 pub fn floor(poses: &[Joints]) -> f64 {
-    let mut lowest: Vec<f64> = poses
-        .iter()
-        .map(|p| {
-            FEET.iter()
-                .flatten()
-                .map(|&j| f64::from(p[j][1]))
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
-    if lowest.is_empty() {
-        return 0.0;
-    }
-    lowest.sort_by(f64::total_cmp);
-    let at = ((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize;
-    lowest[at]
+    floor_of(&mut poses.iter().map(lowest_foot).collect::<Vec<_>>())
+}
+
+/// The floor under frames whose lowest foot points are at these heights:
+/// their [`FLOOR_QUANTILE`] quantile (sorts them); 0 without frames. In the
+/// heights' unit.
+pub fn floor_of(lowest: &mut [f64]) -> f64 {
+    quantile(lowest, FLOOR_QUANTILE).unwrap_or(0.0)
 }
 
 /// How much the feet skate.
@@ -120,6 +146,50 @@ pub fn sliding(poses: &[Joints], planted: &[[bool; 2]]) -> Skating {
         } else {
             skating as f64 / planted_frames as f64
         },
+    }
+}
+
+/// Lodge's foot-skating ratio of a motion (see the module's
+/// documentation): the mean over the feet that stand at all of their
+/// sliding frames over their contact frames; 0 when neither stands.
+pub fn lodge_skating(poses: &[Joints]) -> f64 {
+    let Some(first) = poses.first() else {
+        return 0.0;
+    };
+    let toes = [first[TOE_LEFT][1], first[TOE_RIGHT][1]].map(f64::from);
+    let floor = if (toes[0] - toes[1]).abs() < LODGE_LEVEL_CM {
+        0.5 * (toes[0] + toes[1])
+    } else {
+        toes[0].min(toes[1])
+    };
+    let ratios: Vec<f64> = [[ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT]]
+        .iter()
+        .filter_map(|&[ankle, toe]| {
+            let (mut contact, mut sliding) = (0usize, 0usize);
+            for (t, p) in poses.iter().enumerate() {
+                let high = |j: usize| f64::from(p[j][1]) - floor;
+                if high(ankle) > LODGE_ANKLE_CM || high(toe) > LODGE_TOE_CM {
+                    continue;
+                }
+                contact += 1;
+                // Lodge's last frame has no move (its velocity is zero).
+                let Some(next) = poses.get(t + 1) else {
+                    continue;
+                };
+                let slides = [ankle, toe].iter().any(|&j| {
+                    let dx = f64::from(next[j][0]) - f64::from(p[j][0]);
+                    let dz = f64::from(next[j][2]) - f64::from(p[j][2]);
+                    (0.5 * (dx + dz)).abs() > LODGE_SLIDE_CM
+                });
+                sliding += usize::from(slides);
+            }
+            (contact > 0).then(|| sliding as f64 / contact as f64)
+        })
+        .collect();
+    if ratios.is_empty() {
+        0.0
+    } else {
+        ratios.iter().sum::<f64>() / ratios.len() as f64
     }
 }
 

@@ -11,6 +11,7 @@ use glam::{Mat3, Quat, Vec3};
 use super::{Motion, RetargetError};
 use crate::skeleton::joint::{self, JOINTS, POINTS};
 use crate::skeleton::{BONE_COUNT, Bone, Pose};
+use crate::stats::upper_median;
 
 /// Standing height of the armature in metres (the dancer's height in the paper).
 pub const DANCER_HEIGHT: f32 = 1.62;
@@ -141,14 +142,12 @@ pub fn foot_frame(p: &[Vec3; POINTS], side: usize) -> Option<Mat3> {
     )
 }
 
-/// Median of the finite values; `None` if there are none.
+/// The upper median of the finite values ([`upper_median`]: the fit has
+/// always measured so, and another convention would move every fitted rig);
+/// `None` if there are none.
 fn median(mut values: Vec<f32>) -> Option<f32> {
     values.retain(|v| v.is_finite());
-    if values.is_empty() {
-        return None;
-    }
-    values.sort_by(f32::total_cmp);
-    Some(values[values.len() / 2])
+    upper_median(&mut values)
 }
 
 /// Median over frames of a distance between two points.

@@ -32,8 +32,9 @@
 //! other at no more than [`super::lock::REPLANT_SPEED`], and at least
 //! [`Thresholds::min_gap`] after.
 //!
-//! The floor is found as [`crate::measure::feet::floor`] finds it, on the
-//! armature's heel and toe joints, but over the [`FLOOR_WINDOW_S`] around
+//! The floor is found as [`crate::measure::feet::floor`] finds it
+//! ([`crate::measure::feet::floor_of`]), on the armature's heel and toe
+//! joints, but over the [`FLOOR_WINDOW_S`] around
 //! each frame rather than the whole dance: the floor of the captured dances
 //! rises over the dance, by up to half a metre over the longest
 //! (`docs/export.md`), and the generated dances' by a few centimetres.
@@ -50,8 +51,9 @@ use super::Armature;
 use super::armature::Transform;
 use super::ik::drop_to_reach;
 use super::lock::{HIP_DROP_LIMIT, REPLANT_SPEED};
-use crate::measure::feet::floor as quantile_floor;
+use crate::measure::feet::floor_of;
 use crate::skeleton::{BONE_COUNT, Bone, Clip, FootPart, Side};
+use crate::stats::quantile;
 
 /// The stretch of the dance over which the floor under a frame is found,
 /// seconds: long enough to hold a step on each foot, short enough that a
@@ -178,12 +180,18 @@ impl Contacts {
 /// over the [`FLOOR_WINDOW_S`] around it, interpolated linearly in between.
 pub fn floor(armature: &Armature, clip: &Clip) -> Vec<f32> {
     let n = clip.poses.len();
-    // The quality module's poses are the 21 joints in centimetres.
-    let poses: Vec<crate::skeleton::Joints> = (0..n)
-        .map(|i| {
-            armature
-                .marker_positions(&armature.pose_globals(&clip.poses[i]))
-                .map(|p| (p * 100.0).to_array())
+    // Per frame, the lowest of the armature's heel and toe joints, in the
+    // measures' centimetres (the floor is a measure's quantile of them).
+    let lowest_cm: Vec<f64> = clip
+        .poses
+        .iter()
+        .map(|pose| {
+            let joints = armature.marker_positions(&armature.pose_globals(pose));
+            Side::BOTH
+                .iter()
+                .flat_map(|side| side.heel_and_toe())
+                .map(|j| f64::from(joints[j].y * 100.0))
+                .fold(f64::INFINITY, f64::min)
         })
         .collect();
     let step = ((FLOOR_STEP_S * clip.fps).round() as usize).max(1);
@@ -193,7 +201,10 @@ pub fn floor(armature: &Armature, clip: &Clip) -> Vec<f32> {
         .chain((n > 0).then_some(n - 1))
         .map(|c| {
             let around = c.saturating_sub(half)..(c + half + 1).min(n);
-            (c, (quantile_floor(&poses[around]) / 100.0) as f32)
+            (
+                c,
+                (floor_of(&mut lowest_cm[around].to_vec()) / 100.0) as f32,
+            )
         })
         .collect();
     (0..n)
@@ -261,37 +272,36 @@ impl Foot {
     /// A part's anchor's mean over `frames`, raised so that the foot held
     /// there keeps its heel and toe on or above the floor in all but
     /// [`FLOOR_SLACK`] of them.
-    fn own_place(&self, part: usize, frames: &Range<usize>, floor: &[f32]) -> Vec3 {
-        let mean = self.anchor[part][frames.clone()]
+    fn own_place(&self, part: FootPart, frames: &Range<usize>, floor: &[f32]) -> Vec3 {
+        let mean = self.anchor[part.index()][frames.clone()]
             .iter()
             .copied()
             .sum::<Vec3>()
             / frames.len() as f32;
         let mut deficits: Vec<f32> = frames
             .clone()
-            .map(|i| floor[i] - (mean.y + self.low[part][i]))
+            .map(|i| floor[i] - (mean.y + self.low[part.index()][i]))
             .collect();
-        deficits.sort_by(f32::total_cmp);
-        let at = ((deficits.len() - 1) as f64 * (1.0 - FLOOR_SLACK)).round() as usize;
-        mean + Vec3::Y * deficits[at].max(0.0)
+        let deficit = quantile(&mut deficits, 1.0 - FLOOR_SLACK).unwrap_or(0.0);
+        mean + Vec3::Y * deficit.max(0.0)
     }
 
     /// Whether the leg reaches its ankle in frame `i` with `part`'s anchor
     /// held at `place` and the foot otherwise as unlocked, the hips lowered
     /// by at most [`HIP_DROP_LIMIT`].
-    fn reaches(&self, part: usize, place: Vec3, i: usize) -> bool {
-        let ankle = place - self.anchor[part][i] + self.anchor[FootPart::Heel.index()][i];
+    fn reaches(&self, part: FootPart, place: Vec3, i: usize) -> bool {
+        let ankle = place - self.anchor[part.index()][i] + self.anchor[FootPart::Heel.index()][i];
         drop_to_reach(self.hip[i], ankle, self.reach).is_some_and(|d| d <= HIP_DROP_LIMIT)
     }
 
     /// Where `part`'s anchor goes for the foot to stand flat with the other
     /// part's anchor at `other`: the foot's length from it, along the foot's
     /// mean direction over `frames`.
-    fn flat_place(&self, part: usize, other: Vec3, frames: &Range<usize>) -> Vec3 {
+    fn flat_place(&self, part: FootPart, other: Vec3, frames: &Range<usize>) -> Vec3 {
         let [ankle, ball] = &self.anchor;
         let along: Vec3 = frames.clone().map(|i| ball[i] - ankle[i]).sum();
         let foot = along.normalize_or_zero() * ball[frames.start].distance(ankle[frames.start]);
-        if part == FootPart::Toe.index() {
+        if part == FootPart::Toe {
             other + foot
         } else {
             other - foot
@@ -339,8 +349,7 @@ pub fn detect(armature: &Armature, clip: &Clip, thresholds: &Thresholds) -> Cont
                 |range| {
                     let last = range.end - 1;
                     let mean = at[range.clone()].iter().copied().sum::<Vec3>() / range.len() as f32;
-                    at[last].distance(mean) <= thresholds.radius
-                        && foot.reaches(part.index(), mean, last)
+                    at[last].distance(mean) <= thresholds.radius && foot.reaches(part, mean, last)
                 },
             );
             found
@@ -377,9 +386,9 @@ fn place(
     frames_for: impl Fn(f32) -> usize,
     min_frames: usize,
 ) -> [Vec<Contact>; 2] {
-    let mut order: Vec<(usize, Range<usize>)> = ranges
+    let mut order: Vec<(FootPart, Range<usize>)> = FootPart::BOTH
         .into_iter()
-        .enumerate()
+        .zip(ranges)
         .flat_map(|(part, rs)| rs.into_iter().map(move |r| (part, r)))
         .collect();
     order.sort_by_key(|(part, r)| (r.start, *part));
@@ -395,7 +404,7 @@ fn place(
             &frames_for,
             min_frames,
         ) {
-            placed[part].push(contact);
+            placed[part.index()].push(contact);
         }
     }
     for contacts in &mut placed {
@@ -411,15 +420,15 @@ fn place(
 fn place_one(
     foot: &Foot,
     placed: &[Vec<Contact>; 2],
-    part: usize,
+    part: FootPart,
     mut frames: Range<usize>,
     floor: &[f32],
     radius: f32,
     frames_for: &impl Fn(f32) -> usize,
     min_frames: usize,
 ) -> Option<Contact> {
-    let other = 1 - part;
-    let overlap = placed[other]
+    let other = part.other();
+    let overlap = placed[other.index()]
         .iter()
         .map(|c| {
             (
@@ -445,12 +454,12 @@ fn place_one(
     // to move from that one's place to this one's, and, unless it stands
     // flat with one, after the other part's contacts likewise.
     let mut start = frames.start;
-    if let Some(last) = placed[part].last() {
+    if let Some(last) = placed[part.index()].last() {
         let to = flat.map_or(own, |(f, _)| f);
         start = start.max(last.frames.end + frames_for(last.place.distance(to)));
     }
     if flat.is_none() {
-        for c in placed[other].iter().rev().take(4) {
+        for c in placed[other.index()].iter().rev().take(4) {
             let moved = foot.flat_place(part, c.place, &c.frames).distance(own);
             start = start.max(c.frames.end + frames_for(moved));
         }

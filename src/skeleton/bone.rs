@@ -60,7 +60,7 @@ impl Bone {
     ];
 
     /// Index of the bone in [`Bone::ALL`] and in every per-bone array.
-    pub fn index(self) -> usize {
+    pub const fn index(self) -> usize {
         self as usize
     }
 

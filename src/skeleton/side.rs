@@ -19,7 +19,7 @@ impl Side {
     pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
 
     /// Index of the side in per-side arrays: 0 left, 1 right.
-    pub fn index(self) -> usize {
+    pub const fn index(self) -> usize {
         self as usize
     }
 
@@ -59,7 +59,7 @@ impl Side {
     }
 
     /// The side's heel and toe joints (indices into the 21 joints).
-    pub fn heel_and_toe(self) -> [usize; 2] {
+    pub const fn heel_and_toe(self) -> [usize; 2] {
         match self {
             Side::Left => [joint::HEEL_LEFT, joint::TOE_LEFT],
             Side::Right => [joint::HEEL_RIGHT, joint::TOE_RIGHT],
@@ -68,7 +68,7 @@ impl Side {
 }
 
 /// A part of a foot that can stand on the floor.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum FootPart {
     /// The heel; the ankle (the foot bone's head) holds still while it stands.
     Heel,
@@ -82,8 +82,16 @@ impl FootPart {
     pub const BOTH: [FootPart; 2] = [FootPart::Heel, FootPart::Toe];
 
     /// Index of the part in per-part arrays: 0 heel, 1 toe.
-    pub fn index(self) -> usize {
+    pub const fn index(self) -> usize {
         self as usize
+    }
+
+    /// The other part of the same foot.
+    pub fn other(self) -> FootPart {
+        match self {
+            FootPart::Heel => FootPart::Toe,
+            FootPart::Toe => FootPart::Heel,
+        }
     }
 
     /// The part's name in lower case (`heel`, `toe`).
