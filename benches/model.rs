@@ -12,10 +12,11 @@ use std::time::Instant;
 
 use dance2gltf::audio::{self, synth};
 use dance2gltf::features::{Analysis, analyze};
-use dance2gltf::model::eval::DatasetSong;
+use dance2gltf::model::dataset_song::DatasetSong;
 use dance2gltf::model::song::SongInput;
 use dance2gltf::model::train::Trainer;
 use dance2gltf::model::{Dancer, ModelConfig, Variant};
+use dance2gltf::motion::root::Start;
 use dance2gltf::motion::target::Target;
 use dance2gltf::motion::{Stats, Style};
 
@@ -76,6 +77,7 @@ fn main() {
             style: Style::WALTZ,
             input: input.clone(),
             start: 0,
+            room: Start::default(),
             targets: targets.clone(),
         };
         let mut trainer = Trainer::new(

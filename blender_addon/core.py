@@ -6,51 +6,20 @@ Matrices are 3x3 numpy arrays acting on column vectors.
 """
 
 import os
-import re
 import threading
 
 import numpy as np
 
-#: The dance's frame rates (``dance2gltf.FRAME_RATES``).
-FRAME_RATES = (24, 25, 30, 60)
-
-#: Extensions the importer offers.
-SONG_EXTENSIONS = (".wav", ".mp3", ".flac", ".ogg")
-
-# Our bones (Mixamo names) to a rig's names, per preset. Mixamo is matched
-# on the part after any prefix instead (see ``map_bones``).
-_RIGIFY = {
-    "Hips": "DEF-spine", "Spine": "DEF-spine.001", "Spine1": "DEF-spine.002",
-    "Spine2": "DEF-spine.003", "Neck": "DEF-spine.004", "Head": "DEF-spine.006",
-}
-_VRM = {
-    "Hips": "hips", "Spine": "spine", "Spine1": "chest", "Spine2": "upperChest",
-    "Neck": "neck", "Head": "head",
-}
-for _side, _s in (("Left", "L"), ("Right", "R")):
-    _l = _side.lower()
-    _RIGIFY.update({
-        f"{_side}Shoulder": f"DEF-shoulder.{_s}", f"{_side}Arm": f"DEF-upper_arm.{_s}",
-        f"{_side}ForeArm": f"DEF-forearm.{_s}", f"{_side}Hand": f"DEF-hand.{_s}",
-        f"{_side}UpLeg": f"DEF-thigh.{_s}", f"{_side}Leg": f"DEF-shin.{_s}",
-        f"{_side}Foot": f"DEF-foot.{_s}", f"{_side}ToeBase": f"DEF-toe.{_s}",
-    })
-    _VRM.update({
-        f"{_side}Shoulder": f"{_l}Shoulder", f"{_side}Arm": f"{_l}UpperArm",
-        f"{_side}ForeArm": f"{_l}LowerArm", f"{_side}Hand": f"{_l}Hand",
-        f"{_side}UpLeg": f"{_l}UpperLeg", f"{_side}Leg": f"{_l}LowerLeg",
-        f"{_side}Foot": f"{_l}Foot", f"{_side}ToeBase": f"{_l}Toes",
-    })
-
-#: The bone-name presets of the transfer operator.
-PRESETS = ("AUTO", "MIXAMO", "RIGIFY", "VRM")
+# The tables the core keeps (frame rates, song formats, engines, bone-name
+# presets) are read from the dance2gltf module, never copied here: each
+# helper takes the module, as the operators pass it.
 
 
-def dance_fps(scene_fps, use_scene_fps):
-    """The frame rate to dance at: the scene's when asked and supported,
-    else the model's 25."""
+def dance_fps(module, scene_fps, use_scene_fps):
+    """The frame rate to dance at: the scene's when asked and one of
+    ``module.FRAME_RATES``, else the model's 25."""
     rounded = round(scene_fps)
-    if use_scene_fps and rounded in FRAME_RATES and abs(scene_fps - rounded) < 1e-6:
+    if use_scene_fps and rounded in module.FRAME_RATES and abs(scene_fps - rounded) < 1e-6:
         return rounded
     return 25
 
@@ -76,11 +45,12 @@ def _stamp(path):
         return (path, None)
 
 
-def offered_styles(module, model="", library="", engine="choreo"):
+def offered_styles(module, model="", library="", engine=None):
     """``auto`` and the styles ``module.styles`` says the model and library
-    (empty: the built-in ones) offer with ``engine``; files that cannot be
+    (empty: the built-in ones) offer with ``engine`` (None: the default); files that cannot be
     read offer the built-in styles, and dancing reports why. Kept per file
     version, as the interface asks on every redraw."""
+    engine = engine or module.DEFAULT_ENGINE
     key = (_stamp(model), _stamp(library), engine)
     if key not in _OFFERED:
         try:
@@ -103,32 +73,32 @@ def sound_start_frame(start_seconds, scene_fps):
     return -round(start_seconds * scene_fps)
 
 
-def _mixamo_stem(name):
-    """A Mixamo bone name without its prefix: ``mixamorig:Hips``,
-    ``mixamorig1:Hips``, ``Character_Hips`` and ``mixamorigHips`` give
-    ``Hips``."""
-    stem = re.split(r"[:|]", name)[-1]
-    return re.sub(r"^(mixamorig\d*_?|.*_)", "", stem)
+def song_filter(module):
+    """The file browser's filter: every format the core decodes
+    (``module.SONG_EXTENSIONS``), in lower and upper case."""
+    extensions = [e for ext in module.SONG_EXTENSIONS for e in (ext.lower(), ext.upper())]
+    return ";".join(f"*.{e}" for e in extensions)
 
 
-def map_bones(ours, theirs, preset="AUTO"):
-    """Maps our bone names onto a rig's: returns ({ours: theirs}, [ours not
-    mapped]). ``preset`` is one of ``PRESETS``; AUTO picks the one that maps
-    the most bones."""
-    if preset == "AUTO":
-        results = [map_bones(ours, theirs, p) for p in PRESETS[1:]]
-        return max(results, key=lambda r: len(r[0]))
-    if preset == "MIXAMO":
-        stems = {}
-        for name in theirs:
-            stems.setdefault(_mixamo_stem(name), name)
-        wanted = {b: stems.get(b) for b in ours}
-    else:
-        table = _RIGIFY if preset == "RIGIFY" else _VRM
-        lower = {name.lower(): name for name in theirs}
-        wanted = {b: lower.get(table[b].lower()) for b in ours}
-    mapping = {b: t for b, t in wanted.items() if t is not None}
-    return mapping, [b for b in ours if b not in mapping]
+def engine_items(module):
+    """The engines as Blender enum items: (name, label, description)."""
+    return [(e, e.capitalize(), module.ENGINE_DESCRIPTIONS[e]) for e in module.ENGINES]
+
+
+def preset_items(module):
+    """The bone-name presets as Blender enum items, ``AUTO`` first."""
+    items = [("AUTO", "Auto", "The preset that maps the most bones")]
+    return items + [(name.upper(), name, text) for name, text in module.BONE_PRESETS.items()]
+
+
+def map_bones(module, ours, theirs, preset="AUTO"):
+    """Maps our bone names onto a rig's with the core's presets
+    (``module.map_bones``): returns ({ours: theirs}, [ours not mapped]) for
+    the bones in ``ours``. ``preset`` is ``AUTO`` or one of
+    ``module.BONE_PRESETS``, in any case."""
+    _, mapping, _ = module.map_bones(list(theirs), preset.lower())
+    found = {b: mapping[b] for b in ours if b in mapping}
+    return found, [b for b in ours if b not in found]
 
 
 def retarget_pose(source_delta, target_rest, target_parents, mapping):

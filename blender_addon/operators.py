@@ -2,6 +2,7 @@
 onto another armature."""
 
 import bpy
+import dance2gltf
 from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
@@ -15,24 +16,14 @@ STYLE_DESCRIPTION = (
 
 def style_search(props, context, edit_text):
     """The styles the chosen model and library offer, for the Style field."""
-    import dance2gltf
-
     offered = core.offered_styles(
         dance2gltf, _path(props.model_file), _path(props.library_file), props.engine
     )
     return [s for s in offered if edit_text.lower() in s]
 
-ENGINE_ITEMS = [
-    ("choreo", "Choreography", "Bars of captured dances composed to the song's bars, guided by the model"),
-    ("model", "Model", "The LSTM-autoencoder's own dance, frame by frame"),
-]
+ENGINE_ITEMS = core.engine_items(dance2gltf)
 
-PRESET_ITEMS = [
-    ("AUTO", "Auto", "The preset that maps the most bones"),
-    ("MIXAMO", "Mixamo", "Mixamo names with any prefix (mixamorig:Hips)"),
-    ("RIGIFY", "Rigify", "A generated Rigify rig's deform bones (DEF-spine)"),
-    ("VRM", "VRM", "VRM humanoid bone names (hips, leftUpperArm)"),
-]
+PRESET_ITEMS = core.preset_items(dance2gltf)
 
 
 def _path(path):
@@ -49,17 +40,18 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
     bl_options = {"REGISTER", "UNDO"}
 
     filter_glob: StringProperty(
-        default=";".join(f"*{e}" for e in core.SONG_EXTENSIONS), options={"HIDDEN"}
+        default=core.song_filter(dance2gltf), options={"HIDDEN"}
     )
     style: StringProperty(
         name="Style", description=STYLE_DESCRIPTION, default="auto", search=style_search
     )
     seed: IntProperty(name="Seed", description="The same seed gives the same dance", min=0)
-    engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default="choreo")
+    engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default=dance2gltf.DEFAULT_ENGINE)
     use_scene_fps: BoolProperty(
         name="Use Scene Frame Rate",
-        description="Dance at the scene's frame rate (24, 25, 30 or 60); "
-        "otherwise at 25 and set the scene to it",
+        description="Dance at the scene's frame rate ("
+        + ", ".join(map(str, dance2gltf.FRAME_RATES))
+        + "); otherwise at 25 and set the scene to it",
         default=True,
     )
     add_mesh: BoolProperty(name="Add Mannequin", description="Add the skinned mannequin mesh", default=True)
@@ -86,7 +78,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
         return ImportHelper.invoke(self, context, event)
 
     def execute(self, context):
-        fps = core.dance_fps(scene.scene_fps(context.scene), self.use_scene_fps)
+        fps = core.dance_fps(dance2gltf, scene.scene_fps(context.scene), self.use_scene_fps)
         options = {
             "style": self.style.strip() or "auto",
             "seed": self.seed,
@@ -100,8 +92,6 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
         return self._start(context, options)
 
     def _run_now(self, context, options):
-        import dance2gltf
-
         try:
             dance = dance2gltf.synthesize(self.filepath, **options)
         except Exception as e:

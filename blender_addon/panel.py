@@ -2,6 +2,7 @@
 on the scene."""
 
 import bpy
+import dance2gltf
 from bpy.props import BoolProperty, EnumProperty, IntProperty, PointerProperty, StringProperty
 
 from .operators import ENGINE_ITEMS, PRESET_ITEMS, STYLE_DESCRIPTION, style_search
@@ -15,7 +16,7 @@ class DanceSettings(bpy.types.PropertyGroup):
         name="Style", description=STYLE_DESCRIPTION, default="auto", search=style_search
     )
     seed: IntProperty(name="Seed", min=0)
-    engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default="choreo")
+    engine: EnumProperty(name="Engine", items=ENGINE_ITEMS, default=dance2gltf.DEFAULT_ENGINE)
     use_scene_fps: BoolProperty(name="Use Scene Frame Rate", default=True)
     add_mesh: BoolProperty(name="Add Mannequin", default=True)
     foot_lock: BoolProperty(name="Lock Feet", default=True)

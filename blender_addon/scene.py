@@ -5,6 +5,7 @@ import os
 import tempfile
 
 import bpy
+import dance2gltf
 import numpy as np
 from mathutils import Quaternion
 
@@ -72,7 +73,7 @@ def transfer(context, source, target, preset):
     our bones that could not be mapped; raises ValueError when none can."""
     scene = context.scene
     mapping, missing = core.map_bones(
-        [b.name for b in source.data.bones], [b.name for b in target.data.bones], preset
+        dance2gltf, [b.name for b in source.data.bones], [b.name for b in target.data.bones], preset
     )
     if not mapping:
         raise ValueError(f"no bone of {target.name} matches the dance's bones ({preset})")

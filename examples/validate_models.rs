@@ -6,7 +6,8 @@
 use std::path::Path;
 
 use dance2gltf::model::ModelFile;
-use dance2gltf::model::eval::{DatasetSong, validate};
+use dance2gltf::model::dataset_song::DatasetSong;
+use dance2gltf::model::eval::validate;
 use dance2gltf::motion::split::VALIDATION;
 use dance2gltf::motion::{dataset_dir, load_sequence};
 

@@ -1,23 +1,33 @@
 //! dance2gltf: give it a song, get a dance.
 //!
 //! The crate is laid out as the pipeline it runs, one stage a module, data
-//! flowing one way:
+//! flowing one way (a module imports only the ones listed before it):
 //!
+//! - [`skeleton`] and [`stats`]: the shared vocabulary at the bottom: the
+//!   dancer's 21 joints and 23 points, our bones, sides and foot parts, a
+//!   clip of bone rotations, the rig bone-name presets; one median and one
+//!   quantile;
+//! - [`output`]: writing result files all or nothing;
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
 //! - [`motion`]: the dance dataset, motion features and root motion;
+//! - [`capture`]: motion capture (BVH and its song) into the dataset's
+//!   layout;
+//! - [`measure`]: the field's dance measures as pure functions of joint
+//!   positions (beat alignment, FID features, foot contact and skating,
+//!   bone lengths, timing);
+//! - [`model`]: the paper's LSTM-autoencoder, its weights, inference and
+//!   (cargo feature `train`) training;
 //! - [`choreo`]: dances composed of captured bars, guided by the model;
-//! - [`quality`]: the field's dance-quality metrics (beat alignment, FID,
-//!   foot contact) and the evaluation report of a model;
 //! - [`retarget`]: world joint positions to an animated armature (solver,
-//!   rest pose, skinned mannequin);
+//!   rest pose, foot contacts and lock, skinned mannequin);
 //! - [`export`]: the armature's animation to glTF 2.0 and BVH files;
-//! - [`output`]: writing result files all or nothing;
 //! - [`pipeline`]: the stages in order, song file to dance, for the front
 //!   ends;
 //! - [`batch`]: many songs to a folder of dances, resumable;
-//! - [`capture`]: motion capture (BVH and its song) into the dataset's
-//!   layout;
+//! - `evaluation` (cargo feature `eval`, which `cli` turns on): both engines
+//!   run on the validation songs and scored next to the real dances, the
+//!   ablation, the foot-lock study, the Markdown report and its plots;
 //! - `cli` (cargo feature `cli`, on by default): the `dance2gltf` command
 //!   line;
 //! - `python` (cargo feature `python`): the `dance2gltf` Python module, which

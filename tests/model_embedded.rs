@@ -33,7 +33,7 @@ fn every_style_dances_a_generated_song() {
         println!("{}: joint speed {speed:.1} cm/s", style.name());
         // Moving, not swaying (the collapsed model of the paper's loss alone
         // managed about 1 cm/s); whether it moves as much as a real dance is
-        // the collapse check of tests/model_dataset.rs.
+        // the collapse check of tests/study_model.rs.
         assert!(
             speed > 5.0,
             "{}: joints do not move ({speed} cm/s)",

@@ -7,10 +7,11 @@ mod common;
 
 use dance2gltf::audio::{self, synth};
 use dance2gltf::features::analyze;
-use dance2gltf::model::eval::DatasetSong;
+use dance2gltf::model::dataset_song::DatasetSong;
 use dance2gltf::model::song::SongInput;
 use dance2gltf::model::train::Trainer;
 use dance2gltf::model::{ModelConfig, ModelError, ModelFile, Variant};
+use dance2gltf::motion::root::Start;
 use dance2gltf::motion::target::Target;
 use dance2gltf::motion::{Stats, Style};
 
@@ -37,6 +38,7 @@ fn data() -> (Vec<DatasetSong>, Stats) {
         style: Style::RUMBA,
         input,
         start: 0,
+        room: Start::default(),
         targets,
     };
     (vec![song], stats)

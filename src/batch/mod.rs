@@ -29,7 +29,7 @@ use std::path::PathBuf;
 pub use folder::OutputFolder;
 pub use plan::{Job, plan};
 pub use run::{dance_job, run};
-pub use songs::{SONG_EXTENSIONS, Song, find_songs};
+pub use songs::{SONG_EXTENSIONS, SongFile, find_songs};
 pub use summary::{COLUMNS, Row, Status};
 
 /// Why a batch could not start or could not record its summary (a song

@@ -1,5 +1,5 @@
 //! Where each song's dance goes: the output folder with the song's place
-//! ([`super::Song::place`]) under it and the format's extension, so the
+//! ([`super::SongFile::place`]) under it and the format's extension, so the
 //! output folder mirrors the folders the songs came from.
 
 use std::collections::HashMap;
@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::export::Format;
 
-use super::Song;
+use super::SongFile;
 
 /// One song of a batch and its output.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -48,7 +48,7 @@ impl Job {
 
 /// The jobs of `songs`, in their order, writing `format` files under
 /// `out_dir`.
-pub fn plan(songs: &[Song], out_dir: &Path, format: Format) -> Vec<Job> {
+pub fn plan(songs: &[SongFile], out_dir: &Path, format: Format) -> Vec<Job> {
     let mut first: HashMap<PathBuf, &Path> = HashMap::new();
     songs
         .iter()
@@ -71,8 +71,8 @@ pub fn plan(songs: &[Song], out_dir: &Path, format: Format) -> Vec<Job> {
 mod tests {
     use super::*;
 
-    fn song(path: &str, place: &str) -> Song {
-        Song {
+    fn song(path: &str, place: &str) -> SongFile {
+        SongFile {
             path: path.into(),
             place: place.into(),
         }

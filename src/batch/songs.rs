@@ -5,7 +5,7 @@
 //! A song is known by its extension ([`SONG_EXTENSIONS`]), so a song that
 //! is named but missing or broken is still a song: it fails when danced,
 //! and the batch records why. Each song also gets its place in the output
-//! folder ([`Song::place`]): its path under the folder it was found in, or
+//! folder ([`SongFile::place`]): its path under the folder it was found in, or
 //! for a song named directly, its path as named when that is relative and
 //! stays below where it starts (`a/b.mp3`), else its file name.
 
@@ -18,7 +18,7 @@ pub use crate::audio::SONG_EXTENSIONS;
 
 /// A song to dance.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Song {
+pub struct SongFile {
     /// The song file.
     pub path: PathBuf,
     /// Where its dance goes under the output folder, without an extension:
@@ -37,7 +37,7 @@ pub use crate::audio::is_song;
 /// path), each song once however often it is named. Fails on an input that
 /// is not there (unless it names a song), cannot be searched or read, or
 /// holds no song at all.
-pub fn find_songs(inputs: &[PathBuf]) -> Result<Vec<Song>, BatchError> {
+pub fn find_songs(inputs: &[PathBuf]) -> Result<Vec<SongFile>, BatchError> {
     let mut found = Found::default();
     for input in inputs {
         found.input(input)?;
@@ -52,7 +52,7 @@ pub fn find_songs(inputs: &[PathBuf]) -> Result<Vec<Song>, BatchError> {
 /// The songs found so far, and the files they are (to name each once).
 #[derive(Default)]
 struct Found {
-    songs: Vec<Song>,
+    songs: Vec<SongFile>,
     seen: HashSet<PathBuf>,
 }
 
@@ -133,7 +133,7 @@ impl Found {
     fn add(&mut self, path: PathBuf, place: PathBuf) {
         let key = path.canonicalize().unwrap_or_else(|_| path.clone());
         if self.seen.insert(key) {
-            self.songs.push(Song { path, place });
+            self.songs.push(SongFile { path, place });
         }
     }
 }

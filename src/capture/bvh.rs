@@ -136,7 +136,7 @@ impl<'a> Words<'a> {
         self.words.get(self.at).copied()
     }
 
-    fn next(&mut self, what: &'static str) -> Result<(usize, &'a str), (usize, BvhErrorKind)> {
+    fn next(&mut self, what: &'static str) -> Result<(usize, &'a str), Failure> {
         let w = self
             .peek()
             .ok_or((self.last_line, BvhErrorKind::Eof(what)))?;
@@ -145,7 +145,7 @@ impl<'a> Words<'a> {
     }
 
     /// The next word, which must be `keyword` (any case).
-    fn expect(&mut self, keyword: &'static str) -> Result<usize, (usize, BvhErrorKind)> {
+    fn expect(&mut self, keyword: &'static str) -> Result<usize, Failure> {
         let (line, w) = self.next(keyword)?;
         if w.eq_ignore_ascii_case(keyword) {
             Ok(line)
@@ -162,10 +162,7 @@ impl<'a> Words<'a> {
 
     /// The rest of the current word's line, from the next word on, joined
     /// by single spaces (a joint's name may hold spaces).
-    fn rest_of_line(
-        &mut self,
-        what: &'static str,
-    ) -> Result<(usize, String), (usize, BvhErrorKind)> {
+    fn rest_of_line(&mut self, what: &'static str) -> Result<(usize, String), Failure> {
         let (line, first) = self.next(what)?;
         let mut name = first.to_string();
         while let Some((l, w)) = self.peek() {
@@ -179,14 +176,14 @@ impl<'a> Words<'a> {
         Ok((line, name))
     }
 
-    fn number(&mut self, what: &'static str) -> Result<(usize, f64), (usize, BvhErrorKind)> {
+    fn number(&mut self, what: &'static str) -> Result<(usize, f64), Failure> {
         let (line, w) = self.next(what)?;
         parse_number(w)
             .map(|v| (line, v))
             .ok_or((line, BvhErrorKind::Number(w.to_string())))
     }
 
-    fn vec3(&mut self, what: &'static str) -> Result<DVec3, (usize, BvhErrorKind)> {
+    fn vec3(&mut self, what: &'static str) -> Result<DVec3, Failure> {
         Ok(DVec3::new(
             self.number(what)?.1,
             self.number(what)?.1,
@@ -217,22 +214,33 @@ enum Open {
     EndSite,
 }
 
-fn parse_words(text: &str) -> Result<Bvh, (usize, BvhErrorKind)> {
+/// A parse failure: the line, and what is wrong there.
+type Failure = (usize, BvhErrorKind);
+
+fn parse_words(text: &str) -> Result<Bvh, Failure> {
     let mut w = Words::new(text);
     w.expect("HIERARCHY")?;
+    let (joints, channels) = hierarchy(&mut w)?;
+    let (frame_time, values) = motion(&mut w, channels)?;
+    Ok(Bvh {
+        joints,
+        frame_time,
+        channels,
+        values,
+    })
+}
+
+/// The HIERARCHY section up to and including `MOTION`: the joints, parents
+/// before children, and the number of channels a frame holds.
+fn hierarchy(w: &mut Words) -> Result<(Vec<Joint>, usize), Failure> {
     let mut joints: Vec<Joint> = Vec::new();
     let mut channels = 0usize;
     let mut stack: Vec<Open> = Vec::new();
     loop {
-        let (line, word) = match w.peek() {
-            Some(x) => x,
-            None => {
-                return Err((
-                    w.last_line,
-                    BvhErrorKind::Eof(if stack.is_empty() { "MOTION" } else { "}" }),
-                ));
-            }
-        };
+        let (line, word) = w.peek().ok_or((
+            w.last_line,
+            BvhErrorKind::Eof(if stack.is_empty() { "MOTION" } else { "}" }),
+        ))?;
         let upper = word.to_ascii_uppercase();
         match (upper.as_str(), stack.last()) {
             ("MOTION", None) => {
@@ -240,7 +248,7 @@ fn parse_words(text: &str) -> Result<Bvh, (usize, BvhErrorKind)> {
                     return Err((line, BvhErrorKind::NoJoints));
                 }
                 w.at += 1;
-                break;
+                return Ok((joints, channels));
             }
             ("ROOT", None) | ("JOINT", Some(Open::Joint(_))) => {
                 w.at += 1;
@@ -248,51 +256,15 @@ fn parse_words(text: &str) -> Result<Bvh, (usize, BvhErrorKind)> {
                     Some(Open::Joint(p)) => Some(*p),
                     _ => None,
                 };
-                let (_, name) = w.rest_of_line("a joint name")?;
-                w.expect("{")?;
-                w.expect("OFFSET")?;
-                let offset = w.vec3("the OFFSET's numbers")?;
-                w.expect("CHANNELS")?;
-                let (cl, count) = w.next("the channel count")?;
-                let count: usize = count.parse().ok().filter(|&n| n <= 6).ok_or_else(|| {
-                    (
-                        cl,
-                        BvhErrorKind::Channels(
-                            name.clone(),
-                            format!("{count:?} is not a channel count (0 to 6)"),
-                        ),
-                    )
-                })?;
-                let mut list = Vec::with_capacity(count);
-                for _ in 0..count {
-                    let (l, c) = w.next("a channel name")?;
-                    let c = Channel::parse(c).ok_or((l, BvhErrorKind::Channel(c.to_string())))?;
-                    if list.contains(&c) {
-                        return Err((
-                            l,
-                            BvhErrorKind::Channels(name.clone(), format!("{c:?} is listed twice")),
-                        ));
-                    }
-                    list.push(c);
-                }
-                joints.push(Joint {
-                    name,
-                    parent,
-                    offset,
-                    first_channel: channels,
-                    channels: list,
-                    end_site: None,
-                });
-                channels += count;
+                let joint = joint(w, parent, channels)?;
+                channels += joint.channels.len();
+                joints.push(joint);
                 stack.push(Open::Joint(joints.len() - 1));
             }
             ("END", Some(Open::Joint(j))) => {
                 let j = *j;
                 w.at += 1;
-                w.expect("Site")?;
-                w.expect("{")?;
-                w.expect("OFFSET")?;
-                let offset = w.vec3("the End Site's OFFSET")?;
+                let offset = end_site(w)?;
                 if joints[j].end_site.is_some() {
                     return Err((
                         line,
@@ -325,7 +297,61 @@ fn parse_words(text: &str) -> Result<Bvh, (usize, BvhErrorKind)> {
             }
         }
     }
+}
 
+/// A joint after its ROOT or JOINT keyword: its name, `{`, its OFFSET and
+/// its CHANNELS (at most 6, none twice), the first of which is channel
+/// `first_channel` of a frame.
+fn joint(w: &mut Words, parent: Option<usize>, first_channel: usize) -> Result<Joint, Failure> {
+    let (_, name) = w.rest_of_line("a joint name")?;
+    w.expect("{")?;
+    w.expect("OFFSET")?;
+    let offset = w.vec3("the OFFSET's numbers")?;
+    w.expect("CHANNELS")?;
+    let (cl, count) = w.next("the channel count")?;
+    let count: usize = count.parse().ok().filter(|&n| n <= 6).ok_or_else(|| {
+        (
+            cl,
+            BvhErrorKind::Channels(
+                name.clone(),
+                format!("{count:?} is not a channel count (0 to 6)"),
+            ),
+        )
+    })?;
+    let mut list = Vec::with_capacity(count);
+    for _ in 0..count {
+        let (l, c) = w.next("a channel name")?;
+        let c = Channel::parse(c).ok_or((l, BvhErrorKind::Channel(c.to_string())))?;
+        if list.contains(&c) {
+            return Err((
+                l,
+                BvhErrorKind::Channels(name.clone(), format!("{c:?} is listed twice")),
+            ));
+        }
+        list.push(c);
+    }
+    Ok(Joint {
+        name,
+        parent,
+        offset,
+        first_channel,
+        channels: list,
+        end_site: None,
+    })
+}
+
+/// An End Site after its END keyword, up to its OFFSET: the offset.
+fn end_site(w: &mut Words) -> Result<DVec3, Failure> {
+    w.expect("Site")?;
+    w.expect("{")?;
+    w.expect("OFFSET")?;
+    w.vec3("the End Site's OFFSET")
+}
+
+/// The MOTION section after its keyword: the frame time and every frame's
+/// `channels` values, as many as the frame count announces (never trusted
+/// with memory: the values grow as they come).
+fn motion(w: &mut Words, channels: usize) -> Result<(f64, Vec<f64>), Failure> {
     w.expect("Frames:")?;
     let (fl, frames) = w.next("the frame count")?;
     let frames: usize = frames.parse().ok().filter(|&n| n > 0).ok_or_else(|| {
@@ -346,7 +372,6 @@ fn parse_words(text: &str) -> Result<Bvh, (usize, BvhErrorKind)> {
         ));
     }
     let expected = frames.saturating_mul(channels);
-    // Never trust the announced count with memory: grow as values come.
     let mut values = Vec::with_capacity(expected.min(w.words.len() - w.at));
     while let Some((line, word)) = w.peek() {
         if values.len() == expected {
@@ -372,12 +397,7 @@ fn parse_words(text: &str) -> Result<Bvh, (usize, BvhErrorKind)> {
             BvhErrorKind::Value("no joint has channels: the file has no motion".into()),
         ));
     }
-    Ok(Bvh {
-        joints,
-        frame_time,
-        channels,
-        values,
-    })
+    Ok((frame_time, values))
 }
 
 #[cfg(test)]

@@ -35,7 +35,7 @@ pub use error::{BvhError, BvhErrorKind, CaptureError};
 
 use crate::skeleton::Bone;
 use crate::skeleton::Preset;
-use units::{Mismatch, Unit, Up};
+use units::{LengthUnit, Mismatch, Up};
 
 /// What the caller chooses for every capture of a folder.
 #[derive(Debug, Clone, Default)]
@@ -58,7 +58,7 @@ pub struct Imported {
     /// Frames written at 25 fps.
     pub frames: usize,
     /// The file's unit.
-    pub unit: Unit,
+    pub unit: LengthUnit,
     /// The file's up axis.
     pub up: Up,
     /// The dancer's height in the rest pose, metres.
@@ -228,8 +228,8 @@ fn convert(path: &Path, out: &Path, options: &Options) -> Result<Imported, Captu
                 .position(mapping.joint(toe), &rest),
         );
     }
-    let extra: &[Unit] = if mapping.preset == Preset::Cmu {
-        &[Unit::Cmu]
+    let extra: &[LengthUnit] = if mapping.preset == Preset::Cmu {
+        &[LengthUnit::Cmu]
     } else {
         &[]
     };

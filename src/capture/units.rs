@@ -44,7 +44,7 @@ impl Up {
 
 /// A length unit of the file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Unit {
+pub enum LengthUnit {
     /// Centimetres.
     Cm,
     /// Metres.
@@ -59,29 +59,34 @@ pub enum Unit {
     Cmu,
 }
 
-impl Unit {
+impl LengthUnit {
     /// The units tried for every skeleton.
-    pub const ALL: [Unit; 4] = [Unit::Cm, Unit::M, Unit::Mm, Unit::Inch];
+    pub const ALL: [LengthUnit; 4] = [
+        LengthUnit::Cm,
+        LengthUnit::M,
+        LengthUnit::Mm,
+        LengthUnit::Inch,
+    ];
 
     /// Centimetres per unit.
     pub fn cm(self) -> f64 {
         match self {
-            Unit::Cm => 1.0,
-            Unit::M => 100.0,
-            Unit::Mm => 0.1,
-            Unit::Inch => 2.54,
-            Unit::Cmu => 2.54 / 0.45,
+            LengthUnit::Cm => 1.0,
+            LengthUnit::M => 100.0,
+            LengthUnit::Mm => 0.1,
+            LengthUnit::Inch => 2.54,
+            LengthUnit::Cmu => 2.54 / 0.45,
         }
     }
 
     /// "cm", "m", "mm" or "in".
     pub fn name(self) -> &'static str {
         match self {
-            Unit::Cm => "cm",
-            Unit::M => "m",
-            Unit::Mm => "mm",
-            Unit::Inch => "in",
-            Unit::Cmu => "CMU (in / 0.45)",
+            LengthUnit::Cm => "cm",
+            LengthUnit::M => "m",
+            LengthUnit::Mm => "mm",
+            LengthUnit::Inch => "in",
+            LengthUnit::Cmu => "CMU (in / 0.45)",
         }
     }
 }
@@ -92,7 +97,7 @@ pub struct Convention {
     /// The file's up axis.
     pub up: Up,
     /// The file's unit.
-    pub unit: Unit,
+    pub unit: LengthUnit,
     /// The dancer's height in the rest pose, metres.
     pub height_m: f64,
     /// The change of axes, file to dataset (orthogonal, a mirror).
@@ -122,8 +127,12 @@ pub enum Mismatch {
 
 /// The file's convention from the rest pose: the top of the head and every
 /// foot point (ankles, toes), in file units; `extra` are units tried after
-/// [`Unit::ALL`] (the CMU unit for CMU skeletons).
-pub fn detect(head_top: DVec3, feet: &[DVec3], extra: &[Unit]) -> Result<Convention, Mismatch> {
+/// [`LengthUnit::ALL`] (the CMU unit for CMU skeletons).
+pub fn detect(
+    head_top: DVec3,
+    feet: &[DVec3],
+    extra: &[LengthUnit],
+) -> Result<Convention, Mismatch> {
     let n = feet.len().max(1) as f64;
     let feet_mid = feet.iter().copied().sum::<DVec3>() / n;
     let dir = (head_top - feet_mid).normalize_or_zero();
@@ -141,7 +150,7 @@ pub fn detect(head_top: DVec3, feet: &[DVec3], extra: &[Unit]) -> Result<Convent
     };
     let lowest = feet.iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
     let height = head_top[axis] - lowest;
-    let unit = Unit::ALL
+    let unit = LengthUnit::ALL
         .iter()
         .chain(extra)
         .copied()
@@ -175,26 +184,26 @@ mod tests {
             &[],
         )
         .unwrap();
-        assert_eq!((c.up, c.unit), (Up::Y, Unit::Cm));
+        assert_eq!((c.up, c.unit), (Up::Y, LengthUnit::Cm));
         assert!((c.height_m - 1.7).abs() < 1e-9);
         let c = detect(DVec3::new(0.0, 0.0, 1.7), &[DVec3::ZERO], &[]).unwrap();
-        assert_eq!((c.up, c.unit), (Up::Z, Unit::M));
+        assert_eq!((c.up, c.unit), (Up::Z, LengthUnit::M));
         assert_eq!(
             c.point(DVec3::new(1.0, 2.0, 3.0)),
             DVec3::new(-100.0, 300.0, -200.0)
         );
         let c = detect(DVec3::new(0.0, 67.0, 0.0), &[DVec3::ZERO], &[]).unwrap();
-        assert_eq!(c.unit, Unit::Inch);
+        assert_eq!(c.unit, LengthUnit::Inch);
         let c = detect(DVec3::new(0.0, 1750.0, 0.0), &[DVec3::ZERO], &[]).unwrap();
-        assert_eq!(c.unit, Unit::Mm);
+        assert_eq!(c.unit, LengthUnit::Mm);
         // A CMU dancer is some 31 units tall: in no common unit, but in CMU's.
         let cmu = DVec3::new(0.0, 31.0, 0.0);
         assert_eq!(
             detect(cmu, &[DVec3::ZERO], &[]),
             Err(Mismatch::Height(31.0))
         );
-        let c = detect(cmu, &[DVec3::ZERO], &[Unit::Cmu]).unwrap();
-        assert_eq!(c.unit, Unit::Cmu);
+        let c = detect(cmu, &[DVec3::ZERO], &[LengthUnit::Cmu]).unwrap();
+        assert_eq!(c.unit, LengthUnit::Cmu);
         assert!((c.height_m - 1.7497).abs() < 1e-3);
         assert_eq!(
             detect(DVec3::new(0.0, 3500.0, 0.0), &[DVec3::ZERO], &[]),

@@ -17,10 +17,11 @@ use crate::measure::feet::{floor, planted};
 use crate::measure::timing::{Circular, events, phase};
 use crate::model::ModelFile;
 use crate::model::config::ACOUSTIC_DIMS;
+use crate::model::dataset_song::DatasetSong;
 use crate::model::infer::code;
 use crate::model::song::SongInput;
 use crate::motion::target::{POSE_DIMS, world_joints};
-use crate::motion::{MotionFeatures, Sequence, Style, spur};
+use crate::motion::{Sequence, Style};
 use crate::skeleton::Joints;
 
 use super::unit::Unit;
@@ -343,12 +344,14 @@ impl Dance {
                 name: seq.name.clone(),
                 style: seq.style.name().into(),
             })?;
-        let input = SongInput::new(&analysis, slot);
+        let DatasetSong {
+            input,
+            room,
+            mut targets,
+            ..
+        } = DatasetSong::of(seq, &analysis, slot);
         let codes = code(&model.network, &model.header, &input).unwrap_or_default();
-        let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
-        let mut targets = features.targets();
-        targets.truncate(analysis.frames().saturating_sub(seq.start_position));
-        let poses = world_joints(&targets, features.start);
+        let poses = world_joints(&targets, room);
         let feet = planted(&poses);
         // Every dance on the same floor: the captures differ by up to 15 cm
         // in where their floor is (and in how high their centre sits above

@@ -28,7 +28,7 @@ pub mod unit;
 pub mod warp;
 
 pub use library::{Library, LibraryError, Source};
-pub use search::Weights;
+pub use search::CostWeights;
 pub use unit::Unit;
 
 use crate::features::Analysis;
@@ -46,7 +46,7 @@ use slots::{Time, dance_grid};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
     /// The weights of the search's cost terms.
-    pub weights: Weights,
+    pub weights: CostWeights,
     /// The largest transition cost an edge may have (cm per joint), or
     /// `None` to choose it per style ([`Graph::for_style`]).
     pub max_cost: Option<f32>,
@@ -61,7 +61,7 @@ pub const SNAP_BEATS: f64 = 0.25;
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            weights: Weights::default(),
+            weights: CostWeights::default(),
             max_cost: None,
             snap: SNAP_BEATS,
         }

@@ -1,6 +1,6 @@
 //! Choosing one unit per slot: a beam search over the transition graph.
 //!
-//! A path's cost adds, slot by slot ([`Weights`] gives each term's weight;
+//! A path's cost adds, slot by slot ([`CostWeights`] gives each term's weight;
 //! each term is scaled to about 1 for a typical candidate, so the weights
 //! say how much each counts against the others):
 //!
@@ -80,7 +80,7 @@ pub const BEAM: usize = 48;
 
 /// The weight of each cost term (see the module's introduction).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Weights {
+pub struct CostWeights {
     /// The distance to the model's dance.
     pub model: f64,
     /// The distance between the unit's music and the slot's.
@@ -101,9 +101,9 @@ pub struct Weights {
     pub noise: f64,
 }
 
-impl Default for Weights {
+impl Default for CostWeights {
     fn default() -> Self {
-        Weights {
+        CostWeights {
             model: 1.0,
             music: 1.0,
             feet: 2.5,
@@ -322,7 +322,7 @@ struct State {
 
 /// The cheapest path through the slots (one graph unit a slot) under the
 /// weights, with the seed's noise; empty for no slots or an empty graph.
-pub fn search(graph: &Graph, terms: &Terms, weights: &Weights, seed: u64) -> Vec<usize> {
+pub fn search(graph: &Graph, terms: &Terms, weights: &CostWeights, seed: u64) -> Vec<usize> {
     let n = graph.len();
     let slots = terms.model.len() / n.max(1);
     if n == 0 || slots == 0 {
@@ -388,7 +388,7 @@ fn advance(
     graph: &Graph,
     layer: &[State],
     costs: &[f64],
-    weights: &Weights,
+    weights: &CostWeights,
     max_run: usize,
 ) -> Vec<State> {
     let mut best: Vec<Option<State>> = vec![None; costs.len()];
@@ -476,10 +476,10 @@ mod tests {
         }
     }
 
-    fn quiet() -> Weights {
-        Weights {
+    fn quiet() -> CostWeights {
+        CostWeights {
             noise: 0.0,
-            ..Weights::default()
+            ..CostWeights::default()
         }
     }
 
@@ -496,7 +496,7 @@ mod tests {
         // cost (2) outweighs the model term (1) for REUSE_SLOTS slots.
         let path = search(&complete(30), &terms(30, &[2; 12]), &quiet(), 0);
         assert_eq!(path.iter().filter(|&&g| g == 2).count(), 1, "{path:?}");
-        let weights = Weights {
+        let weights = CostWeights {
             reuse: 0.0,
             ..quiet()
         };
@@ -509,7 +509,7 @@ mod tests {
         // The captured chain 0, 1, 2, ... is free and the model asks for it.
         let n = 20;
         let chain: Vec<usize> = (0..n).collect();
-        let weights = Weights {
+        let weights = CostWeights {
             run: 0.0,
             ..quiet()
         };
@@ -531,10 +531,10 @@ mod tests {
             stretch: vec![0.0; 16 * 40],
             ..flat
         };
-        let a = search(&complete(40), &flat, &Weights::default(), 1);
-        let b = search(&complete(40), &flat, &Weights::default(), 2);
+        let a = search(&complete(40), &flat, &CostWeights::default(), 1);
+        let b = search(&complete(40), &flat, &CostWeights::default(), 2);
         assert_eq!(a.len(), 16);
         assert_ne!(a, b);
-        assert_eq!(a, search(&complete(40), &flat, &Weights::default(), 1));
+        assert_eq!(a, search(&complete(40), &flat, &CostWeights::default(), 1));
     }
 }

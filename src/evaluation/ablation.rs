@@ -3,7 +3,7 @@
 //! a random walk on its transition graph, each with the sentence the report
 //! describes it by.
 
-use crate::choreo::{Library, Settings, Weights};
+use crate::choreo::{CostWeights, Library, Settings};
 
 use super::evaluate::Method;
 
@@ -25,7 +25,7 @@ pub fn methods(library: &Library, ablation: bool) -> Vec<(Method<'_>, String)> {
     if !ablation {
         return methods;
     }
-    let with = |change: fn(&mut Weights)| {
+    let with = |change: fn(&mut CostWeights)| {
         let mut settings = full;
         change(&mut settings.weights);
         settings
@@ -50,8 +50,8 @@ pub fn methods(library: &Library, ablation: bool) -> Vec<(Method<'_>, String)> {
 }
 
 /// Every cost term off, the seed's noise alone.
-fn random_walk(w: &mut Weights) {
-    *w = Weights {
+fn random_walk(w: &mut CostWeights) {
+    *w = CostWeights {
         model: 0.0,
         music: 0.0,
         feet: 0.0,

@@ -14,6 +14,7 @@ use crate::features::bars::Bars;
 use crate::features::{SongError, analyze_file};
 use crate::model::ModelFile;
 use crate::model::config::CONTROL_DIMS;
+use crate::model::dataset_song::DatasetSong;
 use crate::model::infer::{code, dance};
 use crate::model::metric::{joint_speed, metric_per_frame};
 use crate::model::song::{BEAT_ONSET, SongInput};
@@ -30,7 +31,7 @@ use crate::measure::beats::{
     mean_joint_speed, speed_at_beats,
 };
 use crate::measure::body::{bone_variation, jerk};
-use crate::measure::feet::{floor, pfc, skating};
+use crate::measure::feet::{floor, lodge_skating, pfc, skating};
 use crate::measure::fid::{Normaliser, clips, diversity, frechet_distance, kinetic_features};
 use crate::measure::geometric::{Scale, geometric_features};
 use crate::measure::timing::bar_lock;
@@ -139,6 +140,9 @@ pub struct MotionQuality {
     pub planted_share: f64,
     /// Share of planted foot-frames that slide.
     pub skating_ratio: f64,
+    /// Lodge's foot-skating ratio ([`lodge_skating`]): by its own contact
+    /// and sliding thresholds, for setting beside Lodge's published figures.
+    pub lodge_skating_ratio: f64,
     /// Mean standard deviation of the bone lengths (cm).
     pub bone_std_cm: f64,
     /// Mean coefficient of variation of the bone lengths (%).
@@ -172,6 +176,7 @@ impl MotionQuality {
             pfc: pfc(poses) * PFC_SCALE,
             planted_share: skate.planted_share,
             skating_ratio: skate.skating_ratio,
+            lodge_skating_ratio: lodge_skating(poses),
             bone_std_cm: bones.std_cm,
             bone_cv_percent: bones.cv_percent,
             jerk_m_s3: jerk(poses),
@@ -194,6 +199,7 @@ impl MotionQuality {
             pfc: m(|q| q.pfc),
             planted_share: m(|q| q.planted_share),
             skating_ratio: m(|q| q.skating_ratio),
+            lodge_skating_ratio: m(|q| q.lodge_skating_ratio),
             bone_std_cm: m(|q| q.bone_std_cm),
             bone_cv_percent: m(|q| q.bone_cv_percent),
             jerk_m_s3: m(|q| q.jerk_m_s3),
@@ -383,11 +389,13 @@ struct Prepared {
     code: Vec<f32>,
     /// The fingerprint of the model the code is of.
     model: u32,
+    /// The model's own dance of the song (the choreographies' guide).
+    guide: Vec<Target>,
     real: Vec<Joints>,
 }
 
 impl Prepared {
-    fn new(seq: &Sequence, model: &ModelFile) -> Result<Prepared, EvalError> {
+    fn new(seq: &Sequence, model: &ModelFile, seed: u64) -> Result<Prepared, EvalError> {
         let (_, analysis) = analyze_file(&seq.audio).map_err(|source| EvalError::Song {
             name: seq.name.clone(),
             source,
@@ -396,27 +404,24 @@ impl Prepared {
             .header
             .slot(seq.style)
             .ok_or_else(|| EvalError::NoStyle(model.header.styles.join(", ")))?;
-        let input = SongInput::new(&analysis, slot);
-        let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
-        let mut targets = features.targets();
-        targets.truncate(input.frames.saturating_sub(seq.start_position));
-        let n = targets.len();
-        let start = seq.start_position;
-        let beats = (start..start + n)
-            .filter(|&t| input.control[t * CONTROL_DIMS + BEAT_ONSET] == 1.0)
-            .map(|t| t - start)
+        let song = DatasetSong::of(seq, &analysis, slot);
+        let n = song.targets.len();
+        let beats = (song.start..song.start + n)
+            .filter(|&t| song.input.control[t * CONTROL_DIMS + BEAT_ONSET] == 1.0)
+            .map(|t| t - song.start)
             .collect();
-        let real = world_joints(&targets, features.start);
+        let real = world_joints(&song.targets, song.room);
         Ok(Prepared {
-            name: seq.name.clone(),
-            style: seq.style,
+            name: song.name,
+            style: song.style,
             bars: crate::features::bars::bars(&analysis, seq.beats_per_bar),
-            code: code(&model.network, &model.header, &input).unwrap_or_default(),
+            code: code(&model.network, &model.header, &song.input).unwrap_or_default(),
             model: model.header.fingerprint(),
-            input,
-            start,
-            targets,
-            room: features.start,
+            guide: dance(&model.network, &model.header, &song.input, seed),
+            input: song.input,
+            start: song.start,
+            targets: song.targets,
+            room: song.room,
             beats,
             real,
         })
@@ -424,12 +429,8 @@ impl Prepared {
 
     /// A method's dance of this song over the real dance's frames: target
     /// frames, world joints and, for a choreography, its runs.
-    fn generate(
-        &self,
-        method: &Method<'_>,
-        guide: &[Target],
-        seed: u64,
-    ) -> Result<Danced, EvalError> {
+    fn generate(&self, method: &Method<'_>, seed: u64) -> Result<Danced, EvalError> {
+        let guide = &self.guide;
         let (all, runs) = match &method.choreo {
             None => (guide.to_vec(), Vec::new()),
             Some((library, settings)) => {
@@ -455,13 +456,23 @@ impl Prepared {
         let n = self.targets.len();
         let targets = all[self.start.min(all.len())..(self.start + n).min(all.len())].to_vec();
         let poses = world_joints(&targets, self.room);
-        Ok((targets, poses, runs))
+        Ok(Danced {
+            targets,
+            poses,
+            runs,
+        })
     }
 }
 
-/// A method's dance of a song: target frames, world joints and, for a
-/// choreography, its runs.
-type Danced = (Vec<Target>, Vec<Joints>, Vec<usize>);
+/// A method's dance of a song.
+struct Danced {
+    /// Its target frames over the real dance's frames.
+    targets: Vec<Target>,
+    /// Its world joints.
+    poses: Vec<Joints>,
+    /// For a choreography, its runs ([`choreo::runs`]); empty otherwise.
+    runs: Vec<usize>,
+}
 
 /// Kinematic beats per minute of a dance.
 fn beat_rate(poses: &[Joints]) -> f64 {
@@ -490,6 +501,70 @@ pub fn evaluate(
 ) -> Result<Evaluation, EvalError> {
     progress("loading the dataset");
     let sequences = load_all(dir)?;
+    let validation = validation_songs(dir, &sequences, model)?;
+    let order = songs_to_dance(&validation, &sequences);
+    let mut prepared: HashMap<String, Prepared> = HashMap::new();
+    for seq in &order {
+        progress(&format!("analysing {}", seq.name));
+        prepared.insert(seq.name.clone(), Prepared::new(seq, model, seed)?);
+    }
+    let mut danced: Vec<HashMap<String, Danced>> = Vec::new();
+    for method in methods {
+        progress(&format!("dancing: {}", method.name));
+        let mut own = HashMap::new();
+        for seq in &order {
+            own.insert(
+                seq.name.clone(),
+                prepared[&seq.name].generate(method, seed)?,
+            );
+        }
+        danced.push(own);
+    }
+    let mut scores = Scores::new(methods.len(), validation.len());
+    for seq in &validation {
+        scores.add(model, methods, &prepared[&seq.name], &danced)?;
+    }
+
+    progress("feature distributions");
+    let reference: Vec<Vec<Joints>> = sequences
+        .iter()
+        .filter(|s| Part::of(&s.name) == Part::Train && model.header.dances(s.style))
+        .map(real_poses)
+        .collect();
+    let mut sets: Vec<Vec<&[Joints]>> = danced
+        .iter()
+        .map(|own| {
+            let poses = |s: &&Sequence| own[&s.name].poses.as_slice();
+            validation.iter().map(poses).collect()
+        })
+        .collect();
+    sets.push(
+        validation
+            .iter()
+            .map(|s| prepared[&s.name].real.as_slice())
+            .collect(),
+    );
+    let (distribution, distances) = distribution(&reference, &sets);
+
+    progress("matching");
+    let matching = matching(&validation, &order, &prepared, &danced, &mut scores.rows);
+    Ok(scores.summarise(
+        model_label,
+        seed,
+        methods,
+        &distances,
+        distribution,
+        matching,
+    ))
+}
+
+/// The validation songs of the styles the model dances, in the split's
+/// order.
+fn validation_songs<'s>(
+    dir: &Path,
+    sequences: &'s [Sequence],
+    model: &ModelFile,
+) -> Result<Vec<&'s Sequence>, EvalError> {
     let by_name: HashMap<&str, &Sequence> =
         sequences.iter().map(|s| (s.name.as_str(), s)).collect();
     let mut validation = Vec::new();
@@ -505,194 +580,195 @@ pub fn evaluate(
     if validation.is_empty() {
         return Err(EvalError::NoStyle(model.header.styles.join(", ")));
     }
+    Ok(validation)
+}
 
-    // Every song the evaluation dances: the validation songs and, for the
-    // matching experiment, every other song of their styles.
-    let mut order: Vec<&Sequence> = validation.clone();
-    for seq in &sequences {
+/// Every song the evaluation dances: the validation songs and, for the
+/// matching experiment, every other song of their styles.
+fn songs_to_dance<'s>(validation: &[&'s Sequence], sequences: &'s [Sequence]) -> Vec<&'s Sequence> {
+    let mut order: Vec<&Sequence> = validation.to_vec();
+    for seq in sequences {
         if validation.iter().any(|v| v.style == seq.style)
             && !order.iter().any(|o| o.name == seq.name)
         {
             order.push(seq);
         }
     }
-    let mut prepared: HashMap<String, Prepared> = HashMap::new();
-    let mut guides: HashMap<String, Vec<Target>> = HashMap::new();
-    for seq in &order {
-        progress(&format!("analysing {}", seq.name));
-        let p = Prepared::new(seq, model)?;
-        guides.insert(
-            seq.name.clone(),
-            dance(&model.network, &model.header, &p.input, seed),
-        );
-        prepared.insert(seq.name.clone(), p);
-    }
-    // Each method's dance of each song.
-    let mut danced: Vec<HashMap<String, Danced>> = Vec::new();
-    for method in methods {
-        progress(&format!("dancing: {}", method.name));
-        let mut own = HashMap::new();
-        for seq in &order {
-            let p = &prepared[&seq.name];
-            own.insert(
-                seq.name.clone(),
-                p.generate(method, &guides[&seq.name], seed)?,
-            );
+    order
+}
+
+/// The per-song scores as they are gathered, song by song, with the sums
+/// the pooled figures are made of.
+struct Scores {
+    rows: Vec<SongQuality>,
+    curves: Vec<Curve>,
+    /// Beat profiles, per method then the real dances.
+    profiles: Vec<Vec<f64>>,
+    /// Eq. 10 per method, summed over frames (cm).
+    eq10_sums: Vec<f64>,
+    mean_pose_sum: f64,
+    out_of_step_sum: f64,
+    frames: usize,
+    /// How many validation songs the profiles average over.
+    songs: usize,
+}
+
+impl Scores {
+    fn new(methods: usize, songs: usize) -> Scores {
+        Scores {
+            rows: Vec::new(),
+            curves: Vec::new(),
+            profiles: vec![vec![0.0; 2 * PROFILE_RADIUS + 1]; methods + 1],
+            eq10_sums: vec![0.0; methods],
+            mean_pose_sum: 0.0,
+            out_of_step_sum: 0.0,
+            frames: 0,
+            songs,
         }
-        danced.push(own);
     }
 
-    let width = 2 * PROFILE_RADIUS + 1;
-    let mut rows = Vec::new();
-    let mut curves = Vec::new();
-    let mut profiles = vec![vec![0.0; width]; methods.len() + 1];
-    let mut stats = model.header.stats.mean.clone();
-    stats.resize(crate::motion::target::DIMS, 0.0);
-    let mut mean_pose = [0.0f32; crate::motion::target::DIMS];
-    mean_pose.copy_from_slice(&stats);
-    let (mut mean_pose_sum, mut out_of_step_sum, mut frames_sum) = (0.0, 0.0, 0usize);
-    let mut eq10_sums = vec![0.0; methods.len()];
-    for seq in &validation {
-        let p = &prepared[&seq.name];
+    /// Scores one validation song: its real dance and each method's.
+    fn add(
+        &mut self,
+        model: &ModelFile,
+        methods: &[Method<'_>],
+        p: &Prepared,
+        danced: &[HashMap<String, Danced>],
+    ) -> Result<(), EvalError> {
+        let mut stats = model.header.stats.mean.clone();
+        stats.resize(crate::motion::target::DIMS, 0.0);
+        let mut mean_pose = [0.0f32; crate::motion::target::DIMS];
+        mean_pose.copy_from_slice(&stats);
         let n = p.targets.len();
         let mut later = p.targets.clone();
         later.rotate_left(n / 2);
         let mean_pose_cm = metric_per_frame(&vec![mean_pose; n], &p.targets);
         let out_of_step_cm = metric_per_frame(&later, &p.targets);
-        mean_pose_sum += mean_pose_cm * n as f64;
-        out_of_step_sum += out_of_step_cm * n as f64;
-        frames_sum += n;
+        self.mean_pose_sum += mean_pose_cm * n as f64;
+        self.out_of_step_sum += out_of_step_cm * n as f64;
+        self.frames += n;
         let mut method_rows = Vec::new();
         let mut method_curves = Vec::new();
         for (m, own) in danced.iter().enumerate() {
-            let (targets, poses, runs) = &own[&seq.name];
-            let eq10_cm = metric_per_frame(targets, &p.targets);
-            eq10_sums[m] += eq10_cm * n as f64;
-            add_profile(&mut profiles[m], poses, &p.beats, validation.len());
-            method_curves.push(gaussian_smooth(&mean_joint_speed(poses), SMOOTH_FRAMES));
+            let d = &own[&p.name];
+            let eq10_cm = metric_per_frame(&d.targets, &p.targets);
+            self.eq10_sums[m] += eq10_cm * n as f64;
+            add_profile(&mut self.profiles[m], &d.poses, &p.beats, self.songs);
+            method_curves.push(gaussian_smooth(&mean_joint_speed(&d.poses), SMOOTH_FRAMES));
+            let quality =
+                MotionQuality::of(&d.targets, &d.poses, &p.beats, p.style).map_err(|source| {
+                    EvalError::Retarget {
+                        dance: format!("{}'s dance of {}", methods[m].name, p.name),
+                        source,
+                    }
+                })?;
             method_rows.push(MethodSong {
                 eq10_cm,
-                quality: MotionQuality::of(targets, poses, &p.beats, p.style).map_err(
-                    |source| EvalError::Retarget {
-                        dance: format!("{}'s dance of {}", methods[m].name, seq.name),
-                        source,
-                    },
-                )?,
-                runs: runs.clone(),
+                quality,
+                runs: d.runs.clone(),
                 matching_wins: 0,
             });
         }
         add_profile(
-            &mut profiles[methods.len()],
+            &mut self.profiles[methods.len()],
             &p.real,
             &p.beats,
-            validation.len(),
+            self.songs,
         );
-        curves.push(Curve {
-            name: seq.name.clone(),
+        self.curves.push(Curve {
+            name: p.name.clone(),
             real: gaussian_smooth(&mean_joint_speed(&p.real), SMOOTH_FRAMES),
             methods: method_curves,
             beats: p.beats.clone(),
         });
-        rows.push(SongQuality {
-            name: seq.name.clone(),
-            style: seq.style.name().to_string(),
+        let real = MotionQuality::of(&p.targets, &p.real, &p.beats, p.style).map_err(|source| {
+            EvalError::Retarget {
+                dance: format!("the real dance of {}", p.name),
+                source,
+            }
+        })?;
+        self.rows.push(SongQuality {
+            name: p.name.clone(),
+            style: p.style.name().to_string(),
             frames: n,
             music_beats_per_min: p.beats.len() as f64 * crate::features::FPS * 60.0
                 / n.max(1) as f64,
             mean_pose_cm,
             out_of_step_cm,
-            real: MotionQuality::of(&p.targets, &p.real, &p.beats, p.style).map_err(|source| {
-                EvalError::Retarget {
-                    dance: format!("the real dance of {}", seq.name),
-                    source,
-                }
-            })?,
+            real,
             matching_others: 0,
             real_matching_wins: 0,
             methods: method_rows,
         });
+        Ok(())
     }
 
-    progress("feature distributions");
-    let reference: Vec<Vec<Joints>> = sequences
-        .iter()
-        .filter(|s| Part::of(&s.name) == Part::Train && model.header.dances(s.style))
-        .map(real_poses)
-        .collect();
-    let real_sets: Vec<&[Joints]> = validation
-        .iter()
-        .map(|s| prepared[&s.name].real.as_slice())
-        .collect();
-    let mut sets: Vec<Vec<&[Joints]>> = danced
-        .iter()
-        .map(|own| {
-            validation
-                .iter()
-                .map(|s| own[&s.name].1.as_slice())
-                .collect()
-        })
-        .collect();
-    sets.push(real_sets);
-    let (distribution, distances) = distribution(&reference, &sets);
-
-    progress("matching");
-    let matching = matching(&validation, &order, &prepared, &danced, &mut rows);
-
-    let frames_f = frames_sum.max(1) as f64;
-    let summary = |name: &str, k: usize, eq10: f64, composition: Option<Composition>| {
-        let quality = MotionQuality::mean(rows.iter().map(|r| {
-            if k < methods.len() {
-                &r.methods[k].quality
-            } else {
-                &r.real
+    /// The evaluation: each method's pooled figures, then the real dances'.
+    fn summarise(
+        self,
+        model_label: &str,
+        seed: u64,
+        methods: &[Method<'_>],
+        distances: &[Distances],
+        distribution: Distribution,
+        matching: MatchingTotals,
+    ) -> Evaluation {
+        let frames = self.frames.max(1) as f64;
+        let summary = |name: &str, k: usize, eq10: f64, composition: Option<Composition>| {
+            let quality = MotionQuality::mean(self.rows.iter().map(|r| {
+                if k < methods.len() {
+                    &r.methods[k].quality
+                } else {
+                    &r.real
+                }
+            }));
+            let d = &distances[k];
+            let m = &matching.shares[k];
+            Summary {
+                name: name.to_string(),
+                eq10_cm: eq10,
+                quality,
+                fid_k: d.fid_k,
+                fid_g: d.fid_g,
+                div_k: d.div_k,
+                div_g: d.div_g,
+                matching_share: m.share,
+                matching_own_beats_per_min: m.own_beats_per_min,
+                matching_other_beats_per_min: m.other_beats_per_min,
+                beat_profile: self.profiles[k].clone(),
+                composition,
             }
-        }));
-        let d = &distances[k];
-        let m = &matching.shares[k];
-        Summary {
-            name: name.to_string(),
-            eq10_cm: eq10,
-            quality,
-            fid_k: d[0],
-            fid_g: d[1],
-            div_k: d[2],
-            div_g: d[3],
-            matching_share: m.0,
-            matching_own_beats_per_min: m.1,
-            matching_other_beats_per_min: m.2,
-            beat_profile: profiles[k].clone(),
-            composition,
+        };
+        let method_summaries = methods
+            .iter()
+            .enumerate()
+            .map(|(k, method)| {
+                let composition = method.choreo.as_ref().map(|_| {
+                    let runs: Vec<usize> = self
+                        .rows
+                        .iter()
+                        .flat_map(|r| r.methods[k].runs.iter().copied())
+                        .collect();
+                    Composition::of(&runs)
+                });
+                summary(&method.name, k, self.eq10_sums[k] / frames, composition)
+            })
+            .collect();
+        let real = summary("real", methods.len(), 0.0, None);
+        Evaluation {
+            model: model_label.to_string(),
+            seed,
+            methods: method_summaries,
+            real,
+            mean_pose_cm: self.mean_pose_sum / frames,
+            out_of_step_cm: self.out_of_step_sum / frames,
+            profile_offsets: (-(PROFILE_RADIUS as isize)..=PROFILE_RADIUS as isize).collect(),
+            distribution,
+            matching_pairs: matching.pairs,
+            songs: self.rows,
+            curves: self.curves,
         }
-    };
-    let method_summaries = methods
-        .iter()
-        .enumerate()
-        .map(|(k, method)| {
-            let composition = method.choreo.as_ref().map(|_| {
-                let runs: Vec<usize> = rows
-                    .iter()
-                    .flat_map(|r| r.methods[k].runs.iter().copied())
-                    .collect();
-                Composition::of(&runs)
-            });
-            summary(&method.name, k, eq10_sums[k] / frames_f, composition)
-        })
-        .collect();
-    let real = summary("real", methods.len(), 0.0, None);
-    Ok(Evaluation {
-        model: model_label.to_string(),
-        seed,
-        methods: method_summaries,
-        real,
-        mean_pose_cm: mean_pose_sum / frames_f,
-        out_of_step_cm: out_of_step_sum / frames_f,
-        profile_offsets: (-(PROFILE_RADIUS as isize)..=PROFILE_RADIUS as isize).collect(),
-        distribution,
-        matching_pairs: matching.pairs,
-        songs: rows,
-        curves,
-    })
+    }
 }
 
 /// Adds a dance's beat profile, over `songs`, to `sum`.
@@ -705,12 +781,21 @@ fn add_profile(sum: &mut [f64], poses: &[Joints], beats: &[usize], songs: usize)
     }
 }
 
+/// One set of dances' distances from the reference dances, and its spread
+/// (`None` where there are too few clips).
+struct Distances {
+    fid_k: Option<f64>,
+    fid_g: Option<f64>,
+    div_k: Option<f64>,
+    div_g: Option<f64>,
+}
+
 /// FID_k, FID_g, Div_k and Div_g of each set of validation dances against
 /// the reference dances, all cut into [`CLIP_FRAMES`] clips.
 fn distribution(
     reference: &[Vec<Joints>],
     sets: &[Vec<&[Joints]>],
-) -> (Distribution, Vec<[Option<f64>; 4]>) {
+) -> (Distribution, Vec<Distances>) {
     let scale = Scale::measure(reference.iter().map(Vec::as_slice));
     let features = |motions: &mut dyn Iterator<Item = &[Joints]>| {
         let mut kinetic = Vec::new();
@@ -734,12 +819,12 @@ fn distribution(
             let (k, g) = features(&mut set.iter().copied());
             clips_per_set = k.len();
             let (k, g) = (norm_k.apply(&k), norm_g.apply(&g));
-            [
-                frechet_distance(&k, &ref_k),
-                frechet_distance(&g, &ref_g),
-                (k.len() >= 2).then(|| diversity(&k)),
-                (g.len() >= 2).then(|| diversity(&g)),
-            ]
+            Distances {
+                fid_k: frechet_distance(&k, &ref_k),
+                fid_g: frechet_distance(&g, &ref_g),
+                div_k: (k.len() >= 2).then(|| diversity(&k)),
+                div_g: (g.len() >= 2).then(|| diversity(&g)),
+            }
         })
         .collect();
     (
@@ -755,10 +840,20 @@ fn distribution(
 }
 
 /// The matching experiment's totals: pairs, and per method then the real
-/// dances, (share of wins, own kinematic beats a minute, others').
+/// dances, its share.
 struct MatchingTotals {
     pairs: usize,
-    shares: Vec<(f64, f64, f64)>,
+    shares: Vec<MatchingShare>,
+}
+
+/// How one set of dances did in the matching experiment.
+struct MatchingShare {
+    /// Share of the pairs the own dance wins.
+    share: f64,
+    /// Kinematic beats a minute of the own dances.
+    own_beats_per_min: f64,
+    /// The same of the other songs' dances.
+    other_beats_per_min: f64,
 }
 
 /// The matching experiment: each validation song's own dance (by each
@@ -775,7 +870,7 @@ fn matching(
     let sets = danced.len() + 1;
     let poses = |k: usize, name: &str| -> &[Joints] {
         if k < danced.len() {
-            &danced[k][name].1
+            &danced[k][name].poses
         } else {
             &prepared[name].real
         }
@@ -814,9 +909,10 @@ fn matching(
     MatchingTotals {
         pairs,
         shares: (0..sets)
-            .map(|k| {
-                let share = if pairs == 0 { 0.0 } else { wins[k] as f64 / p };
-                (share, own_rate[k] / p, other_rate[k] / p)
+            .map(|k| MatchingShare {
+                share: if pairs == 0 { 0.0 } else { wins[k] as f64 / p },
+                own_beats_per_min: own_rate[k] / p,
+                other_beats_per_min: other_rate[k] / p,
             })
             .collect(),
     }

@@ -62,7 +62,7 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
             eval.mean_pose_cm, eval.out_of_step_cm
         ),
     ));
-    let quality: [Measure; 12] = [
+    let quality: [Measure; 13] = [
         (
             "joint speed (cm/s)",
             |q| q.joint_speed_cm_s,
@@ -107,6 +107,12 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
             "closer to real",
         ),
         ("foot-skating ratio", |q| q.skating_ratio, 3, "lower"),
+        (
+            "foot-skating ratio (Lodge's)",
+            |q| q.lodge_skating_ratio,
+            3,
+            "lower",
+        ),
         ("bone length std (cm)", |q| q.bone_std_cm, 2, "lower"),
         (
             "bone length variation (%)",
@@ -292,8 +298,9 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[Stri
     let _ = writeln!(
         md,
         "Each cell: {}.\n\n| song | style | frames | music beats/min | Eq. 10 cm | speed cm/s | \
-         BAS Bailando | bar lock R | skating | runs median / longest | matching |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|",
+         BAS Bailando | BAS FACT | bar lock R | PFC × 10⁴ | skating | skating (Lodge) | \
+         runs median / longest | matching |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         names.join(" / ")
     );
     for s in &eval.songs {
@@ -332,15 +339,18 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[Stri
             .join(" / ");
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} | {eq10} | {} | {} | {} | {} | {} | {matching} |",
+            "| {} | {} | {} | {:.1} | {eq10} | {} | {} | {} | {} | {} | {} | {} | {} | {matching} |",
             s.name,
             s.style,
             s.frames,
             s.music_beats_per_min,
             per(&|q| q.joint_speed_cm_s, 1),
             per(&|q| q.bas_bailando, 3),
+            per(&|q| q.bas_fact, 3),
             per(&|q| q.bar_lock, 2),
+            per(&|q| q.pfc, 2),
             per(&|q| q.skating_ratio, 2),
+            per(&|q| q.lodge_skating_ratio, 2),
             if runs.is_empty() { "n/a".into() } else { runs },
         );
     }

@@ -185,7 +185,9 @@ fn f32_values(v: Vec<f32>) -> Vec<json::Value> {
 }
 
 /// Builds the glTF document and its binary buffer. `bin_uri` names the
-/// buffer's file for `.gltf`; `None` embeds it as the GLB's BIN chunk.
+/// buffer's file for `.gltf`; `None` embeds it as the GLB's BIN chunk. Each
+/// glTF object is gathered by one function below, in the order of the
+/// layout the module header gives.
 pub fn document(
     armature: &Armature,
     clip: &Clip,
@@ -198,39 +200,69 @@ pub fn document(
         bin: Vec::new(),
     };
     b.root.asset.generator = Some(format!("dance2gltf {}", env!("CARGO_PKG_VERSION")));
-
-    // Bones.
     for bone in Bone::ALL {
-        let i = bone.index();
-        let children: Vec<json::Index<json::Node>> = bone
-            .children()
-            .map(|c| json::Index::new(c.index() as u32))
-            .collect();
-        let extras = match (
-            &meta.contacts,
-            Side::BOTH.iter().find(|s| s.leg()[2] == bone),
-        ) {
-            (Some(contacts), Some(&side)) => Some(
-                serde_json::value::to_raw_value(&contact_extras(contacts, side))
-                    .map_err(|e| ExportError::Gltf(e.to_string()))?,
-            ),
-            _ => None,
-        };
-        b.root.push(json::Node {
-            name: Some(bone.name().to_string()),
-            extras,
-            translation: Some(armature.offsets[i].to_array()),
-            rotation: Some(json::scene::UnitQuaternion(
-                armature.rest_local[i].to_array(),
-            )),
-            children: (!children.is_empty()).then_some(children),
-            ..Default::default()
-        });
+        let node = gather_bone(armature, meta, bone)?;
+        b.root.push(node);
     }
+    let skin = gather_skin(&mut b, armature);
+    let mesh = gather_mesh(&mut b, armature);
+    let mesh_node = b.root.push(json::Node {
+        name: Some(MESH_NODE.to_string()),
+        mesh: Some(mesh),
+        skin: Some(skin),
+        ..Default::default()
+    });
+    let animation = gather_animation(&mut b, clip, meta);
+    b.root.push(animation);
+    let scene = gather_scene(clip, meta, vec![json::Index::new(0), mesh_node])?;
+    let scene = b.root.push(scene);
+    b.root.scene = Some(scene);
+    let buffer = gather_buffer(&mut b, bin_uri);
+    b.root.push(buffer);
+    Ok((b.root, b.bin))
+}
 
-    // Skin: inverse bind matrices are the inverses of the rest world transforms.
-    let rest = armature.rest_globals();
-    let ibm: Vec<f32> = rest
+/// JSON for an object's `extras`.
+fn raw_extras(value: &serde_json::Value) -> Result<json::extras::Extras, ExportError> {
+    serde_json::value::to_raw_value(value)
+        .map(Some)
+        .map_err(|e| ExportError::Gltf(e.to_string()))
+}
+
+/// A bone's node: its rest offset and rotation, its children, and for a
+/// foot with locked feet, the foot's contacts ([`contact_extras`]).
+fn gather_bone(
+    armature: &Armature,
+    meta: &Metadata,
+    bone: Bone,
+) -> Result<json::Node, ExportError> {
+    let i = bone.index();
+    let children: Vec<json::Index<json::Node>> = bone
+        .children()
+        .map(|c| json::Index::new(c.index() as u32))
+        .collect();
+    let foot_of = Side::BOTH.into_iter().find(|s| s.leg()[2] == bone);
+    let extras = match (&meta.contacts, foot_of) {
+        (Some(contacts), Some(side)) => raw_extras(&contact_extras(contacts, side))?,
+        _ => None,
+    };
+    Ok(json::Node {
+        name: Some(bone.name().to_string()),
+        extras,
+        translation: Some(armature.offsets[i].to_array()),
+        rotation: Some(json::scene::UnitQuaternion(
+            armature.rest_local[i].to_array(),
+        )),
+        children: (!children.is_empty()).then_some(children),
+        ..Default::default()
+    })
+}
+
+/// The skin over every bone: its inverse bind matrices are the inverses of
+/// the rest world transforms.
+fn gather_skin(b: &mut Builder, armature: &Armature) -> json::Index<json::Skin> {
+    let ibm: Vec<f32> = armature
+        .rest_globals()
         .iter()
         .flat_map(|g| {
             Mat4::from_rotation_translation(g.rotation, g.position)
@@ -239,63 +271,41 @@ pub fn document(
         })
         .collect();
     let ibm = b.accessor(Data::F32(&ibm), json::accessor::Type::Mat4, None, false);
-    let skin = b.root.push(json::Skin {
+    b.root.push(json::Skin {
         extensions: None,
         extras: Default::default(),
         inverse_bind_matrices: Some(ibm),
         joints: (0..BONE_COUNT as u32).map(json::Index::new).collect(),
         name: Some(SKIN_NAME.to_string()),
         skeleton: Some(json::Index::new(0)),
-    });
+    })
+}
 
-    // Mannequin mesh.
+/// The mannequin's skinned mesh, fitted to the armature.
+fn gather_mesh(b: &mut Builder, armature: &Armature) -> json::Index<json::Mesh> {
+    use json::accessor::Type;
+    use json::mesh::Semantic;
     let mesh = Mesh::mannequin(armature);
     let flat3 = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
-    let positions = flat3(&mesh.positions);
-    let normals = flat3(&mesh.normals);
     let joints: Vec<u8> = mesh.joints.iter().flatten().copied().collect();
     let weights: Vec<f32> = mesh.weights.iter().flatten().copied().collect();
     let vertex = Some(json::buffer::Target::ArrayBuffer);
     let mut attributes = std::collections::BTreeMap::new();
-    use json::mesh::Semantic;
-    attributes.insert(
-        Valid(Semantic::Positions),
-        b.accessor(
-            Data::F32(&positions),
-            json::accessor::Type::Vec3,
-            vertex,
-            true,
-        ),
-    );
-    attributes.insert(
-        Valid(Semantic::Normals),
-        b.accessor(
-            Data::F32(&normals),
-            json::accessor::Type::Vec3,
-            vertex,
-            false,
-        ),
-    );
-    attributes.insert(
-        Valid(Semantic::Joints(0)),
-        b.accessor(Data::U8(&joints), json::accessor::Type::Vec4, vertex, false),
-    );
-    attributes.insert(
-        Valid(Semantic::Weights(0)),
-        b.accessor(
-            Data::F32(&weights),
-            json::accessor::Type::Vec4,
-            vertex,
-            false,
-        ),
-    );
+    let positions = b.accessor(Data::F32(&flat3(&mesh.positions)), Type::Vec3, vertex, true);
+    attributes.insert(Valid(Semantic::Positions), positions);
+    let normals = b.accessor(Data::F32(&flat3(&mesh.normals)), Type::Vec3, vertex, false);
+    attributes.insert(Valid(Semantic::Normals), normals);
+    let joints = b.accessor(Data::U8(&joints), Type::Vec4, vertex, false);
+    attributes.insert(Valid(Semantic::Joints(0)), joints);
+    let weights = b.accessor(Data::F32(&weights), Type::Vec4, vertex, false);
+    attributes.insert(Valid(Semantic::Weights(0)), weights);
     let indices = b.accessor(
         Data::U16(&mesh.indices),
-        json::accessor::Type::Scalar,
+        Type::Scalar,
         Some(json::buffer::Target::ElementArrayBuffer),
         false,
     );
-    let mesh_index = b.root.push(json::Mesh {
+    b.root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),
         name: Some(MESH_NODE.to_string()),
@@ -309,16 +319,12 @@ pub fn document(
             targets: None,
         }],
         weights: None,
-    });
-    let mesh_node = b.root.push(json::Node {
-        name: Some(MESH_NODE.to_string()),
-        mesh: Some(mesh_index),
-        skin: Some(skin),
-        ..Default::default()
-    });
+    })
+}
 
-    // Animation: one shared time input, then the root's translation and every
-    // bone's rotation.
+/// The dance as one animation: one shared time input, then the root's
+/// translation and every bone's rotation, LINEAR.
+fn gather_animation(b: &mut Builder, clip: &Clip, meta: &Metadata) -> json::Animation {
     let times: Vec<f32> = (0..clip.poses.len())
         .map(|k| (k as f64 / clip.fps as f64) as f32)
         .collect();
@@ -364,14 +370,22 @@ pub fn document(
             out,
         );
     }
-    b.root.push(json::Animation {
+    json::Animation {
         extensions: None,
         extras: Default::default(),
         channels,
         name: Some(meta.name.clone().unwrap_or_else(|| "Dance".to_string())),
         samplers,
-    });
+    }
+}
 
+/// The scene of `nodes`, its `extras` naming the dance, its song, style,
+/// frame rate and audio offset.
+fn gather_scene(
+    clip: &Clip,
+    meta: &Metadata,
+    nodes: Vec<json::Index<json::Node>>,
+) -> Result<json::Scene, ExportError> {
     let extras = serde_json::json!({
         "name": meta.name,
         "song": meta.song,
@@ -379,26 +393,25 @@ pub fn document(
         "fps": clip.fps,
         "audio_offset": meta.audio_offset,
     });
-    let scene = b.root.push(json::Scene {
+    Ok(json::Scene {
         extensions: None,
-        extras: Some(
-            serde_json::value::to_raw_value(&extras)
-                .map_err(|e| ExportError::Gltf(e.to_string()))?,
-        ),
+        extras: raw_extras(&extras)?,
         name: meta.name.clone(),
-        nodes: vec![json::Index::new(0), mesh_node],
-    });
-    b.root.scene = Some(scene);
+        nodes,
+    })
+}
 
+/// The one buffer, padded to 4 bytes: a file named `uri`, or the GLB's BIN
+/// chunk when `None`.
+fn gather_buffer(b: &mut Builder, uri: Option<String>) -> json::Buffer {
     while !b.bin.len().is_multiple_of(4) {
         b.bin.push(0);
     }
-    b.root.push(json::Buffer {
+    json::Buffer {
         byte_length: USize64::from(b.bin.len()),
         name: None,
-        uri: bin_uri,
+        uri,
         extensions: None,
         extras: Default::default(),
-    });
-    Ok((b.root, b.bin))
+    }
 }

@@ -241,7 +241,7 @@ pub fn pfc(poses: &[Joints]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::skeleton::joint::JOINTS;
+    use crate::skeleton::joint::{HEEL_RIGHT, JOINTS};
 
     /// A figure whose joints all sit at height `y` (cm) and move `dx` cm a
     /// frame along x, with the pelvis joints lifted by `lift(t)` cm.
@@ -265,6 +265,26 @@ mod tests {
         // Slower than the threshold: planted, not skating.
         let s = skating(&moving(50, 0.0, 0.5, |_| 0.0));
         assert_eq!((s.planted_share, s.skating_ratio), (1.0, 0.0));
+    }
+
+    #[test]
+    fn lodges_ratio_counts_contact_frames_that_slide_over_a_centimetre() {
+        // Standing still on the floor: every frame a contact, none slides.
+        assert_eq!(lodge_skating(&moving(30, 0.0, 0.0, |_| 0.0)), 0.0);
+        // Gliding 2 cm a frame along x: the mean of dx and dz is 1 cm, not
+        // above Lodge's 1 cm; 3 cm a frame (mean 1.5 cm) slides in every
+        // frame but the last, which has no move.
+        assert_eq!(lodge_skating(&moving(30, 0.0, 2.0, |_| 0.0)), 0.0);
+        let r = lodge_skating(&moving(30, 0.0, 3.0, |_| 0.0));
+        assert!((r - 29.0 / 30.0).abs() < 1e-9, "{r}");
+        // An ankle over 8 cm above the floor is no contact, whatever the toe.
+        let mut poses = moving(30, 0.0, 3.0, |_| 0.0);
+        for p in &mut poses {
+            p[ANKLE_LEFT][1] = 10.0;
+            p[ANKLE_RIGHT][1] = 10.0;
+        }
+        assert_eq!(lodge_skating(&poses), 0.0);
+        assert_eq!(lodge_skating(&[]), 0.0);
     }
 
     #[test]

@@ -1,51 +1,13 @@
 //! Validation of a model on dataset songs: the Eq. 10 metric per frame and
 //! the joint speed of the generated dance next to the real one.
 
-use crate::features::{SongError, analyze_file};
-use crate::motion::target::{DIMS, Target};
-use crate::motion::{MotionFeatures, Sequence, Style, spur};
+use crate::motion::target::DIMS;
 
+use super::dataset_song::DatasetSong;
 use super::infer::dance;
 use super::metric::{joint_speed, metric_per_frame};
 use super::network::Network;
-use super::song::SongInput;
 use super::weights::Header;
-
-/// A dataset sequence prepared for the model: the song's network input and
-/// the real dance's target frames aligned to it.
-#[derive(Clone, Debug)]
-pub struct DatasetSong {
-    /// Sequence name, like `DANCE_C_6`.
-    pub name: String,
-    /// Its style.
-    pub style: Style,
-    /// Network input for the whole song.
-    pub input: SongInput,
-    /// Music frame of the dance's first frame.
-    pub start: usize,
-    /// The real dance, in cm and radians (spurs removed), cut to the frames
-    /// the song has.
-    pub targets: Vec<Target>,
-}
-
-impl DatasetSong {
-    /// Analyses the sequence's song (about half a second) and computes its
-    /// motion features; `slot` is the style's one-hot position in the model
-    /// ([`super::Header::slot`]).
-    pub fn prepare(seq: &Sequence, slot: usize) -> Result<DatasetSong, SongError> {
-        let (_, analysis) = analyze_file(&seq.audio)?;
-        let input = SongInput::new(&analysis, slot);
-        let mut targets = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM)).targets();
-        targets.truncate(input.frames.saturating_sub(seq.start_position));
-        Ok(DatasetSong {
-            name: seq.name.clone(),
-            style: seq.style,
-            input,
-            start: seq.start_position,
-            targets,
-        })
-    }
-}
 
 /// How one song was danced.
 #[derive(Clone, Debug)]

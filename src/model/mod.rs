@@ -20,6 +20,7 @@ mod cell;
 #[cfg(feature = "train")]
 mod cell_op;
 pub mod config;
+pub mod dataset_song;
 pub mod eval;
 pub mod infer;
 #[cfg(feature = "train")]

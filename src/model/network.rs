@@ -115,7 +115,7 @@ impl Lstm {
 /// dense output: the shape of the encoder, the decoder and the motion
 /// predictor alike.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Stage {
+pub struct LstmBlock {
     /// Input and control to hidden features.
     pub dense_in: Dense,
     /// The recurrent layers, each also reading the control signal.
@@ -124,7 +124,7 @@ pub struct Stage {
     pub dense_out: Dense,
 }
 
-impl Stage {
+impl LstmBlock {
     /// Runs the stage over a window (`xs`: steps × batch rows of `dims`
     /// values, time-major) from the given initial states (per LSTM layer,
     /// hidden and cell, `batch × hidden` each); gives steps × batch rows of
@@ -264,11 +264,11 @@ impl Window {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Network {
     /// Acoustic features to the code `Z'` (autoencoder variants).
-    pub encoder: Option<Stage>,
+    pub encoder: Option<LstmBlock>,
     /// Code back to acoustic features (autoencoder variants; training only).
-    pub decoder: Option<Stage>,
+    pub decoder: Option<LstmBlock>,
     /// Code (or, for the plain LSTM, acoustic features) to motion.
-    pub predictor: Stage,
+    pub predictor: LstmBlock,
     /// Whether the code is masked to the first frame of each beat.
     pub masked: bool,
     /// Standard deviation of the predictor's random initial state.

@@ -23,7 +23,8 @@ use crate::motion::target::{DIMS, Target};
 use crate::motion::{DatasetError, Sequence, Stats, Style, load_all};
 
 use super::config::{ACOUSTIC_DIMS, ConfigError, ModelConfig, STYLE_DIMS};
-use super::eval::{DatasetSong, Report, validate};
+use super::dataset_song::DatasetSong;
+use super::eval::{Report, validate};
 use super::loss::{DynamicsTerm, MovementScale, losses};
 use super::network::Window;
 use super::song::SongInput;

@@ -200,22 +200,22 @@ impl LstmLayer {
 }
 
 /// Dense (with ReLU), LSTM layers and a linear dense output, as
-/// [`network::Stage`].
+/// [`network::LstmBlock`].
 #[derive(Module, Debug)]
-struct Stage {
+struct LstmBlock {
     dense_in: Linear,
     lstm: Vec<LstmLayer>,
     dense_out: Linear,
 }
 
-impl Stage {
+impl LstmBlock {
     fn new(
         rng: &mut StdRng,
         ids: &mut Ids,
         (d_in, hidden, layers, d_out): (usize, usize, usize, usize),
         device: &Device,
-    ) -> Stage {
-        Stage {
+    ) -> LstmBlock {
+        LstmBlock {
             dense_in: dense(rng, ids, d_in + CONTROL_DIMS, hidden, device),
             lstm: (0..layers)
                 .map(|_| LstmLayer::new(rng, ids, hidden + CONTROL_DIMS, hidden, device))
@@ -264,8 +264,8 @@ impl Stage {
             .collect()
     }
 
-    fn to_stage(&self) -> network::Stage {
-        network::Stage {
+    fn to_block(&self) -> network::LstmBlock {
+        network::LstmBlock {
             dense_in: to_dense(&self.dense_in),
             lstm: self
                 .lstm
@@ -279,8 +279,8 @@ impl Stage {
         }
     }
 
-    fn from_stage(s: &network::Stage, ids: &mut Ids, device: &Device) -> Stage {
-        Stage {
+    fn from_block(s: &network::LstmBlock, ids: &mut Ids, device: &Device) -> LstmBlock {
+        LstmBlock {
             dense_in: from_dense(&s.dense_in, ids, device),
             lstm: s
                 .lstm
@@ -309,9 +309,9 @@ pub struct Output {
 /// the autoencoder variants the encoder and decoder.
 #[derive(Module, Debug)]
 pub struct Trainable {
-    encoder: Option<Stage>,
-    decoder: Option<Stage>,
-    predictor: Stage,
+    encoder: Option<LstmBlock>,
+    decoder: Option<LstmBlock>,
+    predictor: LstmBlock,
     /// Whether the code is masked to the first frame of each beat.
     masked: bool,
     /// Standard deviation of the predictor's random initial state.
@@ -325,13 +325,15 @@ impl Trainable {
         let ids = &mut Ids(0);
         let c = config;
         let (encoder, decoder, predictor_in) = if c.variant.has_autoencoder() {
-            let encoder = Stage::new(rng, ids, (ACOUSTIC_DIMS, c.code_hidden, 1, c.code), device);
-            let decoder = Stage::new(rng, ids, (c.code, c.code_hidden, 1, ACOUSTIC_DIMS), device);
+            let encoder =
+                LstmBlock::new(rng, ids, (ACOUSTIC_DIMS, c.code_hidden, 1, c.code), device);
+            let decoder =
+                LstmBlock::new(rng, ids, (c.code, c.code_hidden, 1, ACOUSTIC_DIMS), device);
             (Some(encoder), Some(decoder), c.code)
         } else {
             (None, None, ACOUSTIC_DIMS)
         };
-        let predictor = Stage::new(
+        let predictor = LstmBlock::new(
             rng,
             ids,
             (predictor_in, c.hidden, c.layers, MOTION_DIMS),
@@ -349,9 +351,9 @@ impl Trainable {
     /// The plain network with these weights.
     pub fn to_network(&self) -> Network {
         Network {
-            encoder: self.encoder.as_ref().map(Stage::to_stage),
-            decoder: self.decoder.as_ref().map(Stage::to_stage),
-            predictor: self.predictor.to_stage(),
+            encoder: self.encoder.as_ref().map(LstmBlock::to_block),
+            decoder: self.decoder.as_ref().map(LstmBlock::to_block),
+            predictor: self.predictor.to_block(),
             masked: self.masked,
             init_noise: self.init_noise,
         }
@@ -364,12 +366,12 @@ impl Trainable {
             encoder: n
                 .encoder
                 .as_ref()
-                .map(|s| Stage::from_stage(s, ids, device)),
+                .map(|s| LstmBlock::from_block(s, ids, device)),
             decoder: n
                 .decoder
                 .as_ref()
-                .map(|s| Stage::from_stage(s, ids, device)),
-            predictor: Stage::from_stage(&n.predictor, ids, device),
+                .map(|s| LstmBlock::from_block(s, ids, device)),
+            predictor: LstmBlock::from_block(&n.predictor, ids, device),
             masked: n.masked,
             init_noise: n.init_noise,
         }

@@ -23,7 +23,7 @@ use crate::motion::target::DIMS;
 use crate::motion::{Stats, Style};
 
 use super::config::{ACOUSTIC_DIMS, CONTROL_DIMS, MOTION_DIMS, ModelConfig, STYLE_DIMS};
-use super::network::{Dense, Lstm, Network, Stage};
+use super::network::{Dense, Lstm, LstmBlock, Network};
 
 /// First bytes of every model file.
 pub const MAGIC: &[u8; 8] = b"D2GMODEL";
@@ -247,8 +247,8 @@ fn read_stage(
     tensors: &SafeTensors<'_>,
     name: &str,
     (d_in, hidden, layers, d_out): (usize, usize, usize, usize),
-) -> Result<Stage, ModelError> {
-    Ok(Stage {
+) -> Result<LstmBlock, ModelError> {
+    Ok(LstmBlock {
         dense_in: read_dense(
             tensors,
             &format!("{name}.dense_in"),
@@ -471,7 +471,7 @@ mod tests {
             inputs,
             outputs,
         };
-        let mut stage = |d_in: usize, hidden: usize, layers: usize, d_out: usize| Stage {
+        let mut stage = |d_in: usize, hidden: usize, layers: usize, d_out: usize| LstmBlock {
             dense_in: dense(d_in + CONTROL_DIMS, hidden, true),
             lstm: (0..layers)
                 .map(|_| Lstm {

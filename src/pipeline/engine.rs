@@ -32,6 +32,16 @@ impl Engine {
         self.into()
     }
 
+    /// What the engine does, in a line (for menus).
+    pub fn description(self) -> &'static str {
+        match self {
+            Engine::Choreo => {
+                "Bars of captured dances composed to the song's bars, guided by the model"
+            }
+            Engine::Model => "The LSTM-autoencoder's own dance, frame by frame",
+        }
+    }
+
     /// Every engine's name, for messages.
     pub fn names() -> Vec<&'static str> {
         use strum::IntoEnumIterator;

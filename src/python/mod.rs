@@ -10,6 +10,11 @@
 //! - `plan_batch(inputs, out_dir, format="glb")`: the songs of folders and
 //!   lists and where their dances go, as `dance2gltf batch` has them
 //!   ([`batch`]);
+//! - `map_bones(names, preset="auto")`: a rig's bone names mapped onto
+//!   our bones by the core's presets ([`rig`]);
+//! - the tables front ends offer: `STYLES`, `FRAME_RATES`, `ENGINES` (with
+//!   `ENGINE_DESCRIPTIONS`), `SONG_EXTENSIONS` (every format the audio stage
+//!   decodes), `BONES`, `BONE_PRESETS`;
 //! - `BatchFolder(out_dir)`: a batch's output folder, locked, with the
 //!   dances written into it and its summary table ([`batch_folder`]).
 //!
@@ -22,6 +27,7 @@ mod batch;
 mod batch_folder;
 mod dance;
 mod errors;
+mod rig;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -48,6 +54,14 @@ fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FRAME_RATES", crate::export::resample::FRAME_RATES.to_vec())?;
     m.add("STAGES", Stage::ALL.map(Stage::label).to_vec())?;
     m.add("ENGINES", Engine::names())?;
+    m.add("DEFAULT_ENGINE", Engine::default().name())?;
+    m.add(
+        "ENGINE_DESCRIPTIONS",
+        <Engine as strum::IntoEnumIterator>::iter()
+            .map(|e| (e.name(), e.description()))
+            .collect::<std::collections::BTreeMap<_, _>>(),
+    )?;
+    rig::register(m)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(styles, m)?)?;

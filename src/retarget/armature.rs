@@ -10,7 +10,7 @@ use glam::{Mat3, Quat, Vec3};
 
 use super::{Motion, RetargetError};
 use crate::skeleton::joint::{self, JOINTS, POINTS};
-use crate::skeleton::{BONE_COUNT, Bone, Pose};
+use crate::skeleton::{BONE_COUNT, Bone, Pose, Side};
 use crate::stats::upper_median;
 
 /// Standing height of the armature in metres (the dancer's height in the paper).
@@ -127,15 +127,11 @@ pub(crate) fn frame_from(y: Vec3, x: Vec3) -> Option<Mat3> {
     Some(Mat3::from_cols(x, y, x.cross(y)))
 }
 
-/// The frame of a foot's rigid part (0 left, 1 right) as columns (x, y, z):
+/// The frame of a foot's rigid part as columns (x, y, z):
 /// x normal to the heel-ankle-toe plane (the foot's lateral axis, which toe
 /// bending leaves alone), y from the heel to the ankle.
-pub fn foot_frame(p: &[Vec3; POINTS], side: usize) -> Option<Mat3> {
-    use joint::*;
-    let [ankle, heel, toe] = [
-        [ANKLE_LEFT, HEEL_LEFT, TOE_LEFT],
-        [ANKLE_RIGHT, HEEL_RIGHT, TOE_RIGHT],
-    ][side];
+pub fn foot_frame(p: &[Vec3; POINTS], side: Side) -> Option<Mat3> {
+    let [ankle, heel, toe] = side.ankle_heel_toe();
     frame_from(
         p[ankle] - p[heel],
         (p[toe] - p[heel]).cross(p[toe] - p[ankle]),
@@ -173,29 +169,13 @@ fn median_local(
     Ok(Vec3::new(axis(|v| v.x)?, axis(|v| v.y)?, axis(|v| v.z)?))
 }
 
-/// The typical twist of a hand (0 left, 1 right) against its forearm: the
+/// The typical twist of a hand against its forearm: the
 /// circular mean, over frames where the elbow is clearly bent, of the angle
 /// about the hand's axis from the forearm's bend axis (carried onto the hand
 /// by the smallest swing) to the hand-direction point; as the turn that takes
 /// it out. No turn when no frame qualifies.
-fn hand_turn(motion: &Motion, side: usize) -> Quat {
-    use joint::*;
-    let [shoulder, elbow, wrist, hand, dir] = [
-        [
-            SHOULDER_LEFT,
-            ELBOW_LEFT,
-            WRIST_LEFT,
-            HAND_LEFT,
-            HAND_DIRECTION_B,
-        ],
-        [
-            SHOULDER_RIGHT,
-            ELBOW_RIGHT,
-            WRIST_RIGHT,
-            HAND_RIGHT,
-            HAND_DIRECTION_A,
-        ],
-    ][side];
+fn hand_turn(motion: &Motion, side: Side) -> Quat {
+    let [shoulder, elbow, wrist, hand, dir] = side.arm_points();
     let (mut sin, mut cos) = (0.0f64, 0.0f64);
     for p in &motion.frames {
         let (upper, fore) = (p[elbow] - p[shoulder], p[wrist] - p[elbow]);
@@ -238,13 +218,11 @@ impl Proportions {
         let foot = sides([ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT], "Foot")?;
         // The Foot bone's rotation within the heel-ankle frame: +Y towards
         // the median direction of the toe.
-        let pitch = |side: usize| -> Result<Quat, RetargetError> {
+        let pitch = |side: Side| -> Result<Quat, RetargetError> {
+            let [ankle, _, toe] = side.ankle_heel_toe();
             let toe = median_local(motion, "Foot", |p| {
                 let m = foot_frame(p, side)?;
-                Some(
-                    m.transpose()
-                        * (p[[TOE_LEFT, TOE_RIGHT][side]] - p[[ANKLE_LEFT, ANKLE_RIGHT][side]]),
-                )
+                Some(m.transpose() * (p[toe] - p[ankle]))
             })?;
             let toe = toe
                 .with_x(0.0)
@@ -252,31 +230,29 @@ impl Proportions {
                 .ok_or(RetargetError::Degenerate("Foot"))?;
             Ok(Quat::from_rotation_arc(Vec3::Y, toe))
         };
-        let foot_pitch = [pitch(0)?, pitch(1)?];
-        let toe = |side: usize| {
-            median_distance(motion, "ToeBase", |p| {
-                let [ankle, toe] = [[ANKLE_LEFT, TOE_LEFT], [ANKLE_RIGHT, TOE_RIGHT]][side];
-                match foot_frame(p, side) {
-                    Some(m) => {
-                        let ball = p[ankle]
-                            + Quat::from_mat3(&m)
-                                * foot_pitch[side]
-                                * Vec3::Y
-                                * foot[side]
-                                * BALL_FRACTION;
-                        ball.distance(p[toe])
-                    }
-                    None => f32::NAN,
+        let foot_pitch = [pitch(Side::Left)?, pitch(Side::Right)?];
+        let toe = |side: Side| {
+            let [ankle, _, toe] = side.ankle_heel_toe();
+            median_distance(motion, "ToeBase", |p| match foot_frame(p, side) {
+                Some(m) => {
+                    let ball = p[ankle]
+                        + Quat::from_mat3(&m)
+                            * foot_pitch[side.index()]
+                            * Vec3::Y
+                            * foot[side.index()]
+                            * BALL_FRACTION;
+                    ball.distance(p[toe])
                 }
+                None => f32::NAN,
             })
         };
-        let heel = |side: usize| {
+        let heel = |side: Side| {
+            let [ankle, heel, _] = side.ankle_heel_toe();
             median_local(motion, "Foot", move |p| {
-                let m = Mat3::from_quat(Quat::from_mat3(&foot_frame(p, side)?) * foot_pitch[side]);
-                Some(
-                    m.transpose()
-                        * (p[[HEEL_LEFT, HEEL_RIGHT][side]] - p[[ANKLE_LEFT, ANKLE_RIGHT][side]]),
-                )
+                let m = Mat3::from_quat(
+                    Quat::from_mat3(&foot_frame(p, side)?) * foot_pitch[side.index()],
+                );
+                Some(m.transpose() * (p[heel] - p[ankle]))
             })
         };
         Ok(Proportions {
@@ -322,11 +298,11 @@ impl Proportions {
             hand: sides([WRIST_LEFT, HAND_LEFT], [WRIST_RIGHT, HAND_RIGHT], "Hand")?,
             thigh: sides([WAIST_LEFT, KNEE_LEFT], [WAIST_RIGHT, KNEE_RIGHT], "UpLeg")?,
             shin: sides([KNEE_LEFT, ANKLE_LEFT], [KNEE_RIGHT, ANKLE_RIGHT], "Leg")?,
-            toe: [toe(0)?, toe(1)?],
-            heel: [heel(0)?, heel(1)?],
+            toe: [toe(Side::Left)?, toe(Side::Right)?],
+            heel: [heel(Side::Left)?, heel(Side::Right)?],
             foot,
             foot_pitch,
-            hand_turn: [hand_turn(motion, 0), hand_turn(motion, 1)],
+            hand_turn: Side::BOTH.map(|side| hand_turn(motion, side)),
         })
     }
 }
@@ -351,31 +327,10 @@ impl Armature {
         }
         set(Neck, p.neck);
         set(Head, p.head_top);
-        for (side, [sh, arm, fore, hand, up, leg, foot, toe]) in [
-            [
-                LeftShoulder,
-                LeftArm,
-                LeftForeArm,
-                LeftHand,
-                LeftUpLeg,
-                LeftLeg,
-                LeftFoot,
-                LeftToeBase,
-            ],
-            [
-                RightShoulder,
-                RightArm,
-                RightForeArm,
-                RightHand,
-                RightUpLeg,
-                RightLeg,
-                RightFoot,
-                RightToeBase,
-            ],
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        for side in Side::BOTH {
+            let ([sh, arm, fore, hand], [up, leg, foot, toe]) =
+                (side.shoulder_and_arm(), side.leg());
+            let side = side.index();
             set(sh, p.clavicle[side]);
             set(arm, p.upper_arm[side]);
             set(fore, p.forearm[side]);

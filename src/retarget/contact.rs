@@ -29,7 +29,7 @@
 //! after the other part's when held elsewhere than where they would put it
 //! (the foot having travelled under alternating heel and toe contacts, or
 //! not overlapping them), for the hold to move from the one place to the
-//! other at no more than [`super::lock::REPLANT_SPEED`], and at least
+//! other at no more than [`REPLANT_SPEED`], and at least
 //! [`Thresholds::min_gap`] after.
 //!
 //! The floor is found as [`crate::measure::feet::floor`] finds it
@@ -50,7 +50,6 @@ use glam::Vec3;
 use super::Armature;
 use super::armature::Transform;
 use super::ik::drop_to_reach;
-use super::lock::{HIP_DROP_LIMIT, REPLANT_SPEED};
 use crate::measure::feet::floor_of;
 use crate::skeleton::{BONE_COUNT, Bone, Clip, FootPart, Side};
 use crate::stats::quantile;
@@ -63,6 +62,18 @@ pub const FLOOR_WINDOW_S: f32 = 4.0;
 
 /// How often the floor is found, seconds (linear in between).
 pub const FLOOR_STEP_S: f32 = 0.5;
+
+/// Fastest a hold moves from one contact's place to the next one's (m/s):
+/// a slow step. Contacts start late enough for it, and the lock
+/// ([`super::lock`]) moves its holds no faster.
+pub const REPLANT_SPEED: f32 = 0.7;
+
+/// The most the hips come down to let a leg reach its held ankle, metres of
+/// the armature (which stands 1.62 m tall). Lowering the hips moves every
+/// joint above them off its input, so it stays small; contacts the leg
+/// cannot reach within it are not made, and the lock ([`super::lock`])
+/// lowers them no further.
+pub const HIP_DROP_LIMIT: f32 = 0.005;
 
 /// Share of a contact's frames in which the foot, held at the contact's
 /// place with its unlocked orientation, may still dip below the floor (the

@@ -34,7 +34,7 @@ use glam::{Quat, Vec3, Vec4};
 
 use super::Armature;
 use super::armature::Transform;
-use super::contact::{Contact, Contacts};
+use super::contact::{Contact, Contacts, HIP_DROP_LIMIT};
 use super::ik::{Chain, arc, drop_to_reach, lift_about};
 use crate::skeleton::{BONE_COUNT, Bone, Clip, FootPart, Pose, Side};
 
@@ -48,18 +48,8 @@ pub const EASE_S: f32 = 0.2;
 /// place does not make it skate.
 pub const CATCH_UP: f32 = 0.1;
 
-/// Fastest a hold moves from one contact's place to the next one's (m/s):
-/// a slow step. Contacts start late enough for it ([`super::contact`]).
-pub const REPLANT_SPEED: f32 = 0.7;
-
 /// The longest easing, seconds.
 pub const EASE_LONGEST_S: f32 = 0.5;
-
-/// The most the hips come down to let a leg reach its held ankle, metres of
-/// the armature (which stands 1.62 m tall). Lowering the hips moves every
-/// joint above them off its input, so it stays small; contacts the leg
-/// cannot reach within it are not made ([`super::contact`]).
-pub const HIP_DROP_LIMIT: f32 = 0.005;
 
 /// The smoothstep of `u` in [0, 1].
 fn smoothstep(u: f32) -> f32 {
@@ -149,17 +139,17 @@ impl Hold {
 /// Where a foot goes in a frame: its ankle, its world rotation and its toe's
 /// rotation relative to it.
 #[derive(Debug, Clone, Copy)]
-struct Placed {
+struct FootPlacement {
     ankle: Vec3,
     foot: Quat,
     toe: Quat,
 }
 
-impl Placed {
+impl FootPlacement {
     /// The foot kept out of the floor at height `floor` (see the module's
     /// documentation): the heel by a turn about the point `by_heel` of the
     /// way from the ball to the ankle, the toe by bending the toe bone.
-    fn on_floor(self, armature: &Armature, side: Side, by_heel: f32, floor: f32) -> Placed {
+    fn on_floor(self, armature: &Armature, side: Side, by_heel: f32, floor: f32) -> FootPlacement {
         let [_, _, _, toe] = side.leg();
         let [heel_joint, toe_joint] = side.heel_and_toe();
         let ball_offset = armature.offsets[toe.index()];
@@ -237,7 +227,7 @@ fn place_foot(
     globals: &[[Transform; BONE_COUNT]],
     contacts: &Contacts,
     side: Side,
-) -> Vec<Option<Placed>> {
+) -> Vec<Option<FootPlacement>> {
     let [_, _, foot, toe] = side.leg();
     let track =
         |bone: Bone| -> Vec<Vec3> { globals.iter().map(|g| g[bone.index()].position).collect() };
@@ -272,7 +262,7 @@ fn place_foot(
                     if h + t > 0.0 { h / (h + t) } else { 1.0 }
                 }
             };
-            let placed = Placed {
+            let placed = FootPlacement {
                 ankle: (ball_aim - turn * ball).lerp(ankle_aim, by_heel),
                 foot: (turn * r0).normalize(),
                 toe: (rotations[i].inverse() * globals[i][toe.index()].rotation).normalize(),
@@ -287,7 +277,7 @@ fn place_foot(
 fn pose(
     unlocked: &Pose,
     g: &[Transform; BONE_COUNT],
-    placed: [Option<Placed>; 2],
+    placed: [Option<FootPlacement>; 2],
     drop: f32,
 ) -> Pose {
     let mut pose = *unlocked;
@@ -301,7 +291,7 @@ fn pose(
         let [up, leg, foot, toe] = side.leg();
         let target = match placed[side.index()] {
             Some(p) => p,
-            None if lowered => Placed {
+            None if lowered => FootPlacement {
                 ankle: g[foot.index()].position,
                 foot: g[foot.index()].rotation,
                 toe: unlocked.rotations[toe.index()],
@@ -380,7 +370,7 @@ fn ease_peaks(need: &[f32], ease: usize) -> Vec<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::retarget::contact::{Thresholds, detect};
+    use crate::retarget::contact::{REPLANT_SPEED, Thresholds, detect};
     use crate::retarget::fixtures::{sliding, solved, standing};
 
     #[test]

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 use super::armature::{Landmarks, foot_frame, frame_from};
 use super::{Armature, Motion, RetargetError};
 use crate::skeleton::joint::{self, JOINTS, POINTS};
-use crate::skeleton::{BONE_COUNT, Bone, Clip, Pose};
+use crate::skeleton::{BONE_COUNT, Bone, Clip, Pose, Side};
 
 /// Weight of the previous frame's twist axis for limbs and hands; the bend
 /// axis has weight sin²(bend angle), so this takes over below 30 degrees.
@@ -114,22 +114,26 @@ fn rule(bone: Bone, p: &[Vec3; POINTS], l: &Landmarks, armature: &Armature) -> R
         inertia: LIMB_INERTIA,
         turn: Quat::IDENTITY,
     };
-    let hand = |tail: Vec3, x: Option<Vec3>, side: usize| match x {
+    let hand = |tail: Vec3, x: Option<Vec3>, side: Side| match x {
         Some(x) => Rule::Frame {
             tail,
             x,
             inertia: LIMB_INERTIA,
-            turn: armature.hand_turn[side],
+            turn: armature.hand_turn[side.index()],
         },
         None => Rule::Swing { tail },
     };
-    let foot = |side: usize, toe: usize| match foot_frame(p, side) {
-        Some(m) => Rule::Fixed((Quat::from_mat3(&m) * armature.foot_pitch[side]).normalize()),
-        None => Rule::Swing { tail: p[toe] },
+    let foot = |side: Side| match foot_frame(p, side) {
+        Some(m) => {
+            Rule::Fixed((Quat::from_mat3(&m) * armature.foot_pitch[side.index()]).normalize())
+        }
+        None => Rule::Swing {
+            tail: p[side.ankle_heel_toe()[2]],
+        },
     };
     match bone {
-        LeftFoot => foot(0, TOE_LEFT),
-        RightFoot => foot(1, TOE_RIGHT),
+        LeftFoot => foot(Side::Left),
+        RightFoot => foot(Side::Right),
         Hips => firm(p[WAIST], hips),
         Spine => firm(l.neck_base, hips + shoulders),
         Spine1 => firm(l.neck_base, shoulders),
@@ -151,7 +155,11 @@ fn rule(bone: Bone, p: &[Vec3; POINTS], l: &Landmarks, armature: &Armature) -> R
             p[WRIST_LEFT],
             bend(p[SHOULDER_LEFT], p[ELBOW_LEFT], p[WRIST_LEFT]),
         ),
-        LeftHand => hand(p[HAND_LEFT], hand_axis(p, HAND_LEFT, HAND_DIRECTION_B), 0),
+        LeftHand => hand(
+            p[HAND_LEFT],
+            hand_axis(p, HAND_LEFT, HAND_DIRECTION_B),
+            Side::Left,
+        ),
         RightArm => steady(
             p[ELBOW_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
@@ -160,7 +168,11 @@ fn rule(bone: Bone, p: &[Vec3; POINTS], l: &Landmarks, armature: &Armature) -> R
             p[WRIST_RIGHT],
             bend(p[SHOULDER_RIGHT], p[ELBOW_RIGHT], p[WRIST_RIGHT]),
         ),
-        RightHand => hand(p[HAND_RIGHT], hand_axis(p, HAND_RIGHT, HAND_DIRECTION_A), 1),
+        RightHand => hand(
+            p[HAND_RIGHT],
+            hand_axis(p, HAND_RIGHT, HAND_DIRECTION_A),
+            Side::Right,
+        ),
         LeftUpLeg => steady(
             p[KNEE_LEFT],
             bend(p[WAIST_LEFT], p[KNEE_LEFT], p[ANKLE_LEFT]),

@@ -57,6 +57,17 @@ impl Preset {
         }
     }
 
+    /// What the preset names, in a line (for menus).
+    pub fn description(self) -> &'static str {
+        match self {
+            Preset::Cmu => "The CMU motion-capture library's skeleton (LowerBack, LHipJoint)",
+            Preset::Dance2gltf => "dance2gltf's own armature (Hips, LeftArm)",
+            Preset::Mixamo => "Mixamo names with any prefix (mixamorig:Hips)",
+            Preset::Rigify => "A generated Rigify rig's deform bones (DEF-spine)",
+            Preset::Vrm => "VRM humanoid bone names (hips, leftUpperArm)",
+        }
+    }
+
     /// The preset with this name, in any case.
     pub fn from_name(name: &str) -> Option<Preset> {
         Preset::ALL

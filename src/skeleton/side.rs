@@ -40,6 +40,17 @@ impl Side {
         }
     }
 
+    /// The shoulder, upper arm, forearm and hand bones of the side, from the
+    /// spine out.
+    pub fn shoulder_and_arm(self) -> [Bone; 4] {
+        let [arm, fore, hand] = self.arm();
+        let shoulder = match self {
+            Side::Left => Bone::LeftShoulder,
+            Side::Right => Bone::RightShoulder,
+        };
+        [shoulder, arm, fore, hand]
+    }
+
     /// The thigh, shin, foot and toe bones of the side's leg, hip first.
     pub fn leg(self) -> [Bone; 4] {
         match self {
@@ -54,6 +65,37 @@ impl Side {
                 Bone::RightLeg,
                 Bone::RightFoot,
                 Bone::RightToeBase,
+            ],
+        }
+    }
+
+    /// The side's ankle, heel and toe points (indices into the 23 points).
+    pub const fn ankle_heel_toe(self) -> [usize; 3] {
+        match self {
+            Side::Left => [joint::ANKLE_LEFT, joint::HEEL_LEFT, joint::TOE_LEFT],
+            Side::Right => [joint::ANKLE_RIGHT, joint::HEEL_RIGHT, joint::TOE_RIGHT],
+        }
+    }
+
+    /// The side's shoulder, elbow, wrist and hand points, and the marker
+    /// that gives the hand's direction (the capture labels the two markers
+    /// B for the left hand and A for the right).
+    pub const fn arm_points(self) -> [usize; 5] {
+        use joint::*;
+        match self {
+            Side::Left => [
+                SHOULDER_LEFT,
+                ELBOW_LEFT,
+                WRIST_LEFT,
+                HAND_LEFT,
+                HAND_DIRECTION_B,
+            ],
+            Side::Right => [
+                SHOULDER_RIGHT,
+                ELBOW_RIGHT,
+                WRIST_RIGHT,
+                HAND_RIGHT,
+                HAND_DIRECTION_A,
             ],
         }
     }

@@ -67,12 +67,12 @@ def binary() -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def own_dances() -> pathlib.Path:
-    """The model, unit library and songs tests/own_dances.rs made from an
+    """The model, unit library and songs tests/cli_own_dances.rs made from an
     imported capture folder (styles foxtrot and slow-waltz)."""
     path = TARGET / "tmp" / "own-dances"
     assert (path / "own.d2g").is_file() and (path / "own.d2u").is_file(), (
         f"no own model and library in {path}: run "
-        "cargo test --release --features train --test own_dances first (tests/run.sh does)"
+        "cargo test --release --features train --test cli_own_dances first (tests/run.sh does)"
     )
     return path
 

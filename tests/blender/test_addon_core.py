@@ -1,11 +1,14 @@
 """The extension's Blender-free core: frame bookkeeping, bone-name presets
-and the retargeting rotations."""
+and the retargeting rotations; and the tables it reads from the dance2gltf
+module instead of keeping copies that could drift from the core."""
 
+import ast
 import importlib.util
 import pathlib
 import time
 
 import numpy as np
+import pytest
 
 _spec = importlib.util.spec_from_file_location(
     "dance_addon_core", pathlib.Path(__file__).resolve().parents[2] / "blender_addon" / "core.py"
@@ -16,27 +19,76 @@ _spec.loader.exec_module(core)
 OURS = ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "LeftArm", "LeftForeArm", "RightUpLeg", "RightToeBase"]
 
 
-def test_frame_rate_and_range():
-    assert core.dance_fps(30.0, True) == 30
-    assert core.dance_fps(29.97, True) == 25
-    assert core.dance_fps(60.0, False) == 25
+def test_frame_rate_and_range(d2g):
+    assert core.dance_fps(d2g, 30.0, True) == 30
+    assert core.dance_fps(d2g, 29.97, True) == 25
+    assert core.dance_fps(d2g, 60.0, False) == 25
     assert core.frame_range(201, 25, 25) == (0, 200)
     assert core.frame_range(201, 25, 30) == (0, 240)
     assert core.sound_start_frame(2.0, 25) == -50
 
 
-def test_presets():
+def test_presets_are_the_cores(d2g):
     mixamo = [f"mixamorig1:{b}" for b in OURS[:-1]]
-    mapping, missing = core.map_bones(OURS, mixamo, "MIXAMO")
+    mapping, missing = core.map_bones(d2g, OURS, mixamo, "MIXAMO")
     assert mapping["LeftForeArm"] == "mixamorig1:LeftForeArm" and missing == ["RightToeBase"]
-    assert core.map_bones(["Hips"], ["mixamorigHips"], "MIXAMO")[0] == {"Hips": "mixamorigHips"}
+    assert core.map_bones(d2g, ["Hips"], ["mixamorigHips"], "MIXAMO")[0] == {"Hips": "mixamorigHips"}
     rigify = ["DEF-spine", "DEF-spine.001", "DEF-spine.006", "DEF-upper_arm.L", "DEF-upper_arm.L.001", "DEF-toe.R", "ORG-spine"]
-    mapping, _ = core.map_bones(OURS, rigify, "AUTO")
+    mapping, _ = core.map_bones(d2g, OURS, rigify, "AUTO")
     assert mapping == {"Hips": "DEF-spine", "Spine": "DEF-spine.001", "Head": "DEF-spine.006",
                        "LeftArm": "DEF-upper_arm.L", "RightToeBase": "DEF-toe.R"}
     vrm = ["hips", "spine", "chest", "upperChest", "neck", "head", "leftUpperArm", "leftLowerArm", "rightUpperLeg", "rightToes"]
-    mapping, missing = core.map_bones(OURS, vrm, "AUTO")
+    mapping, missing = core.map_bones(d2g, OURS, vrm, "AUTO")
     assert not missing and mapping["Spine2"] == "upperChest" and mapping["LeftForeArm"] == "leftLowerArm"
+    # The menu offers every preset the core has, and only those.
+    offered = [item[0] for item in core.preset_items(d2g)]
+    assert offered == ["AUTO", *(name.upper() for name in d2g.BONE_PRESETS)]
+    for name in d2g.BONE_PRESETS:
+        assert d2g.map_bones(list(d2g.BONES), name)[0] == name
+    assert d2g.map_bones(list(d2g.BONES))[1] == {b: b for b in d2g.BONES}
+    with pytest.raises(ValueError, match="unknown bone-name preset"):
+        d2g.map_bones(["Hips"], "nonesuch")
+
+
+def test_file_browser_offers_every_format_the_core_decodes(d2g):
+    offered = core.song_filter(d2g).split(";")
+    for ext in d2g.SONG_EXTENSIONS:
+        assert f"*.{ext.lower()}" in offered and f"*.{ext.upper()}" in offered
+    assert {"m4a", "aac", "wav", "mp3", "flac", "ogg"} <= set(d2g.SONG_EXTENSIONS)
+    assert [e for e, _, _ in core.engine_items(d2g)] == list(d2g.ENGINES)
+
+
+def _literals(tree):
+    """Every constant string and number in a parsed module, and every tuple
+    or list of them (as a tuple)."""
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Constant) and isinstance(node.value, (str, int, float)):
+            found.add(node.value)
+        elif isinstance(node, (ast.Tuple, ast.List)) and all(isinstance(e, ast.Constant) for e in node.elts):
+            found.add(tuple(e.value for e in node.elts))
+    return found
+
+
+def test_the_add_on_keeps_no_copy_of_the_cores_tables(d2g):
+    """No source file of the add-on holds a song extension, the frame-rate
+    list, an engine's or a preset's description, a preset's menu name or a
+    rig bone name of a preset's table: those come from the module."""
+    addon = pathlib.Path(__file__).resolve().parents[2] / "blender_addon"
+    rig_names = {"DEF-spine", "DEF-upper_arm.L", "leftUpperArm", "upperChest", "mixamorig", "LowerBack"}
+    for path in addon.glob("*.py"):
+        if path.name == "build.py":
+            continue
+        found = _literals(ast.parse(path.read_text()))
+        copies = (
+            {e for ext in d2g.SONG_EXTENSIONS for e in (ext, f".{ext}", f"*.{ext}")}
+            | {tuple(d2g.FRAME_RATES), tuple(d2g.SONG_EXTENSIONS)}
+            | {p.upper() for p in d2g.BONE_PRESETS}
+            | {d2g.ENGINE_DESCRIPTIONS[e] for e in d2g.ENGINES}
+            | set(d2g.BONE_PRESETS.values())
+            | rig_names
+        )
+        assert not found & copies, f"{path.name} copies the core's {sorted(map(str, found & copies))}"
 
 
 def rotation(axis, degrees):

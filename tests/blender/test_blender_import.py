@@ -1,4 +1,4 @@
-"""Must-show 4: Blender (pip's bpy 5.0.1) imports our .glb with its glTF
+"""Blender (pip's bpy 5.0.1) imports our .glb with its glTF
 importer and our .bvh with its BVH importer, and every bone's world-space head
 is within 1 cm of our forward kinematics at sampled frames."""
 
@@ -86,7 +86,7 @@ def test_bvh_import_matches_forward_kinematics(export, fps):
 
 @pytest.mark.parametrize("fps", [25, 60])
 def test_locked_feet_stay_within_a_centimetre_over_every_contact(export, fps):
-    """Issue 16, must-show 4: the importer keeps each foot node's extras as
+    """The importer keeps each foot node's extras as
     the pose bone's custom properties; over every contact they name, the
     held bone's head (the foot's for the heel, the toe's for the toe) stays
     within 1 cm of where it is over that contact."""

@@ -62,6 +62,13 @@ def test_zip_installs_and_enables(extension, d2g):
     assert any(f.__module__.startswith(extension) for f in entries), "File > Import entry"
 
 
+def test_the_file_browser_offers_every_format_the_core_decodes(extension, d2g):
+    props = bpy.types.IMPORT_SCENE_OT_dance_from_music.bl_rna.properties
+    offered = props["filter_glob"].default.split(";")
+    missing = [e for e in d2g.SONG_EXTENSIONS if f"*.{e}" not in offered]
+    assert not missing, f"the file browser does not offer {missing}"
+
+
 @pytest.mark.parametrize("fps", [25, 30])
 def test_import_operator(extension, song, fps):
     scene = reset(fps)

@@ -1,6 +1,6 @@
-//! Must-show 2 and the solver's own checks: files read back (glTF with the
-//! `gltf` crate, BVH with the small parser in tests/common) give back the
-//! solved animation; the solver is exact on clean input and steady on noisy
+//! The files we write, read back (glTF with the `gltf` crate, BVH with the
+//! small parser in tests/common), give back the solved animation; and the
+//! solver's own checks: the solver is exact on clean input and steady on noisy
 //! input; resampling and the writers' error handling.
 
 mod common;

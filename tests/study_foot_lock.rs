@@ -1,4 +1,4 @@
-//! Issue 16, must-shows 1 and 2: the feet held over their contacts, measured
+//! The foot lock on the dataset: the feet held over their contacts, measured
 //! on the exported armature's bones, on all 40 dataset dances as
 //! `export-dataset` writes them and on both engines' dances to the
 //! validation songs as `dance2gltf SONG` writes them, each against the same

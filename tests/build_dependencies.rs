@@ -1,6 +1,9 @@
 //! What each build links: the library and the Python module without the
-//! command line's crates, and no build but training with burn (read from
-//! `cargo tree`, the resolved dependency graph of Cargo.lock).
+//! command line's crates or the evaluation's plotting (plotters, png and the
+//! font rasteriser only `dance2gltf eval` draws with), and no build but
+//! training with burn (read from `cargo tree`, the resolved dependency graph
+//! of Cargo.lock). The font file itself is compiled only into the
+//! evaluation module, which the `eval` feature gates.
 
 use std::process::Command;
 
@@ -35,9 +38,31 @@ fn has(crates: &[String], name: &str) -> bool {
 fn the_python_module_links_no_command_line_crate_and_no_burn() {
     let crates = tree(&["--no-default-features", "--features", "python"]);
     assert!(has(&crates, "pyo3"), "{crates:?}");
-    for name in ["clap", "indicatif", "anyhow", "burn"] {
+    for name in [
+        "clap",
+        "indicatif",
+        "anyhow",
+        "burn",
+        "plotters",
+        "plotters-bitmap",
+        "png",
+        "ab_glyph",
+        "ab_glyph_rasterizer",
+        "owned_ttf_parser",
+        "ttf-parser",
+    ] {
         assert!(!has(&crates, name), "{name} in the python build");
     }
+}
+
+#[test]
+fn the_command_line_draws_the_evaluation_plots() {
+    let crates = tree(&[]);
+    for name in ["plotters", "png", "ab_glyph"] {
+        assert!(has(&crates, name), "{name} missing from the default build");
+    }
+    let library = tree(&["--no-default-features"]);
+    assert!(!has(&library, "plotters"), "plotters in the bare library");
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! Checks of the motion stage on the real dataset (`../shared/dataset` beside
 //! the crate, or the folder named by `DANCE2GLTF_DATA`). Each test prints the
-//! figures it measured (`cargo test --test motion_dataset -- --nocapture`).
+//! figures it measured (`cargo test --test study_motion -- --nocapture`).
 
 use std::path::PathBuf;
 use std::sync::OnceLock;

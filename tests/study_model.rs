@@ -7,7 +7,8 @@
 mod common;
 
 use dance2gltf::model::Dancer;
-use dance2gltf::model::eval::{DatasetSong, validate};
+use dance2gltf::model::dataset_song::DatasetSong;
+use dance2gltf::model::eval::validate;
 use dance2gltf::model::metric::{joint_speed, metric_per_frame};
 use dance2gltf::motion::load_sequence;
 use dance2gltf::motion::split::VALIDATION;

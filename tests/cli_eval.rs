@@ -28,13 +28,14 @@ fn number(v: &Value, path: &str) -> f64 {
         .unwrap_or_else(|| panic!("{path} is not a number: {at}"))
 }
 
-const MEASURES: [&str; 12] = [
+const MEASURES: [&str; 13] = [
     "joint_speed_cm_s",
     "kinematic_beats_per_min",
     "bas_bailando",
     "bas_fact",
     "speed_at_beats",
     "bar_lock",
+    "lodge_skating_ratio",
     "pfc",
     "planted_share",
     "skating_ratio",
@@ -132,7 +133,7 @@ fn eval_reports_both_engines_next_to_real() {
             assert!(number(set, &format!("quality.{m}")).is_finite());
         }
         assert!((0.0..=1.0).contains(&number(set, "matching_share")));
-        // Issue 16 on the exported armature: the locked feet keep their
+        // The foot lock on the exported armature: the locked feet keep their
         // contacts within 1 cm (p99) and no foot goes 1 cm below the floor
         // (p99).
         let lock = |m: &str| number(set, &format!("quality.foot_lock.{m}"));
@@ -162,8 +163,7 @@ fn eval_reports_both_engines_next_to_real() {
     }
     assert!(number(real, "matching_share") > 0.5);
 
-    // The choreography, next to the real dances (issue: "Dances that keep
-    // time"): distributions within 1.5 times the real dances' distance to
+    // The choreography, next to the real dances: distributions within 1.5 times the real dances' distance to
     // the training dances, matched to its own song and on the beat at least
     // as often, feet that slide no more, jerk within 1.2 times, joint speed
     // within 0.8 to 1.2 times, the waltz at least as locked to the bar, and
@@ -203,7 +203,7 @@ fn eval_reports_both_engines_next_to_real() {
     assert!(number(choreo, "composition.median") <= 2.0);
     assert!(number(choreo, "composition.max") <= 8.0);
 
-    // Issue 16: the lock takes skating away from both engines' dances, and
+    // The foot lock takes skating away from both engines' dances, and
     // the default engine's, locked, skate no more than the real dances do
     // unlocked; the default engine's knees and the real dances' turn at
     // most 1.1 times as fast locked (p99; the model's do not, see

@@ -1,7 +1,7 @@
-//! Must-show 3: on every dance of the dataset the solved armature's joints
+//! The retargeting on the dataset: on every dance the solved armature's joints
 //! stay close to the captured ones, and no bone's quaternion flips sign
 //! between frames. Prints the per-joint table that docs/export.md quotes.
-//! With the feet locked (issue 16), the joints off the legs keep their fit.
+//! With the feet locked, the joints off the legs keep their fit.
 
 mod common;
 

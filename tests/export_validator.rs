@@ -1,4 +1,4 @@
-//! Must-show 1: the Khronos glTF-Validator reports no error and no warning on
+//! The Khronos glTF-Validator reports no error and no warning on
 //! every kind of file we write (.glb, .gltf + .bin, at every frame rate), for
 //! a short dance and a 5-minute one.
 //!
