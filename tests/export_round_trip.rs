@@ -70,6 +70,28 @@ fn gltf_files_read_back_to_the_solved_animation() {
 }
 
 #[test]
+fn the_mannequin_has_a_matte_neutral_material() {
+    // glTF's default material is fully metallic, which renders black
+    // without an environment map; ours is a matte grey.
+    let (_, armature, clip) = solved(10, 0.0);
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("dance.glb");
+    export::write(&path, &armature, &clip, &meta()).unwrap();
+    let doc = gltf::Gltf::open(&path).unwrap();
+    let primitive = doc.meshes().next().unwrap().primitives().next().unwrap();
+    let material = primitive.material();
+    assert_eq!(material.index(), Some(0), "the mesh names a material");
+    assert_eq!(material.name(), Some("Mannequin"));
+    let pbr = material.pbr_metallic_roughness();
+    assert_eq!(pbr.metallic_factor(), 0.0);
+    assert!(pbr.roughness_factor() >= 0.5, "matte");
+    let [r, g, b, a] = pbr.base_color_factor();
+    assert!(r == g && g == b, "neutral: {r} {g} {b}");
+    assert!((0.3..0.9).contains(&r), "neither black nor white: {r}");
+    assert_eq!(a, 1.0);
+}
+
+#[test]
 fn bvh_reads_back_to_the_solved_animation() {
     let (_, armature, clip) = solved(200, 0.3);
     let tmp = tempfile::tempdir().unwrap();

@@ -24,6 +24,9 @@ use super::{ExportError, File, Metadata, check};
 /// Name of the node holding the mannequin mesh.
 pub const MESH_NODE: &str = "Mannequin";
 
+/// The mannequin's base colour (linear RGBA): a light neutral grey.
+pub const MANNEQUIN_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
+
 /// Name of the skin (Blender names the imported armature after it).
 pub const SKIN_NAME: &str = "Armature";
 
@@ -179,6 +182,23 @@ pub fn contact_extras(contacts: &Contacts, side: Side) -> serde_json::Value {
     })
 }
 
+/// The mannequin's material: a matte neutral grey. Without one, glTF's
+/// default (metallic 1.0) renders black in any viewer that has no
+/// environment map to reflect (three.js, model-viewer, Godot, Unity under
+/// plain lights).
+fn gather_material() -> json::Material {
+    json::Material {
+        name: Some(MESH_NODE.to_string()),
+        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+            base_color_factor: json::material::PbrBaseColorFactor(MANNEQUIN_COLOR),
+            metallic_factor: json::material::StrengthFactor(0.0),
+            roughness_factor: json::material::StrengthFactor(0.65),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
 /// JSON numbers for accessor bounds.
 fn f32_values(v: Vec<f32>) -> Vec<json::Value> {
     v.into_iter().map(json::Value::from).collect()
@@ -305,6 +325,7 @@ fn gather_mesh(b: &mut Builder, armature: &Armature) -> json::Index<json::Mesh> 
         Some(json::buffer::Target::ElementArrayBuffer),
         false,
     );
+    let material = b.root.push(gather_material());
     b.root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),
@@ -314,7 +335,7 @@ fn gather_mesh(b: &mut Builder, armature: &Armature) -> json::Index<json::Mesh> 
             extensions: None,
             extras: Default::default(),
             indices: Some(indices),
-            material: None,
+            material: Some(material),
             mode: Valid(json::mesh::Mode::Triangles),
             targets: None,
         }],
