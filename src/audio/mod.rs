@@ -8,6 +8,7 @@ mod decode;
 mod error;
 mod resample;
 pub mod synth;
+pub mod tags;
 
 use std::path::Path;
 
@@ -29,6 +30,21 @@ pub fn is_song(path: &std::path::Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| SONG_EXTENSIONS.iter().any(|s| s.eq_ignore_ascii_case(e)))
+}
+
+/// The media type of a song file, by its extension (for a browser that
+/// plays it); `None` for a name that is no song ([`is_song`]).
+pub fn media_type(path: &std::path::Path) -> Option<&'static str> {
+    let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+    Some(match ext.as_str() {
+        "wav" => "audio/wav",
+        "mp3" => "audio/mpeg",
+        "flac" => "audio/flac",
+        "ogg" | "oga" => "audio/ogg",
+        "m4a" | "mp4" => "audio/mp4",
+        "aac" => "audio/aac",
+        _ => return None,
+    })
 }
 
 /// The song file beside `path` with the same stem (`take.bvh` finds

@@ -33,7 +33,8 @@ pub struct Args {
     pub jobs: Option<u16>,
     #[command(flatten)]
     pub choices: DanceChoices,
-    /// Output format: glb, gltf (with a .bin beside each) or bvh.
+    /// Output format: glb, gltf (with a .bin beside each), bvh or html (a
+    /// web page that plays the dance with its song).
     #[arg(long, value_enum, default_value = "glb")]
     pub format: FormatArg,
     /// Dance songs whose output exists again, replacing it.

@@ -19,8 +19,8 @@ pub struct Args {
     #[arg(required = true, value_name = "SONG")]
     pub song: Option<PathBuf>,
     /// Output file; its extension picks the format (.glb, .gltf with a .bin
-    /// beside it, .bvh). Default: the song's name with .glb, in the current
-    /// folder.
+    /// beside it, .bvh, .html). Default: the song's name with .glb (.html
+    /// with --html), in the current folder.
     #[arg(short, long, value_name = "OUT")]
     pub out: Option<PathBuf>,
     #[command(flatten)]
@@ -32,6 +32,10 @@ pub struct Args {
     /// Also write a BVH file beside the glTF one.
     #[arg(long)]
     pub bvh: bool,
+    /// Write one web page that plays the dance with its song in any
+    /// browser, offline (the same as --format html).
+    #[arg(long)]
+    pub html: bool,
     /// Where in the song to start, in seconds.
     #[arg(long, default_value_t = 0.0, value_name = "S")]
     pub start: f64,
@@ -58,6 +62,8 @@ pub enum FormatArg {
     Gltf,
     /// Biovision hierarchy.
     Bvh,
+    /// A web page that plays the dance with its song.
+    Html,
 }
 
 impl FormatArg {
@@ -67,6 +73,7 @@ impl FormatArg {
             FormatArg::Glb => Format::Glb,
             FormatArg::Gltf => Format::Gltf,
             FormatArg::Bvh => Format::Bvh,
+            FormatArg::Html => Format::Html,
         }
     }
 
@@ -129,10 +136,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// The files to write: OUT (or the song's name in the current folder) and,
 /// with `--bvh`, a BVH beside it.
 fn output_paths(args: &Args, song: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let asked = match (args.html, args.format) {
+        (true, Some(f)) if f != FormatArg::Html => {
+            bail!(
+                "--html writes a web page, --format {} another kind of file: give one of them",
+                f.extension()
+            )
+        }
+        (true, _) => Some(FormatArg::Html),
+        (false, f) => f,
+    };
+    if let (Some(FormatArg::Html), Some(out)) = (asked, &args.out)
+        && Format::from_path(out).ok() != Some(Format::Html)
+    {
+        bail!(
+            "{}: a web page's name ends in .html (--html writes one)",
+            out.display()
+        );
+    }
     let main = match &args.out {
         Some(out) => {
             let format = Format::from_path(out)?;
-            if let Some(asked) = args.format
+            if let Some(asked) = asked
                 && asked.format() != format
             {
                 bail!(
@@ -147,7 +172,7 @@ fn output_paths(args: &Args, song: &Path) -> anyhow::Result<Vec<PathBuf>> {
             let stem = song
                 .file_stem()
                 .with_context(|| format!("{}: not a file name", song.display()))?;
-            let ext = args.format.unwrap_or(FormatArg::Glb).extension();
+            let ext = asked.unwrap_or(FormatArg::Glb).extension();
             PathBuf::from(stem).with_extension(ext)
         }
     };

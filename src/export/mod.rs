@@ -3,6 +3,7 @@
 //! - [`gltf`]: glTF 2.0, binary (`.glb`) or JSON with a `.bin` beside it
 //!   (`.gltf`), with a skinned mannequin;
 //! - [`bvh`]: Biovision hierarchy and motion (`.bvh`);
+//! - [`html`]: a web page that plays the dance with its song (`.html`);
 //! - [`resample`]: change the frame rate of a clip.
 //!
 //! Every file is written to a temporary file in the target's folder and
@@ -11,6 +12,7 @@
 
 pub mod bvh;
 pub mod gltf;
+pub mod html;
 pub mod resample;
 
 use std::path::{Path, PathBuf};
@@ -44,10 +46,13 @@ pub enum Format {
     Gltf,
     /// Biovision hierarchy.
     Bvh,
+    /// A web page that plays the dance with its song ([`html`]).
+    Html,
 }
 
 impl Format {
-    /// The format named by a path's extension (`.glb`, `.gltf` or `.bvh`).
+    /// The format named by a path's extension (`.glb`, `.gltf`, `.bvh` or
+    /// `.html`).
     pub fn from_path(path: &Path) -> Result<Format, ExportError> {
         let ext = path
             .extension()
@@ -57,16 +62,19 @@ impl Format {
             Some("glb") => Ok(Format::Glb),
             Some("gltf") => Ok(Format::Gltf),
             Some("bvh") => Ok(Format::Bvh),
+            Some("html") => Ok(Format::Html),
             _ => Err(ExportError::UnknownFormat(path.to_path_buf())),
         }
     }
 
-    /// The extension of the format's (main) file: `glb`, `gltf` or `bvh`.
+    /// The extension of the format's (main) file: `glb`, `gltf`, `bvh` or
+    /// `html`.
     pub fn extension(self) -> &'static str {
         match self {
             Format::Glb => "glb",
             Format::Gltf => "gltf",
             Format::Bvh => "bvh",
+            Format::Html => "html",
         }
     }
 }
@@ -75,8 +83,31 @@ impl Format {
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
     /// The output's extension names no format we write.
-    #[error("{0}: unknown output format (use .glb, .gltf or .bvh)")]
+    #[error("{0}: unknown output format (use .glb, .gltf, .bvh or .html)")]
     UnknownFormat(PathBuf),
+    /// A web page plays the dance with its song, which this export does
+    /// not have.
+    #[error("{0}: a web page needs the dance's song (dance2gltf SONG -o PAGE.html writes one)")]
+    PageNeedsSong(PathBuf),
+    /// A file the page would embed could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file too large to embed in a page.
+    #[error("{name}: {size} bytes is too large to put in a web page (at most {max})")]
+    TooLarge {
+        /// The file's name.
+        name: String,
+        /// Its size, bytes.
+        size: usize,
+        /// The most a page embeds, bytes.
+        max: usize,
+    },
     /// The clip has no frames.
     #[error("the animation has no frames")]
     Empty,
@@ -118,6 +149,7 @@ pub fn render(
         Format::Glb => file(gltf::glb(armature, clip, meta)?),
         Format::Gltf => gltf::gltf_files(path, armature, clip, meta)?,
         Format::Bvh => file(bvh::to_string(armature, clip)?.into_bytes()),
+        Format::Html => return Err(ExportError::PageNeedsSong(path.to_path_buf())),
     })
 }
 

@@ -12,6 +12,7 @@
 //! [`Dance`], renders to glTF or BVH with [`Dance::render`].
 
 pub mod engine;
+mod page;
 pub mod session;
 pub mod style;
 
@@ -25,6 +26,7 @@ use glam::Vec3;
 use crate::audio::{self, Audio, SAMPLE_RATE};
 use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
+use crate::features::bars::{Bars, bars};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
@@ -148,6 +150,9 @@ pub struct Dance {
     pub tempo: f64,
     /// Beats found in the danced music.
     pub beats: usize,
+    /// The bars the dance was danced to (frames of the danced music at
+    /// [`crate::features::FPS`]).
+    pub bars: Bars,
     /// The style danced.
     pub style: Style,
     /// Why this style: the rule that picked it, or that it was asked for.
@@ -171,8 +176,11 @@ impl Dance {
     }
 
     /// The files `path` needs, in the format its extension names (`.glb`,
-    /// `.gltf` with its `.bin`, `.bvh`), rendered but not written.
+    /// `.gltf` with its `.bin`, `.bvh`, `.html`), rendered but not written.
     pub fn render(&self, path: &Path) -> Result<Vec<File>, ExportError> {
+        if export::Format::from_path(path)? == export::Format::Html {
+            return Ok(vec![self.page(path)?]);
+        }
         export::render(path, &self.armature, &self.clip, &self.meta)
     }
 
@@ -259,6 +267,11 @@ fn dance_in(
             .targets
         }
     };
+    let beats_per_bar = match options.engine {
+        Engine::Choreo => session.library()?.beats_per_bar(choice.style),
+        Engine::Model => choice.style.default_beats_per_bar(),
+    };
+    let bars = bars(&analysis, beats_per_bar);
     progress(Stage::Retarget);
     let joints = world_joints(&targets, Default::default());
     let motion = Motion::from_body_joints(&joints, crate::features::FPS as f32).facing_plus_z();
@@ -284,6 +297,7 @@ fn dance_in(
         duration: analysis.duration,
         tempo: analysis.tempo,
         beats: analysis.beats.len(),
+        bars,
         style: choice.style,
         style_reason: choice.reason,
         seed: options.seed,

@@ -16,7 +16,7 @@ use crate::export::Format;
 /// The songs of ``inputs`` (song files, folders searched with their
 /// subfolders, text files listing songs or folders one a line) and where
 /// each one's dance goes under ``out_dir`` in ``format`` (``"glb"``,
-/// ``"gltf"`` or ``"bvh"``), as ``dance2gltf batch`` finds and places them.
+/// ``"gltf"``, ``"bvh"`` or ``"html"``), as ``dance2gltf batch`` finds and places them.
 ///
 /// Returns a list of dicts in the batch's order: ``song`` and ``output``
 /// (paths as str), ``done`` (the output exists, so a batch that resumes
@@ -38,9 +38,10 @@ pub fn plan_batch<'py>(
         "glb" => Format::Glb,
         "gltf" => Format::Gltf,
         "bvh" => Format::Bvh,
+        "html" => Format::Html,
         _ => {
             return Err(PyValueError::new_err(format!(
-                "unknown format {format:?}: use glb, gltf or bvh"
+                "unknown format {format:?}: use glb, gltf, bvh or html"
             )));
         }
     };

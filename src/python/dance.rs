@@ -251,8 +251,23 @@ impl PyDance {
         self.save(py, path, &[Format::Bvh], "a BVH file name ends in .bvh")
     }
 
-    /// The files ``save_gltf`` or ``save_bvh`` would write for ``path``
-    /// (its extension, ``.glb``, ``.gltf`` or ``.bvh``, picks the format),
+    /// Writes the dance as one web page (``.html``) that plays it with its
+    /// song in any browser, offline: the glTF and the song are inside it.
+    ///
+    /// Raises ValueError for a path not ending in ``.html`` and OSError when
+    /// the song cannot be read again or the file cannot be written.
+    fn save_html(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        self.save(
+            py,
+            path,
+            &[Format::Html],
+            "a web page's file name ends in .html",
+        )
+    }
+
+    /// The files ``save_gltf``, ``save_bvh`` or ``save_html`` would write
+    /// for ``path`` (its extension, ``.glb``, ``.gltf``, ``.bvh`` or
+    /// ``.html``, picks the format),
     /// without writing them: a list of (path, bytes), for ``.gltf`` the JSON
     /// and its ``.bin``. A process that cannot write where the dance goes (a
     /// Ray worker on another machine) sends these to one that can.

@@ -115,10 +115,14 @@ fn from_audio(e: AudioError) -> PyErr {
 /// An export error as the Python exception it stands for.
 pub fn from_export(e: ExportError) -> PyErr {
     match e {
-        e @ ExportError::Output(_) => PyOSError::new_err(e.to_string()),
-        e @ (ExportError::UnknownFormat(_) | ExportError::Empty | ExportError::FrameRate(_)) => {
-            PyValueError::new_err(e.to_string())
+        e @ (ExportError::Output(_) | ExportError::Input { .. }) => {
+            PyOSError::new_err(e.to_string())
         }
+        e @ (ExportError::UnknownFormat(_)
+        | ExportError::PageNeedsSong(_)
+        | ExportError::TooLarge { .. }
+        | ExportError::Empty
+        | ExportError::FrameRate(_)) => PyValueError::new_err(e.to_string()),
         e @ ExportError::Gltf(_) => internal(e),
     }
 }

@@ -1,0 +1,31 @@
+// The parts of three.js, its glTF loader and orbit controls that the dance
+// page uses (src/export/page/page.js), re-exported for scripts/web_vendor.sh
+// to bundle into vendor.min.js: one classic script that sets the global
+// `dance2gltfVendor`, so the page can inline it (module scripts do not load
+// from file://). vendor-vrm.js adds three-vrm for pages of VRM avatars.
+export {
+  AnimationMixer,
+  Box3,
+  CircleGeometry,
+  Color,
+  DirectionalLight,
+  Euler,
+  GridHelper,
+  HemisphereLight,
+  InstancedMesh,
+  LoopOnce,
+  Matrix4,
+  Mesh,
+  MeshBasicMaterial,
+  MeshLambertMaterial,
+  NeutralToneMapping,
+  PCFShadowMap,
+  PerspectiveCamera,
+  Quaternion,
+  SRGBColorSpace,
+  Scene,
+  Vector3,
+  WebGLRenderer,
+} from 'three';
+export { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+export { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';

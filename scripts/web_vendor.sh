@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Rebuilds the web page's vendored bundles in assets/web/ from the npm
+# registry's packages, pinned by assets/web/package.json and checked against
+# the SHA-512 digests in assets/web/package-lock.json (npm ci):
+#
+#   vendor.min.js      three 0.187.0: the parts the page uses, GLTFLoader and
+#                      OrbitControls
+#   vendor-vrm.min.js  the same and @pixiv/three-vrm 3.5.5 with
+#                      @pixiv/three-vrm-animation 3.5.5, for VRM avatars
+#
+# each one classic script (esbuild, minified, IIFE) setting the global
+# `dance2gltfVendor`, with the packages' licences beside them. The build of
+# dance2gltf embeds the committed bundles and needs no network; this script
+# is for updating them.
+#
+#   bash scripts/web_vendor.sh           rebuild the bundles and licences
+#   bash scripts/web_vendor.sh --check   rebuild into a scratch folder and
+#                                        fail if the committed files differ
+#
+#   DANCE2GLTF_TOOLS  tools folder for the npm packages (default:
+#                     $HOME/.cache/dance2gltf)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tools="${DANCE2GLTF_TOOLS:-$HOME/.cache/dance2gltf}"
+dir="$tools/web-vendor"
+check=false
+[ "${1:-}" = "--check" ] && check=true
+command -v npm >/dev/null || { echo "web_vendor.sh: npm is not installed (apt-get install npm)" >&2; exit 1; }
+
+mkdir -p "$dir"
+cp assets/web/package.json assets/web/package-lock.json "$dir/"
+if ! cmp -s assets/web/package-lock.json "$dir/node_modules/.package-lock.json.done" 2>/dev/null; then
+    (cd "$dir" && npm ci --ignore-scripts --silent --no-audit --no-fund >&2)
+    cp assets/web/package-lock.json "$dir/node_modules/.package-lock.json.done"
+fi
+
+out=assets/web
+if $check; then
+    out="$(mktemp -d)"
+    trap 'rm -rf "$out"' EXIT
+fi
+for entry in vendor vendor-vrm; do
+    cp "assets/web/$entry.js" "$dir/$entry.js"
+    "$dir/node_modules/.bin/esbuild" "$dir/$entry.js" --bundle --minify --format=iife \
+        --global-name=dance2gltfVendor --target=es2020 --legal-comments=none \
+        --log-level=warning --outfile="$out/$entry.min.js"
+done
+cp "$dir/node_modules/three/LICENSE" "$out/LICENSE-three.txt"
+cp "$dir/node_modules/@pixiv/three-vrm/LICENSE" "$out/LICENSE-three-vrm.txt"
+
+if $check; then
+    for f in vendor.min.js vendor-vrm.min.js LICENSE-three.txt LICENSE-three-vrm.txt; do
+        if ! cmp -s "$out/$f" "assets/web/$f"; then
+            echo "web_vendor.sh: assets/web/$f is not what the pinned packages build" >&2
+            exit 1
+        fi
+    done
+    echo "assets/web: the bundles are what the pinned packages build" >&2
+else
+    ls -l assets/web/*.min.js >&2
+fi

@@ -1,0 +1,516 @@
+//! The web page (`dance2gltf SONG --html`) in a real browser: headless
+//! Chromium opens it from a file with the network off, through
+//! playwright-core (tests/browser/), and the tests read back from the page
+//! itself (its `window.dance2gltf` hook) what three.js made of it.
+//!
+//! Needs node, Debian's chromium and the npm package playwright-core: run
+//! `tests/setup/chromium.sh` and export the lines it prints. The tests fail,
+//! never skip, when they are missing. The dataset (for the 207 s song) and
+//! the characters in `../shared/rigs` (or `$DANCE2GLTF_RIGS`) are needed
+//! too.
+
+mod common;
+#[path = "browser/support.rs"]
+mod support;
+
+use std::path::{Path, PathBuf};
+
+use dance2gltf::export::html::{self, Embed, Info};
+use dance2gltf::export::{self, Format};
+use dance2gltf::pipeline::{Dance, Options, dance_song};
+use dance2gltf::retarget::{BONE_COUNT, Bone};
+use glam::Vec3;
+use serde_json::{Value, json};
+use support::{Sampled, assert_quiet, bone, read_png, run_plan};
+
+/// One centimetre, the agreement asked of the page's pose.
+const CM: f32 = 0.01;
+
+/// The 207 s song of the benches (benches/dance.sh).
+const LONG_SONG: &str = "DANCE_C_4";
+
+/// The characters made by others: `$DANCE2GLTF_RIGS`, else `../shared/rigs`
+/// beside the repository.
+fn rigs_dir() -> PathBuf {
+    let dir = std::env::var_os("DANCE2GLTF_RIGS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| support::repo().join("../shared/rigs"));
+    assert!(
+        dir.join("RobotExpressive.glb").is_file(),
+        "the characters are not at {}: set DANCE2GLTF_RIGS to the rigs folder",
+        dir.display()
+    );
+    dir
+}
+
+/// Dances `song` and writes its page (and the files to compare with) into
+/// `dir`: returns the dance and the page's path.
+fn page_of(song: &Path, options: &Options, dir: &Path, name: &str) -> (Dance, PathBuf) {
+    let dance = dance_song(song, options, &mut |_| {}).expect("the song dances");
+    let path = dir.join(format!("{name}.html"));
+    export::write_files(&dance.render(&path).unwrap()).unwrap();
+    (dance, path)
+}
+
+/// The largest distance between the page's bones (and the 21 joints they
+/// carry) and the dance's at song time `t`, metres: (bones, joints).
+fn pose_error(dance: &Dance, seek: &Value) -> (f32, f32) {
+    let t = seek["time"].as_f64().unwrap();
+    let frame = ((t - dance.meta.audio_offset) * f64::from(dance.clip.fps)).round() as usize;
+    let frame = frame.min(dance.frames() - 1);
+    let ours = dance.clip.globals(&dance.armature, frame);
+    let bones = &seek["bones"];
+    let mut worst_bone = 0.0f32;
+    let mut theirs = ours;
+    for b in Bone::ALL {
+        let (p, q) = bone(bones, b.name());
+        worst_bone = worst_bone.max(p.distance(ours[b.index()].position));
+        theirs[b.index()].position = p;
+        theirs[b.index()].rotation = q;
+    }
+    let joints = dance.joints()[frame];
+    let from_page = dance.armature.marker_positions(&theirs);
+    let worst_joint = joints
+        .iter()
+        .zip(&from_page)
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0f32, f32::max);
+    (worst_bone, worst_joint)
+}
+
+#[test]
+fn a_long_songs_page_opens_fast_and_holds_the_dance_to_the_song() {
+    let dir = common::scratch("web-long");
+    let song = common::dataset_song(LONG_SONG);
+    let (dance, page) = page_of(&song, &Options::default(), &dir, "long");
+    let last = dance.meta.audio_offset + (dance.frames() - 1) as f64 / f64::from(dance.clip.fps);
+    assert!(last > 200.0, "a long song: {last} s");
+
+    // Must-show 5: the size bound.
+    let glb = export::gltf::glb(&dance.armature, &dance.clip, &dance.meta).unwrap();
+    let song_size = std::fs::metadata(&song).unwrap().len() as f64;
+    let page_size = std::fs::metadata(&page).unwrap().len() as f64;
+    let bound = 4.0 / 3.0 * (song_size + glb.len() as f64) + 1.5e6;
+    println!(
+        "page {:.2} MB: song {:.2} MB, glb {:.2} MB, bound {:.2} MB (the rest {:.2} MB)",
+        page_size / 1e6,
+        song_size / 1e6,
+        glb.len() as f64 / 1e6,
+        bound / 1e6,
+        (page_size - 4.0 / 3.0 * (song_size + glb.len() as f64)) / 1e6
+    );
+    assert!(page_size <= bound, "{page_size} bytes over {bound}");
+
+    let report = run_plan(
+        &dir,
+        json!({"pages": [{
+            "name": "long",
+            "file": page,
+            "seek": [0.0, 10.0, 60.0, last],
+            "play": {"from": 30.0, "seconds": 5.0},
+            "texts": ["#title", "#facts"],
+        }]}),
+    );
+    let result = &report["pages"][0];
+    // Must-show 1: no console error or warning, no request, offline.
+    assert_quiet("the long song's page", &result["log"]);
+    // Must-show 5: the first frame.
+    let first = result["firstFrame"].as_f64().unwrap();
+    println!(
+        "first frame drawn {first:.0} ms after navigation ({} ms to open, by the test's clock)",
+        result["openWallMs"]
+    );
+    assert!(first < 2000.0, "first frame after {first} ms");
+    // Must-show 2: the pose at a song time is the file's.
+    for seek in result["seeks"].as_array().unwrap() {
+        let (bones, joints) = pose_error(&dance, seek);
+        println!(
+            "t = {:.2} s: bones within {:.3} mm, joints within {:.3} mm",
+            seek["t"],
+            bones * 1000.0,
+            joints * 1000.0
+        );
+        assert!(
+            (seek["time"].as_f64().unwrap() - seek["t"].as_f64().unwrap()).abs() < 1e-3,
+            "the song's clock went to {}",
+            seek["time"]
+        );
+        assert!(bones < CM && joints < CM, "at {}: {bones} m, {joints} m", seek["t"]);
+        assert_eq!(seek["bones"].as_object().unwrap().len(), BONE_COUNT);
+    }
+    // After 5 s of real playing, the animation's time is the song's.
+    let play = &result["play"];
+    let song_time = play["song"].as_f64().unwrap();
+    let animation = play["animation"].as_f64().unwrap();
+    let played = song_time - play["fromTime"].as_f64().unwrap();
+    let frame = 1.0 / f64::from(dance.clip.fps);
+    println!(
+        "played {:.3} s of song in {:.3} s: animation {animation:.4} s, song {song_time:.4} s (off by {:.1} ms)",
+        played,
+        play["wall"],
+        (song_time - dance.meta.audio_offset - animation).abs() * 1000.0
+    );
+    assert!(played > 4.5, "the song played only {played} s");
+    assert!(
+        (song_time - dance.meta.audio_offset - animation).abs() <= frame,
+        "animation {animation} s against song {song_time} s"
+    );
+    // What the page says about the dance.
+    let facts = result["texts"]["#facts"].as_str().unwrap();
+    assert!(facts.contains(dance.style.name()), "{facts}");
+    assert!(facts.contains(&format!("{:.1} BPM", dance.tempo)), "{facts}");
+    assert_eq!(result["info"]["bars"]["beats_per_bar"], dance.bars.beats_per_bar);
+}
+
+#[test]
+fn an_excerpts_page_starts_where_its_dance_does_and_offers_its_files() {
+    let dir = common::scratch("web-excerpt");
+    let song = support::repo().join("assets/demo.ogg");
+    let options = Options {
+        start: 8.0,
+        duration: Some(16.0),
+        ..Options::default()
+    };
+    let (dance, page) = page_of(&song, &options, &dir, "excerpt");
+    let (early, late) = (10.0, 14.0);
+    let shots = [dir.join("early.png"), dir.join("late.png")];
+    let report = run_plan(
+        &dir,
+        json!({"pages": [{
+            "name": "excerpt",
+            "file": page,
+            // Song time 18 s is the dance's frame 250.
+            "seek": [8.0, 18.0, 23.96],
+            "bvh": true,
+            "downloads": [{"ext": ".glb", "file": dir.join("downloaded.glb")},
+                          {"ext": ".bvh", "file": dir.join("downloaded.bvh")}],
+            "follow": false,
+            "screenshots": [{"t": early, "file": shots[0]}, {"t": late, "file": shots[1]}],
+        }]}),
+    );
+    let result = &report["pages"][0];
+    assert_quiet("the excerpt's page", &result["log"]);
+    for seek in result["seeks"].as_array().unwrap() {
+        let (bones, joints) = pose_error(&dance, seek);
+        assert!(bones < CM && joints < CM, "at {}: {bones} m, {joints} m", seek["t"]);
+    }
+    // The downloads are the dance's own files: the .glb byte for byte, the
+    // .bvh the page makes from it as dance2gltf's writer does.
+    let glb = export::gltf::glb(&dance.armature, &dance.clip, &dance.meta).unwrap();
+    assert_eq!(std::fs::read(dir.join("downloaded.glb")).unwrap(), glb);
+    assert_eq!(result["downloads"][0]["suggested"], "excerpt.glb");
+    assert_eq!(result["downloads"][1]["suggested"], "excerpt.bvh");
+    let ours = export::bvh::to_string(&dance.armature, &dance.clip).unwrap();
+    let theirs = std::fs::read_to_string(dir.join("downloaded.bvh")).unwrap();
+    assert_eq!(result["bvh"].as_str().unwrap(), theirs);
+    let worst = bvh_difference(&ours, &theirs);
+    println!(
+        "the page's BVH against dance2gltf's: offsets and positions within {:.2e} cm, rotations within {:.2e} (matrix entries)",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 1e-3 && worst.1 < 1e-5, "{worst:?}");
+
+    // Must-show 3: the two screenshots differ where the dancer is.
+    let changed = screenshot_change(&shots, &result["screens"]);
+    println!(
+        "screenshots at {early} s and {late} s: {:.1} % of the view changed, {:.1} % of that where the dancer is",
+        changed.0 * 100.0,
+        changed.1 * 100.0
+    );
+    assert!(changed.0 > 0.005, "the pictures hardly differ: {changed:?}");
+    assert!(changed.1 > 0.9, "the pictures differ away from the dancer: {changed:?}");
+    // The README's picture is this test's (DANCE2GLTF_PICTURE=docs/page.png).
+    if let Some(out) = std::env::var_os("DANCE2GLTF_PICTURE") {
+        std::fs::copy(&shots[1], out).unwrap();
+    }
+}
+
+/// How two screenshots differ: the share of the view's pixels that changed,
+/// and the share of those inside the boxes the dancer's bones cover in
+/// either (each grown by a quarter of its size, for the hands' and feet's
+/// ends, the shadow and the foot marks).
+fn screenshot_change(shots: &[PathBuf; 2], screens: &Value) -> (f64, f64) {
+    let (a, w, h) = read_png(&shots[0]);
+    let (b, w2, h2) = read_png(&shots[1]);
+    assert_eq!((w, h), (w2, h2));
+    let canvas = &screens[0]["canvas"];
+    let num = |v: &Value| v.as_f64().unwrap();
+    let view = (
+        num(&canvas["left"]),
+        num(&canvas["top"]),
+        num(&canvas["left"]) + num(&canvas["width"]),
+        num(&canvas["top"]) + num(&canvas["height"]),
+    );
+    let boxes: Vec<(f64, f64, f64, f64)> = screens
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let (l, t, r, btm) = (num(&s["left"]), num(&s["top"]), num(&s["right"]), num(&s["bottom"]));
+            let (gx, gy) = (0.25 * (r - l), 0.25 * (btm - t));
+            (l - gx, t - gy, r + gx, btm + gy)
+        })
+        .collect();
+    let (mut all, mut changed, mut inside) = (0usize, 0usize, 0usize);
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let (fx, fy) = (x as f64 + 0.5, y as f64 + 0.5);
+            if fx < view.0 || fx > view.2 || fy < view.1 || fy > view.3 {
+                continue;
+            }
+            // Not the title over the view.
+            all += 1;
+            let i = 4 * (y * w as usize + x);
+            let d: i32 = (0..3).map(|c| (a[i + c] as i32 - b[i + c] as i32).abs()).sum();
+            if d > 24 {
+                changed += 1;
+                if boxes
+                    .iter()
+                    .any(|&(l, t, r, btm)| fx >= l && fx <= r && fy >= t && fy <= btm)
+                {
+                    inside += 1;
+                }
+            }
+        }
+    }
+    (changed as f64 / all as f64, inside as f64 / changed.max(1) as f64)
+}
+
+/// The largest differences between two BVH texts of the same skeleton:
+/// (offsets and root positions, cm; rotations as the entries of their
+/// matrices, since near 90 degrees of X two sets of Z, X, Y angles far
+/// apart turn alike). Panics when they differ in their joints or frames.
+fn bvh_difference(a: &str, b: &str) -> (f64, f64) {
+    let (ha, ma) = a.split_once("MOTION\n").unwrap();
+    let (hb, mb) = b.split_once("MOTION\n").unwrap();
+    let words = |s: &str| s.split_whitespace().map(str::to_string).collect::<Vec<_>>();
+    let (wa, wb) = (words(ha), words(hb));
+    assert_eq!(wa.len(), wb.len(), "the hierarchies differ");
+    let mut worst_position = 0.0f64;
+    for (x, y) in wa.iter().zip(&wb) {
+        match (x.parse::<f64>(), y.parse::<f64>()) {
+            (Ok(x), Ok(y)) => worst_position = worst_position.max((x - y).abs()),
+            _ => assert_eq!(x, y, "the hierarchies differ"),
+        }
+    }
+    let (la, lb): (Vec<&str>, Vec<&str>) = (ma.lines().collect(), mb.lines().collect());
+    assert_eq!(la.len(), lb.len(), "the frames differ");
+    assert_eq!(la[..2], lb[..2], "the frame count or time differs");
+    let mut worst_rotation = 0.0f64;
+    for (x, y) in la[2..].iter().zip(&lb[2..]) {
+        let parse = |l: &str| l.split(' ').map(|v| v.parse::<f64>().unwrap()).collect::<Vec<_>>();
+        let (x, y) = (parse(x), parse(y));
+        assert_eq!(x.len(), y.len());
+        for k in 0..3 {
+            worst_position = worst_position.max((x[k] - y[k]).abs());
+        }
+        for j in (3..x.len()).step_by(3) {
+            let m = |v: &[f64]| {
+                let r = |axis: Vec3, deg: f64| glam::DQuat::from_axis_angle(axis.as_dvec3(), deg.to_radians());
+                glam::DMat3::from_quat(r(Vec3::Z, v[0]) * r(Vec3::X, v[1]) * r(Vec3::Y, v[2]))
+            };
+            let d = m(&x[j..j + 3]) - m(&y[j..j + 3]);
+            for c in [d.x_axis, d.y_axis, d.z_axis] {
+                worst_rotation = worst_rotation.max(c.abs().max_element());
+            }
+        }
+    }
+    (worst_position, worst_rotation)
+}
+
+#[test]
+fn a_songs_markup_is_shown_as_text_and_never_runs() {
+    let dir = common::scratch("web-markup");
+    let markup = "</script><img src=x onerror=alert(1)>";
+    // A file name cannot hold '/': the rest of the markup goes in it.
+    let name = "<img src=x onerror=alert(1)>";
+    let song = dir.join(format!("{name}.wav"));
+    let plain = dir.join("plain.wav");
+    let tune = dance2gltf::audio::synth::Tune {
+        seconds: 12.0,
+        sample_rate: 22_050,
+        ..Default::default()
+    };
+    common::write_tune(&plain, &tune, 1);
+    std::fs::write(&song, with_info_tags(&std::fs::read(&plain).unwrap(), markup, markup)).unwrap();
+    assert_eq!(
+        dance2gltf::audio::tags::read(&song).title.as_deref(),
+        Some(markup)
+    );
+    let (_, page) = page_of(&song, &Options::default(), &dir, "markup");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(!html.contains("<img"), "markup went into the page as markup");
+    let report = run_plan(
+        &dir,
+        json!({"pages": [{"name": "markup", "file": page, "texts": ["#title", "#subtitle"]}]}),
+    );
+    let result = &report["pages"][0];
+    // No alert, no request for "x", no error: nothing of it ran.
+    assert_quiet("the page of a song with markup", &result["log"]);
+    assert_eq!(result["images"], 0);
+    assert_eq!(result["texts"]["#title"], markup);
+    let subtitle = result["texts"]["#subtitle"].as_str().unwrap();
+    assert_eq!(subtitle, format!("{markup} · {name}.wav"));
+}
+
+/// A WAV file's bytes with a LIST INFO chunk (title and artist) before its
+/// data chunk.
+fn with_info_tags(wav: &[u8], title: &str, artist: &str) -> Vec<u8> {
+    let mut info = b"INFO".to_vec();
+    for (id, text) in [(b"INAM", title), (b"IART", artist)] {
+        let mut value = text.as_bytes().to_vec();
+        value.push(0);
+        if value.len() % 2 == 1 {
+            value.push(0);
+        }
+        info.extend_from_slice(id);
+        info.extend_from_slice(&(value.len() as u32).to_le_bytes());
+        info.extend_from_slice(&value);
+    }
+    let data = wav
+        .windows(4)
+        .position(|w| w == b"data")
+        .expect("a data chunk");
+    let mut out = wav[..data].to_vec();
+    out.extend_from_slice(b"LIST");
+    out.extend_from_slice(&(info.len() as u32).to_le_bytes());
+    out.extend_from_slice(&info);
+    out.extend_from_slice(&wav[data..]);
+    let riff = (out.len() - 8) as u32;
+    out[4..8].copy_from_slice(&riff.to_le_bytes());
+    out
+}
+
+/// The longest animation of a glTF file: its index.
+fn longest_clip(path: &Path) -> usize {
+    let doc = gltf::Gltf::open(path).unwrap();
+    (0..doc.animations().count())
+        .max_by(|&a, &b| {
+            let d = |i| Sampled::read(path, i).duration;
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap()
+}
+
+#[test]
+fn characters_made_elsewhere_dance_on_the_page_as_their_files_say() {
+    let dir = common::scratch("web-rigs");
+    let song = support::repo().join("assets/demo.ogg");
+    let song_bytes = std::fs::read(&song).unwrap();
+    let mut pages = Vec::new();
+    let mut sampled = Vec::new();
+    for rig in ["RobotExpressive.glb", "godot-platformer-robot.glb"] {
+        let path = rigs_dir().join(rig);
+        let clip = longest_clip(&path);
+        let animation = Sampled::read(&path, clip);
+        let info = Info {
+            song: Some("demo.ogg".into()),
+            fps: 30.0,
+            clip: Some(animation.name.clone()),
+            ..Info::default()
+        };
+        let bytes = std::fs::read(&path).unwrap();
+        let page = html::page(&html::Page {
+            info: &info,
+            model: Embed {
+                name: rig,
+                media_type: "model/gltf-binary",
+                bytes: &bytes,
+            },
+            animation: None,
+            song: Some(Embed {
+                name: "demo.ogg",
+                media_type: "audio/ogg",
+                bytes: &song_bytes,
+            }),
+        })
+        .unwrap();
+        let out = dir.join(rig.replace(".glb", ".html"));
+        std::fs::write(&out, page).unwrap();
+        let d = animation.duration as f64;
+        pages.push(json!({"name": rig, "file": out, "seek": [0.0, d / 3.0, 2.0 * d / 3.0, d]}));
+        sampled.push(animation);
+    }
+    let report = run_plan(&dir, json!({ "pages": pages }));
+    for (result, animation) in report["pages"].as_array().unwrap().iter().zip(&sampled) {
+        let rig = result["name"].as_str().unwrap();
+        assert_quiet(rig, &result["log"]);
+        let mut moved = 0.0f32;
+        let mut first: Option<Vec<Vec3>> = None;
+        for seek in result["seeks"].as_array().unwrap() {
+            let t = seek["time"].as_f64().unwrap() as f32;
+            let ours = animation.world(t);
+            let mut worst = 0.0f32;
+            let mut at = Vec::new();
+            let bones = seek["bones"].as_object().unwrap();
+            let mut joints = 0;
+            for (name, b) in bones {
+                let node = b["node"].as_u64().expect("the bone's glTF node") as usize;
+                if !animation.joints.contains(&node) {
+                    continue;
+                }
+                let (p, _) = bone(&seek["bones"], name);
+                worst = worst.max(p.distance(ours[node].w_axis.truncate()));
+                at.push(p);
+                joints += 1;
+            }
+            assert!(joints >= animation.joints.len().min(20), "{rig}: {joints} joints");
+            if let Some(first) = &first {
+                moved = moved.max(first.iter().zip(&at).map(|(a, b)| a.distance(*b)).fold(0.0, f32::max));
+            } else {
+                first = Some(at);
+            }
+            println!(
+                "{rig}, {:?} at {t:.2} s: {joints} joints within {:.3} mm of our sampling",
+                animation.name,
+                worst * 1000.0
+            );
+            assert!(worst < CM, "{rig} at {t}: {worst} m");
+        }
+        assert!(moved > 0.05, "{rig}: the pose hardly changed ({moved} m)");
+    }
+}
+
+#[test]
+fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
+    let dir = common::scratch("web-loads");
+    let song = support::repo().join("assets/demo.ogg");
+    let options = Options {
+        duration: Some(10.0),
+        ..Options::default()
+    };
+    let dance = dance_song(&song, &options, &mut |_| {}).unwrap();
+    for ext in ["glb", "gltf"] {
+        let path = dir.join(format!("dance.{ext}"));
+        assert_ne!(Format::from_path(&path).unwrap(), Format::Html);
+        export::write_files(&dance.render(&path).unwrap()).unwrap();
+    }
+    let rigs = rigs_dir();
+    let report = run_plan(
+        &dir,
+        json!({"loads": [
+            {"name": "our .glb", "main": "dance.glb", "files": {"dance.glb": dir.join("dance.glb")}},
+            {"name": "our .gltf with its .bin", "main": "dance.gltf",
+             "files": {"dance.gltf": dir.join("dance.gltf"), "dance.bin": dir.join("dance.bin")}},
+            {"name": "RobotExpressive.glb", "main": "r.glb", "files": {"r.glb": rigs.join("RobotExpressive.glb")}},
+            {"name": "godot-platformer-robot.glb", "main": "g.glb", "files": {"g.glb": rigs.join("godot-platformer-robot.glb")}},
+        ]}),
+    );
+    for load in report["loads"].as_array().unwrap() {
+        let name = load["name"].as_str().unwrap();
+        assert_quiet(name, &load["log"]);
+        let result = &load["result"];
+        println!("{name}: {result}");
+        assert!(result["skinned"].as_u64().unwrap() >= 1, "{name}: {result}");
+        assert!(!result["clips"].as_array().unwrap().is_empty(), "{name}: {result}");
+        if name.starts_with("our") {
+            assert_eq!(result["bones"], BONE_COUNT);
+            let clips = result["clips"].as_array().unwrap();
+            assert_eq!(clips.len(), 1);
+            assert_eq!(clips[0]["tracks"], BONE_COUNT + 1);
+            let material = &result["materials"][0];
+            assert_eq!(material["name"], "Mannequin");
+            assert_eq!(material["metalness"], 0.0);
+        }
+    }
+}
