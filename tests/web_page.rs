@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use dance2gltf::export::html::{self, Embed, Info};
 use dance2gltf::export::{self, Format};
 use dance2gltf::pipeline::{Dance, Options, dance_song};
-use dance2gltf::retarget::{BONE_COUNT, Bone};
+use dance2gltf::skeleton::{BONE_COUNT, Bone};
 use glam::Vec3;
 use serde_json::{Value, json};
 use support::{Sampled, assert_quiet, bone, read_png, run_plan};

@@ -9,7 +9,7 @@ use crate::audio::{self, tags};
 use crate::export::html::{self, BarGrid, BvhDownload, Embed, Info};
 use crate::export::{ExportError, File, gltf};
 use crate::features::FPS;
-use crate::retarget::Bone;
+use crate::skeleton::Bone;
 
 use super::Dance;
 
