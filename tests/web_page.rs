@@ -5,9 +5,8 @@
 //!
 //! Needs node, Debian's chromium and the npm package playwright-core: run
 //! `tests/setup/chromium.sh` and export the lines it prints. The tests fail,
-//! never skip, when they are missing. The dataset (for the 207 s song) and
-//! the characters in `../shared/rigs` (or `$DANCE2GLTF_RIGS`) are needed
-//! too.
+//! never skip, when they are missing. The dataset (for the 207 s song) is
+//! needed too.
 
 mod common;
 #[path = "browser/support.rs"]
@@ -15,33 +14,18 @@ mod support;
 
 use std::path::{Path, PathBuf};
 
-use dance2gltf::export::html::{self, Embed, Info};
 use dance2gltf::export::{self, Format};
 use dance2gltf::pipeline::{Dance, Options, dance_song};
 use dance2gltf::skeleton::{BONE_COUNT, Bone};
 use glam::Vec3;
 use serde_json::{Value, json};
-use support::{Sampled, assert_quiet, bone, read_png, run_plan};
+use support::{assert_quiet, bone, read_png, run_plan};
 
 /// One centimetre, the agreement asked of the page's pose.
 const CM: f32 = 0.01;
 
 /// The 207 s song of the benches (benches/dance.sh).
 const LONG_SONG: &str = "DANCE_C_4";
-
-/// The characters made by others: `$DANCE2GLTF_RIGS`, else `../shared/rigs`
-/// beside the repository.
-fn rigs_dir() -> PathBuf {
-    let dir = std::env::var_os("DANCE2GLTF_RIGS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| support::repo().join("../shared/rigs"));
-    assert!(
-        dir.join("RobotExpressive.glb").is_file(),
-        "the characters are not at {}: set DANCE2GLTF_RIGS to the rigs folder",
-        dir.display()
-    );
-    dir
-}
 
 /// Dances `song` and writes its page (and the files to compare with) into
 /// `dir`: returns the dance and the page's path.
@@ -58,7 +42,7 @@ fn pose_error(dance: &Dance, seek: &Value) -> (f32, f32) {
     let t = seek["time"].as_f64().unwrap();
     let frame = ((t - dance.meta.audio_offset) * f64::from(dance.clip.fps)).round() as usize;
     let frame = frame.min(dance.frames() - 1);
-    let ours = dance.clip.globals(&dance.armature, frame);
+    let ours = dance.armature.pose_globals(&dance.clip.poses[frame]);
     let bones = &seek["bones"];
     let mut worst_bone = 0.0f32;
     let mut theirs = ours;
@@ -381,96 +365,6 @@ fn with_info_tags(wav: &[u8], title: &str, artist: &str) -> Vec<u8> {
     out
 }
 
-/// The longest animation of a glTF file: its index.
-fn longest_clip(path: &Path) -> usize {
-    let doc = gltf::Gltf::open(path).unwrap();
-    (0..doc.animations().count())
-        .max_by(|&a, &b| {
-            let d = |i| Sampled::read(path, i).duration;
-            d(a).total_cmp(&d(b))
-        })
-        .unwrap()
-}
-
-#[test]
-fn characters_made_elsewhere_dance_on_the_page_as_their_files_say() {
-    let dir = common::scratch("web-rigs");
-    let song = support::repo().join("assets/demo.ogg");
-    let song_bytes = std::fs::read(&song).unwrap();
-    let mut pages = Vec::new();
-    let mut sampled = Vec::new();
-    for rig in ["RobotExpressive.glb", "godot-platformer-robot.glb"] {
-        let path = rigs_dir().join(rig);
-        let clip = longest_clip(&path);
-        let animation = Sampled::read(&path, clip);
-        let info = Info {
-            song: Some("demo.ogg".into()),
-            fps: 30.0,
-            clip: Some(animation.name.clone()),
-            ..Info::default()
-        };
-        let bytes = std::fs::read(&path).unwrap();
-        let page = html::page(&html::Page {
-            info: &info,
-            model: Embed {
-                name: rig,
-                media_type: "model/gltf-binary",
-                bytes: &bytes,
-            },
-            animation: None,
-            song: Some(Embed {
-                name: "demo.ogg",
-                media_type: "audio/ogg",
-                bytes: &song_bytes,
-            }),
-        })
-        .unwrap();
-        let out = dir.join(rig.replace(".glb", ".html"));
-        std::fs::write(&out, page).unwrap();
-        let d = animation.duration as f64;
-        pages.push(json!({"name": rig, "file": out, "seek": [0.0, d / 3.0, 2.0 * d / 3.0, d]}));
-        sampled.push(animation);
-    }
-    let report = run_plan(&dir, json!({ "pages": pages }));
-    for (result, animation) in report["pages"].as_array().unwrap().iter().zip(&sampled) {
-        let rig = result["name"].as_str().unwrap();
-        assert_quiet(rig, &result["log"]);
-        let mut moved = 0.0f32;
-        let mut first: Option<Vec<Vec3>> = None;
-        for seek in result["seeks"].as_array().unwrap() {
-            let t = seek["time"].as_f64().unwrap() as f32;
-            let ours = animation.world(t);
-            let mut worst = 0.0f32;
-            let mut at = Vec::new();
-            let bones = seek["bones"].as_object().unwrap();
-            let mut joints = 0;
-            for (name, b) in bones {
-                let node = b["node"].as_u64().expect("the bone's glTF node") as usize;
-                if !animation.joints.contains(&node) {
-                    continue;
-                }
-                let (p, _) = bone(&seek["bones"], name);
-                worst = worst.max(p.distance(ours[node].w_axis.truncate()));
-                at.push(p);
-                joints += 1;
-            }
-            assert!(joints >= animation.joints.len().min(20), "{rig}: {joints} joints");
-            if let Some(first) = &first {
-                moved = moved.max(first.iter().zip(&at).map(|(a, b)| a.distance(*b)).fold(0.0, f32::max));
-            } else {
-                first = Some(at);
-            }
-            println!(
-                "{rig}, {:?} at {t:.2} s: {joints} joints within {:.3} mm of our sampling",
-                animation.name,
-                worst * 1000.0
-            );
-            assert!(worst < CM, "{rig} at {t}: {worst} m");
-        }
-        assert!(moved > 0.05, "{rig}: the pose hardly changed ({moved} m)");
-    }
-}
-
 #[test]
 fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
     let dir = common::scratch("web-loads");
@@ -485,15 +379,12 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
         assert_ne!(Format::from_path(&path).unwrap(), Format::Html);
         export::write_files(&dance.render(&path).unwrap()).unwrap();
     }
-    let rigs = rigs_dir();
     let report = run_plan(
         &dir,
         json!({"loads": [
             {"name": "our .glb", "main": "dance.glb", "files": {"dance.glb": dir.join("dance.glb")}},
             {"name": "our .gltf with its .bin", "main": "dance.gltf",
              "files": {"dance.gltf": dir.join("dance.gltf"), "dance.bin": dir.join("dance.bin")}},
-            {"name": "RobotExpressive.glb", "main": "r.glb", "files": {"r.glb": rigs.join("RobotExpressive.glb")}},
-            {"name": "godot-platformer-robot.glb", "main": "g.glb", "files": {"g.glb": rigs.join("godot-platformer-robot.glb")}},
         ]}),
     );
     for load in report["loads"].as_array().unwrap() {

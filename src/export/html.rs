@@ -3,10 +3,9 @@
 //!
 //! The page carries everything it needs, so it opens from a file, a mail or
 //! a USB stick and makes no network request: the vendored three.js bundle
-//! (three.js, its glTF loader and orbit controls, three-vrm and its
-//! animation loader, pinned; `assets/web/`) and the page's own script and
-//! style inlined, the glTF (and for a VRM avatar the `.vrma` it dances) and
-//! the song as base64, the facts the page shows (title, style, tempo, the
+//! (three.js, its glTF loader and orbit controls, pinned; `assets/web/`)
+//! and the page's own script and style inlined, the glTF and the song as
+//! base64, the facts the page shows (title, style, tempo, the
 //! bar grid) as JSON. A Content-Security-Policy allows the page's own two
 //! scripts (by hash) and nothing from the network; names and tags from the
 //! song go in as escaped text, so a song's markup is shown, never run.
@@ -31,8 +30,8 @@ const STYLE: &str = include_str!("page/page.css");
 const PLAYER: &str = include_str!("page/page.js");
 /// The page's BVH writer (the BVH download).
 const BVH: &str = include_str!("page/bvh.js");
-/// three.js, GLTFLoader, OrbitControls, three-vrm and three-vrm-animation,
-/// bundled and minified by `scripts/web_vendor.sh` (licences beside it).
+/// three.js with its GLTFLoader and OrbitControls, bundled and minified by
+/// `scripts/web_vendor.sh` (its licence and checksum beside it).
 const VENDOR: &str = include_str!("../../assets/web/vendor.min.js");
 
 /// The largest file the page embeds (a song of about 4 hours as MP3, 25
@@ -95,8 +94,6 @@ pub struct Info {
     pub audio_offset: f64,
     /// The bar grid, when the music has one.
     pub bars: Option<BarGrid>,
-    /// Which of the model's animations to play (by name; default the first).
-    pub clip: Option<String>,
     /// The BVH download, when the model is our armature.
     pub bvh: Option<BvhDownload>,
 }
@@ -106,18 +103,15 @@ pub struct Info {
 pub struct Page<'a> {
     /// What it shows.
     pub info: &'a Info,
-    /// The character: a GLB (any glTF 2.0 with a skin and an animation, or
-    /// a VRM avatar).
+    /// The character: a GLB (any glTF 2.0 with a skin and an animation).
     pub model: Embed<'a>,
-    /// For a VRM avatar, the VRM animation (`.vrma`, a GLB) it dances.
-    pub animation: Option<Embed<'a>>,
     /// The song.
     pub song: Option<Embed<'a>>,
 }
 
 /// The page's HTML.
 pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
-    for embed in [Some(page.model), page.animation, page.song]
+    for embed in [Some(page.model), page.song]
         .into_iter()
         .flatten()
     {
@@ -133,7 +127,6 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
     let mut files = String::new();
     let parts = [
         ("d2g-model", Some(page.model)),
-        ("d2g-animation", page.animation),
         ("d2g-song", page.song),
     ];
     for (id, embed) in parts {
@@ -266,7 +259,6 @@ mod tests {
                 media_type: "model/gltf-binary",
                 bytes: glb,
             },
-            animation: None,
             song: Some(Embed {
                 name: "song.mp3",
                 media_type: "audio/mpeg",

@@ -40,7 +40,6 @@ impl Dance {
                 beats: self.bars.beats.iter().map(|f| start + f / FPS).collect(),
                 beats_per_bar: self.bars.beats_per_bar,
             }),
-            clip: None,
             bvh: Some(BvhDownload {
                 name: format!("{stem}.bvh"),
                 leaves: Bone::ALL
@@ -59,7 +58,6 @@ impl Dance {
                 media_type: "model/gltf-binary",
                 bytes: &glb,
             },
-            animation: None,
             song: Some(Embed {
                 name: &song_name,
                 media_type: audio::media_type(&self.song).unwrap_or("application/octet-stream"),

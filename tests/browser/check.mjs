@@ -11,8 +11,8 @@
 //               "downloads": [{ "ext", "file" }],  click, save
 //               "bvh": true,               the BVH text the page makes
 //               "texts": ["#title", ...] }],      textContent of elements
-//   "loads": [{ "name", "files": { "name": "path" }, "main",   three.js's
-//               "vrm": false, "animation": null }],  loader on files
+//   "loads": [{ "name", "files": { "name": "path" }, "main" }],  three.js's
+//                                          loader on files
 //   "vendor": "assets/web/vendor.min.js"
 // }
 // One browser for the whole plan; every page in a fresh offline context.
@@ -61,7 +61,7 @@ try {
 console.log(JSON.stringify(out));
 
 /**
- * three.js's GLTFLoader (and three-vrm's plugins for a VRM) on files served
+ * three.js's GLTFLoader on files served
  * from disk at http://files.test/ (every other request is refused and
  * recorded): what it loaded, and what the console said.
  */
@@ -90,12 +90,11 @@ async function loadFiles(l) {
   page.on('requestfailed', (r) => log.failed.push(r.url()));
   await page.goto('http://files.test/index.html');
   const result = await page.evaluate(
-    async ({ main, vrm, animation }) => {
+    async ({ main }) => {
       const V = window.dance2gltfVendor;
       const loader = new V.GLTFLoader();
-      if (vrm) loader.register((p) => new V.VRMLoaderPlugin(p));
       const gltf = await loader.loadAsync(`http://files.test/${main}`);
-      const root = vrm ? gltf.userData.vrm.scene : gltf.scene;
+      const root = gltf.scene;
       const seen = { skinned: 0, bones: 0, materials: [] };
       root.traverse((o) => {
         if (o.isSkinnedMesh) seen.skinned += 1;
@@ -113,18 +112,9 @@ async function loadFiles(l) {
         }
       });
       const clips = gltf.animations.map((a) => ({ name: a.name, duration: a.duration, tracks: a.tracks.length }));
-      if (animation) {
-        const animLoader = new V.GLTFLoader();
-        animLoader.register((p) => new V.VRMAnimationLoaderPlugin(p));
-        const anim = await animLoader.loadAsync(`http://files.test/${animation}`);
-        for (const a of anim.userData.vrmAnimations || []) {
-          const clip = V.createVRMAnimationClip(a, gltf.userData.vrm);
-          clips.push({ name: 'vrma', duration: clip.duration, tracks: clip.tracks.length });
-        }
-      }
       return { clips, ...seen };
     },
-    { main: l.main, vrm: !!l.vrm, animation: l.animation || null },
+    { main: l.main },
   );
   await context.close();
   return { name: l.name, result, log };

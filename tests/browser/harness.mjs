@@ -3,8 +3,8 @@
 // drew its first frame, its bones' world transforms at a song time, its
 // clocks after real playing, screenshots and its downloads.
 //
-// Generic: any page the HTML writer makes (our mannequin, a character, a
-// VRM with a .vrma) exposes the same `window.dance2gltf` hook.
+// Generic: any page the HTML writer makes exposes the same
+// `window.dance2gltf` hook.
 //
 //   DANCE2GLTF_CHROMIUM        the browser (tests/setup/chromium.sh)
 //   DANCE2GLTF_PLAYWRIGHT_DIR  the folder holding node_modules/playwright-core

@@ -3,9 +3,8 @@
 // every frame, so picture and music cannot drift apart; scrubbing moves the
 // song, and the picture follows it.
 //
-// It plays any glTF with a skinned, animated character (our mannequin, a
-// character the dance was retargeted to), and a VRM avatar with a VRM
-// animation (.vrma) beside it through three-vrm. Everything it needs is in
+// It plays any glTF with a skinned, animated character (our mannequin is
+// one). Everything it needs is in
 // the page: the vendored three.js bundle (`dance2gltfVendor`), the facts in
 // the `d2g-info` JSON, and the files as base64 in `d2g-*` script elements.
 //
@@ -70,15 +69,6 @@
       for (let i = 0; i < raw.length; i++) bytes[i] = raw.charCodeAt(i);
     }
     return { bytes, name: node.dataset.name, type: node.dataset.type };
-  }
-
-  /** The JSON chunk of a GLB, parsed (null when it is not a GLB). */
-  function glbJson(bytes) {
-    const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-    if (bytes.length < 20 || view.getUint32(0, true) !== 0x46546c67) return null;
-    const length = view.getUint32(12, true);
-    if (view.getUint32(16, true) !== 0x4e4f534a || 20 + length > bytes.length) return null;
-    return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length)));
   }
 
   // ---- Text -----------------------------------------------------------
@@ -218,36 +208,20 @@
 
   // ---- The character --------------------------------------------------
 
-  /** Parses a GLB with three's loader (and three-vrm's plugins for VRM). */
-  function parse(bytes, plugins) {
-    const loader = new V.GLTFLoader();
-    for (const plugin of plugins) loader.register(plugin);
-    const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-    return new Promise((resolve, reject) => loader.parse(buffer, '', resolve, reject));
-  }
-
   /**
-   * The character and its dance: { root, mixer, clips, vrm }. A VRM avatar
-   * dances the embedded VRM animation; any other glTF its own animations.
+   * The character and its dance, parsed by three.js's glTF loader:
+   * { root, mixer, clips, parser }.
    */
-  async function loadCharacter(model, animation) {
-    const json = glbJson(model.bytes);
-    const isVrm = !!(json && json.extensions && (json.extensions.VRMC_vrm || json.extensions.VRM));
-    if (isVrm) {
-      const gltf = await parse(model.bytes, [(p) => new V.VRMLoaderPlugin(p)]);
-      const vrm = gltf.userData.vrm;
-      V.VRMUtils.rotateVRM0(vrm);
-      let clips = [];
-      if (animation) {
-        const anim = await parse(animation.bytes, [(p) => new V.VRMAnimationLoaderPlugin(p)]);
-        const vrmAnimations = anim.userData.vrmAnimations || [];
-        clips = vrmAnimations.map((a) => V.createVRMAnimationClip(a, vrm));
-      }
-      return { root: vrm.scene, mixer: new V.AnimationMixer(vrm.scene), clips, vrm, parser: gltf.parser };
-    }
-    const gltf = await parse(model.bytes, []);
-    const root = gltf.scene;
-    return { root, mixer: new V.AnimationMixer(root), clips: gltf.animations, vrm: null, parser: gltf.parser };
+  function loadCharacter(model) {
+    const loader = new V.GLTFLoader();
+    const bytes = model.bytes;
+    const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+    return new Promise((resolve, reject) => loader.parse(buffer, '', resolve, reject)).then((gltf) => ({
+      root: gltf.scene,
+      mixer: new V.AnimationMixer(gltf.scene),
+      clips: gltf.animations,
+      parser: gltf.parser,
+    }));
   }
 
   /** Every bone of the character, by name, first of a name kept. */
@@ -292,13 +266,12 @@
   }
 
   /** Poses the character at song time `t`. */
-  function poseAt(t, dt) {
+  function poseAt(t) {
     const action = state.action;
     action.enabled = true;
     action.paused = false;
     action.time = animationTime(t);
     state.character.mixer.update(0);
-    if (state.character.vrm) state.character.vrm.update(dt);
     state.character.root.updateMatrixWorld(true);
   }
 
@@ -326,7 +299,7 @@
   /** Frames the character: camera, light and floor sized to it. */
   function frameCharacter() {
     const root = state.character.root;
-    poseAt(state.start, 0);
+    poseAt(state.start);
     const box = new V.Box3().setFromObject(root, true);
     const size = box.getSize(new V.Vector3());
     const height = Math.max(size.y, 0.1);
@@ -335,10 +308,10 @@
     const path = new V.Box3();
     const p = new V.Vector3();
     for (let k = 0; k <= 64; k++) {
-      poseAt(state.start + (state.clip.duration * k) / 64, 0);
+      poseAt(state.start + (state.clip.duration * k) / 64);
       path.expandByPoint(state.hips.getWorldPosition(p));
     }
-    poseAt(state.start, 0);
+    poseAt(state.start);
     const reach = Math.max(path.max.x - path.min.x, path.max.z - path.min.z);
     const radius = Math.max(3 * height, reach + 1.5 * height);
     const target = box.getCenter(new V.Vector3());
@@ -397,7 +370,10 @@
   async function finishStage() {
     scene.add(state.floorMesh);
     renderer.shadowMap.enabled = true;
-    await renderer.compileAsync(scene, camera);
+    // Off the main thread only where the browser can (asking three.js to
+    // otherwise makes it warn).
+    if (renderer.extensions.has('KHR_parallel_shader_compile')) await renderer.compileAsync(scene, camera);
+    else renderer.compile(scene, camera);
   }
 
   /**
@@ -432,7 +408,7 @@
     const p = new V.Vector3();
     const marks = feet.map((f) => {
       const [first, last] = f.range;
-      poseAt(state.start + (first + last) / 2 / fps, 0);
+      poseAt(state.start + (first + last) / 2 / fps);
       f.node.getWorldPosition(p);
       return {
         at: new V.Vector3(p.x, state.frame.floor + state.frame.height / 500, p.z),
@@ -442,7 +418,7 @@
         shown: null,
       };
     });
-    poseAt(state.clock.time(), 0);
+    poseAt(state.clock.time());
     mesh.renderOrder = 1;
     mesh.frustumCulled = false;
     scene.add(mesh);
@@ -520,7 +496,7 @@
       state.clock.pause();
       t = state.end;
     }
-    poseAt(t, dt);
+    poseAt(t);
     // A jump in time (a seek) moves the camera at once; playing, smoothly.
     const jumped = Math.abs(t - state.lastTime) > 0.5;
     state.lastTime = t;
@@ -751,23 +727,21 @@
     mark('script');
     resize();
     const model = embedded('d2g-model');
-    const animation = embedded('d2g-animation');
-    const character = await loadCharacter(model, animation);
+    const character = await loadCharacter(model);
     mark('parsed');
     if (character.clips.length === 0) throw new Error('the file has no animation to play');
     state.character = character;
     state.bones = bonesOf(character.root);
     state.hips = rootBone(state.bones) || character.root;
     scene.add(character.root);
-    let index = character.clips.findIndex((c) => info.clip && c.name === info.clip);
-    if (index < 0) index = 0;
+    const index = 0;
     selectClip(index);
     // Until the song is ready, a clock that stands at the start.
     state.clock = songClock(null, state.start, state.end);
     frameCharacter();
     setFollow(true);
     makeBeatDots();
-    poseAt(state.start, 0);
+    poseAt(state.start);
     draw();
     // Drawn once the browser shows the frame: the next animation frame.
     await new Promise((resolve) => requestAnimationFrame(resolve));
@@ -788,7 +762,7 @@
     mark('song');
     offerClips(character.clips, index);
     bindControls();
-    offerDownloads([model, animation, bvhDownload(model)]);
+    offerDownloads([model, bvhDownload(model)]);
     markContacts();
     ui.play.disabled = false;
     mark('ready');
