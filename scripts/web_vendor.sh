@@ -1,19 +1,20 @@
 #!/usr/bin/env bash
-# Rebuilds the web page's vendored bundles in assets/web/ from the npm
+# Rebuilds the web page's vendored bundle in assets/web/ from the npm
 # registry's packages, pinned by assets/web/package.json and checked against
 # the SHA-512 digests in assets/web/package-lock.json (npm ci):
 #
-#   vendor.min.js      three 0.187.0: the parts the page uses, GLTFLoader and
-#                      OrbitControls
-#   vendor-vrm.min.js  the same and @pixiv/three-vrm 3.5.5 with
-#                      @pixiv/three-vrm-animation 3.5.5, for VRM avatars
+#   vendor.min.js      three 0.187.0: the parts the page uses (vendor.js),
+#                      GLTFLoader and OrbitControls; one classic script
+#                      (esbuild, minified, IIFE) setting the global
+#                      `dance2gltfVendor`
+#   LICENSE-three.txt  three.js's licence
+#   SHA256SUMS         the two files' SHA-256 digests, which the crate's
+#                      tests check the committed files against
 #
-# each one classic script (esbuild, minified, IIFE) setting the global
-# `dance2gltfVendor`, with the packages' licences beside them. The build of
-# dance2gltf embeds the committed bundles and needs no network; this script
-# is for updating them.
+# The build of dance2gltf embeds the committed bundle and needs no network;
+# this script is for updating it.
 #
-#   bash scripts/web_vendor.sh           rebuild the bundles and licences
+#   bash scripts/web_vendor.sh           rebuild the bundle and licence
 #   bash scripts/web_vendor.sh --check   rebuild into a scratch folder and
 #                                        fail if the committed files differ
 #
@@ -39,23 +40,21 @@ if $check; then
     out="$(mktemp -d)"
     trap 'rm -rf "$out"' EXIT
 fi
-for entry in vendor vendor-vrm; do
-    cp "assets/web/$entry.js" "$dir/$entry.js"
-    "$dir/node_modules/.bin/esbuild" "$dir/$entry.js" --bundle --minify --format=iife \
-        --global-name=dance2gltfVendor --target=es2020 --legal-comments=none \
-        --log-level=warning --outfile="$out/$entry.min.js"
-done
+cp assets/web/vendor.js "$dir/vendor.js"
+"$dir/node_modules/.bin/esbuild" "$dir/vendor.js" --bundle --minify --format=iife \
+    --global-name=dance2gltfVendor --target=es2020 --legal-comments=none \
+    --log-level=warning --outfile="$out/vendor.min.js"
 cp "$dir/node_modules/three/LICENSE" "$out/LICENSE-three.txt"
-cp "$dir/node_modules/@pixiv/three-vrm/LICENSE" "$out/LICENSE-three-vrm.txt"
+(cd "$out" && sha256sum vendor.min.js LICENSE-three.txt > SHA256SUMS)
 
 if $check; then
-    for f in vendor.min.js vendor-vrm.min.js LICENSE-three.txt LICENSE-three-vrm.txt; do
+    for f in vendor.min.js LICENSE-three.txt SHA256SUMS; do
         if ! cmp -s "$out/$f" "assets/web/$f"; then
             echo "web_vendor.sh: assets/web/$f is not what the pinned packages build" >&2
             exit 1
         fi
     done
-    echo "assets/web: the bundles are what the pinned packages build" >&2
+    echo "assets/web: the bundle is what the pinned packages build" >&2
 else
-    ls -l assets/web/*.min.js >&2
+    ls -l assets/web/vendor.min.js >&2
 fi

@@ -2,7 +2,7 @@
 // page uses (src/export/page/page.js), re-exported for scripts/web_vendor.sh
 // to bundle into vendor.min.js: one classic script that sets the global
 // `dance2gltfVendor`, so the page can inline it (module scripts do not load
-// from file://). vendor-vrm.js adds three-vrm for pages of VRM avatars.
+// from file://).
 export {
   AnimationMixer,
   Box3,

@@ -33,6 +33,10 @@ const BVH: &str = include_str!("page/bvh.js");
 /// three.js with its GLTFLoader and OrbitControls, bundled and minified by
 /// `scripts/web_vendor.sh` (its licence and checksum beside it).
 const VENDOR: &str = include_str!("../../assets/web/vendor.min.js");
+/// three.js's licence, which the page carries with its code.
+const VENDOR_LICENCE: &str = include_str!("../../assets/web/LICENSE-three.txt");
+/// The vendored three.js's version (`assets/web/package.json`).
+const VENDOR_VERSION: &str = "three 0.187.0";
 
 /// The largest file the page embeds (a song of about 4 hours as MP3, 25
 /// minutes as CD-quality WAV): a page several times larger than this is
@@ -162,6 +166,8 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
             ("title", &text(title)),
             ("style", STYLE),
             ("files", &files),
+            ("vendor_version", VENDOR_VERSION),
+            ("vendor_licence", VENDOR_LICENCE),
             ("vendor", VENDOR),
             ("script", &player),
         ],
@@ -318,6 +324,44 @@ mod tests {
         let html = sample(&Info::default());
         assert!(html.contains("id=\"d2g-model\" data-name=\"dance.glb\" data-type=\"model/gltf-binary\">Z2xURi1ub3QtcmVhbGx5</script>"));
         assert!(html.contains("id=\"d2g-song\" data-name=\"song.mp3\" data-type=\"audio/mpeg\">//uQAA==</script>"));
+    }
+
+    #[test]
+    fn the_vendored_code_is_what_its_checksums_and_pins_say() {
+        let sums = include_str!("../../assets/web/SHA256SUMS");
+        let digest = |bytes: &[u8]| {
+            Sha256::digest(bytes)
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect::<String>()
+        };
+        for (name, bytes) in [
+            ("vendor.min.js", VENDOR.as_bytes()),
+            ("LICENSE-three.txt", VENDOR_LICENCE.as_bytes()),
+        ] {
+            let line = sums
+                .lines()
+                .find(|l| l.ends_with(&format!("  {name}")))
+                .unwrap_or_else(|| panic!("SHA256SUMS has no line for {name}"));
+            assert_eq!(
+                &line[..64],
+                digest(bytes),
+                "assets/web/{name} is not the file scripts/web_vendor.sh made"
+            );
+        }
+        let package: serde_json::Value =
+            serde_json::from_str(include_str!("../../assets/web/package.json")).unwrap();
+        let pinned = format!("three {}", package["dependencies"]["three"].as_str().unwrap());
+        assert_eq!(pinned, VENDOR_VERSION);
+        assert!(VENDOR_LICENCE.contains("The MIT License"));
+        // The licence goes into an HTML comment: nothing in it may end one.
+        assert!(!VENDOR_LICENCE.contains("--"));
+    }
+
+    #[test]
+    fn the_page_carries_three_js_licence() {
+        let html = sample(&Info::default());
+        assert!(html.contains(VENDOR_LICENCE));
     }
 
     #[test]
