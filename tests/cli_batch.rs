@@ -277,6 +277,28 @@ fn a_dance_of_a_batch_is_the_dance_of_the_song_alone() {
 }
 
 #[test]
+fn a_batch_of_web_pages_is_the_pages_of_the_songs_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    song(&root.join("music/tune.wav"), 118.0, 8.0, false);
+    let (code, _, stderr) = run(
+        root,
+        &[
+            "batch", "music", "-o", "out", "--format", "html", "--seed", "4",
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let (code, _, stderr) = run(root, &["music/tune.wav", "-o", "tune.html", "--seed", "4"]);
+    assert_eq!(code, 0, "{stderr}");
+    let batch = std::fs::read(root.join("out/tune.html")).unwrap();
+    assert!(batch.starts_with(b"<!doctype html>"));
+    assert!(
+        batch == std::fs::read(root.join("tune.html")).unwrap(),
+        "the batch's page differs from the song's alone"
+    );
+}
+
+#[test]
 fn a_killed_batch_leaves_no_partial_file_and_resumes() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();

@@ -150,6 +150,65 @@ fn json_summary_and_every_option() {
 }
 
 #[test]
+fn html_writes_one_web_page_and_refuses_another_kind_of_file() {
+    let (dir, _) = folder_with_song();
+    let (code, stdout, stderr) = run(dir.path(), &["tune.wav", "--html", "--quiet"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.is_empty(), "{stdout}");
+    let page = std::fs::read_to_string(dir.path().join("tune.html")).unwrap();
+    assert!(page.starts_with("<!doctype html>"));
+    for id in ["d2g-model", "d2g-song", "d2g-info"] {
+        assert!(
+            page.contains(&format!("id=\"{id}\"")),
+            "no {id} in the page"
+        );
+    }
+    let (code, stdout, stderr) = run(dir.path(), &["tune.wav", "-o", "page.html", "--bvh"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("wrote: page.html"), "{stdout}");
+    assert!(stdout.contains("page.bvh"), "{stdout}");
+    let (code, _, stderr) = run(
+        dir.path(),
+        &["tune.wav", "--format", "html", "-o", "f.html"],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(
+        files(dir.path()),
+        ["f.html", "page.bvh", "page.html", "tune.html", "tune.wav"]
+    );
+    for (args, message) in [
+        (
+            &["tune.wav", "--html", "--format", "bvh"][..],
+            "--html writes a web page, --format bvh another kind of file",
+        ),
+        (
+            &["tune.wav", "--html", "-o", "dance.glb"],
+            "dance.glb: a web page's name ends in .html",
+        ),
+        (
+            &["tune.wav", "--html", "-o", "dance.htm"],
+            "dance.htm: a web page's name ends in .html",
+        ),
+        (
+            &["tune.wav", "--format", "html", "-o", "dance.glb"],
+            "dance.glb: a web page's name ends in .html",
+        ),
+        (
+            &["tune.wav", "--format", "glb", "-o", "dance.html"],
+            "does not match --format glb",
+        ),
+    ] {
+        let (code, _, stderr) = run(dir.path(), args);
+        assert_eq!(code, 1, "{args:?}");
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+    }
+    assert_eq!(
+        files(dir.path()),
+        ["f.html", "page.bvh", "page.html", "tune.html", "tune.wav"]
+    );
+}
+
+#[test]
 fn auto_style_says_why() {
     let (dir, _) = folder_with_song();
     let (code, stdout, stderr) = run(dir.path(), &["tune.wav", "--json"]);

@@ -12,7 +12,9 @@
 #     (scripts/release.sh), whose artefacts the Blender tests install;
 #   - ray 2.61.0 with numpy and pytest in another CPython 3.11 venv, into
 #     which the release's dance2gltf wheel is installed: the Ray example
-#     (examples/ray_batch.py) on a local Ray instance.
+#     (examples/ray_batch.py) on a local Ray instance;
+#   - Debian's chromium (apt) and the npm package playwright-core 1.66.1:
+#     the web page's tests (tests/web_page.rs) in a real browser.
 # The dataset is read from $DANCE2GLTF_DATA (default ../shared/dataset beside
 # the repository).
 set -euo pipefail
@@ -22,6 +24,7 @@ eval "$(bash tests/setup/gltf_validator.sh)"
 eval "$(bash tests/setup/blender.sh)"
 eval "$(bash scripts/release_tools.sh)"
 eval "$(bash tests/setup/ray.sh)"
+eval "$(bash tests/setup/chromium.sh)"
 
 # `train` builds the training code, whose tests (tests/model_train.rs) need it.
 cargo test --release --features train

@@ -119,7 +119,11 @@ fn a_long_songs_page_opens_fast_and_holds_the_dance_to_the_song() {
             "the song's clock went to {}",
             seek["time"]
         );
-        assert!(bones < CM && joints < CM, "at {}: {bones} m, {joints} m", seek["t"]);
+        assert!(
+            bones < CM && joints < CM,
+            "at {}: {bones} m, {joints} m",
+            seek["t"]
+        );
         assert_eq!(seek["bones"].as_object().unwrap().len(), BONE_COUNT);
     }
     // After 5 s of real playing, the animation's time is the song's.
@@ -142,8 +146,14 @@ fn a_long_songs_page_opens_fast_and_holds_the_dance_to_the_song() {
     // What the page says about the dance.
     let facts = result["texts"]["#facts"].as_str().unwrap();
     assert!(facts.contains(dance.style.name()), "{facts}");
-    assert!(facts.contains(&format!("{:.1} BPM", dance.tempo)), "{facts}");
-    assert_eq!(result["info"]["bars"]["beats_per_bar"], dance.bars.beats_per_bar);
+    assert!(
+        facts.contains(&format!("{:.1} BPM", dance.tempo)),
+        "{facts}"
+    );
+    assert_eq!(
+        result["info"]["bars"]["beats_per_bar"],
+        dance.bars.beats_per_bar
+    );
 }
 
 #[test]
@@ -176,7 +186,11 @@ fn an_excerpts_page_starts_where_its_dance_does_and_offers_its_files() {
     assert_quiet("the excerpt's page", &result["log"]);
     for seek in result["seeks"].as_array().unwrap() {
         let (bones, joints) = pose_error(&dance, seek);
-        assert!(bones < CM && joints < CM, "at {}: {bones} m, {joints} m", seek["t"]);
+        assert!(
+            bones < CM && joints < CM,
+            "at {}: {bones} m, {joints} m",
+            seek["t"]
+        );
     }
     // The downloads are the dance's own files: the .glb byte for byte, the
     // .bvh the page makes from it as dance2gltf's writer does.
@@ -202,7 +216,10 @@ fn an_excerpts_page_starts_where_its_dance_does_and_offers_its_files() {
         changed.1 * 100.0
     );
     assert!(changed.0 > 0.005, "the pictures hardly differ: {changed:?}");
-    assert!(changed.1 > 0.9, "the pictures differ away from the dancer: {changed:?}");
+    assert!(
+        changed.1 > 0.9,
+        "the pictures differ away from the dancer: {changed:?}"
+    );
     // The README's picture is this test's (DANCE2GLTF_PICTURE=docs/page.png).
     if let Some(out) = std::env::var_os("DANCE2GLTF_PICTURE") {
         std::fs::copy(&shots[1], out).unwrap();
@@ -230,7 +247,12 @@ fn screenshot_change(shots: &[PathBuf; 2], screens: &Value) -> (f64, f64) {
         .unwrap()
         .iter()
         .map(|s| {
-            let (l, t, r, btm) = (num(&s["left"]), num(&s["top"]), num(&s["right"]), num(&s["bottom"]));
+            let (l, t, r, btm) = (
+                num(&s["left"]),
+                num(&s["top"]),
+                num(&s["right"]),
+                num(&s["bottom"]),
+            );
             let (gx, gy) = (0.25 * (r - l), 0.25 * (btm - t));
             (l - gx, t - gy, r + gx, btm + gy)
         })
@@ -245,7 +267,9 @@ fn screenshot_change(shots: &[PathBuf; 2], screens: &Value) -> (f64, f64) {
             // Not the title over the view.
             all += 1;
             let i = 4 * (y * w as usize + x);
-            let d: i32 = (0..3).map(|c| (a[i + c] as i32 - b[i + c] as i32).abs()).sum();
+            let d: i32 = (0..3)
+                .map(|c| (a[i + c] as i32 - b[i + c] as i32).abs())
+                .sum();
             if d > 24 {
                 changed += 1;
                 if boxes
@@ -257,7 +281,10 @@ fn screenshot_change(shots: &[PathBuf; 2], screens: &Value) -> (f64, f64) {
             }
         }
     }
-    (changed as f64 / all as f64, inside as f64 / changed.max(1) as f64)
+    (
+        changed as f64 / all as f64,
+        inside as f64 / changed.max(1) as f64,
+    )
 }
 
 /// The largest differences between two BVH texts of the same skeleton:
@@ -282,7 +309,11 @@ fn bvh_difference(a: &str, b: &str) -> (f64, f64) {
     assert_eq!(la[..2], lb[..2], "the frame count or time differs");
     let mut worst_rotation = 0.0f64;
     for (x, y) in la[2..].iter().zip(&lb[2..]) {
-        let parse = |l: &str| l.split(' ').map(|v| v.parse::<f64>().unwrap()).collect::<Vec<_>>();
+        let parse = |l: &str| {
+            l.split(' ')
+                .map(|v| v.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        };
         let (x, y) = (parse(x), parse(y));
         assert_eq!(x.len(), y.len());
         for k in 0..3 {
@@ -290,7 +321,9 @@ fn bvh_difference(a: &str, b: &str) -> (f64, f64) {
         }
         for j in (3..x.len()).step_by(3) {
             let m = |v: &[f64]| {
-                let r = |axis: Vec3, deg: f64| glam::DQuat::from_axis_angle(axis.as_dvec3(), deg.to_radians());
+                let r = |axis: Vec3, deg: f64| {
+                    glam::DQuat::from_axis_angle(axis.as_dvec3(), deg.to_radians())
+                };
                 glam::DMat3::from_quat(r(Vec3::Z, v[0]) * r(Vec3::X, v[1]) * r(Vec3::Y, v[2]))
             };
             let d = m(&x[j..j + 3]) - m(&y[j..j + 3]);
@@ -316,14 +349,21 @@ fn a_songs_markup_is_shown_as_text_and_never_runs() {
         ..Default::default()
     };
     common::write_tune(&plain, &tune, 1);
-    std::fs::write(&song, with_info_tags(&std::fs::read(&plain).unwrap(), markup, markup)).unwrap();
+    std::fs::write(
+        &song,
+        with_info_tags(&std::fs::read(&plain).unwrap(), markup, markup),
+    )
+    .unwrap();
     assert_eq!(
         dance2gltf::audio::tags::read(&song).title.as_deref(),
         Some(markup)
     );
     let (_, page) = page_of(&song, &Options::default(), &dir, "markup");
     let html = std::fs::read_to_string(&page).unwrap();
-    assert!(!html.contains("<img"), "markup went into the page as markup");
+    assert!(
+        !html.contains("<img"),
+        "markup went into the page as markup"
+    );
     let report = run_plan(
         &dir,
         json!({"pages": [{"name": "markup", "file": page, "texts": ["#title", "#subtitle"]}]}),
@@ -393,7 +433,10 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
         let result = &load["result"];
         println!("{name}: {result}");
         assert!(result["skinned"].as_u64().unwrap() >= 1, "{name}: {result}");
-        assert!(!result["clips"].as_array().unwrap().is_empty(), "{name}: {result}");
+        assert!(
+            !result["clips"].as_array().unwrap().is_empty(),
+            "{name}: {result}"
+        );
         if name.starts_with("our") {
             assert_eq!(result["bones"], BONE_COUNT);
             let clips = result["clips"].as_array().unwrap();

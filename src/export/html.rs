@@ -115,10 +115,7 @@ pub struct Page<'a> {
 
 /// The page's HTML.
 pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
-    for embed in [Some(page.model), page.song]
-        .into_iter()
-        .flatten()
-    {
+    for embed in [Some(page.model), page.song].into_iter().flatten() {
         if embed.bytes.len() > MAX_EMBED {
             return Err(ExportError::TooLarge {
                 name: embed.name.to_string(),
@@ -129,10 +126,7 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
     }
     let info = serde_json::to_string(page.info).map_err(|e| ExportError::Gltf(e.to_string()))?;
     let mut files = String::new();
-    let parts = [
-        ("d2g-model", Some(page.model)),
-        ("d2g-song", page.song),
-    ];
+    let parts = [("d2g-model", Some(page.model)), ("d2g-song", page.song)];
     for (id, embed) in parts {
         if let Some(embed) = embed {
             embedded(&mut files, id, embed);
@@ -190,7 +184,8 @@ fn embedded(out: &mut String, id: &str, embed: Embed) {
 /// The template with each `{{name}}` slot filled, in one pass over the
 /// template (a value that holds `{{...}}` stays as it is).
 fn fill(template: &str, values: &[(&str, &str)]) -> String {
-    let mut out = String::with_capacity(template.len() + values.iter().map(|v| v.1.len()).sum::<usize>());
+    let mut out =
+        String::with_capacity(template.len() + values.iter().map(|v| v.1.len()).sum::<usize>());
     let mut rest = template;
     while let Some(at) = rest.find("{{") {
         out.push_str(&rest[..at]);
@@ -323,7 +318,9 @@ mod tests {
     fn files_are_embedded_as_base64() {
         let html = sample(&Info::default());
         assert!(html.contains("id=\"d2g-model\" data-name=\"dance.glb\" data-type=\"model/gltf-binary\">Z2xURi1ub3QtcmVhbGx5</script>"));
-        assert!(html.contains("id=\"d2g-song\" data-name=\"song.mp3\" data-type=\"audio/mpeg\">//uQAA==</script>"));
+        assert!(html.contains(
+            "id=\"d2g-song\" data-name=\"song.mp3\" data-type=\"audio/mpeg\">//uQAA==</script>"
+        ));
     }
 
     #[test]
@@ -351,7 +348,10 @@ mod tests {
         }
         let package: serde_json::Value =
             serde_json::from_str(include_str!("../../assets/web/package.json")).unwrap();
-        let pinned = format!("three {}", package["dependencies"]["three"].as_str().unwrap());
+        let pinned = format!(
+            "three {}",
+            package["dependencies"]["three"].as_str().unwrap()
+        );
         assert_eq!(pinned, VENDOR_VERSION);
         assert!(VENDOR_LICENCE.contains("The MIT License"));
         // The licence goes into an HTML comment: nothing in it may end one.

@@ -110,7 +110,7 @@ def test_progress_and_the_gil_is_released(d2g, song):
     assert ticks > 0.25 * took / 0.005, (ticks, took)
 
 
-def test_save_gltf_and_bvh(dance, tmp_path):
+def test_save_gltf_bvh_and_html(dance, tmp_path):
     glb = tmp_path / "dance.glb"
     dance.save_gltf(str(glb))
     assert glb.read_bytes()[:4] == b"glTF"
@@ -120,6 +120,12 @@ def test_save_gltf_and_bvh(dance, tmp_path):
     bvh = tmp_path / "dance.bvh"
     dance.save_bvh(bvh)
     assert bvh.read_text().startswith("HIERARCHY")
+    page = tmp_path / "dance.html"
+    dance.save_html(page)
+    html = page.read_text()
+    assert html.startswith("<!doctype html>") and 'id="d2g-model"' in html and 'id="d2g-song"' in html
+    files = dance.render(str(page))
+    assert [name for name, _ in files] == [str(page)] and files[0][1] == page.read_bytes()
 
 
 def test_errors_are_ordinary_exceptions(d2g, song, dance, tmp_path):
@@ -142,6 +148,9 @@ def test_errors_are_ordinary_exceptions(d2g, song, dance, tmp_path):
         (ValueError, lambda: d2g.synthesize(str(song), duration=-1.0)),
         (ValueError, lambda: dance.save_gltf(str(tmp_path / "dance.txt"))),
         (ValueError, lambda: dance.save_bvh(str(tmp_path / "dance.glb"))),
+        (ValueError, lambda: dance.save_html(str(tmp_path / "dance.glb"))),
+        (ValueError, lambda: dance.save_gltf(str(tmp_path / "dance.html"))),
+        (OSError, lambda: dance.save_html(str(tmp_path / "no" / "dir.html"))),
         (OSError, lambda: dance.save_gltf(str(tmp_path / "no" / "such" / "dir.glb"))),
         (OSError, lambda: dance.save_bvh(str(tmp_path / "no" / "dir.bvh"))),
     ]

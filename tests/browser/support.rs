@@ -22,15 +22,17 @@ pub fn repo() -> &'static Path {
 /// not: the test fails, never skips.
 fn check_tools() {
     let dir = std::env::var_os("DANCE2GLTF_PLAYWRIGHT_DIR").map(PathBuf::from);
-    let ok = dir
-        .as_ref()
-        .is_some_and(|d| d.join("node_modules/playwright-core/package.json").is_file());
+    let ok = dir.as_ref().is_some_and(|d| {
+        d.join("node_modules/playwright-core/package.json")
+            .is_file()
+    });
     assert!(
         ok,
         "playwright-core not found: run tests/setup/chromium.sh and export the \
          DANCE2GLTF_CHROMIUM and DANCE2GLTF_PLAYWRIGHT_DIR lines it prints"
     );
-    let chromium = std::env::var("DANCE2GLTF_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into());
+    let chromium =
+        std::env::var("DANCE2GLTF_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into());
     assert!(
         Path::new(&chromium).is_file(),
         "Chromium not found at {chromium}: run tests/setup/chromium.sh"
@@ -42,7 +44,11 @@ fn check_tools() {
 pub fn run_plan(dir: &Path, plan: serde_json::Value) -> serde_json::Value {
     check_tools();
     let mut plan = plan;
-    plan["vendor"] = repo().join("assets/web/vendor.min.js").display().to_string().into();
+    plan["vendor"] = repo()
+        .join("assets/web/vendor.min.js")
+        .display()
+        .to_string()
+        .into();
     let path = dir.join("plan.json");
     std::fs::write(&path, serde_json::to_vec_pretty(&plan).unwrap()).unwrap();
     let _one = BROWSER.lock().unwrap_or_else(|e| e.into_inner());
@@ -102,7 +108,10 @@ pub fn read_png(path: &Path) -> (Vec<u8>, u32, u32) {
     buf.truncate(info.buffer_size());
     let rgba = match info.color_type {
         png::ColorType::Rgba => buf,
-        png::ColorType::Rgb => buf.chunks(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
+        png::ColorType::Rgb => buf
+            .chunks(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
         other => panic!("{}: unexpected PNG colour type {other:?}", path.display()),
     };
     (rgba, info.width, info.height)
