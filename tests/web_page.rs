@@ -63,14 +63,15 @@ fn pose_error(dance: &Dance, seek: &Value) -> (f32, f32) {
 }
 
 #[test]
-fn a_long_songs_page_opens_fast_and_holds_the_dance_to_the_song() {
+fn a_long_songs_page_is_small_and_holds_the_dance_to_the_song() {
     let dir = common::scratch("web-long");
     let song = common::dataset_song(LONG_SONG);
     let (dance, page) = page_of(&song, &Options::default(), &dir, "long");
     let last = dance.meta.audio_offset + (dance.frames() - 1) as f64 / f64::from(dance.clip.fps);
     assert!(last > 200.0, "a long song: {last} s");
 
-    // Must-show 5: the size bound.
+    // The page costs what base64 costs the song and the .glb, and little
+    // more (how fast it opens: benches/page.sh).
     let glb = export::gltf::glb(&dance.armature, &dance.clip, &dance.meta).unwrap();
     let song_size = std::fs::metadata(&song).unwrap().len() as f64;
     let page_size = std::fs::metadata(&page).unwrap().len() as f64;
@@ -96,16 +97,9 @@ fn a_long_songs_page_opens_fast_and_holds_the_dance_to_the_song() {
         }]}),
     );
     let result = &report["pages"][0];
-    // Must-show 1: no console error or warning, no request, offline.
+    // No console error or warning, no request, offline.
     assert_quiet("the long song's page", &result["log"]);
-    // Must-show 5: the first frame.
-    let first = result["firstFrame"].as_f64().unwrap();
-    println!(
-        "first frame drawn {first:.0} ms after navigation ({} ms to open, by the test's clock)",
-        result["openWallMs"]
-    );
-    assert!(first < 2000.0, "first frame after {first} ms");
-    // Must-show 2: the pose at a song time is the file's.
+    // The pose at a song time is the file's.
     for seek in result["seeks"].as_array().unwrap() {
         let (bones, joints) = pose_error(&dance, seek);
         println!(
@@ -208,7 +202,7 @@ fn an_excerpts_page_starts_where_its_dance_does_and_offers_its_files() {
     );
     assert!(worst.0 < 1e-3 && worst.1 < 1e-5, "{worst:?}");
 
-    // Must-show 3: the two screenshots differ where the dancer is.
+    // The two screenshots differ where the dancer is.
     let changed = screenshot_change(&shots, &result["screens"]);
     println!(
         "screenshots at {early} s and {late} s: {:.1} % of the view changed, {:.1} % of that where the dancer is",
