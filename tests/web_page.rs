@@ -348,10 +348,10 @@ fn a_songs_markup_is_shown_as_text_and_never_runs() {
         with_info_tags(&std::fs::read(&plain).unwrap(), markup, markup),
     )
     .unwrap();
-    assert_eq!(
-        dance2gltf::audio::tags::read(&song).title.as_deref(),
-        Some(markup)
-    );
+    // The song's WAV INFO tags are read as they are.
+    let tags = dance2gltf::audio::tags::read(&song);
+    assert_eq!(tags.title.as_deref(), Some(markup));
+    assert_eq!(tags.artist.as_deref(), Some(markup));
     let (_, page) = page_of(&song, &Options::default(), &dir, "markup");
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(

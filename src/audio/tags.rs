@@ -89,50 +89,6 @@ fn clean(text: &str) -> Option<String> {
 mod tests {
     use super::*;
 
-    /// A short WAV with a LIST INFO chunk naming its title and artist.
-    fn wav_with_info(title: &str, artist: &str) -> Vec<u8> {
-        let mut info = b"INFO".to_vec();
-        for (id, text) in [(b"INAM", title), (b"IART", artist)] {
-            let mut value = text.as_bytes().to_vec();
-            value.push(0);
-            if value.len() % 2 == 1 {
-                value.push(0);
-            }
-            info.extend_from_slice(id);
-            info.extend_from_slice(&(value.len() as u32).to_le_bytes());
-            info.extend_from_slice(&value);
-        }
-        let samples = vec![0u8; 2 * 2205];
-        let mut fmt = Vec::new();
-        fmt.extend_from_slice(&1u16.to_le_bytes()); // PCM
-        fmt.extend_from_slice(&1u16.to_le_bytes()); // mono
-        fmt.extend_from_slice(&22_050u32.to_le_bytes());
-        fmt.extend_from_slice(&44_100u32.to_le_bytes());
-        fmt.extend_from_slice(&2u16.to_le_bytes());
-        fmt.extend_from_slice(&16u16.to_le_bytes());
-        let mut body = b"WAVE".to_vec();
-        for (id, chunk) in [(b"fmt ", &fmt), (b"LIST", &info), (b"data", &samples)] {
-            body.extend_from_slice(id);
-            body.extend_from_slice(&(chunk.len() as u32).to_le_bytes());
-            body.extend_from_slice(chunk);
-        }
-        let mut out = b"RIFF".to_vec();
-        out.extend_from_slice(&(body.len() as u32).to_le_bytes());
-        out.extend_from_slice(&body);
-        out
-    }
-
-    #[test]
-    fn reads_a_wav_files_info_tags() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("song.wav");
-        std::fs::write(&path, wav_with_info("A <b>title</b>", "Someone\u{7}")).unwrap();
-        let tags = read(&path);
-        assert_eq!(tags.title.as_deref(), Some("A <b>title</b>"));
-        assert_eq!(tags.artist.as_deref(), Some("Someone"));
-        assert_eq!(tags.album, None);
-    }
-
     #[test]
     fn no_file_no_tags() {
         assert_eq!(read(Path::new("/nonexistent/song.mp3")), Tags::default());
@@ -143,9 +99,10 @@ mod tests {
     }
 
     #[test]
-    fn long_tags_are_cut() {
+    fn long_tags_are_cut_and_control_characters_dropped() {
         let long = "x".repeat(1000);
         assert_eq!(clean(&long).unwrap().chars().count(), MAX_CHARS);
         assert_eq!(clean(" \t "), None);
+        assert_eq!(clean(" Someone\u{7}\n").as_deref(), Some("Someone"));
     }
 }
