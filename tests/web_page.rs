@@ -172,6 +172,7 @@ fn an_excerpts_page_starts_where_its_dance_does_and_offers_its_files() {
             "bvh": true,
             "downloads": [{"ext": ".glb", "file": dir.join("downloaded.glb")},
                           {"ext": ".bvh", "file": dir.join("downloaded.bvh")}],
+            "controls": {"from": 10.0, "to": 20.0},
             "follow": false,
             "screenshots": [{"t": early, "file": shots[0]}, {"t": late, "file": shots[1]}],
         }]}),
@@ -186,6 +187,26 @@ fn an_excerpts_page_starts_where_its_dance_does_and_offers_its_files() {
             seek["t"]
         );
     }
+    // Space plays and pauses, also right after a click on Play; the time
+    // bar moves the song, and the picture and the clock follow it.
+    let controls = &result["controls"];
+    assert_eq!(controls["clicked"], true, "{controls}");
+    assert_eq!(controls["spaced"], false, "Space did not pause: {controls}");
+    assert_eq!(
+        controls["spacedAgain"], true,
+        "Space did not play: {controls}"
+    );
+    assert_eq!(controls["paused"], true, "{controls}");
+    let scrubbed = &controls["scrubbed"];
+    assert!(
+        (scrubbed["song"].as_f64().unwrap() - 20.0).abs() < 0.05,
+        "{controls}"
+    );
+    assert!(
+        (scrubbed["animation"].as_f64().unwrap() - (20.0 - dance.meta.audio_offset)).abs() < 0.05,
+        "{controls}"
+    );
+    assert_eq!(controls["shown"], "0:20.0 / 0:24.0");
     // The downloads are the dance's own files: the .glb byte for byte, the
     // .bvh the page makes from it as dance2gltf's writer does.
     let glb = export::gltf::glb(&dance.armature, &dance.clip, &dance.meta).unwrap();

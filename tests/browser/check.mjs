@@ -10,7 +10,8 @@
 //               "screenshots": [{ "t", "file" }],
 //               "downloads": [{ "ext", "file" }],  click, save
 //               "bvh": true,               the BVH text the page makes
-//               "texts": ["#title", ...] }],      textContent of elements
+//               "texts": ["#title", ...],        textContent of elements
+//               "controls": { "from", "to" } }],  Play, Space, the time bar
 //   "loads": [{ "name", "files": { "name": "path" }, "main" }],  three.js's
 //                                          loader on files
 //   "vendor": "assets/web/vendor.min.js"
@@ -18,7 +19,7 @@
 // One browser for the whole plan; every page in a fresh offline context.
 import fs from 'node:fs';
 import path from 'node:path';
-import { launch, openPage, bonesAt, playFor, screenshot, download } from './harness.mjs';
+import { launch, openPage, bonesAt, playFor, screenshot, download, useControls } from './harness.mjs';
 
 const plan = JSON.parse(fs.readFileSync(process.argv[2], 'utf8'));
 const browser = await launch();
@@ -40,6 +41,7 @@ try {
     for (const d of p.downloads || []) {
       result.downloads.push({ ext: d.ext, suggested: await download(page, d.ext, d.file) });
     }
+    if (p.controls !== undefined) result.controls = await useControls(page, p.controls);
     // What the page logged before any screenshot (reading the pixels back
     // makes the GL driver warn of a stall: the test's doing, not the page's).
     result.log = JSON.parse(JSON.stringify(log));

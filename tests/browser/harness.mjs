@@ -136,3 +136,31 @@ export async function download(page, extension, file) {
   await got.saveAs(file);
   return got.suggestedFilename();
 }
+
+/**
+ * The controls as a user works them, from song time `from`: a click on
+ * Play, Space (the button still focused) to pause, Space to play again and
+ * to pause, then the time bar dragged to song time `to`. Returns whether the song played after each
+ * step, and the clocks and the shown time after the drag.
+ */
+export async function useControls(page, { from, to }) {
+  const playing = () => page.evaluate(() => window.dance2gltf.time().playing);
+  const settle = () => page.waitForTimeout(300);
+  await page.evaluate((t) => window.dance2gltf.seek(t), from);
+  await page.locator('#play').click();
+  await settle();
+  const clicked = await playing();
+  await page.keyboard.press('Space');
+  await settle();
+  const spaced = await playing();
+  await page.keyboard.press('Space');
+  await settle();
+  const spacedAgain = await playing();
+  await page.keyboard.press('Space');
+  await settle();
+  await page.locator('#scrub').fill(String(to));
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  const scrubbed = await page.evaluate(() => window.dance2gltf.time());
+  const shown = await page.locator('#clock').textContent();
+  return { clicked, spaced, spacedAgain, paused: !(await playing()), scrubbed, shown };
+}
