@@ -14,7 +14,7 @@
 #     which the release's dance2gltf wheel is installed: the Ray example
 #     (examples/ray_batch.py) on a local Ray instance;
 #   - Debian's chromium (apt) and the npm package playwright-core 1.66.1:
-#     the web page's tests (tests/web_page.rs) in a real browser.
+#     the web page's tests (tests/export_web_page.rs) in a real browser.
 # The dataset is read from $DANCE2GLTF_DATA (default ../shared/dataset beside
 # the repository).
 set -euo pipefail
