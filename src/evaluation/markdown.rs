@@ -7,7 +7,9 @@ use std::fmt::Write;
 use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
 use super::foot_lock::FootLockQuality;
 use crate::measure::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
-use crate::measure::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S};
+use crate::measure::feet::{
+    FLOOR_QUANTILE, LODGE_ANKLE_CM, LODGE_SLIDE_CM, LODGE_TOE_CM, PLANTED_CM, SKATE_CM_S,
+};
 use crate::measure::fid::KINETIC_WINDOW;
 use crate::measure::timing::{LOW_SHARE, LOW_WINDOW_SECONDS};
 use crate::retarget::contact::FLOOR_WINDOW_S;
@@ -496,6 +498,13 @@ fn definitions(eval: &Evaluation) -> String {
          within {PLANTED_CM} cm of the floor, the {:.0}% quantile of the lowest heel or toe over \
          the song's frames; a planted foot skates when that point moves horizontally faster \
          than {SKATE_CM_S} cm/s (1 cm a frame). The ratio is skating over planted foot-frames.\n\
+         - **Foot skating (Lodge's)**, as Lodge's `metric/foot_skating.py` defines it: the floor \
+         is the toes' height in the first frame; a foot is in contact while its ankle is within \
+         {LODGE_ANKLE_CM} cm and its toe within {LODGE_TOE_CM} cm of it, and slides when its \
+         ankle or toe moves more than {LODGE_SLIDE_CM} cm to the next frame (the absolute mean \
+         of the x and z moves); per foot, sliding over contact frames, then the mean of the \
+         feet. A floor read off one frame is only as good as that frame: where the first frame \
+         does not stand on the floor, the whole dance's ratio is off.\n\
          - **Exported armature** (the foot lock): each dance retargeted as `dance2gltf SONG` \
          retargets it (an armature fitted to it, 1.62 m tall, solved at 25 fps) and measured on \
          the bones' heads, with its feet locked over the contacts found in it and without. Held: \

@@ -63,7 +63,7 @@ def test_zip_installs_and_enables(extension, d2g):
 
 
 def test_the_file_browser_offers_every_format_the_core_decodes(extension, d2g):
-    props = bpy.types.IMPORT_SCENE_OT_dance_from_music.bl_rna.properties
+    props = bpy.ops.import_scene.dance_from_music.get_rna_type().properties
     offered = props["filter_glob"].default.split(";")
     missing = [e for e in d2g.SONG_EXTENSIONS if f"*.{e}" not in offered]
     assert not missing, f"the file browser does not offer {missing}"
@@ -201,19 +201,41 @@ def direction(obj, bone):
     return ((obj.matrix_world @ pose.tail) - (obj.matrix_world @ pose.head)).normalized()
 
 
-def rig_names(extension, preset):
+# How a generated Rigify rig's deform bones and a VRM humanoid name the
+# bones of ours (the rigs as those tools make them, written out here so the
+# test does not read the names from the code it checks).
+RIGIFY_NAMES = {
+    "Hips": "DEF-spine", "Spine": "DEF-spine.001", "Spine1": "DEF-spine.002",
+    "Spine2": "DEF-spine.003", "Neck": "DEF-spine.004", "Head": "DEF-spine.006",
+}
+VRM_NAMES = {
+    "Hips": "hips", "Spine": "spine", "Spine1": "chest", "Spine2": "upperChest",
+    "Neck": "neck", "Head": "head",
+}
+for _side, _s in (("Left", "L"), ("Right", "R")):
+    _l = _side.lower()
+    for ours, rigify, vrm in (
+        ("Shoulder", "shoulder", "Shoulder"), ("Arm", "upper_arm", "UpperArm"),
+        ("ForeArm", "forearm", "LowerArm"), ("Hand", "hand", "Hand"),
+        ("UpLeg", "thigh", "UpperLeg"), ("Leg", "shin", "LowerLeg"),
+        ("Foot", "foot", "Foot"), ("ToeBase", "toe", "Toes"),
+    ):
+        RIGIFY_NAMES[f"{_side}{ours}"] = f"DEF-{rigify}.{_s}"
+        VRM_NAMES[f"{_side}{ours}"] = f"{_l}{vrm}"
+
+
+def rig_names(preset):
     """Our bone names to a rig's, for each preset of the transfer."""
     if preset == "MIXAMO":
         return lambda name: f"mixamorig:{name}"
-    core = importlib.import_module(f"{extension}.core")
-    return {"RIGIFY": core._RIGIFY, "VRM": core._VRM}[preset].get
+    return {"RIGIFY": RIGIFY_NAMES, "VRM": VRM_NAMES}[preset].get
 
 
 @pytest.mark.parametrize("preset", ["MIXAMO", "RIGIFY", "VRM"])
 def test_transfer_to_a_rig(extension, song, preset):
     scene = reset(25)
     source = import_song(song, add_mesh=False)
-    rename = rig_names(extension, preset)
+    rename = rig_names(preset)
     target = rig_armature(source, rename, (1.5, 0, 0))
     bpy.context.view_layer.objects.active = target
     # The mapping is found by name alone: AUTO picks the preset.
