@@ -8,6 +8,8 @@
 //!   clip of bone rotations, the rig bone-name presets; one median and one
 //!   quantile;
 //! - [`output`]: writing result files all or nothing;
+//! - [`character`]: other people's skinned humanoids (glTF, VRM) read
+//!   and mapped onto our bones;
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
 //! - [`motion`]: the dance dataset, motion features and root motion;
@@ -38,6 +40,7 @@
 pub mod audio;
 pub mod batch;
 pub mod capture;
+pub mod character;
 pub mod choreo;
 #[cfg(feature = "cli")]
 pub mod cli;

@@ -17,6 +17,7 @@ mod eval;
 mod export_dataset;
 mod features;
 mod import_capture;
+mod rig;
 mod styles;
 #[cfg(feature = "train")]
 mod train;
@@ -60,6 +61,10 @@ enum Command {
     /// List the styles a model and unit library offer (`--style` takes
     /// them).
     Styles(styles::Args),
+    /// Show how a character file's skeleton maps onto the dancer's bones
+    /// (which of its bones plays each of ours, what was not found, its height
+    /// and rest pose).
+    Rig(rig::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
     /// Train a dance model on the dataset and write a model file.
@@ -118,6 +123,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::ExportDataset(args) => export_dataset::run(args),
         Command::ImportCapture(args) => import_capture::run(args),
         Command::Styles(args) => styles::run(args),
+        Command::Rig(args) => rig::run(args),
         Command::BuildLibrary(args) => build_library::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),

@@ -31,6 +31,22 @@ impl Side {
         }
     }
 
+    /// The side's shoulder (clavicle) bone.
+    pub fn shoulder(self) -> Bone {
+        match self {
+            Side::Left => Bone::LeftShoulder,
+            Side::Right => Bone::RightShoulder,
+        }
+    }
+
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+
     /// The upper arm, forearm and hand bones of the side's arm, shoulder
     /// first.
     pub fn arm(self) -> [Bone; 3] {

@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 mod dance;
+pub mod rigs;
 #[allow(unused_imports)]
 pub use dance::*;
 

@@ -1,0 +1,74 @@
+//! Characters: other people's skinned humanoids, read from glTF 2.0 (`.glb`,
+//! `.gltf`) and VRM (0.x and 1.0) files, so that a dance can be put on them.
+//!
+//! - [`container`]: the binary or JSON container, its JSON and its buffers;
+//! - [`accessor`]: buffer views and accessors, checked and read;
+//! - [`read`]: the rig (nodes, rest transforms, skins, mesh bounds);
+//! - [`rig`]: a skeleton with its rest pose, whatever program it came from;
+//! - [`vrm`]: the VRM humanoid tables;
+//! - [`humanoid`]: which nodes play our bones, and which are not body parts;
+//! - [`error`]: what can be wrong with a character file.
+//!
+//! Every file is hostile until checked: nothing a header or the JSON claims
+//! is allocated before it is checked against the file, every index is
+//! checked, and a bad file gives one [`CharacterError`] naming it.
+
+pub mod accessor;
+pub mod container;
+pub mod error;
+pub mod humanoid;
+pub mod read;
+pub mod rig;
+pub mod vrm;
+
+use std::path::{Path, PathBuf};
+
+pub use error::{CharacterError, CharacterErrorKind};
+pub use humanoid::Humanoid;
+pub use rig::Rig;
+
+use container::Document;
+
+/// A character read from a file: its glTF document (kept whole, to be
+/// written back with a dance), its rig and its humanoid.
+#[derive(Debug, Clone)]
+pub struct Character {
+    /// The file it was read from.
+    pub path: PathBuf,
+    /// The document, JSON and buffers as the file has them.
+    pub document: Document,
+    /// The skeleton and its rest pose.
+    pub rig: Rig,
+    /// The VRM humanoid table, for a VRM file.
+    pub vrm: Option<vrm::Table>,
+    /// Which nodes play our bones.
+    pub humanoid: Humanoid,
+}
+
+/// Reads a character file.
+pub fn load(path: &Path) -> Result<Character, CharacterError> {
+    let bytes = std::fs::read(path).map_err(|e| CharacterErrorKind::Io(e).at(path))?;
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let (document, rig, vrm, humanoid) = parse(&bytes, folder).map_err(|e| e.at(path))?;
+    Ok(Character {
+        path: path.to_path_buf(),
+        document,
+        rig,
+        vrm,
+        humanoid,
+    })
+}
+
+/// A character from a file's bytes (`folder` is where its relative URIs
+/// point): the document, rig, VRM table and humanoid.
+pub fn parse(
+    bytes: &[u8],
+    folder: &Path,
+) -> Result<(Document, Rig, Option<vrm::Table>, Humanoid), CharacterErrorKind> {
+    let document = container::parse(bytes, folder)?;
+    accessor::check(&document)?;
+    let rig = read::rig(&document)?;
+    let table = vrm::table(&document.json, rig.nodes.len())?;
+    let humanoid = humanoid::find(&rig, table.as_ref()).map_err(CharacterErrorKind::NotHumanoid)?;
+    Ok((document, rig, table, humanoid))
+}
