@@ -27,15 +27,21 @@ pub struct Args {
     pub choices: DanceChoices,
     /// Output format when OUT is not given (or must agree with OUT's
     /// extension).
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, conflicts_with = "character")]
     pub format: Option<FormatArg>,
     /// Also write a BVH file beside the glTF one.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "character")]
     pub bvh: bool,
     /// Write one web page that plays the dance with its song in any
     /// browser, offline (the same as --format html).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "character")]
     pub html: bool,
+    /// Dance this character instead of our mannequin: a skinned humanoid
+    /// glTF 2.0 (.glb, .gltf) or VRM file. OUT is its file with the dance
+    /// added as an animation (.glb, or .vrm for a VRM); default: the song's
+    /// name with the character's extension.
+    #[arg(long, value_name = "FILE")]
+    pub character: Option<PathBuf>,
     /// Where in the song to start, in seconds.
     #[arg(long, default_value_t = 0.0, value_name = "S")]
     pub start: f64,
@@ -107,8 +113,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         duration: args.duration,
         ..args.choices.options()?
     };
-    let targets = output_paths(&args, &song)?;
+    let character = match &args.character {
+        Some(path) => Some(crate::character::load(path)?),
+        None => None,
+    };
+    let targets = output_paths(&args, &song, character.as_ref())?;
     for path in &targets {
+        if let Some(c) = &character {
+            refuse_overwriting(path, &c.path)?;
+        }
         check_target(path, &song, args.force)?;
     }
     let session = args.choices.session()?;
@@ -122,7 +135,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut files: Vec<File> = Vec::new();
     for path in &targets {
         if !files.iter().any(|f| &f.path == path) {
-            files.extend(dance.render(path)?);
+            match &character {
+                Some(c) => files.extend(dance.render_on(c, path)?),
+                None => files.extend(dance.render(path)?),
+            }
         }
     }
     for file in &files {
@@ -135,7 +151,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 /// The files to write: OUT (or the song's name in the current folder) and,
 /// with `--bvh`, a BVH beside it.
-fn output_paths(args: &Args, song: &Path) -> anyhow::Result<Vec<PathBuf>> {
+fn output_paths(
+    args: &Args,
+    song: &Path,
+    character: Option<&crate::character::Character>,
+) -> anyhow::Result<Vec<PathBuf>> {
+    if let Some(c) = character {
+        let out = match &args.out {
+            Some(out) => out.clone(),
+            None => {
+                let stem = song
+                    .file_stem()
+                    .with_context(|| format!("{}: not a file name", song.display()))?;
+                let ext = if c.vrm.is_some() { "vrm" } else { "glb" };
+                PathBuf::from(stem).with_extension(ext)
+            }
+        };
+        let ext = out
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let vrm = c.vrm.is_some() && ext.as_deref() == Some("vrm");
+        if ext.as_deref() != Some("glb") && !vrm {
+            return Err(export::ExportError::CharacterFormat(out).into());
+        }
+        return Ok(vec![out]);
+    }
     let asked = match (args.html, args.format) {
         (true, Some(f)) if f != FormatArg::Html => {
             bail!(
@@ -205,6 +246,21 @@ fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
     if !force && path.exists() {
         bail!(
             "{}: already exists (use --force to replace it)",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Refuses an output that is the character's own file.
+fn refuse_overwriting(path: &Path, character: &Path) -> anyhow::Result<()> {
+    let same = match (path.canonicalize(), character.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => path == character,
+    };
+    if same {
+        bail!(
+            "{}: refusing to write over the character file (give another -o)",
             path.display()
         );
     }

@@ -2,6 +2,7 @@
 //!
 //! - [`gltf`]: glTF 2.0, binary (`.glb`) or JSON with a `.bin` beside it
 //!   (`.gltf`), with a skinned mannequin;
+//! - [`character`]: a character's own file with the dance added;
 //! - [`bvh`]: Biovision hierarchy and motion (`.bvh`);
 //! - [`html`]: a web page that plays the dance with its song (`.html`);
 //! - [`resample`]: change the frame rate of a clip.
@@ -11,6 +12,7 @@
 //! file behind.
 
 pub mod bvh;
+pub mod character;
 pub mod gltf;
 pub mod html;
 pub mod resample;
@@ -117,6 +119,10 @@ pub enum ExportError {
     /// Writing a file failed.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
+    /// A danced character can only be written as binary glTF (or VRM for
+    /// a VRM character).
+    #[error("{0}: a danced character is written as .glb (or .vrm for a VRM character)")]
+    CharacterFormat(PathBuf),
     /// Serialising the glTF document failed.
     #[error("glTF: {0}")]
     Gltf(String),

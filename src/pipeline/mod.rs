@@ -24,6 +24,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 use crate::audio::{self, Audio, SAMPLE_RATE};
+use crate::character::Character;
 use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::bars::{Bars, bars};
@@ -182,6 +183,33 @@ impl Dance {
             return Ok(vec![self.page(path)?]);
         }
         export::render(path, &self.armature, &self.clip, &self.meta)
+    }
+
+    /// The file `path` (`.glb`, or `.vrm` for a VRM character) that holds
+    /// `character`'s own file with this dance added as an animation,
+    /// rendered but not written.
+    pub fn render_on(&self, character: &Character, path: &Path) -> Result<Vec<File>, ExportError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("glb") => {}
+            Some("vrm") if character.vrm.is_some() => {}
+            _ => return Err(ExportError::CharacterFormat(path.to_path_buf())),
+        }
+        let clip = crate::retarget::onto::retarget(
+            &self.armature,
+            &self.clip,
+            &character.rig,
+            &character.humanoid,
+        );
+        let name = self.meta.name.as_deref().unwrap_or("dance");
+        let bytes = export::character::glb(&character.document, &clip, name)?;
+        Ok(vec![File {
+            path: path.to_path_buf(),
+            bytes,
+        }])
     }
 
     /// The 21 joints of the animated armature per frame, in metres in glTF's

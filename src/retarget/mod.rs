@@ -6,7 +6,8 @@
 //! - [`contact`]: when each foot's heel and toe stand on the floor;
 //! - [`lock`]: the feet held in place over their contacts, the legs reaching
 //!   by [`ik`] (analytic two-bone IK);
-//! - [`mannequin`]: a skinned low-poly body bound to the armature.
+//! - [`mannequin`]: a skinned low-poly body bound to the armature;
+//! - [`onto`]: the armature's animation carried onto a character's rig.
 //!
 //! The input is plain joint positions ([`Motion`]), so the dataset's dances
 //! and generated ones go through the same stage.
@@ -18,6 +19,7 @@ pub(crate) mod fixtures;
 pub mod ik;
 pub mod lock;
 pub mod mannequin;
+pub mod onto;
 pub mod solver;
 
 use glam::Vec3;

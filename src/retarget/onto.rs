@@ -1,0 +1,294 @@
+//! A dance put on a character: our armature's animation carried onto
+//! another rig's nodes.
+//!
+//! Per frame, each mapped node is turned in the world so that its segment
+//! (from its head to the head of the next mapped bone, or to its main child)
+//! points where our bone's segment points, with the twist our bone has
+//! turned since its rest pose; the rest poses may differ (T-pose or A-pose,
+//! any local axes, any scale or units, facing +Z or -Z): the turn is taken
+//! from each rig's own rest pose, in the character's axes
+//! ([`Humanoid::axes`]). The node that carries the hips and legs moves as our
+//! hips do, scaled by the ratio of the legs' lengths. Unmapped nodes keep
+//! their rest transforms; a mapped bone that does not hang under its body
+//! parent (an IK rig's foot) is placed where the body parent carries it.
+
+use glam::{Mat4, Quat, Vec3};
+
+use super::Armature;
+use crate::character::rig::rotation_of;
+use crate::character::{Humanoid, Rig};
+use crate::skeleton::{Bone, Clip, Side};
+
+/// A character's animation: per frame, the local rotation of every
+/// animated node and the local translation of the moved ones.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeClip {
+    /// Frames per second.
+    pub fps: f32,
+    /// Frames.
+    pub frames: usize,
+    /// The nodes turned, with their local rotation per frame.
+    pub rotations: Vec<(usize, Vec<Quat>)>,
+    /// The nodes moved, with their local translation per frame.
+    pub translations: Vec<(usize, Vec<Vec3>)>,
+    /// Per frame, each node's world matrix (for measures and tests).
+    pub world: Vec<Vec<Mat4>>,
+    /// Character leg length over ours: the hips' path scale.
+    pub leg_ratio: f32,
+}
+
+/// The next mapped bone down our chain from `bone` (its segment's end):
+/// the first mapped bone among its main line of children.
+fn segment_end(humanoid: &Humanoid, bone: Bone) -> Option<Bone> {
+    use Bone::*;
+    let line: &[Bone] = match bone {
+        Hips => &[Spine, Spine1, Spine2, Neck, Head],
+        Spine => &[Spine1, Spine2, Neck, Head],
+        Spine1 => &[Spine2, Neck, Head],
+        Spine2 => &[Neck, Head],
+        Neck => &[Head],
+        LeftShoulder => &[LeftArm],
+        LeftArm => &[LeftForeArm],
+        LeftForeArm => &[LeftHand],
+        RightShoulder => &[RightArm],
+        RightArm => &[RightForeArm],
+        RightForeArm => &[RightHand],
+        LeftUpLeg => &[LeftLeg],
+        LeftLeg => &[LeftFoot],
+        LeftFoot => &[LeftToeBase],
+        RightUpLeg => &[RightLeg],
+        RightLeg => &[RightFoot],
+        RightFoot => &[RightToeBase],
+        _ => &[],
+    };
+    line.iter()
+        .copied()
+        .find(|b| humanoid.bones[b.index()].is_some())
+}
+
+/// A node's main child: the one with the most nodes below it.
+fn main_child(rig: &Rig, node: usize) -> Option<usize> {
+    fn size(rig: &Rig, n: usize) -> usize {
+        1 + rig.children[n].iter().map(|&c| size(rig, c)).sum::<usize>()
+    }
+    rig.children[node]
+        .iter()
+        .copied()
+        .filter(|&c| rig.position(c).distance(rig.position(node)) > 1e-6)
+        .max_by_key(|&c| size(rig, c))
+}
+
+/// The length of a rig's legs: hip to knee to ankle, both sides averaged.
+fn leg_length(at: impl Fn(Bone) -> Option<Vec3>) -> Option<f32> {
+    let mut sum = 0.0;
+    for side in Side::BOTH {
+        let [thigh, shin, foot, _] = side.leg();
+        let (h, k) = (at(thigh)?, at(shin)?);
+        sum += h.distance(k) + at(foot).map_or(h.distance(k), |a| k.distance(a));
+    }
+    Some(sum / 2.0)
+}
+
+/// Per mapped bone: the character's rest segment direction and ours (both
+/// in the character's world), or `None` where the segment is degenerate.
+struct Segment {
+    bone: Bone,
+    node: usize,
+    end: Option<Bone>,
+    /// The character's rest world rotation, swung so its segment points
+    /// along ours at rest.
+    aligned: Quat,
+    /// Our rest world rotation in the character's axes.
+    our_rest: Quat,
+    /// Our rest segment direction, character's axes.
+    our_dir: Vec3,
+}
+
+/// Puts `clip`, danced on `armature`, on a character's rig.
+pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid) -> NodeClip {
+    let axes = Quat::from_mat3(&humanoid.axes).normalize();
+    let rest = armature.rest_globals();
+    let ours_at = |globals: &[super::armature::Transform; 22], bone: Bone| globals[bone.index()];
+    let our_dir = |globals: &[super::armature::Transform; 22], bone: Bone, end: Option<Bone>| {
+        let g = ours_at(globals, bone);
+        let d = match end {
+            Some(e) => ours_at(globals, e).position - g.position,
+            None => g.rotation * Vec3::Y,
+        };
+        axes * d.normalize_or(Vec3::Y)
+    };
+    let node_of = |b: Bone| humanoid.bones[b.index()];
+    let segments: Vec<Segment> = Bone::ALL
+        .into_iter()
+        .filter_map(|bone| {
+            let node = node_of(bone)?;
+            let end = segment_end(humanoid, bone);
+            let their_end = end
+                .and_then(node_of)
+                .or_else(|| main_child(rig, node))
+                .map(|n| rig.position(n));
+            let our = our_dir(&rest, bone, end);
+            let their = their_end
+                .and_then(|p| (p - rig.position(node)).try_normalize())
+                .unwrap_or(our);
+            // The hips keep their own rest orientation (the axes already say
+            // which way the body faces).
+            let swing = if bone == Bone::Hips {
+                Quat::IDENTITY
+            } else {
+                Quat::from_rotation_arc(their, our)
+            };
+            Some(Segment {
+                bone,
+                node,
+                end,
+                aligned: swing * rig.rotation(node),
+                our_rest: axes * rest[bone.index()].rotation,
+                our_dir: our,
+            })
+        })
+        .collect();
+    let mapped_of_node = |n: usize| segments.iter().position(|s| s.node == n);
+    let leg_ratio = {
+        let theirs = leg_length(|b| node_of(b).map(|n| rig.position(n)));
+        let ours = leg_length(|b| Some(rest[b.index()].position));
+        match (theirs, ours) {
+            (Some(t), Some(o)) if o > 0.0 => t / o,
+            _ => humanoid.height / super::armature::DANCER_HEIGHT,
+        }
+    };
+    let mover = humanoid.mover;
+    let mover_rest = rig.position(mover);
+    let root_rest = rest[Bone::Hips.index()].position;
+    let detached: Vec<usize> = humanoid
+        .detached
+        .iter()
+        .filter_map(|&b| node_of(b))
+        .collect();
+    // Per detached node, its body parent's node and its rest transform
+    // relative to it.
+    let detached_rel: Vec<(usize, usize, Mat4)> = humanoid
+        .detached
+        .iter()
+        .filter_map(|&b| {
+            let node = node_of(b)?;
+            let mut up = b.parent();
+            while let Some(p) = up {
+                if let Some(pn) = node_of(p) {
+                    return Some((node, pn, rig.world[pn].inverse() * rig.world[node]));
+                }
+                up = p.parent();
+            }
+            None
+        })
+        .collect();
+
+    let n = rig.nodes.len();
+    let frames = clip.poses.len();
+    let mut rotations: Vec<(usize, Vec<Quat>)> = segments
+        .iter()
+        .map(|s| (s.node, Vec::with_capacity(frames)))
+        .collect();
+    let mut moved: Vec<usize> = vec![mover];
+    moved.extend(detached.iter().copied().filter(|&d| d != mover));
+    let mut translations: Vec<(usize, Vec<Vec3>)> = moved
+        .iter()
+        .map(|&m| (m, Vec::with_capacity(frames)))
+        .collect();
+    let mut world_frames = Vec::with_capacity(frames);
+    for pose in &clip.poses {
+        let globals = armature.pose_globals(pose);
+        // The world rotation each mapped node should have.
+        let want: Vec<Quat> = segments
+            .iter()
+            .map(|s| {
+                let now = axes * globals[s.bone.index()].rotation;
+                let turn = now * s.our_rest.inverse();
+                let q = turn * s.aligned;
+                let target = our_dir(&globals, s.bone, s.end);
+                (Quat::from_rotation_arc(turn * s.our_dir, target) * q).normalize()
+            })
+            .collect();
+        let hips_at = mover_rest + axes * (pose.root - root_rest) * leg_ratio;
+        let mut world = rig.world.clone();
+        let mut local_rot = vec![Quat::IDENTITY; n];
+        let mut local_t = vec![Vec3::ZERO; n];
+        let mut done = vec![false; n];
+        // Parents first; a detached node waits for its body parent.
+        let mut pending: Vec<usize> = rig
+            .order
+            .iter()
+            .copied()
+            .filter(|&i| rig.nodes[i].parent.is_none())
+            .collect();
+        let mut waiting: Vec<usize> = Vec::new();
+        let place = |i: usize,
+                     world: &mut Vec<Mat4>,
+                     local_rot: &mut Vec<Quat>,
+                     local_t: &mut Vec<Vec3>| {
+            let node = &rig.nodes[i];
+            let parent = node.parent.map_or(Mat4::IDENTITY, |p| world[p]);
+            let parent_rot = rotation_of(&parent);
+            let mut rot = node.rest.rotation;
+            let mut t = node.rest.translation;
+            if let Some(k) = mapped_of_node(i) {
+                rot = (parent_rot.inverse() * want[k]).normalize();
+            }
+            let target = if i == mover {
+                Some(hips_at)
+            } else {
+                detached_rel
+                    .iter()
+                    .find(|(d, _, _)| *d == i)
+                    .map(|(_, p, rel)| (world[*p] * *rel).w_axis.truncate())
+            };
+            if let Some(p) = target {
+                t = parent.inverse().transform_point3(p);
+            }
+            local_rot[i] = rot;
+            local_t[i] = t;
+            world[i] = parent * Mat4::from_scale_rotation_translation(node.rest.scale, rot, t);
+        };
+        while let Some(i) = pending.pop() {
+            if detached.contains(&i) && detached_rel.iter().any(|(d, p, _)| *d == i && !done[*p]) {
+                waiting.push(i);
+            } else {
+                place(i, &mut world, &mut local_rot, &mut local_t);
+                done[i] = true;
+                pending.extend(rig.children[i].iter().copied());
+            }
+            if pending.is_empty() {
+                // Detached nodes whose body parent is now placed.
+                let ready: Vec<usize> = waiting
+                    .iter()
+                    .copied()
+                    .filter(|&w| detached_rel.iter().any(|(d, p, _)| *d == w && done[*p]))
+                    .collect();
+                waiting.retain(|w| !ready.contains(w));
+                pending.extend(ready);
+            }
+        }
+        for (node, keys) in &mut rotations {
+            keys.push(local_rot[*node]);
+        }
+        for (node, keys) in &mut translations {
+            keys.push(local_t[*node]);
+        }
+        world_frames.push(world);
+    }
+    for (_, keys) in &mut rotations {
+        for k in 1..keys.len() {
+            if keys[k].dot(keys[k - 1]) < 0.0 {
+                keys[k] = -keys[k];
+            }
+        }
+    }
+    NodeClip {
+        fps: clip.fps,
+        frames,
+        rotations,
+        translations,
+        world: world_frames,
+        leg_ratio,
+    }
+}

@@ -1,0 +1,376 @@
+//! A dance put on characters this project did not make, on VRM 0.x and 1.0
+//! files made from them, and on our own mannequin as a character: the file
+//! written is the character's own with the dance added (the Khronos
+//! validator finds no more errors or warnings than in the character file,
+//! its other animations are kept), and, read back with the `gltf` crate
+//! and posed at every frame, each mapped limb segment (upper arm, forearm,
+//! thigh, shin, spine, neck) points where our armature's does (mean and
+//! 95th percentile of the angles printed and bounded), the hips' path is
+//! ours times the leg-length ratio, and on our own mannequin every bone
+//! lands where the plain dance puts it. The character file is never
+//! written over.
+//!
+//! Needs the dataset (a validation song), the shared rigs and the
+//! validator (see tests/gltf_validator.rs).
+
+mod common;
+
+use std::path::Path;
+
+use common::rigs::{self, VrmVersion};
+use dance2gltf::character::{self, Character};
+use dance2gltf::pipeline::{Dance, Options, Session};
+use dance2gltf::skeleton::{Bone, Side};
+use glam::{Mat4, Quat, Vec3};
+
+/// Each node's world matrix at every key of the animation named `name`,
+/// read with the `gltf` crate (rest transforms where a node has no
+/// channel).
+fn posed(path: &Path, name: &str) -> Vec<Vec<Mat4>> {
+    let bytes = std::fs::read(path).unwrap();
+    let doc = gltf::Gltf::from_slice(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let blob = doc.blob.clone().expect("a binary chunk");
+    let n = doc.nodes().count();
+    let mut parent = vec![None; n];
+    for node in doc.nodes() {
+        for c in node.children() {
+            parent[c.index()] = Some(node.index());
+        }
+    }
+    let rest: Vec<(Vec3, Quat, Vec3)> = doc
+        .nodes()
+        .map(|node| {
+            let (t, r, s) = node.transform().decomposed();
+            (
+                Vec3::from_array(t),
+                Quat::from_array(r),
+                Vec3::from_array(s),
+            )
+        })
+        .collect();
+    let anim = doc
+        .animations()
+        .find(|a| a.name() == Some(name))
+        .unwrap_or_else(|| panic!("no animation {name}"));
+    let mut t_keys: Vec<Option<Vec<Vec3>>> = vec![None; n];
+    let mut r_keys: Vec<Option<Vec<Quat>>> = vec![None; n];
+    let mut frames = 0;
+    for ch in anim.channels() {
+        let reader = ch.reader(|_| Some(&blob[..]));
+        frames = reader.read_inputs().unwrap().count();
+        let node = ch.target().node().index();
+        match reader.read_outputs().unwrap() {
+            gltf::animation::util::ReadOutputs::Translations(it) => {
+                t_keys[node] = Some(it.map(Vec3::from_array).collect());
+            }
+            gltf::animation::util::ReadOutputs::Rotations(it) => {
+                r_keys[node] = Some(it.into_f32().map(Quat::from_array).collect());
+            }
+            _ => panic!("unexpected channel"),
+        }
+    }
+    let order: Vec<usize> = {
+        let mut order: Vec<usize> = (0..n).filter(|&i| parent[i].is_none()).collect();
+        let mut k = 0;
+        while k < order.len() {
+            let i = order[k];
+            order.extend(doc.nodes().nth(i).unwrap().children().map(|c| c.index()));
+            k += 1;
+        }
+        order
+    };
+    (0..frames)
+        .map(|f| {
+            let mut world = vec![Mat4::IDENTITY; n];
+            for &i in &order {
+                let (t, r, s) = rest[i];
+                let t = t_keys[i].as_ref().map_or(t, |k| k[f]);
+                let r = r_keys[i].as_ref().map_or(r, |k| k[f]);
+                let local = Mat4::from_scale_rotation_translation(s, r, t);
+                world[i] = parent[i].map_or(local, |p| world[p] * local);
+            }
+            world
+        })
+        .collect()
+}
+
+/// The segments measured: a bone and the bone its segment ends at.
+const SEGMENTS: [(Bone, Bone); 14] = [
+    (Bone::LeftArm, Bone::LeftForeArm),
+    (Bone::LeftForeArm, Bone::LeftHand),
+    (Bone::RightArm, Bone::RightForeArm),
+    (Bone::RightForeArm, Bone::RightHand),
+    (Bone::LeftUpLeg, Bone::LeftLeg),
+    (Bone::LeftLeg, Bone::LeftFoot),
+    (Bone::RightUpLeg, Bone::RightLeg),
+    (Bone::RightLeg, Bone::RightFoot),
+    (Bone::Spine, Bone::Spine1),
+    (Bone::Spine1, Bone::Spine2),
+    (Bone::Spine, Bone::Spine2),
+    (Bone::Spine, Bone::Neck),
+    (Bone::Neck, Bone::Head),
+    (Bone::Spine2, Bone::Neck),
+];
+
+/// Per frame the angles (degrees) between the character's mapped segments
+/// and ours, and the hips' path error (character units), the character
+/// read back from `out`.
+fn measure(dance: &Dance, c: &Character, out: &Path) -> (Vec<f32>, f32, usize) {
+    let worlds = posed(out, dance.meta.name.as_deref().unwrap_or("dance"));
+    assert_eq!(worlds.len(), dance.frames());
+    let h = &c.humanoid;
+    let axes = Quat::from_mat3(&h.axes);
+    let node = |b: Bone| h.bones[b.index()];
+    let at = |w: &Vec<Mat4>, n: usize| w[n].w_axis.truncate();
+    let rest = dance.armature.rest_globals();
+    // Leg-length ratio, from both rigs' rest poses.
+    let leg = |p: &dyn Fn(Bone) -> Option<Vec3>| {
+        let mut sum = 0.0;
+        for side in Side::BOTH {
+            let [thigh, shin, foot, _] = side.leg();
+            sum += p(thigh)?.distance(p(shin)?) + p(shin)?.distance(p(foot)?);
+        }
+        Some(sum / 2.0)
+    };
+    let theirs = leg(&|b| node(b).map(|n| c.rig.position(n))).expect("legs");
+    let ours = leg(&|b| Some(rest[b.index()].position)).unwrap();
+    let ratio = theirs / ours;
+    let mut angles = Vec::new();
+    let mut hips_error = 0.0f32;
+    let mut measured = 0;
+    for (f, world) in worlds.iter().enumerate() {
+        let g = dance.armature.pose_globals(&dance.clip.poses[f]);
+        for (bone, end) in SEGMENTS {
+            let (Some(a), Some(b)) = (node(bone), node(end)) else {
+                continue;
+            };
+            // Only where no mapped bone lies between the two.
+            if SEGMENTS.iter().any(|(x, y)| {
+                *x == bone && *y != end && node(*y).is_some() && y.index() < end.index()
+            }) {
+                continue;
+            }
+            let theirs = (at(world, b) - at(world, a)).normalize();
+            let ours = axes * (g[end.index()].position - g[bone.index()].position).normalize();
+            angles.push(theirs.dot(ours).clamp(-1.0, 1.0).acos().to_degrees());
+            if f == 0 {
+                measured += 1;
+            }
+        }
+        let mover = h.mover;
+        let want = c.rig.position(mover)
+            + axes * (dance.clip.poses[f].root - rest[Bone::Hips.index()].position) * ratio;
+        hips_error = hips_error.max(at(world, mover).distance(want));
+    }
+    (angles, hips_error / ratio, measured)
+}
+
+/// Whether two JSON values are equal, numbers to within 1e-12 of their
+/// size (JSON numbers are read as f64 and written back shortest).
+fn same_json(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value::*;
+    match (a, b) {
+        (Number(x), Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            (x - y).abs() <= 1e-12 * x.abs().max(y.abs())
+        }
+        (Array(x), Array(y)) => x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same_json(x, y)),
+        (Object(x), Object(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| same_json(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+fn validator_counts(dir: &Path, file: &Path) -> (u64, u64) {
+    let report = common::validate(dir, file);
+    let i = &report["issues"];
+    (
+        i["numErrors"].as_u64().unwrap(),
+        i["numWarnings"].as_u64().unwrap(),
+    )
+}
+
+#[test]
+fn a_song_danced_on_other_peoples_characters() {
+    let validator = common::validator_dir();
+    let rigs_dir = rigs::rigs_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let song = common::dataset_song("DANCE_C_6");
+    let options = Options {
+        duration: Some(40.0),
+        ..Options::default()
+    };
+    let dance = Session::new().dance(&song, &options, &mut |_| {}).unwrap();
+    let robot = rigs_dir.join("RobotExpressive.glb");
+    let mannequin = tmp.path().join("mannequin.glb");
+    dance2gltf::export::write_files(&dance.render(&mannequin).unwrap()).unwrap();
+    let mut files = vec![
+        ("RobotExpressive", robot.clone()),
+        ("Godot robot", rigs_dir.join("godot-platformer-robot.glb")),
+        ("our mannequin", mannequin.clone()),
+    ];
+    for version in [VrmVersion::V0, VrmVersion::V1] {
+        let vrm = tmp.path().join(format!("robot-{version:?}.vrm"));
+        rigs::make_vrm(&robot, rigs::ROBOT_VRM, version, &vrm);
+        files.push((
+            if version == VrmVersion::V0 {
+                "Robot VRM 0.x"
+            } else {
+                "Robot VRM 1.0"
+            },
+            vrm,
+        ));
+    }
+    println!("| character | segments | mean deg | p95 deg | max deg | hips path error |");
+    for (label, file) in &files {
+        let c = character::load(file).unwrap();
+        let ext = if c.vrm.is_some() { "vrm" } else { "glb" };
+        let out = tmp
+            .path()
+            .join(format!("danced-{}.{ext}", label.replace(' ', "-")));
+        let before = std::fs::read(file).unwrap();
+        dance2gltf::export::write_files(&dance.render_on(&c, &out).unwrap()).unwrap();
+        assert_eq!(
+            std::fs::read(file).unwrap(),
+            before,
+            "{label}: the character file changed"
+        );
+
+        // The validator finds nothing new; the character's animations stay.
+        let (e0, w0) = validator_counts(&validator, file);
+        let (e1, w1) = validator_counts(&validator, &out);
+        assert!(e1 <= e0 && w1 <= w0, "{label}: {e0}/{w0} -> {e1}/{w1}");
+        let json_in = rigs::split_glb(&before).0;
+        let json_out = rigs::split_glb(&std::fs::read(&out).unwrap()).0;
+        let count = |j: &serde_json::Value, k: &str| j[k].as_array().map_or(0, Vec::len);
+        assert_eq!(
+            count(&json_out, "animations"),
+            count(&json_in, "animations") + 1,
+            "{label}"
+        );
+        for key in [
+            "meshes",
+            "materials",
+            "textures",
+            "images",
+            "skins",
+            "nodes",
+            "extensions",
+        ] {
+            assert!(
+                same_json(&json_out[key], &json_in[key]),
+                "{label}: {key} changed"
+            );
+        }
+
+        let (mut angles, hips, segments) = measure(&dance, &c, &out);
+        let (mean, p95, max) = common::stats(&mut angles);
+        println!(
+            "| {label} | {segments} | {mean:.2} | {p95:.2} | {max:.2} | {:.2} mm |",
+            hips * 1000.0
+        );
+        assert!(segments >= 8, "{label}: {segments} segments measured");
+        assert!(mean <= 3.0 && p95 <= 8.0, "{label}: mean {mean}, p95 {p95}");
+        assert!(hips <= 0.01, "{label}: hips {hips}");
+    }
+
+    // On our own mannequin, every bone where the plain dance puts it.
+    let c = character::load(&mannequin).unwrap();
+    let out = tmp.path().join("danced-our-mannequin.glb");
+    let worlds = posed(&out, dance.meta.name.as_deref().unwrap_or("dance"));
+    let mut worst = 0.0f32;
+    for (f, world) in worlds.iter().enumerate() {
+        let g = dance.armature.pose_globals(&dance.clip.poses[f]);
+        for bone in Bone::ALL {
+            let n = c.humanoid.bones[bone.index()].unwrap();
+            worst = worst.max(
+                world[n]
+                    .w_axis
+                    .truncate()
+                    .distance(g[bone.index()].position),
+            );
+        }
+    }
+    println!(
+        "our mannequin: bones at most {:.3} mm from the plain dance's",
+        worst * 1000.0
+    );
+    assert!(worst < 1e-3, "{worst}");
+}
+
+#[test]
+fn the_command_line_dances_a_character_and_never_writes_over_it() {
+    let rigs_dir = rigs::rigs_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let song = dir.join("tune.wav");
+    common::write_tune(
+        &song,
+        &dance2gltf::audio::synth::Tune {
+            seconds: 8.0,
+            sample_rate: 22_050,
+            ..Default::default()
+        },
+        1,
+    );
+    let robot = dir.join("robot.glb");
+    std::fs::copy(rigs_dir.join("RobotExpressive.glb"), &robot).unwrap();
+    let before = std::fs::read(&robot).unwrap();
+    let (code, stdout, stderr) = common::run_cli(
+        dir,
+        &[
+            "tune.wav",
+            "--character",
+            "robot.glb",
+            "-o",
+            "out.glb",
+            "-q",
+        ],
+    );
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let (json, _) = rigs::split_glb(&std::fs::read(dir.join("out.glb")).unwrap());
+    assert_eq!(json["animations"].as_array().unwrap().len(), 15);
+    // Without -o: the song's name with the character's extension.
+    let (code, _, stderr) = common::run_cli(dir, &["tune.wav", "--character", "robot.glb", "-q"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(dir.join("tune.glb").is_file());
+    for args in [
+        &["tune.wav", "--character", "robot.glb", "-o", "robot.glb"][..],
+        &[
+            "tune.wav",
+            "--character",
+            "robot.glb",
+            "-o",
+            "./robot.glb",
+            "--force",
+        ][..],
+    ] {
+        let (code, _, stderr) = common::run_cli(dir, args);
+        assert_eq!(code, 1);
+        assert!(
+            stderr.contains("refusing to write over the character file"),
+            "{stderr}"
+        );
+    }
+    let (code, _, stderr) = common::run_cli(
+        dir,
+        &["tune.wav", "--character", "robot.glb", "-o", "x.bvh"],
+    );
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("x.bvh: a danced character is written as .glb"),
+        "{stderr}"
+    );
+    assert!(!dir.join("x.bvh").exists());
+    let (code, _, stderr) =
+        common::run_cli(dir, &["tune.wav", "--character", "song-not-there.glb"]);
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("song-not-there.glb: cannot read"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&robot).unwrap(), before);
+}
