@@ -297,3 +297,51 @@ fn bad_character_files_are_refused_in_one_line() {
         "not a tree",
     );
 }
+
+#[test]
+fn damaged_character_files_never_crash_the_reader() {
+    // Our mannequin and the Godot robot, each byte-flipped, overwritten and
+    // cut in thousands of ways: every one is read or refused, no panic.
+    let tmp = tempfile::tempdir().unwrap();
+    let glb = tmp.path().join("mannequin.glb");
+    rigs::write_mannequin(&glb);
+    let godot = std::fs::read(rigs::rigs_dir().join("godot-platformer-robot.glb")).unwrap();
+    let mut noise = common::Noise::new(11);
+    let mut pick = |n: usize| ((noise.next() * 0.5 + 0.5) * n as f32) as usize % n.max(1);
+    let (mut read, mut refused) = (0, 0);
+    for original in [std::fs::read(&glb).unwrap(), godot] {
+        // The JSON chunk is where the claims are: aim most damage there.
+        let json_end = 20 + u32::from_le_bytes(original[12..16].try_into().unwrap()) as usize;
+        for round in 0..1500 {
+            let mut bytes = original.clone();
+            match round % 4 {
+                0 => {
+                    for _ in 0..1 + pick(8) {
+                        let at = pick(json_end);
+                        bytes[at] = b"0123456789[]{},:\"-e9"[pick(20)];
+                    }
+                }
+                1 => {
+                    let at = pick(bytes.len());
+                    bytes[at] ^= 1 << pick(8);
+                }
+                2 => bytes.truncate(pick(original.len())),
+                _ => {
+                    let at = pick(json_end);
+                    let len = pick(40);
+                    bytes.drain(at..(at + len).min(bytes.len()));
+                }
+            }
+            let result = std::panic::catch_unwind(|| {
+                dance2gltf::character::parse(&bytes, tmp.path()).is_ok()
+            });
+            match result {
+                Ok(true) => read += 1,
+                Ok(false) => refused += 1,
+                Err(_) => panic!("round {round}: the reader panicked"),
+            }
+        }
+    }
+    println!("damaged files: {read} read, {refused} refused");
+    assert!(refused > 1000, "{refused}");
+}

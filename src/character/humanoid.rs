@@ -259,8 +259,8 @@ fn body_parent(bones: &[Option<usize>; BONE_COUNT], bone: Bone) -> Option<usize>
 }
 
 /// The deepest chain below `node` among `body` nodes, following at each
-/// step the child with the most body nodes beneath it.
-fn chain(rig: &Rig, body: &[bool], node: usize) -> Vec<usize> {
+/// step the child with the most body nodes beneath it (`below`).
+fn chain(rig: &Rig, body: &[bool], below: &[usize], node: usize) -> Vec<usize> {
     let mut out = vec![node];
     let mut at = node;
     loop {
@@ -268,7 +268,7 @@ fn chain(rig: &Rig, body: &[bool], node: usize) -> Vec<usize> {
             .iter()
             .copied()
             .filter(|&c| body[c])
-            .max_by_key(|&c| (count_below(rig, body, c), std::cmp::Reverse(c)));
+            .max_by_key(|&c| (below[c], std::cmp::Reverse(c)));
         match next {
             Some(c) => {
                 out.push(c);
@@ -279,13 +279,16 @@ fn chain(rig: &Rig, body: &[bool], node: usize) -> Vec<usize> {
     }
 }
 
-/// Body nodes at and below `node`.
-fn count_below(rig: &Rig, body: &[bool], node: usize) -> usize {
-    usize::from(body[node])
-        + rig.children[node]
-            .iter()
-            .map(|&c| count_below(rig, body, c))
-            .sum::<usize>()
+/// Per node, the `body` nodes at and below it (children before parents,
+/// without recursion: a hostile file may nest its nodes deeply).
+fn count_below(rig: &Rig, body: &[bool]) -> Vec<usize> {
+    let mut below: Vec<usize> = body.iter().map(|&b| usize::from(b)).collect();
+    for &n in rig.order.iter().rev() {
+        if let Some(p) = rig.nodes[n].parent {
+            below[p] += below[n];
+        }
+    }
+    below
 }
 
 /// A mapping by the skeleton's shape, for rigs whose names say nothing: the
@@ -296,11 +299,12 @@ fn count_below(rig: &Rig, body: &[bool], node: usize) -> usize {
 fn by_shape(rig: &Rig, joints: &[usize]) -> Option<[Option<usize>; BONE_COUNT]> {
     let mut body = vec![false; rig.nodes.len()];
     joints.iter().for_each(|&j| body[j] = true);
+    let below = count_below(rig, &body);
     let branches = |n: usize| -> Vec<usize> {
         rig.children[n]
             .iter()
             .copied()
-            .filter(|&c| body[c] && count_below(rig, &body, c) >= 2)
+            .filter(|&c| body[c] && below[c] >= 2)
             .collect()
     };
     let hips = rig
@@ -310,7 +314,7 @@ fn by_shape(rig: &Rig, joints: &[usize]) -> Option<[Option<usize>; BONE_COUNT]> 
         .find(|&n| body[n] && branches(n).len() >= 3)?;
     let at = |n: usize| rig.position(n);
     let up_of = |n: usize| {
-        let c = chain(rig, &body, n);
+        let c = chain(rig, &body, &below, n);
         at(*c.last().unwrap_or(&n)).y - at(hips).y
     };
     let mut b = branches(hips);
@@ -320,7 +324,7 @@ fn by_shape(rig: &Rig, joints: &[usize]) -> Option<[Option<usize>; BONE_COUNT]> 
     let mut bones = [None; BONE_COUNT];
     bones[Bone::Hips.index()] = Some(hips);
     for (side, root) in [(Side::Left, legs[0]), (Side::Right, legs[1])] {
-        for (bone, node) in side.leg().into_iter().zip(chain(rig, &body, root)) {
+        for (bone, node) in side.leg().into_iter().zip(chain(rig, &body, &below, root)) {
             bones[bone.index()] = Some(node);
         }
     }
@@ -356,11 +360,11 @@ fn by_shape(rig: &Rig, joints: &[usize]) -> Option<[Option<usize>; BONE_COUNT]> 
         .max_by(|&&x, &&y| up_of(x).total_cmp(&up_of(y)))?;
     let arms: Vec<usize> = top.iter().copied().filter(|&n| n != neck).collect();
     let (&left, &right) = (arms.first()?, arms.last()?);
-    let neck_chain = chain(rig, &body, neck);
+    let neck_chain = chain(rig, &body, &below, neck);
     bones[Bone::Neck.index()] = Some(neck);
     bones[Bone::Head.index()] = neck_chain.get(1).copied();
     for (side, root) in [(Side::Left, left), (Side::Right, right)] {
-        let c = chain(rig, &body, root);
+        let c = chain(rig, &body, &below, root);
         let len = |k: usize| match (c.get(k), c.get(k + 1)) {
             (Some(&a), Some(&b)) => at(a).distance(at(b)),
             _ => 0.0,

@@ -31,8 +31,6 @@ pub struct NodeClip {
     pub rotations: Vec<(usize, Vec<Quat>)>,
     /// The nodes moved, with their local translation per frame.
     pub translations: Vec<(usize, Vec<Vec3>)>,
-    /// Per frame, each node's world matrix (for measures and tests).
-    pub world: Vec<Vec<Mat4>>,
     /// Character leg length over ours: the hips' path scale.
     pub leg_ratio: f32,
 }
@@ -66,16 +64,25 @@ fn segment_end(humanoid: &Humanoid, bone: Bone) -> Option<Bone> {
         .find(|b| humanoid.bones[b.index()].is_some())
 }
 
-/// A node's main child: the one with the most nodes below it.
-fn main_child(rig: &Rig, node: usize) -> Option<usize> {
-    fn size(rig: &Rig, n: usize) -> usize {
-        1 + rig.children[n].iter().map(|&c| size(rig, c)).sum::<usize>()
-    }
+/// A node's main child: the one with the most nodes below it (`sizes`).
+fn main_child(rig: &Rig, sizes: &[usize], node: usize) -> Option<usize> {
     rig.children[node]
         .iter()
         .copied()
         .filter(|&c| rig.position(c).distance(rig.position(node)) > 1e-6)
-        .max_by_key(|&c| size(rig, c))
+        .max_by_key(|&c| sizes[c])
+}
+
+/// Per node, the nodes at and below it (without recursion: a file may nest
+/// its nodes deeply).
+fn subtree_sizes(rig: &Rig) -> Vec<usize> {
+    let mut sizes = vec![1usize; rig.nodes.len()];
+    for &n in rig.order.iter().rev() {
+        if let Some(p) = rig.nodes[n].parent {
+            sizes[p] += sizes[n];
+        }
+    }
+    sizes
 }
 
 /// The length of a rig's legs: hip to knee to ankle, both sides averaged.
@@ -118,6 +125,7 @@ pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid
         axes * d.normalize_or(Vec3::Y)
     };
     let node_of = |b: Bone| humanoid.bones[b.index()];
+    let sizes = subtree_sizes(rig);
     let segments: Vec<Segment> = Bone::ALL
         .into_iter()
         .filter_map(|bone| {
@@ -125,7 +133,7 @@ pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid
             let end = segment_end(humanoid, bone);
             let their_end = end
                 .and_then(node_of)
-                .or_else(|| main_child(rig, node))
+                .or_else(|| main_child(rig, &sizes, node))
                 .map(|n| rig.position(n));
             let our = our_dir(&rest, bone, end);
             let their = their_end
@@ -195,7 +203,6 @@ pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid
         .iter()
         .map(|&m| (m, Vec::with_capacity(frames)))
         .collect();
-    let mut world_frames = Vec::with_capacity(frames);
     for pose in &clip.poses {
         let globals = armature.pose_globals(pose);
         // The world rotation each mapped node should have.
@@ -274,7 +281,6 @@ pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid
         for (node, keys) in &mut translations {
             keys.push(local_t[*node]);
         }
-        world_frames.push(world);
     }
     for (_, keys) in &mut rotations {
         for k in 1..keys.len() {
@@ -288,7 +294,6 @@ pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid
         frames,
         rotations,
         translations,
-        world: world_frames,
         leg_ratio,
     }
 }
