@@ -374,3 +374,59 @@ fn the_command_line_dances_a_character_and_never_writes_over_it() {
     );
     assert_eq!(std::fs::read(&robot).unwrap(), before);
 }
+
+#[test]
+fn a_vrm_animation_names_every_bone_it_animates() {
+    let validator = common::validator_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    common::write_tune(
+        &dir.join("tune.wav"),
+        &dance2gltf::audio::synth::Tune {
+            seconds: 6.0,
+            sample_rate: 22_050,
+            ..Default::default()
+        },
+        1,
+    );
+    let (code, _, stderr) = common::run_cli(dir, &["tune.wav", "-o", "dance.vrma", "-q"]);
+    assert_eq!(code, 0, "{stderr}");
+    let vrma = dir.join("dance.vrma");
+    let report = common::validate(&validator, &vrma);
+    assert_eq!(report["issues"]["numErrors"], 0, "{:#}", report["issues"]);
+    assert_eq!(report["issues"]["numWarnings"], 0, "{:#}", report["issues"]);
+    let (json, _) = rigs::split_glb(&std::fs::read(&vrma).unwrap());
+    assert!(
+        json["extensionsUsed"]
+            .as_array()
+            .unwrap()
+            .contains(&serde_json::json!("VRMC_vrm_animation"))
+    );
+    let table = json["extensions"]["VRMC_vrm_animation"]["humanoid"]["humanBones"]
+        .as_object()
+        .unwrap();
+    assert_eq!(table.len(), 22);
+    let named: Vec<u64> = table
+        .values()
+        .map(|b| b["node"].as_u64().unwrap())
+        .collect();
+    for channel in json["animations"][0]["channels"].as_array().unwrap() {
+        let node = channel["target"]["node"].as_u64().unwrap();
+        assert!(
+            named.contains(&node),
+            "node {node} animated but not in the table"
+        );
+    }
+    for bone in Bone::ALL {
+        let node = table[dance2gltf::skeleton::names::vrm(bone)]["node"]
+            .as_u64()
+            .unwrap();
+        assert_eq!(json["nodes"][node as usize]["name"], bone.name());
+    }
+    // The project's own reader takes its table.
+    let (code, stdout, stderr) = common::run_cli(dir, &["rig", "--json", "dance.vrma"]);
+    assert_eq!(code, 0, "{stderr}");
+    let rig: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(rig["source"], "VRM Animation 1.0 humanoid table");
+    assert_eq!(rig["mapped"].as_array().unwrap().len(), 22);
+}

@@ -15,6 +15,9 @@ pub enum Version {
     V0,
     /// VRM 1.0 (extension `VRMC_vrm`): the avatar faces +Z.
     V1,
+    /// VRM Animation 1.0 (extension `VRMC_vrm_animation`, a `.vrma`): an
+    /// animated humanoid skeleton in a T-pose facing +Z.
+    Animation,
 }
 
 impl Version {
@@ -23,7 +26,13 @@ impl Version {
         match self {
             Version::V0 => "VRM 0.x",
             Version::V1 => "VRM 1.0",
+            Version::Animation => "VRM Animation 1.0",
         }
+    }
+
+    /// Whether the file is a VRM avatar (written back as `.vrm`).
+    pub fn is_avatar(self) -> bool {
+        self != Version::Animation
     }
 }
 
@@ -62,15 +71,21 @@ pub fn table(json: &Value, nodes: usize) -> Result<Option<Table>, Kind> {
         }
         Ok(())
     };
-    let version = if let Some(vrm1) = extensions.get("VRMC_vrm") {
+    let one = [
+        ("VRMC_vrm", Version::V1),
+        ("VRMC_vrm_animation", Version::Animation),
+    ]
+    .into_iter()
+    .find_map(|(key, version)| extensions.get(key).map(|e| (key, e, version)));
+    let version = if let Some((key, vrm1, version)) = one {
         let human = &vrm1["humanoid"]["humanBones"];
         let human = human
             .as_object()
-            .ok_or_else(|| Kind::Vrm("VRMC_vrm has no humanoid.humanBones object".into()))?;
+            .ok_or_else(|| Kind::Vrm(format!("{key} has no humanoid.humanBones object")))?;
         for (name, bone) in human {
             set(name, &bone["node"])?;
         }
-        Version::V1
+        version
     } else if let Some(vrm0) = extensions.get("VRM") {
         let human = &vrm0["humanoid"]["humanBones"];
         let human = human

@@ -19,8 +19,8 @@ pub struct Args {
     #[arg(required = true, value_name = "SONG")]
     pub song: Option<PathBuf>,
     /// Output file; its extension picks the format (.glb, .gltf with a .bin
-    /// beside it, .bvh, .html). Default: the song's name with .glb (.html
-    /// with --html), in the current folder.
+    /// beside it, .bvh, .html, .vrma for a VRM Animation). Default: the song's
+    /// name with .glb (.html with --html), in the current folder.
     #[arg(short, long, value_name = "OUT")]
     pub out: Option<PathBuf>,
     #[command(flatten)]
@@ -163,7 +163,8 @@ fn output_paths(
                 let stem = song
                     .file_stem()
                     .with_context(|| format!("{}: not a file name", song.display()))?;
-                let ext = if c.vrm.is_some() { "vrm" } else { "glb" };
+                let avatar = c.vrm.as_ref().is_some_and(|t| t.version.is_avatar());
+                let ext = if avatar { "vrm" } else { "glb" };
                 PathBuf::from(stem).with_extension(ext)
             }
         };
@@ -171,7 +172,8 @@ fn output_paths(
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
-        let vrm = c.vrm.is_some() && ext.as_deref() == Some("vrm");
+        let vrm =
+            c.vrm.as_ref().is_some_and(|t| t.version.is_avatar()) && ext.as_deref() == Some("vrm");
         if ext.as_deref() != Some("glb") && !vrm {
             return Err(export::ExportError::CharacterFormat(out).into());
         }

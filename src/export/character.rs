@@ -140,7 +140,12 @@ pub fn glb(doc: &Document, clip: &NodeClip, name: &str) -> Result<Vec<u8>, Expor
         vec![json!({"name": name, "channels": channels, "samplers": samplers})],
     )?;
     json["buffers"] = json!([{"byteLength": bin.len()}]);
-    let mut text = serde_json::to_vec(&json).map_err(|e| ExportError::Gltf(e.to_string()))?;
+    pack(&json, bin)
+}
+
+/// A binary glTF of this JSON and binary chunk.
+pub fn pack(json: &Value, mut bin: Vec<u8>) -> Result<Vec<u8>, ExportError> {
+    let mut text = serde_json::to_vec(json).map_err(|e| ExportError::Gltf(e.to_string()))?;
     pad(&mut text, 4, b' ');
     pad(&mut bin, 4, 0);
     let total = 12 + 8 + text.len() + 8 + bin.len();

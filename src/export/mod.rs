@@ -5,6 +5,7 @@
 //! - [`character`]: a character's own file with the dance added;
 //! - [`bvh`]: Biovision hierarchy and motion (`.bvh`);
 //! - [`html`]: a web page that plays the dance with its song (`.html`);
+//! - [`vrma`]: the dance as a VRM Animation (`.vrma`) any VRM avatar plays;
 //! - [`resample`]: change the frame rate of a clip.
 //!
 //! Every file is written to a temporary file in the target's folder and
@@ -16,6 +17,7 @@ pub mod character;
 pub mod gltf;
 pub mod html;
 pub mod resample;
+pub mod vrma;
 
 use std::path::{Path, PathBuf};
 
@@ -50,11 +52,13 @@ pub enum Format {
     Bvh,
     /// A web page that plays the dance with its song ([`html`]).
     Html,
+    /// VRM Animation: binary glTF with a VRM humanoid table.
+    Vrma,
 }
 
 impl Format {
-    /// The format named by a path's extension (`.glb`, `.gltf`, `.bvh` or
-    /// `.html`).
+    /// The format named by a path's extension (`.glb`, `.gltf`, `.bvh`,
+    /// `.html` or `.vrma`).
     pub fn from_path(path: &Path) -> Result<Format, ExportError> {
         let ext = path
             .extension()
@@ -65,6 +69,7 @@ impl Format {
             Some("gltf") => Ok(Format::Gltf),
             Some("bvh") => Ok(Format::Bvh),
             Some("html") => Ok(Format::Html),
+            Some("vrma") => Ok(Format::Vrma),
             _ => Err(ExportError::UnknownFormat(path.to_path_buf())),
         }
     }
@@ -77,6 +82,7 @@ impl Format {
             Format::Gltf => "gltf",
             Format::Bvh => "bvh",
             Format::Html => "html",
+            Format::Vrma => "vrma",
         }
     }
 }
@@ -85,7 +91,7 @@ impl Format {
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
     /// The output's extension names no format we write.
-    #[error("{0}: unknown output format (use .glb, .gltf, .bvh or .html)")]
+    #[error("{0}: unknown output format (use .glb, .gltf, .bvh, .html or .vrma)")]
     UnknownFormat(PathBuf),
     /// A web page plays the dance with its song, which this export does
     /// not have.
@@ -156,6 +162,7 @@ pub fn render(
         Format::Gltf => gltf::gltf_files(path, armature, clip, meta)?,
         Format::Bvh => file(bvh::to_string(armature, clip)?.into_bytes()),
         Format::Html => return Err(ExportError::PageNeedsSong(path.to_path_buf())),
+        Format::Vrma => file(vrma::vrma(armature, clip, meta)?),
     })
 }
 

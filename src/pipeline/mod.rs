@@ -195,7 +195,11 @@ impl Dance {
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("glb") => {}
-            Some("vrm") if character.vrm.is_some() => {}
+            Some("vrm")
+                if character
+                    .vrm
+                    .as_ref()
+                    .is_some_and(|t| t.version.is_avatar()) => {}
             _ => return Err(ExportError::CharacterFormat(path.to_path_buf())),
         }
         let clip = crate::retarget::onto::retarget(
