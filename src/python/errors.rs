@@ -119,6 +119,7 @@ pub fn from_export(e: ExportError) -> PyErr {
             PyOSError::new_err(e.to_string())
         }
         e @ (ExportError::UnknownFormat(_)
+        | ExportError::CharacterFormat(_)
         | ExportError::PageNeedsSong(_)
         | ExportError::TooLarge { .. }
         | ExportError::Empty
