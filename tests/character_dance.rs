@@ -113,9 +113,12 @@ const SEGMENTS: [(Bone, Bone); 14] = [
 ];
 
 /// Per frame the angles (degrees) between the character's mapped segments
-/// and ours, and the hips' path error (character units), the character
-/// read back from `out`.
-fn measure(dance: &Dance, c: &Character, out: &Path) -> (Vec<f32>, f32, usize) {
+/// and ours, the hips' path error, the segments measured, and the
+/// character's ankles' horizontal drift during the dance's heel contacts
+/// (the ankle against where it was at the contact's first frame); lengths in
+/// our metres (the character's divided by the leg-length ratio), the
+/// character read back from `out`.
+fn measure(dance: &Dance, c: &Character, out: &Path) -> (Vec<f32>, f32, usize, Vec<f32>) {
     let worlds = posed(out, dance.meta.name.as_deref().unwrap_or("dance"));
     assert_eq!(worlds.len(), dance.frames());
     let h = &c.humanoid;
@@ -162,7 +165,21 @@ fn measure(dance: &Dance, c: &Character, out: &Path) -> (Vec<f32>, f32, usize) {
             + axes * (dance.clip.poses[f].root - rest[Bone::Hips.index()].position) * ratio;
         hips_error = hips_error.max(at(world, mover).distance(want));
     }
-    (angles, hips_error / ratio, measured)
+    let mut drift = Vec::new();
+    let contacts = dance.meta.contacts.as_ref().expect("contacts");
+    for side in Side::BOTH {
+        let Some(ankle) = node(side.leg()[2]) else {
+            continue;
+        };
+        for (first, last) in contacts.frame_ranges(side, dance2gltf::skeleton::FootPart::Heel) {
+            let start = at(&worlds[first], ankle);
+            for world in &worlds[first..=last.min(worlds.len() - 1)] {
+                let d = axes.inverse() * (at(world, ankle) - start);
+                drift.push(Vec3::new(d.x, 0.0, d.z).length() / ratio);
+            }
+        }
+    }
+    (angles, hips_error / ratio, measured, drift)
 }
 
 /// Whether two JSON values are equal, numbers to within 1e-12 of their
@@ -207,10 +224,14 @@ fn a_song_danced_on_other_peoples_characters() {
     let robot = rigs_dir.join("RobotExpressive.glb");
     let mannequin = tmp.path().join("mannequin.glb");
     dance2gltf::export::write_files(&dance.render(&mannequin).unwrap()).unwrap();
+    // Our mannequin fitted to a synthetic dance's proportions.
+    let other = tmp.path().join("other-mannequin.glb");
+    rigs::write_mannequin(&other);
     let mut files = vec![
         ("RobotExpressive", robot.clone()),
         ("Godot robot", rigs_dir.join("godot-platformer-robot.glb")),
         ("our mannequin", mannequin.clone()),
+        ("a mannequin of other proportions", other.clone()),
     ];
     for version in [VrmVersion::V0, VrmVersion::V1] {
         let vrm = tmp.path().join(format!("robot-{version:?}.vrm"));
@@ -224,7 +245,9 @@ fn a_song_danced_on_other_peoples_characters() {
             vrm,
         ));
     }
-    println!("| character | segments | mean deg | p95 deg | max deg | hips path error |");
+    println!(
+        "| character | segments | mean deg | p95 deg | max deg | hips path error | ankle drift in heel contacts, p99 |"
+    );
     for (label, file) in &files {
         let c = character::load(file).unwrap();
         let ext = if c.vrm.is_some() { "vrm" } else { "glb" };
@@ -266,11 +289,14 @@ fn a_song_danced_on_other_peoples_characters() {
             );
         }
 
-        let (mut angles, hips, segments) = measure(&dance, &c, &out);
+        let (mut angles, hips, segments, mut drift) = measure(&dance, &c, &out);
         let (mean, p95, max) = common::stats(&mut angles);
+        drift.sort_by(f32::total_cmp);
+        let p99 = drift[(drift.len() * 99 / 100).min(drift.len() - 1)];
         println!(
-            "| {label} | {segments} | {mean:.2} | {p95:.2} | {max:.2} | {:.2} mm |",
-            hips * 1000.0
+            "| {label} | {segments} | {mean:.2} | {p95:.2} | {max:.2} | {:.2} mm | {:.1} cm |",
+            hips * 1000.0,
+            p99 * 100.0
         );
         assert!(segments >= 8, "{label}: {segments} segments measured");
         assert!(mean <= 3.0 && p95 <= 8.0, "{label}: mean {mean}, p95 {p95}");
