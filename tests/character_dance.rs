@@ -6,8 +6,9 @@
 //! and posed at every frame, each mapped limb segment (upper arm, forearm,
 //! thigh, shin, spine, neck) points where our armature's does (mean and
 //! 95th percentile of the angles printed and bounded), the hips' path is
-//! ours times the leg-length ratio, and on our own mannequin every bone
-//! lands where the plain dance puts it. The character file is never
+//! ours times the leg-length ratio, the ankles stay where they stand during
+//! the dance's heel contacts (held on the character's own legs), and on our
+//! own mannequin every bone lands where the plain dance puts it. The character file is never
 //! written over.
 //!
 //! Needs the dataset (a validation song), the shared rigs and the
@@ -301,6 +302,7 @@ fn a_song_danced_on_other_peoples_characters() {
         assert!(segments >= 8, "{label}: {segments} segments measured");
         assert!(mean <= 3.0 && p95 <= 8.0, "{label}: mean {mean}, p95 {p95}");
         assert!(hips <= 0.01, "{label}: hips {hips}");
+        assert!(p99 <= 0.01, "{label}: ankles drift {p99} m while planted");
     }
 
     // On our own mannequin, every bone where the plain dance puts it.

@@ -205,6 +205,7 @@ impl Dance {
         let clip = crate::retarget::onto::retarget(
             &self.armature,
             &self.clip,
+            self.meta.contacts.as_ref(),
             &character.rig,
             &character.humanoid,
         );

@@ -11,13 +11,18 @@
 //! hips do, scaled by the ratio of the legs' lengths. Unmapped nodes keep
 //! their rest transforms; a mapped bone that does not hang under its body
 //! parent (an IK rig's foot) is placed where the body parent carries it.
+//! While the dance's heel stands, the character's ankle is held where it
+//! stood (two-bone IK on its own thigh and shin), so its feet do not slide
+//! on proportions other than ours.
 
 use glam::{Mat4, Quat, Vec3};
 
 use super::Armature;
+use super::Contacts;
+use super::ik::Chain;
 use crate::character::rig::rotation_of;
 use crate::character::{Humanoid, Rig};
-use crate::skeleton::{Bone, Clip, Side};
+use crate::skeleton::{Bone, Clip, FootPart, Side};
 
 /// A character's animation: per frame, the local rotation of every
 /// animated node and the local translation of the moved ones.
@@ -111,8 +116,87 @@ struct Segment {
     our_dir: Vec3,
 }
 
-/// Puts `clip`, danced on `armature`, on a character's rig.
-pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid) -> NodeClip {
+/// Frames over which a foot let go after a contact comes back to where the
+/// dance puts it.
+const RELEASE_FRAMES: usize = 6;
+
+/// A character's leg that can be held: its thigh, shin and foot nodes, the
+/// indices of the thigh's and shin's segments, the knee's hinge axis.
+struct Leg {
+    side: Side,
+    nodes: [usize; 3],
+    segments: [usize; 2],
+    hinge: Vec3,
+}
+
+/// Where a foot's ankle is held.
+#[derive(Debug, Clone, Copy)]
+enum Hold {
+    /// Where the dance puts it.
+    Free,
+    /// At this point, while the heel stands.
+    At(Vec3),
+    /// Let go at this point, `k` frames ago.
+    Releasing(Vec3, usize),
+}
+
+/// Holds each planted ankle of the character where it stood at its
+/// contact's first frame (two-bone IK on the character's own leg), and eases
+/// a foot let go back over [`RELEASE_FRAMES`]: turns the thighs' and shins'
+/// entries of `want`. Whether any leg was turned.
+fn hold_feet(
+    legs: &[Leg],
+    planted: &[Vec<bool>; 2],
+    frame: usize,
+    world: &[Mat4],
+    held: &mut [Hold; 2],
+    want: &mut [Quat],
+) -> bool {
+    let mut turned = false;
+    for leg in legs {
+        let s = leg.side.index();
+        let at = |n: usize| world[n].w_axis.truncate();
+        let [hip, knee, ankle] = leg.nodes.map(at);
+        held[s] = match (held[s], planted[s][frame]) {
+            (Hold::At(p), true) => Hold::At(p),
+            (_, true) => Hold::At(ankle),
+            (Hold::At(p), false) => Hold::Releasing(p, 1),
+            (Hold::Releasing(p, k), false) if k < RELEASE_FRAMES => Hold::Releasing(p, k + 1),
+            _ => Hold::Free,
+        };
+        let target = match held[s] {
+            Hold::Free => continue,
+            Hold::At(p) => p,
+            Hold::Releasing(p, k) => p.lerp(ankle, k as f32 / RELEASE_FRAMES as f32),
+        };
+        if target.distance(ankle) < 1e-6 {
+            continue;
+        }
+        let chain = Chain {
+            hip,
+            knee,
+            ankle,
+            hinge: leg.hinge,
+        };
+        let turns = chain.reach_for(target);
+        let [thigh, shin] = leg.segments;
+        want[thigh] = (turns.thigh * want[thigh]).normalize();
+        want[shin] = (turns.shin * want[shin]).normalize();
+        turned = true;
+    }
+    turned
+}
+
+/// Puts `clip`, danced on `armature`, on a character's rig; with the
+/// dance's `contacts`, each ankle is held on the character's own leg while
+/// its heel stands.
+pub fn retarget(
+    armature: &Armature,
+    clip: &Clip,
+    contacts: Option<&Contacts>,
+    rig: &Rig,
+    humanoid: &Humanoid,
+) -> NodeClip {
     let axes = Quat::from_mat3(&humanoid.axes).normalize();
     let rest = armature.rest_globals();
     let ours_at = |globals: &[super::armature::Transform; 22], bone: Bone| globals[bone.index()];
@@ -203,10 +287,38 @@ pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid
         .iter()
         .map(|&m| (m, Vec::with_capacity(frames)))
         .collect();
-    for pose in &clip.poses {
+    // The legs whose thigh, shin and foot are all mapped, and per frame
+    // whether each stands on its heel (the dance's contacts).
+    let legs: Vec<Leg> = Side::BOTH
+        .into_iter()
+        .filter_map(|side| {
+            let [thigh, shin, foot, _] = side.leg().map(node_of);
+            let k = |n: Option<usize>| n.and_then(mapped_of_node);
+            Some(Leg {
+                side,
+                nodes: [thigh?, shin?, foot?],
+                segments: [k(thigh)?, k(shin)?],
+                hinge: humanoid.axes.x_axis,
+            })
+        })
+        .collect();
+    let planted: [Vec<bool>; 2] = Side::BOTH.map(|side| {
+        let mut on = vec![false; frames];
+        if let Some(c) = contacts {
+            for (first, last) in c.frame_ranges(side, FootPart::Heel) {
+                on.iter_mut()
+                    .take(last + 1)
+                    .skip(first)
+                    .for_each(|p| *p = true);
+            }
+        }
+        on
+    });
+    let mut held: [Hold; 2] = [Hold::Free, Hold::Free];
+    for (frame, pose) in clip.poses.iter().enumerate() {
         let globals = armature.pose_globals(pose);
         // The world rotation each mapped node should have.
-        let want: Vec<Quat> = segments
+        let mut want: Vec<Quat> = segments
             .iter()
             .map(|s| {
                 let now = axes * globals[s.bone.index()].rotation;
@@ -217,64 +329,76 @@ pub fn retarget(armature: &Armature, clip: &Clip, rig: &Rig, humanoid: &Humanoid
             })
             .collect();
         let hips_at = mover_rest + axes * (pose.root - root_rest) * leg_ratio;
-        let mut world = rig.world.clone();
-        let mut local_rot = vec![Quat::IDENTITY; n];
-        let mut local_t = vec![Vec3::ZERO; n];
-        let mut done = vec![false; n];
-        // Parents first; a detached node waits for its body parent.
-        let mut pending: Vec<usize> = rig
-            .order
-            .iter()
-            .copied()
-            .filter(|&i| rig.nodes[i].parent.is_none())
-            .collect();
-        let mut waiting: Vec<usize> = Vec::new();
-        let place = |i: usize,
-                     world: &mut Vec<Mat4>,
-                     local_rot: &mut Vec<Quat>,
-                     local_t: &mut Vec<Vec3>| {
-            let node = &rig.nodes[i];
-            let parent = node.parent.map_or(Mat4::IDENTITY, |p| world[p]);
-            let parent_rot = rotation_of(&parent);
-            let mut rot = node.rest.rotation;
-            let mut t = node.rest.translation;
-            if let Some(k) = mapped_of_node(i) {
-                rot = (parent_rot.inverse() * want[k]).normalize();
-            }
-            let target = if i == mover {
-                Some(hips_at)
-            } else {
-                detached_rel
-                    .iter()
-                    .find(|(d, _, _)| *d == i)
-                    .map(|(_, p, rel)| (world[*p] * *rel).w_axis.truncate())
+        let fk = |want: &[Quat]| {
+            let mut world = rig.world.clone();
+            let mut local_rot = vec![Quat::IDENTITY; n];
+            let mut local_t = vec![Vec3::ZERO; n];
+            let mut done = vec![false; n];
+            // Parents first; a detached node waits for its body parent.
+            let mut pending: Vec<usize> = rig
+                .order
+                .iter()
+                .copied()
+                .filter(|&i| rig.nodes[i].parent.is_none())
+                .collect();
+            let mut waiting: Vec<usize> = Vec::new();
+            let place = |i: usize,
+                         world: &mut Vec<Mat4>,
+                         local_rot: &mut Vec<Quat>,
+                         local_t: &mut Vec<Vec3>| {
+                let node = &rig.nodes[i];
+                let parent = node.parent.map_or(Mat4::IDENTITY, |p| world[p]);
+                let parent_rot = rotation_of(&parent);
+                let mut rot = node.rest.rotation;
+                let mut t = node.rest.translation;
+                if let Some(k) = mapped_of_node(i) {
+                    rot = (parent_rot.inverse() * want[k]).normalize();
+                }
+                let target = if i == mover {
+                    Some(hips_at)
+                } else {
+                    detached_rel
+                        .iter()
+                        .find(|(d, _, _)| *d == i)
+                        .map(|(_, p, rel)| (world[*p] * *rel).w_axis.truncate())
+                };
+                if let Some(p) = target {
+                    t = parent.inverse().transform_point3(p);
+                }
+                local_rot[i] = rot;
+                local_t[i] = t;
+                world[i] = parent * Mat4::from_scale_rotation_translation(node.rest.scale, rot, t);
             };
-            if let Some(p) = target {
-                t = parent.inverse().transform_point3(p);
+            while let Some(i) = pending.pop() {
+                if detached.contains(&i)
+                    && detached_rel.iter().any(|(d, p, _)| *d == i && !done[*p])
+                {
+                    waiting.push(i);
+                } else {
+                    place(i, &mut world, &mut local_rot, &mut local_t);
+                    done[i] = true;
+                    pending.extend(rig.children[i].iter().copied());
+                }
+                if pending.is_empty() {
+                    // Detached nodes whose body parent is now placed.
+                    let ready: Vec<usize> = waiting
+                        .iter()
+                        .copied()
+                        .filter(|&w| detached_rel.iter().any(|(d, p, _)| *d == w && done[*p]))
+                        .collect();
+                    waiting.retain(|w| !ready.contains(w));
+                    pending.extend(ready);
+                }
             }
-            local_rot[i] = rot;
-            local_t[i] = t;
-            world[i] = parent * Mat4::from_scale_rotation_translation(node.rest.scale, rot, t);
+            (world, local_rot, local_t)
         };
-        while let Some(i) = pending.pop() {
-            if detached.contains(&i) && detached_rel.iter().any(|(d, p, _)| *d == i && !done[*p]) {
-                waiting.push(i);
-            } else {
-                place(i, &mut world, &mut local_rot, &mut local_t);
-                done[i] = true;
-                pending.extend(rig.children[i].iter().copied());
+        let (_, local_rot, local_t) = {
+            let (world, local_rot, local_t) = fk(&want);
+            match hold_feet(&legs, &planted, frame, &world, &mut held, &mut want) {
+                true => fk(&want),
+                false => (world, local_rot, local_t),
             }
-            if pending.is_empty() {
-                // Detached nodes whose body parent is now placed.
-                let ready: Vec<usize> = waiting
-                    .iter()
-                    .copied()
-                    .filter(|&w| detached_rel.iter().any(|(d, p, _)| *d == w && done[*p]))
-                    .collect();
-                waiting.retain(|w| !ready.contains(w));
-                pending.extend(ready);
-            }
-        }
+        };
         for (node, keys) in &mut rotations {
             keys.push(local_rot[*node]);
         }
