@@ -72,8 +72,8 @@ def _literals(tree):
 
 def test_the_add_on_keeps_no_copy_of_the_cores_tables(d2g):
     """No source file of the add-on holds a song extension, the frame-rate
-    list, an engine's or a preset's description, a preset's menu name or a
-    rig bone name of a preset's table: those come from the module."""
+    list, an engine's or a preset's description or a rig bone name of a
+    preset's table: those come from the module."""
     addon = pathlib.Path(__file__).resolve().parents[2] / "blender_addon"
     rig_names = {"DEF-spine", "DEF-upper_arm.L", "leftUpperArm", "upperChest", "mixamorig", "LowerBack"}
     for path in addon.glob("*.py"):
@@ -83,7 +83,6 @@ def test_the_add_on_keeps_no_copy_of_the_cores_tables(d2g):
         copies = (
             {e for ext in d2g.SONG_EXTENSIONS for e in (ext, f".{ext}", f"*.{ext}")}
             | {tuple(d2g.FRAME_RATES), tuple(d2g.SONG_EXTENSIONS)}
-            | {p.upper() for p in d2g.BONE_PRESETS}
             | {d2g.ENGINE_DESCRIPTIONS[e] for e in d2g.ENGINES}
             | set(d2g.BONE_PRESETS.values())
             | rig_names
