@@ -520,9 +520,9 @@ pub fn evaluate(
         }
         danced.push(own);
     }
-    let mut scores = Scores::new(methods.len(), validation.len());
+    let mut scores = Scores::new(model, methods.len(), validation.len());
     for seq in &validation {
-        scores.add(model, methods, &prepared[&seq.name], &danced)?;
+        scores.add(methods, &prepared[&seq.name], &danced)?;
     }
 
     progress("feature distributions");
@@ -611,11 +611,18 @@ struct Scores {
     frames: usize,
     /// How many validation songs the profiles average over.
     songs: usize,
+    /// The model's training mean pose, held still: Eq. 10's baseline.
+    mean_pose: Target,
 }
 
 impl Scores {
-    fn new(methods: usize, songs: usize) -> Scores {
+    fn new(model: &ModelFile, methods: usize, songs: usize) -> Scores {
+        let mut mean_pose = [0.0f32; crate::motion::target::DIMS];
+        for (m, v) in mean_pose.iter_mut().zip(&model.header.stats.mean) {
+            *m = *v;
+        }
         Scores {
+            mean_pose,
             rows: Vec::new(),
             curves: Vec::new(),
             profiles: vec![vec![0.0; 2 * PROFILE_RADIUS + 1]; methods + 1],
@@ -630,19 +637,14 @@ impl Scores {
     /// Scores one validation song: its real dance and each method's.
     fn add(
         &mut self,
-        model: &ModelFile,
         methods: &[Method<'_>],
         p: &Prepared,
         danced: &[HashMap<String, Danced>],
     ) -> Result<(), EvalError> {
-        let mut stats = model.header.stats.mean.clone();
-        stats.resize(crate::motion::target::DIMS, 0.0);
-        let mut mean_pose = [0.0f32; crate::motion::target::DIMS];
-        mean_pose.copy_from_slice(&stats);
         let n = p.targets.len();
         let mut later = p.targets.clone();
         later.rotate_left(n / 2);
-        let mean_pose_cm = metric_per_frame(&vec![mean_pose; n], &p.targets);
+        let mean_pose_cm = metric_per_frame(&vec![self.mean_pose; n], &p.targets);
         let out_of_step_cm = metric_per_frame(&later, &p.targets);
         self.mean_pose_sum += mean_pose_cm * n as f64;
         self.out_of_step_sum += out_of_step_cm * n as f64;
