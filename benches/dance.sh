@@ -2,7 +2,8 @@
 # Times `dance2gltf SONG` (decode to .glb, the default engine, choreo)
 # against librosa computing the features alone, each as a fresh process, in
 # one run, with `--engine model` beside it for what the choreography stage
-# costs and `--no-foot-lock` for what holding the feet costs; then a
+# costs, `--no-foot-lock` for what holding the feet costs and `--character`
+# with the larger shared rig for what dancing a character costs; then a
 # 15-minute and a 60-minute song for the time per minute of music and the
 # peak memory.
 #
@@ -12,7 +13,8 @@
 # tests/run.sh installs (or DANCE2GLTF_PYTHON pointing at a Python with
 # librosa 0.11). Each run is repeated 3 times (BENCH_RUNS=N: N times); the
 # fastest counts.
-# DANCE2GLTF_BIN times an already built binary instead of building one.
+# DANCE2GLTF_BIN times an already built binary instead of building one;
+# DANCE2GLTF_RIGS is the shared rigs' folder (default ../shared/rigs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source benches/lib.sh
@@ -34,11 +36,17 @@ echo "song: $song"
 ours=$(best_of "$bin" "$song" -o "$work/song.glb" --force --quiet)
 model=$(best_of "$bin" "$song" -o "$work/model.glb" --force --quiet --engine model)
 free=$(best_of "$bin" "$song" -o "$work/free.glb" --force --quiet --no-foot-lock)
+rig="${DANCE2GLTF_RIGS:-../shared/rigs}/RobotExpressive.glb"
+[ -f "$rig" ] || { echo "no rig at $rig (set DANCE2GLTF_RIGS)" >&2; exit 1; }
+character=$(best_of "$bin" "$song" --character "$rig" -o "$work/robot.glb" --force --quiet)
 theirs=$(best_of "$python" benches/librosa_features.py "$song")
 row "dance2gltf SONG (decode to .glb):" "$ours"
 row "  the same, --engine model:" "$model"
 row "  the same, --no-foot-lock:" "$free"
 awk -v a="${ours%% *}" -v b="${free%% *}" 'BEGIN{printf "foot lock: %+.1f%% time\n", 100 * (a / b - 1)}'
+row "  the same, --character $(basename "$rig"):" "$character"
+awk -v a="$ours" -v b="$character" 'BEGIN{split(a, x, " "); split(b, y, " ");
+    printf "character: %+.2f s, %+d MiB\n", y[1] - x[1], (y[2] - x[2]) / 1024}'
 row "librosa (features only):" "$theirs"
 awk -v a="${theirs%% *}" -v b="${ours%% *}" 'BEGIN{printf "speed-up: %.1fx\n", a/b}'
 

@@ -277,6 +277,77 @@ fn a_dance_of_a_batch_is_the_dance_of_the_song_alone() {
 }
 
 #[test]
+fn a_batch_on_a_character_is_each_songs_dance_on_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    song(&root.join("music/tune.wav"), 118.0, 8.0, false);
+    song(&root.join("music/live/waltz.wav"), 90.0, 8.0, true);
+    let robot = common::rigs::rigs_dir().join("RobotExpressive.glb");
+    let robot = robot.to_str().unwrap();
+    let (code, _, stderr) = run(
+        root,
+        &[
+            "batch",
+            "music",
+            "-o",
+            "out",
+            "--character",
+            robot,
+            "--seed",
+            "4",
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(
+        files(&root.join("out")),
+        [
+            ".dance2gltf-batch.lock",
+            "live/waltz.glb",
+            "summary.csv",
+            "tune.glb"
+        ]
+    );
+    let (code, _, stderr) = run(
+        root,
+        &[
+            "music/tune.wav",
+            "--character",
+            robot,
+            "-o",
+            "tune.glb",
+            "--seed",
+            "4",
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        std::fs::read(root.join("out/tune.glb")).unwrap()
+            == std::fs::read(root.join("tune.glb")).unwrap(),
+        "the batch's character differs from the song's alone"
+    );
+    // A file that is no character stops the batch before any song.
+    std::fs::write(root.join("not-a-rig.glb"), b"glTF but not really").unwrap();
+    let (code, _, stderr) = run(
+        root,
+        &[
+            "batch",
+            "music",
+            "-o",
+            "out2",
+            "--character",
+            "not-a-rig.glb",
+        ],
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("not-a-rig.glb"), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        !root.join("out2").exists(),
+        "a batch that cannot start made its folder"
+    );
+}
+
+#[test]
 fn a_batch_of_web_pages_is_the_pages_of_the_songs_alone() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();

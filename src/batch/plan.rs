@@ -6,8 +6,6 @@ use std::collections::HashMap;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
-use crate::export::Format;
-
 use super::SongFile;
 
 /// One song of a batch and its output.
@@ -46,16 +44,16 @@ impl Job {
     }
 }
 
-/// The jobs of `songs`, in their order, writing `format` files under
-/// `out_dir`.
-pub fn plan(songs: &[SongFile], out_dir: &Path, format: Format) -> Vec<Job> {
+/// The jobs of `songs`, in their order, writing files with the extension
+/// `extension` (a [`crate::export::Format`]'s, or a character's) under `out_dir`.
+pub fn plan(songs: &[SongFile], out_dir: &Path, extension: &str) -> Vec<Job> {
     let mut first: HashMap<PathBuf, &Path> = HashMap::new();
     songs
         .iter()
         .map(|song| {
             let mut name = OsString::from(out_dir.join(&song.place));
             name.push(".");
-            name.push(format.extension());
+            name.push(extension);
             let out = PathBuf::from(name);
             let earlier = first.entry(out.clone()).or_insert(&song.path);
             Job {
@@ -70,6 +68,7 @@ pub fn plan(songs: &[SongFile], out_dir: &Path, format: Format) -> Vec<Job> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::export::Format;
 
     fn song(path: &str, place: &str) -> SongFile {
         SongFile {
@@ -85,7 +84,7 @@ mod tests {
             song("m/c.d.wav", "c.d"),
             song("m/a/b.flac", "a/b"),
         ];
-        let jobs = plan(&songs, Path::new("out"), Format::Gltf);
+        let jobs = plan(&songs, Path::new("out"), Format::Gltf.extension());
         assert_eq!(jobs[0].out, Path::new("out/a/b.gltf"));
         assert_eq!(jobs[1].out, Path::new("out/c.d.gltf"));
         assert_eq!(jobs[0].same_output_as, None);

@@ -15,18 +15,21 @@ use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::character::Character;
 use crate::export;
 use crate::pipeline::{Options, Session};
 
 use super::{Job, Row};
 
 /// Dances `jobs` with `session`'s dancers, `workers` at once on the
-/// current rayon pool, calling `finished` with each song's row as it ends
-/// (from the worker that danced it). Returns the rows in the jobs' order.
+/// current rayon pool, on our mannequin or on `character`, calling
+/// `finished` with each song's row as it ends (from the worker that danced
+/// it). Returns the rows in the jobs' order.
 pub fn run(
     jobs: &[Job],
     session: &Session,
     options: &Options,
+    character: Option<&Character>,
     workers: usize,
     finished: &(dyn Fn(&Row) + Sync),
 ) -> Vec<Row> {
@@ -38,7 +41,7 @@ pub fn run(
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { break };
-                    let row = dance_job(session, job, options);
+                    let row = dance_job(session, job, options, character);
                     finished(&row);
                     let _ = rows[i].set(row);
                 }
@@ -54,14 +57,28 @@ pub fn run(
         .collect()
 }
 
-/// Dances one job and writes its output (making its folder), all or
-/// nothing: the song's row, failed with the reason when any step fails or
+/// Dances one job, on our mannequin or on `character`, and writes its
+/// output (making its folder), all or nothing: the song's row, failed with the reason when any step fails or
 /// the song shares its output with another. A panic is caught and recorded
 /// as the song's failure, so one song cannot end the batch.
-pub fn dance_job(session: &Session, job: &Job, options: &Options) -> Row {
+pub fn dance_job(
+    session: &Session,
+    job: &Job,
+    options: &Options,
+    character: Option<&Character>,
+) -> Row {
     let start = Instant::now();
     if let Some(conflict) = job.conflict() {
         return Row::failed(job, conflict, 0.0);
+    }
+    if let Some(c) = character
+        && crate::output::same_file(&job.out, &c.path)
+    {
+        let why = format!(
+            "{}: refusing to write over the character file",
+            job.out.display()
+        );
+        return Row::failed(job, why, 0.0);
     }
     let work = || -> Result<Row, String> {
         let dance = session
@@ -71,7 +88,11 @@ pub fn dance_job(session: &Session, job: &Job, options: &Options) -> Row {
             std::fs::create_dir_all(folder)
                 .map_err(|e| format!("cannot make folder {}: {e}", folder.display()))?;
         }
-        let files = dance.render(&job.out).map_err(|e| e.to_string())?;
+        let files = match character {
+            Some(c) => dance.render_on(c, &job.out),
+            None => dance.render(&job.out),
+        }
+        .map_err(|e| e.to_string())?;
         export::write_files(&files).map_err(|e| e.to_string())?;
         Ok(Row::done(job, &dance, start.elapsed().as_secs_f64()))
     };

@@ -45,6 +45,33 @@ pub struct Character {
     pub humanoid: Humanoid,
 }
 
+impl Character {
+    /// Whether it is a VRM avatar (a file its VRM tools open as one).
+    pub fn is_avatar(&self) -> bool {
+        self.vrm.as_ref().is_some_and(|t| t.version.is_avatar())
+    }
+
+    /// The extension of its file with a dance added: `vrm` for an avatar,
+    /// otherwise `glb` (binary glTF, whatever form it came in).
+    pub fn extension(&self) -> &'static str {
+        if self.is_avatar() { "vrm" } else { "glb" }
+    }
+
+    /// Whether `path` names a file its dance can be written to: `.glb`, or
+    /// `.vrm` for an avatar.
+    pub fn can_write(&self, path: &Path) -> bool {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("glb") => true,
+            Some("vrm") => self.is_avatar(),
+            _ => false,
+        }
+    }
+}
+
 /// Reads a character file.
 pub fn load(path: &Path) -> Result<Character, CharacterError> {
     let bytes = std::fs::read(path).map_err(|e| CharacterErrorKind::Io(e).at(path))?;

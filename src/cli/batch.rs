@@ -37,6 +37,11 @@ pub struct Args {
     /// web page that plays the dance with its song).
     #[arg(long, value_enum, default_value = "glb")]
     pub format: FormatArg,
+    /// Dance this character instead of our mannequin (a skinned humanoid
+    /// glTF 2.0 or VRM file): each output is its file with the song's dance
+    /// added, .glb (.vrm for a VRM avatar).
+    #[arg(long, value_name = "FILE", conflicts_with = "format")]
+    pub character: Option<PathBuf>,
     /// Dance songs whose output exists again, replacing it.
     #[arg(short, long)]
     pub force: bool,
@@ -79,9 +84,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if options.engine == Engine::Choreo {
         session.preload_library()?;
     }
+    // The character too: a batch that cannot put its dances on it writes
+    // nothing.
+    let character = match &args.character {
+        Some(path) => Some(crate::character::load(path)?),
+        None => None,
+    };
     let songs = batch::find_songs(&args.inputs)?;
     let folder = OutputFolder::open(&args.out)?;
-    let jobs = batch::plan(&songs, folder.path(), args.format.format());
+    let extension = match &character {
+        Some(c) => c.extension(),
+        None => args.format.format().extension(),
+    };
+    let jobs = batch::plan(&songs, folder.path(), extension);
     folder.clear_leftovers(jobs.iter().map(|j| j.out.as_path()))?;
     let skip: Vec<bool> = jobs.iter().map(|j| !args.force && j.is_done()).collect();
     let todo: Vec<batch::Job> = jobs
@@ -93,13 +108,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let bar = progress_bar(todo.len(), args.quiet);
     let started = Instant::now();
-    let danced = batch::run(&todo, &session, &options, workers, &|row: &Row| {
-        if row.status == Status::Failed && !args.quiet {
-            bar.suspend(|| eprintln!("dance2gltf: failed: {}", failure(row)));
-        }
-        bar.set_message(row.path.clone());
-        bar.inc(1);
-    });
+    let danced = batch::run(
+        &todo,
+        &session,
+        &options,
+        character.as_ref(),
+        workers,
+        &|row: &Row| {
+            if row.status == Status::Failed && !args.quiet {
+                bar.suspend(|| eprintln!("dance2gltf: failed: {}", failure(row)));
+            }
+            bar.set_message(row.path.clone());
+            bar.inc(1);
+        },
+    );
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
 

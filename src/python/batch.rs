@@ -47,7 +47,7 @@ pub fn plan_batch<'py>(
     };
     let (jobs, done) = run_detached(py, || {
         let songs = find_songs(&inputs).map_err(from_batch)?;
-        let jobs = plan(&songs, &out_dir, format);
+        let jobs = plan(&songs, &out_dir, format.extension());
         let done: Vec<bool> = jobs.iter().map(|j| j.is_done()).collect();
         Ok((jobs, done))
     })?;
