@@ -4,11 +4,14 @@
 # the SHA-512 digests in assets/web/package-lock.json (npm ci):
 #
 #   vendor.min.js      three 0.187.0: the parts the page uses (vendor.js),
-#                      GLTFLoader and OrbitControls; one classic script
+#                      GLTFLoader and OrbitControls; three-vrm and
+#                      three-vrm-animation 3.5.5: the VRM loader plugin and
+#                      the VRM Animation loader; one classic script
 #                      (esbuild, minified, IIFE) setting the global
 #                      `dance2gltfVendor`
 #   LICENSE-three.txt  three.js's licence
-#   SHA256SUMS         the two files' SHA-256 digests, which the crate's
+#   LICENSE-three-vrm.txt  three-vrm's licence
+#   SHA256SUMS         the three files' SHA-256 digests, which the crate's
 #                      tests check the committed files against
 #
 # The build of dance2gltf embeds the committed bundle and needs no network;
@@ -45,10 +48,11 @@ cp assets/web/vendor.js "$dir/vendor.js"
     --global-name=dance2gltfVendor --target=es2020 --legal-comments=none \
     --log-level=warning --outfile="$out/vendor.min.js"
 cp "$dir/node_modules/three/LICENSE" "$out/LICENSE-three.txt"
-(cd "$out" && sha256sum vendor.min.js LICENSE-three.txt > SHA256SUMS)
+cp "$dir/node_modules/@pixiv/three-vrm/LICENSE" "$out/LICENSE-three-vrm.txt"
+(cd "$out" && sha256sum vendor.min.js LICENSE-three.txt LICENSE-three-vrm.txt > SHA256SUMS)
 
 if $check; then
-    for f in vendor.min.js LICENSE-three.txt SHA256SUMS; do
+    for f in vendor.min.js LICENSE-three.txt LICENSE-three-vrm.txt SHA256SUMS; do
         if ! cmp -s "$out/$f" "assets/web/$f"; then
             echo "web_vendor.sh: assets/web/$f is not what the pinned packages build" >&2
             exit 1

@@ -88,14 +88,18 @@ fn robot_expressive_by_blender_names_and_by_vrm_tables() {
         };
         assert_eq!(from_table["vrm"], want);
         assert_eq!(from_table["source"], format!("{want} humanoid table"));
-        // `chest` is our Spine1; the rest as by the names.
-        let by_names: Vec<_> = mapping(&report)
+        // `chest` is our Spine1, the table names palms as hands (a VRM must
+        // have hands); the rest as by the names.
+        let mut by_names: Vec<_> = mapping(&report)
             .into_iter()
             .map(|(b, n)| (if b == "Spine2" { "Spine1".into() } else { b }, n))
             .collect();
+        by_names.extend([
+            ("LeftHand".to_string(), "Palm2.L".to_string()),
+            ("RightHand".to_string(), "Palm2.R".to_string()),
+        ]);
         let mut by_table = mapping(&from_table);
         by_table.sort();
-        let mut by_names = by_names;
         by_names.sort();
         assert_eq!(by_table, by_names, "{version:?}");
     }

@@ -14,6 +14,7 @@ mod support;
 
 use std::path::{Path, PathBuf};
 
+use dance2gltf::character;
 use dance2gltf::export::{self, Format};
 use dance2gltf::pipeline::{Dance, Options, dance_song};
 use dance2gltf::skeleton::{BONE_COUNT, Bone};
@@ -434,14 +435,26 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
         assert_ne!(Format::from_path(&path).unwrap(), Format::Html);
         export::write_files(&dance.render(&path).unwrap()).unwrap();
     }
-    let report = run_plan(
-        &dir,
-        json!({"loads": [
-            {"name": "our .glb", "main": "dance.glb", "files": {"dance.glb": dir.join("dance.glb")}},
-            {"name": "our .gltf with its .bin", "main": "dance.gltf",
-             "files": {"dance.gltf": dir.join("dance.gltf"), "dance.bin": dir.join("dance.bin")}},
-        ]}),
-    );
+    let mut loads = vec![
+        json!({"name": "our .glb", "main": "dance.glb", "files": {"dance.glb": dir.join("dance.glb")}}),
+        json!({"name": "our .gltf with its .bin", "main": "dance.gltf",
+         "files": {"dance.gltf": dir.join("dance.gltf"), "dance.bin": dir.join("dance.bin")}}),
+    ];
+    // Characters of others with the dance added: their own animations and
+    // ours.
+    let mut own_clips = std::collections::BTreeMap::new();
+    for rig in RIGS {
+        let c = character::load(&common::rigs::rigs_dir().join(rig)).unwrap();
+        let out = dir.join(format!("danced-{rig}"));
+        export::write_files(&dance.render_on(&c, &out).unwrap()).unwrap();
+        let name = format!("the character {rig}");
+        own_clips.insert(
+            name.clone(),
+            c.document.json["animations"].as_array().map_or(0, Vec::len),
+        );
+        loads.push(json!({"name": name, "main": "danced.glb", "files": {"danced.glb": out}}));
+    }
+    let report = run_plan(&dir, json!({ "loads": loads }));
     for load in report["loads"].as_array().unwrap() {
         let name = load["name"].as_str().unwrap();
         assert_quiet(name, &load["log"]);
@@ -461,5 +474,75 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
             assert_eq!(material["name"], "Mannequin");
             assert_eq!(material["metalness"], 0.0);
         }
+        if let Some(&own) = own_clips.get(name) {
+            let clips = result["clips"].as_array().unwrap();
+            assert_eq!(clips.len(), own + 1, "{name}: {result}");
+        }
+    }
+}
+
+/// The shared rigs: characters this project did not make.
+const RIGS: [&str; 2] = ["RobotExpressive.glb", "godot-platformer-robot.glb"];
+
+#[test]
+fn a_character_dances_on_its_page() {
+    let dir = common::scratch("web-character");
+    let song = support::repo().join("assets/demo.ogg");
+    let options = Options {
+        duration: Some(12.0),
+        ..Options::default()
+    };
+    let dance = dance_song(&song, &options, &mut |_| {}).unwrap();
+    let rigs_dir = common::rigs::rigs_dir();
+    let mut files: Vec<(String, PathBuf)> = RIGS
+        .iter()
+        .map(|r| (r.to_string(), rigs_dir.join(r)))
+        .collect();
+    // VRM avatars, on which three-vrm plays the dance as a VRM Animation.
+    for version in [common::rigs::VrmVersion::V0, common::rigs::VrmVersion::V1] {
+        let vrm = dir.join(format!("robot-{version:?}.vrm"));
+        common::rigs::make_vrm(
+            &rigs_dir.join("RobotExpressive.glb"),
+            common::rigs::ROBOT_VRM,
+            version,
+            &vrm,
+        );
+        files.push((format!("robot-{version:?}.vrm"), vrm));
+    }
+    let mut pages = Vec::new();
+    for (rig, file) in &files {
+        let c = character::load(file).unwrap();
+        let page = dir.join(format!("{rig}.html"));
+        export::write_files(&dance.render_on(&c, &page).unwrap()).unwrap();
+        let html = std::fs::read_to_string(&page).unwrap();
+        assert_eq!(
+            html.contains("id=\"d2g-animation\""),
+            c.is_avatar(),
+            "{rig}: a VRM Animation is embedded for an avatar, and only for one"
+        );
+        pages.push(json!({"name": rig, "file": page, "seek": [2.0, 8.0]}));
+    }
+    let report = run_plan(&dir, json!({ "pages": pages }));
+    let names = files.iter().map(|(n, _)| n.as_str());
+    for (rig, result) in names.zip(report["pages"].as_array().unwrap()) {
+        assert_quiet(rig, &result["log"]);
+        // The dance plays, not the character's own animations: the pose
+        // changes from one time to another.
+        let clip = &result["info"]["clip"];
+        assert_eq!(clip, dance.meta.name.as_deref().unwrap_or("dance"), "{rig}");
+        let seeks = result["seeks"].as_array().unwrap();
+        let (a, b) = (&seeks[0]["bones"], &seeks[1]["bones"]);
+        let moved = a
+            .as_object()
+            .unwrap()
+            .keys()
+            .filter(|name| b.get(name.as_str()).is_some())
+            .map(|name| bone(a, name).0.distance(bone(b, name).0))
+            .fold(0.0f32, f32::max);
+        println!("{rig}: a bone moved {moved:.3} between the two times");
+        assert!(
+            moved > 0.05,
+            "{rig}: the character does not dance ({moved})"
+        );
     }
 }

@@ -33,13 +33,15 @@ pub struct Args {
     #[arg(long, conflicts_with = "character")]
     pub bvh: bool,
     /// Write one web page that plays the dance with its song in any
-    /// browser, offline (the same as --format html).
-    #[arg(long, conflicts_with = "character")]
+    /// browser, offline (the same as --format html); with --character, the
+    /// character dances on it.
+    #[arg(long)]
     pub html: bool,
     /// Dance this character instead of our mannequin: a skinned humanoid
     /// glTF 2.0 (.glb, .gltf) or VRM file. OUT is its file with the dance
-    /// added as an animation (.glb, or .vrm for a VRM); default: the song's
-    /// name with the character's extension.
+    /// added as an animation (.glb, or .vrm for a VRM), or a page (.html)
+    /// with it dancing; default: the song's name with the character's
+    /// extension (.html with --html).
     #[arg(long, value_name = "FILE")]
     pub character: Option<PathBuf>,
     /// Where in the song to start, in seconds.
@@ -163,18 +165,18 @@ fn output_paths(
                 let stem = song
                     .file_stem()
                     .with_context(|| format!("{}: not a file name", song.display()))?;
-                let avatar = c.vrm.as_ref().is_some_and(|t| t.version.is_avatar());
-                let ext = if avatar { "vrm" } else { "glb" };
+                let ext = if args.html { "html" } else { c.extension() };
                 PathBuf::from(stem).with_extension(ext)
             }
         };
-        let ext = out
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        let vrm =
-            c.vrm.as_ref().is_some_and(|t| t.version.is_avatar()) && ext.as_deref() == Some("vrm");
-        if ext.as_deref() != Some("glb") && !vrm {
+        let page = Format::from_path(&out).ok() == Some(Format::Html);
+        if args.html && !page {
+            bail!(
+                "{}: a web page's name ends in .html (--html writes one)",
+                out.display()
+            );
+        }
+        if !page && !c.can_write(&out) {
             return Err(export::ExportError::CharacterFormat(out).into());
         }
         return Ok(vec![out]);
@@ -256,11 +258,7 @@ fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
 
 /// Refuses an output that is the character's own file.
 fn refuse_overwriting(path: &Path, character: &Path) -> anyhow::Result<()> {
-    let same = match (path.canonicalize(), character.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => path == character,
-    };
-    if same {
+    if crate::output::same_file(path, character) {
         bail!(
             "{}: refusing to write over the character file (give another -o)",
             path.display()

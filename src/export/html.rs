@@ -30,13 +30,16 @@ const STYLE: &str = include_str!("page/page.css");
 const PLAYER: &str = include_str!("page/page.js");
 /// The page's BVH writer (the BVH download).
 const BVH: &str = include_str!("page/bvh.js");
-/// three.js with its GLTFLoader and OrbitControls, bundled and minified by
-/// `scripts/web_vendor.sh` (its licence and checksum beside it).
+/// three.js with its GLTFLoader and OrbitControls, and three-vrm with its
+/// VRM Animation loader, bundled and minified by `scripts/web_vendor.sh`
+/// (their licences and checksums beside it).
 const VENDOR: &str = include_str!("../../assets/web/vendor.min.js");
 /// three.js's licence, which the page carries with its code.
-const VENDOR_LICENCE: &str = include_str!("../../assets/web/LICENSE-three.txt");
-/// The vendored three.js's version (`assets/web/package.json`).
-const VENDOR_VERSION: &str = "three 0.187.0";
+const THREE_LICENCE: &str = include_str!("../../assets/web/LICENSE-three.txt");
+/// three-vrm's licence, which the page carries with its code.
+const THREE_VRM_LICENCE: &str = include_str!("../../assets/web/LICENSE-three-vrm.txt");
+/// The vendored packages' versions (`assets/web/package.json`).
+const VENDOR_VERSION: &str = "three 0.187.0, three-vrm 3.5.5";
 
 /// The largest file the page embeds (a song of about 4 hours as MP3, 25
 /// minutes as CD-quality WAV): a page several times larger than this is
@@ -100,6 +103,12 @@ pub struct Info {
     pub bars: Option<BarGrid>,
     /// The BVH download, when the model is our armature.
     pub bvh: Option<BvhDownload>,
+    /// The animation to play first, by name (default: the first); a
+    /// character's file holds its own animations beside the dance.
+    pub clip: Option<String>,
+    /// The glTF node the camera follows (default: the skeleton's root
+    /// bone): a character's hips, which its root may not carry.
+    pub hips: Option<usize>,
 }
 
 /// The page's parts.
@@ -107,15 +116,22 @@ pub struct Info {
 pub struct Page<'a> {
     /// What it shows.
     pub info: &'a Info,
-    /// The character: a GLB (any glTF 2.0 with a skin and an animation).
+    /// The character: a GLB (any glTF 2.0 with a skin and an animation, or
+    /// a VRM avatar with `animation`).
     pub model: Embed<'a>,
+    /// A VRM Animation (`.vrma`) for a VRM avatar `model`, which three-vrm
+    /// plays on it.
+    pub animation: Option<Embed<'a>>,
     /// The song.
     pub song: Option<Embed<'a>>,
 }
 
 /// The page's HTML.
 pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
-    for embed in [Some(page.model), page.song].into_iter().flatten() {
+    for embed in [Some(page.model), page.animation, page.song]
+        .into_iter()
+        .flatten()
+    {
         if embed.bytes.len() > MAX_EMBED {
             return Err(ExportError::TooLarge {
                 name: embed.name.to_string(),
@@ -126,7 +142,11 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
     }
     let info = serde_json::to_string(page.info).map_err(|e| ExportError::Gltf(e.to_string()))?;
     let mut files = String::new();
-    let parts = [("d2g-model", Some(page.model)), ("d2g-song", page.song)];
+    let parts = [
+        ("d2g-model", Some(page.model)),
+        ("d2g-animation", page.animation),
+        ("d2g-song", page.song),
+    ];
     for (id, embed) in parts {
         if let Some(embed) = embed {
             embedded(&mut files, id, embed);
@@ -161,7 +181,10 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
             ("style", STYLE),
             ("files", &files),
             ("vendor_version", VENDOR_VERSION),
-            ("vendor_licence", VENDOR_LICENCE),
+            (
+                "vendor_licence",
+                &format!("three:\n{THREE_LICENCE}\nthree-vrm:\n{THREE_VRM_LICENCE}"),
+            ),
             ("vendor", VENDOR),
             ("script", &player),
         ],
@@ -260,6 +283,7 @@ mod tests {
                 media_type: "model/gltf-binary",
                 bytes: glb,
             },
+            animation: None,
             song: Some(Embed {
                 name: "song.mp3",
                 media_type: "audio/mpeg",
@@ -334,7 +358,8 @@ mod tests {
         };
         for (name, bytes) in [
             ("vendor.min.js", VENDOR.as_bytes()),
-            ("LICENSE-three.txt", VENDOR_LICENCE.as_bytes()),
+            ("LICENSE-three.txt", THREE_LICENCE.as_bytes()),
+            ("LICENSE-three-vrm.txt", THREE_VRM_LICENCE.as_bytes()),
         ] {
             let line = sums
                 .lines()
@@ -348,20 +373,26 @@ mod tests {
         }
         let package: serde_json::Value =
             serde_json::from_str(include_str!("../../assets/web/package.json")).unwrap();
+        let pins = &package["dependencies"];
         let pinned = format!(
-            "three {}",
-            package["dependencies"]["three"].as_str().unwrap()
+            "three {}, three-vrm {}",
+            pins["three"].as_str().unwrap(),
+            pins["@pixiv/three-vrm"].as_str().unwrap()
         );
         assert_eq!(pinned, VENDOR_VERSION);
-        assert!(VENDOR_LICENCE.contains("The MIT License"));
-        // The licence goes into an HTML comment: nothing in it may end one.
-        assert!(!VENDOR_LICENCE.contains("--"));
+        assert_eq!(pins["@pixiv/three-vrm-animation"], pins["@pixiv/three-vrm"]);
+        for licence in [THREE_LICENCE, THREE_VRM_LICENCE] {
+            assert!(licence.contains("MIT License"));
+            // The licence goes into an HTML comment: nothing in it may end
+            // one.
+            assert!(!licence.contains("--"));
+        }
     }
 
     #[test]
-    fn the_page_carries_three_js_licence() {
+    fn the_page_carries_the_vendored_code_licences() {
         let html = sample(&Info::default());
-        assert!(html.contains(VENDOR_LICENCE));
+        assert!(html.contains(THREE_LICENCE) && html.contains(THREE_VRM_LICENCE));
     }
 
     #[test]

@@ -126,8 +126,10 @@ pub enum ExportError {
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
     /// A danced character can only be written as binary glTF (or VRM for
-    /// a VRM character).
-    #[error("{0}: a danced character is written as .glb (or .vrm for a VRM character)")]
+    /// a VRM character), or shown on a web page.
+    #[error(
+        "{0}: a danced character is written as .glb (.vrm for a VRM character) or shown on a page (.html)"
+    )]
     CharacterFormat(PathBuf),
     /// Serialising the glTF document failed.
     #[error("glTF: {0}")]

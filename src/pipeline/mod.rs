@@ -185,23 +185,25 @@ impl Dance {
         export::render(path, &self.armature, &self.clip, &self.meta)
     }
 
-    /// The file `path` (`.glb`, or `.vrm` for a VRM character) that holds
-    /// `character`'s own file with this dance added as an animation,
-    /// rendered but not written.
+    /// The file `path` that holds `character`'s own file with this dance
+    /// added as an animation (`.glb`, or `.vrm` for a VRM character), or a
+    /// page (`.html`) with that character dancing, rendered but not written.
     pub fn render_on(&self, character: &Character, path: &Path) -> Result<Vec<File>, ExportError> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("glb") => {}
-            Some("vrm")
-                if character
-                    .vrm
-                    .as_ref()
-                    .is_some_and(|t| t.version.is_avatar()) => {}
-            _ => return Err(ExportError::CharacterFormat(path.to_path_buf())),
+        if export::Format::from_path(path).ok() == Some(export::Format::Html) {
+            return Ok(vec![self.page_on(character, path)?]);
         }
+        if !character.can_write(path) {
+            return Err(ExportError::CharacterFormat(path.to_path_buf()));
+        }
+        Ok(vec![File {
+            path: path.to_path_buf(),
+            bytes: self.on_character(character)?,
+        }])
+    }
+
+    /// `character`'s file with this dance added as an animation, as binary
+    /// glTF.
+    fn on_character(&self, character: &Character) -> Result<Vec<u8>, ExportError> {
         let clip = crate::retarget::onto::retarget(
             &self.armature,
             &self.clip,
@@ -209,12 +211,12 @@ impl Dance {
             &character.rig,
             &character.humanoid,
         );
-        let name = self.meta.name.as_deref().unwrap_or("dance");
-        let bytes = export::character::glb(&character.document, &clip, name)?;
-        Ok(vec![File {
-            path: path.to_path_buf(),
-            bytes,
-        }])
+        export::character::glb(&character.document, &clip, self.animation_name())
+    }
+
+    /// The name of the dance's animation in the files we write.
+    fn animation_name(&self) -> &str {
+        self.meta.name.as_deref().unwrap_or("dance")
     }
 
     /// The 21 joints of the animated armature per frame, in metres in glTF's

@@ -6,8 +6,9 @@ use std::io::Read;
 use std::path::Path;
 
 use crate::audio::{self, tags};
+use crate::character::Character;
 use crate::export::html::{self, BarGrid, BvhDownload, Embed, Info};
-use crate::export::{ExportError, File, gltf};
+use crate::export::{ExportError, File, gltf, vrma};
 use crate::features::FPS;
 use crate::skeleton::Bone;
 
@@ -18,12 +19,59 @@ impl Dance {
     /// song. Reads the song again (it is embedded whole; the dance may be
     /// an excerpt of it, which the page starts at).
     pub(super) fn page(&self, path: &Path) -> Result<File, ExportError> {
-        let song = read_song(&self.song)?;
         let glb = gltf::glb(&self.armature, &self.clip, &self.meta)?;
-        let stem = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "dance".into());
+        let stem = stem(path);
+        let bvh = BvhDownload {
+            name: format!("{stem}.bvh"),
+            leaves: Bone::ALL
+                .into_iter()
+                .filter(|b| b.is_leaf())
+                .map(|b| (b.name().to_string(), self.armature.tail(b).y))
+                .collect(),
+        };
+        let model = Model {
+            glb,
+            name: format!("{stem}.glb"),
+            animation: None,
+        };
+        self.page_of(path, &model, Some(bvh), None, None)
+    }
+
+    /// The page for `path` with `character` dancing, the camera on its
+    /// hips: a VRM avatar as it is with the dance as a VRM Animation, which
+    /// three-vrm plays on it; another character's file with the dance
+    /// added, played first.
+    pub(super) fn page_on(&self, character: &Character, path: &Path) -> Result<File, ExportError> {
+        let stem = stem(path);
+        let model = if character.is_avatar() {
+            Model {
+                glb: read_file(&character.path)?,
+                name: format!("{stem}.vrm"),
+                animation: Some(vrma::vrma(&self.armature, &self.clip, &self.meta)?),
+            }
+        } else {
+            Model {
+                glb: self.on_character(character)?,
+                name: format!("{stem}.glb"),
+                animation: None,
+            }
+        };
+        let clip = self.animation_name().to_string();
+        let hips = character.humanoid.bones[Bone::Hips.index()];
+        self.page_of(path, &model, None, Some(clip), hips)
+    }
+
+    /// The page for `path` of a model.
+    fn page_of(
+        &self,
+        path: &Path,
+        model: &Model,
+        bvh: Option<BvhDownload>,
+        clip: Option<String>,
+        hips: Option<usize>,
+    ) -> Result<File, ExportError> {
+        let song = read_file(&self.song)?;
+        let stem = stem(path);
         let tags = tags::read(&self.song);
         let start = self.meta.audio_offset;
         let info = Info {
@@ -40,24 +88,24 @@ impl Dance {
                 beats: self.bars.beats.iter().map(|f| start + f / FPS).collect(),
                 beats_per_bar: self.bars.beats_per_bar,
             }),
-            bvh: Some(BvhDownload {
-                name: format!("{stem}.bvh"),
-                leaves: Bone::ALL
-                    .into_iter()
-                    .filter(|b| b.is_leaf())
-                    .map(|b| (b.name().to_string(), self.armature.tail(b).y))
-                    .collect(),
-            }),
+            bvh,
+            clip,
+            hips,
         };
-        let glb_name = format!("{stem}.glb");
+        let animation_name = format!("{stem}.vrma");
         let song_name = self.meta.song.clone().unwrap_or_else(|| "song".into());
         let bytes = html::page(&html::Page {
             info: &info,
             model: Embed {
-                name: &glb_name,
+                name: &model.name,
                 media_type: "model/gltf-binary",
-                bytes: &glb,
+                bytes: &model.glb,
             },
+            animation: model.animation.as_ref().map(|bytes| Embed {
+                name: &animation_name,
+                media_type: "model/gltf-binary",
+                bytes,
+            }),
             song: Some(Embed {
                 name: &song_name,
                 media_type: audio::media_type(&self.song).unwrap_or("application/octet-stream"),
@@ -71,9 +119,25 @@ impl Dance {
     }
 }
 
-/// The song file's bytes, refused past [`html::MAX_EMBED`] before they are
-/// read (and if the file grows while it is read).
-fn read_song(path: &Path) -> Result<Vec<u8>, ExportError> {
+/// The model a page shows: a GLB (or VRM) and, for a VRM avatar, the dance
+/// as a VRM Animation.
+struct Model {
+    glb: Vec<u8>,
+    name: String,
+    animation: Option<Vec<u8>>,
+}
+
+/// A file name's stem, for the names the page's downloads offer.
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "dance".into())
+}
+
+/// The bytes of a file the page embeds (the song, a VRM avatar), refused
+/// past [`html::MAX_EMBED`] before they are read (and if the file grows
+/// while it is read).
+fn read_file(path: &Path) -> Result<Vec<u8>, ExportError> {
     let err = |source| ExportError::Input {
         path: path.to_path_buf(),
         source,

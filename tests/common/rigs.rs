@@ -78,7 +78,8 @@ pub enum VrmVersion {
 }
 
 /// A VRM file made from a glTF one: its humanoid table (VRM bone name,
-/// node name) added to the JSON as VRM 0.x's `VRM` or VRM 1.0's `VRMC_vrm`.
+/// node name) and a meta added to the JSON as VRM 0.x's `VRM` or VRM
+/// 1.0's `VRMC_vrm`.
 pub fn make_vrm(glb: &Path, bones: &[(&str, &str)], version: VrmVersion, out: &Path) {
     let (mut json, bin) = split_glb(&std::fs::read(glb).unwrap());
     let table: Vec<(String, usize)> = bones
@@ -88,7 +89,8 @@ pub fn make_vrm(glb: &Path, bones: &[(&str, &str)], version: VrmVersion, out: &P
     let (name, ext) = match version {
         VrmVersion::V0 => (
             "VRM",
-            json!({"specVersion": "0.0", "humanoid": {"humanBones":
+            json!({"specVersion": "0.0", "meta": {"title": "test", "author": "test"},
+                "humanoid": {"humanBones":
                 table.iter().map(|(b, n)| json!({"bone": b, "node": n})).collect::<Vec<_>>()}}),
         ),
         VrmVersion::V1 => (
@@ -120,9 +122,11 @@ pub const ROBOT_VRM: &[(&str, &str)] = &[
     ("leftShoulder", "Shoulder.L"),
     ("leftUpperArm", "UpperArm.L"),
     ("leftLowerArm", "LowerArm.L"),
+    ("leftHand", "Palm2.L"),
     ("rightShoulder", "Shoulder.R"),
     ("rightUpperArm", "UpperArm.R"),
     ("rightLowerArm", "LowerArm.R"),
+    ("rightHand", "Palm2.R"),
     ("leftUpperLeg", "UpperLeg.L"),
     ("leftLowerLeg", "LowerLeg.L"),
     ("leftFoot", "Foot.L"),

@@ -208,20 +208,44 @@
 
   // ---- The character --------------------------------------------------
 
+  /** An embedded glTF file parsed by `loader`. */
+  function parse(loader, file) {
+    const bytes = file.bytes;
+    const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+    return new Promise((resolve, reject) => loader.parse(buffer, '', resolve, reject));
+  }
+
   /**
    * The character and its dance, parsed by three.js's glTF loader:
-   * { root, mixer, clips, parser }.
+   * { root, mixer, clips, parser, vrm }. With `animation` (a VRM Animation),
+   * the model is a VRM avatar that three-vrm loads and the animation's one
+   * clip is made for it.
    */
-  function loadCharacter(model) {
+  async function loadCharacter(model, animation) {
     const loader = new V.GLTFLoader();
-    const bytes = model.bytes;
-    const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-    return new Promise((resolve, reject) => loader.parse(buffer, '', resolve, reject)).then((gltf) => ({
-      root: gltf.scene,
-      mixer: new V.AnimationMixer(gltf.scene),
-      clips: gltf.animations,
-      parser: gltf.parser,
-    }));
+    if (!animation) {
+      const gltf = await parse(loader, model);
+      return {
+        root: gltf.scene,
+        mixer: new V.AnimationMixer(gltf.scene),
+        clips: gltf.animations,
+        parser: gltf.parser,
+        vrm: null,
+      };
+    }
+    loader.register((parser) => new V.VRMLoaderPlugin(parser));
+    loader.register((parser) => new V.VRMAnimationLoaderPlugin(parser));
+    const gltf = await parse(loader, model);
+    const vrm = gltf.userData.vrm;
+    if (!vrm) throw new Error(`${model.name} is not a VRM avatar`);
+    const motion = await parse(loader, animation);
+    const vrmAnimation = (motion.userData.vrmAnimations || [])[0];
+    if (!vrmAnimation) throw new Error(`${animation.name} is not a VRM Animation`);
+    // VRM 0.x avatars face -Z: turn them to face +Z as VRM 1.0 does.
+    V.VRMUtils.rotateVRM0(vrm);
+    const clip = V.createVRMAnimationClip(vrmAnimation, vrm);
+    clip.name = info.clip || 'dance';
+    return { root: vrm.scene, mixer: new V.AnimationMixer(vrm.scene), clips: [clip], parser: gltf.parser, vrm };
   }
 
   /** Every bone of the character, by name, first of a name kept. */
@@ -231,6 +255,16 @@
       if (o.isBone && !bones.has(o.name)) bones.set(o.name, o);
     });
     return bones;
+  }
+
+  /** The object of a glTF node (by its index), or null. */
+  function nodeObject(character, index) {
+    let found = null;
+    character.root.traverse((o) => {
+      const a = character.parser.associations.get(o);
+      if (!found && a && a.nodes === index) found = o;
+    });
+    return found;
   }
 
   /** The skeleton's root bone: a bone whose parent is no bone. */
@@ -272,6 +306,8 @@
     action.paused = false;
     action.time = animationTime(t);
     state.character.mixer.update(0);
+    // A VRM's humanoid carries its normalised bones' pose to the mesh's.
+    if (state.character.vrm) state.character.vrm.update(0);
     state.character.root.updateMatrixWorld(true);
   }
 
@@ -727,14 +763,16 @@
     mark('script');
     resize();
     const model = embedded('d2g-model');
-    const character = await loadCharacter(model);
+    const character = await loadCharacter(model, embedded('d2g-animation'));
     mark('parsed');
     if (character.clips.length === 0) throw new Error('the file has no animation to play');
     state.character = character;
     state.bones = bonesOf(character.root);
-    state.hips = rootBone(state.bones) || character.root;
+    const hips = Number.isInteger(info.hips) ? nodeObject(character, info.hips) : null;
+    state.hips = hips || rootBone(state.bones) || character.root;
     scene.add(character.root);
-    const index = 0;
+    // The dance first, where the file holds other animations too.
+    const index = Math.max(0, character.clips.findLastIndex((c) => info.clip && c.name === info.clip));
     selectClip(index);
     // Until the song is ready, a clock that stands at the start.
     state.clock = songClock(null, state.start, state.end);
@@ -762,7 +800,7 @@
     mark('song');
     offerClips(character.clips, index);
     bindControls();
-    offerDownloads([model, bvhDownload(model)]);
+    offerDownloads([model, embedded('d2g-animation'), bvhDownload(model)]);
     markContacts();
     ui.play.disabled = false;
     mark('ready');
