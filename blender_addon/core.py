@@ -5,6 +5,7 @@ offset, bone mappings, the rotations a retargeted armature is keyed with).
 Matrices are 3x3 numpy arrays acting on column vectors.
 """
 
+import json
 import os
 import threading
 
@@ -101,32 +102,6 @@ def map_bones(module, ours, theirs, preset="AUTO"):
     return found, [b for b in ours if b not in found]
 
 
-def retarget_pose(source_delta, target_rest, target_parents, mapping):
-    """The rotation each target bone is keyed with (relative to its rest
-    pose, in its own frame) so that every mapped bone turns in the world as
-    its source bone does.
-
-    ``source_delta``: {source bone: its world rotation now times the
-    inverse of its world rotation at rest}; ``target_rest``: {target bone:
-    its rest rotation in the armature}; ``target_parents``: {target bone:
-    parent or None}, parents before children; ``mapping``: {source bone:
-    target bone}. Returns {target bone: basis rotation matrix}.
-    """
-    delta = {t: source_delta[s] for s, t in mapping.items()}
-    posed, basis = {}, {}
-    for bone, parent in target_parents.items():
-        rest = target_rest[bone]
-        # Where the bone's frame would be if it kept its rest pose relative
-        # to its (posed) parent.
-        if parent is None:
-            inherited = rest
-        else:
-            inherited = posed[parent] @ target_rest[parent].T @ rest
-        posed[bone] = delta[bone] @ rest if bone in delta else inherited
-        basis[bone] = inherited.T @ posed[bone]
-    return basis
-
-
 def matrix_to_quat_wxyz(m):
     """A rotation matrix as a (w, x, y, z) quaternion, as Blender keys it."""
     trace = m[0, 0] + m[1, 1] + m[2, 2]
@@ -146,11 +121,89 @@ def matrix_to_quat_wxyz(m):
     return q / np.linalg.norm(q)
 
 
-def root_location(offset, rest, scale):
-    """The location a root bone is keyed with (in its rest frame) for the
-    source root's move ``offset`` from its rest position (in the target's
-    armature space), scaled by ``scale`` (target size over source size)."""
-    return rest.T @ (np.asarray(offset, dtype=float) * scale)
+def recipe(song, options):
+    """How a dance was made, as text an armature keeps (the song and the
+    ``synthesize`` options): the same text makes the same dance."""
+    return json.dumps({"song": str(song), **options}, sort_keys=True)
+
+
+def dance_of(module, text):
+    """The dance a ``recipe`` describes, danced again by ``module``."""
+    options = json.loads(text)
+    return module.synthesize(options.pop("song"), **options)
+
+
+def preset_name(preset):
+    """The ``retarget_rig`` preset of an enum item: None for ``AUTO``."""
+    return None if preset == "AUTO" else preset.lower()
+
+
+def quat_multiply(a, b):
+    """Products of (w, x, y, z) quaternions, row by row (arrays ... x 4)."""
+    aw, ax, ay, az = np.moveaxis(np.asarray(a, dtype=float), -1, 0)
+    bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=float), -1, 0)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
+
+
+def bone_keys(rest_local, rotations, translations=None):
+    """What a pose bone is keyed with so that its frame relative to its
+    parent's is the core's (``Dance.retarget_rig``): ``rest_local`` is the
+    bone's rest matrix relative to its parent's (4x4), ``rotations`` the
+    core's frames x 4 (x, y, z, w) quaternions, ``translations`` its frames
+    x 3 positions in the parent's frame (None: the rest position). Returns
+    (frames x 4 (w, x, y, z) rotations, frames x 3 locations), in the
+    bone's rest frame as Blender's pose basis has them."""
+    rest_local = np.asarray(rest_local, dtype=float)
+    rest_rotation = rest_local[:3, :3]
+    basis = None
+    if rotations is not None:
+        q = np.asarray(rotations, dtype=float)[:, [3, 0, 1, 2]]
+        rest_q = matrix_to_quat_wxyz(rest_rotation)
+        inverse = rest_q * np.array([1.0, -1.0, -1.0, -1.0])
+        basis = quat_multiply(np.broadcast_to(inverse, q.shape), q)
+        # One hemisphere from frame to frame, so that keys interpolate the
+        # short way.
+        for k in range(1, len(basis)):
+            if basis[k] @ basis[k - 1] < 0:
+                basis[k] = -basis[k]
+    location = None
+    if translations is not None:
+        moved = np.asarray(translations, dtype=float) - rest_local[:3, 3]
+        location = moved @ rest_rotation
+    return basis, location
+
+
+def to_armature(object_matrix, rotations, translations=None):
+    """A root bone's keys from the world, where the core retargets (the
+    armature object's transform included, so that the core sees the rig at
+    the size and axes the character's file gives it), to its armature's
+    space, where Blender keys it: ``object_matrix`` the armature object's
+    world matrix (4x4), ``rotations`` frames x 4 (x, y, z, w) or None,
+    ``translations`` frames x 3 or None. Returns them alike."""
+    m = np.asarray(object_matrix, dtype=float)
+    linear = m[:3, :3]
+    turn = linear / np.linalg.norm(linear, axis=0)
+    inverse = matrix_to_quat_wxyz(turn) * np.array([1.0, -1.0, -1.0, -1.0])
+    local, moved = None, None
+    if rotations is not None:
+        q = np.asarray(rotations, dtype=float)[:, [3, 0, 1, 2]]
+        local = quat_multiply(np.broadcast_to(inverse, q.shape), q)[:, [1, 2, 3, 0]]
+    if translations is not None:
+        moved = (np.asarray(translations, dtype=float) - m[:3, 3]) @ np.linalg.inv(linear).T
+    return local, moved
+
+
+def key_frames(frames, dance_fps, scene_fps):
+    """The scene frame of each of a dance's frames (frame 0 is t = 0)."""
+    return np.arange(frames) / dance_fps * scene_fps
 
 
 class DanceJob:

@@ -87,6 +87,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
             "foot_lock": self.foot_lock,
             **core.own_files(_path(self.model_file), _path(self.library_file)),
         }
+        self._recipe = core.recipe(self.filepath, options)
         if bpy.app.background or context.window is None:
             return self._run_now(context, options)
         return self._start(context, options)
@@ -102,7 +103,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
     def _finish(self, context, dance):
         if not self.use_scene_fps:
             scene.set_fps(context.scene, dance.fps)
-        armature = scene.add_dance(context, dance, self.add_mesh)
+        armature = scene.add_dance(context, dance, self.add_mesh, self._recipe)
         self.report({"INFO"}, f"{armature.name}: {dance.style}, {dance.tempo:.1f} BPM, {dance.frames} frames")
         return {"FINISHED"}
 
@@ -140,8 +141,9 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
 
 
 class DANCE_OT_transfer(bpy.types.Operator):
-    """Transfer a dance armature's motion to the active armature by bone
-    names"""
+    """Put a dance armature's dance on the active armature, retargeted by
+    dance2gltf's core as the command line's --character does (the dance as
+    it was made: edits to its keys are not carried over)"""
 
     bl_idname = "pose.dance_transfer"
     bl_label = "Transfer Dance"

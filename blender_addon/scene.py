@@ -7,12 +7,18 @@ import tempfile
 import bpy
 import dance2gltf
 import numpy as np
-from mathutils import Quaternion
 
 from . import core
 
 #: Custom property marking an armature made from a song (its path).
 SONG_PROPERTY = "dance2gltf_song"
+#: Custom property with how the armature's dance was made (``core.recipe``),
+#: so that Transfer Dance can ask the core for the same dance.
+RECIPE_PROPERTY = "dance2gltf_recipe"
+#: The dances made in this session, by recipe.
+_DANCES = {}
+#: The enum value of linear interpolation in ``Keyframe.interpolation``.
+INTERPOLATION_LINEAR = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["LINEAR"].value
 
 
 def scene_fps(scene):
@@ -26,11 +32,12 @@ def set_fps(scene, fps):
     scene.render.fps_base = 1.0
 
 
-def add_dance(context, dance, add_mesh=True):
+def add_dance(context, dance, add_mesh=True, recipe=None):
     """Adds a dance to the scene: its armature and action (through our glTF
     file and Blender's glTF importer, the mannequin mesh too if
-    ``add_mesh``), the frame range, and the song as a sound strip. Returns
-    the armature object."""
+    ``add_mesh``), the frame range, and the song as a sound strip. The
+    armature keeps ``recipe`` (``core.recipe``), with which Transfer Dance
+    asks the core for the dance again. Returns the armature object."""
     scene = context.scene
     before = set(bpy.data.objects)
     with tempfile.TemporaryDirectory(prefix="dance2gltf-") as folder:
@@ -42,6 +49,9 @@ def add_dance(context, dance, add_mesh=True):
     name = f"Dance {os.path.splitext(os.path.basename(dance.song))[0]}"
     armature.name = name
     armature[SONG_PROPERTY] = str(dance.song)
+    if recipe is not None:
+        armature[RECIPE_PROPERTY] = recipe
+        _DANCES[recipe] = dance
     if not add_mesh:
         for obj in new:
             if obj.type == "MESH":
@@ -66,54 +76,119 @@ def dance_armatures(scene):
     return [o for o in scene.objects if o.type == "ARMATURE" and SONG_PROPERTY in o]
 
 
+def _dance_for(source):
+    """The core's dance of a dance armature: the one this session made, or
+    the same made again from the recipe the armature keeps."""
+    text = source.get(RECIPE_PROPERTY)
+    if text is None:
+        raise ValueError(f"{source.name} does not say how it was danced: import its song again")
+    if text not in _DANCES:
+        _DANCES[text] = core.dance_of(dance2gltf, text)
+    return _DANCES[text]
+
+
+def _mesh_bounds(target, names):
+    """Per bone of ``target`` (in ``names``' order), the box in the world
+    of the skinned mesh it moves at rest, or None: the vertices of the
+    meshes it deforms that weigh most on it. Objects parented to a bone are
+    left out: Blender's glTF importer may hang them turned from where the
+    file puts them (RobotExpressive's boots come in turned half a turn
+    about the foot bone), and the core reads the feet's boxes to tell a
+    rig's front from its back."""
+    index = {name: i for i, name in enumerate(names)}
+    boxes = [None] * len(names)
+
+    def grow(i, points):
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        if boxes[i] is not None:
+            lo, hi = np.minimum(lo, boxes[i][0]), np.maximum(hi, boxes[i][1])
+        boxes[i] = (lo, hi)
+
+    for obj in bpy.data.objects:
+        if obj.type != "MESH" or not any(
+            mod.type == "ARMATURE" and mod.object == target for mod in obj.modifiers
+        ):
+            continue
+        mesh = obj.data
+        count = len(mesh.vertices)
+        co = np.empty(count * 3)
+        mesh.vertices.foreach_get("co", co)
+        m = np.array(obj.matrix_world)
+        points = co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+        group_bone = {g.index: index.get(g.name) for g in obj.vertex_groups}
+        best = np.full(count, -1)
+        for v in mesh.vertices:
+            top = max(v.groups, key=lambda g: g.weight, default=None)
+            if top is not None and top.weight > 0 and group_bone.get(top.group) is not None:
+                best[v.index] = group_bone[top.group]
+        for i in np.unique(best[best >= 0]):
+            grow(int(i), points[best == i])
+    return [None if b is None else (tuple(b[0]), tuple(b[1])) for b in boxes]
+
+
 def transfer(context, source, target, preset):
-    """Keys ``target``'s bones over ``source``'s action so that each mapped
-    bone turns in the world as its source bone does, and its root moves
-    with the source's (scaled to the target's size). Returns the names of
-    our bones that could not be mapped; raises ValueError when none can."""
+    """Keys ``target``'s bones with the core's retargeting of ``source``'s
+    dance (``Dance.retarget_rig``, as ``dance2gltf SONG --character`` does
+    it): the target's rest pose goes to the core, the keys come back.
+    Returns the names of our bones that could not be mapped; raises
+    ValueError when the target is not a humanoid."""
     scene = context.scene
-    mapping, missing = core.map_bones(
-        dance2gltf, [b.name for b in source.data.bones], [b.name for b in target.data.bones], preset
+    dance = _dance_for(source)
+    bones = list(target.data.bones)
+    names = [b.name for b in bones]
+    index = {name: i for i, name in enumerate(names)}
+    parents = [index[b.parent.name] if b.parent else None for b in bones]
+    rest = [np.array(b.matrix_local) for b in bones]
+    # The core sees the rig in the world, as the character's file puts it.
+    world = np.array(target.matrix_world)
+    result = dance.retarget_rig(
+        names,
+        parents,
+        [(world @ m).tolist() for m in rest],
+        _mesh_bounds(target, names),
+        preset=core.preset_name(preset),
     )
-    if not mapping:
-        raise ValueError(f"no bone of {target.name} matches the dance's bones ({preset})")
-    first, last = (int(round(f)) for f in source.animation_data.action.frame_range)
-    src_world = source.matrix_world.to_3x3()
-    tgt_world = np.array(target.matrix_world.to_3x3())
-    to_target = np.linalg.inv(tgt_world)
-    src_rest = {
-        b.name: np.array((src_world @ b.matrix_local.to_3x3()).normalized()) for b in source.data.bones
-    }
-    bones = sorted(target.data.bones, key=lambda b: len(b.parent_recursive))
-    tgt_rest = {b.name: np.array(b.matrix_local.to_3x3().normalized()) for b in bones}
-    tgt_parents = {b.name: b.parent.name if b.parent else None for b in bones}
-    root = next(b.name for b in source.data.bones if b.parent is None)
-    src_root_rest = np.array(source.matrix_world @ source.data.bones[root].head_local)
-    tgt_root = mapping.get(root)
-    scale = 1.0
-    if tgt_root:
-        tgt_height = (target.matrix_world @ target.data.bones[tgt_root].head_local).z
-        if src_root_rest[2] > 1e-6 and tgt_height > 1e-6:
-            scale = tgt_height / src_root_rest[2]
-    for name in mapping.values():
-        target.pose.bones[name].rotation_mode = "QUATERNION"
-    keep = scene.frame_current
-    for frame in range(first, last + 1):
-        scene.frame_set(frame)
-        delta = {}
-        for ours in mapping:
-            world = np.array((src_world @ source.pose.bones[ours].matrix.to_3x3()).normalized())
-            delta[ours] = to_target @ (world @ src_rest[ours].T) @ tgt_world
-        basis = core.retarget_pose(delta, tgt_rest, tgt_parents, mapping)
-        for name in mapping.values():
-            bone = target.pose.bones[name]
-            bone.rotation_quaternion = Quaternion(core.matrix_to_quat_wxyz(basis[name]))
-            bone.keyframe_insert("rotation_quaternion", frame=frame)
-        if tgt_root:
-            head = np.array(source.matrix_world @ source.pose.bones[root].head)
-            offset = to_target @ (head - src_root_rest)
-            bone = target.pose.bones[tgt_root]
-            bone.location = core.root_location(offset, tgt_rest[tgt_root], scale)
-            bone.keyframe_insert("location", frame=frame)
-    scene.frame_set(keep)
-    return missing
+    frames = core.key_frames(result["frames"], result["fps"], scene_fps(scene))
+    target.animation_data_create()
+    action = bpy.data.actions.new(f"{target.name} {source.name}")
+    target.animation_data.action = action
+    for bone in target.pose.bones:
+        bone.rotation_mode = "QUATERNION"
+        bone.matrix_basis.identity()
+        bone.location = (0, 0, 0)
+        bone.rotation_quaternion = (1, 0, 0, 0)
+        bone.scale = (1, 1, 1)
+    # The bones the core turns, and those it only moves (the bone that
+    # carries the hips and legs, feet placed in the world).
+    for name in {**result["rotations"], **result["translations"]}:
+        i = index[name]
+        parent = parents[i]
+        rotations = result["rotations"].get(name)
+        moved = result["translations"].get(name)
+        if parent is None:
+            local = rest[i]
+            rotations, moved = core.to_armature(world, rotations, moved)
+        else:
+            local = np.linalg.inv(rest[parent]) @ rest[i]
+        quats, locations = core.bone_keys(local, rotations, moved)
+        if quats is not None:
+            _key(action, target, name, "rotation_quaternion", frames, quats)
+        if locations is not None:
+            _key(action, target, name, "location", frames, locations)
+    scene.frame_set(scene.frame_current)
+    return result["missing"]
+
+
+def _key(action, target, bone, prop, frames, values):
+    """Keys one pose bone property at ``frames`` with ``values`` (frames x
+    channels), linearly interpolated as glTF's samplers are."""
+    path = f'pose.bones["{bpy.utils.escape_identifier(bone)}"].{prop}'
+    for channel in range(values.shape[1]):
+        curve = action.fcurve_ensure_for_datablock(target, path, index=channel, group_name=bone)
+        points = curve.keyframe_points
+        points.add(len(frames))
+        co = np.empty(2 * len(frames))
+        co[0::2], co[1::2] = frames, values[:, channel]
+        points.foreach_set("co", co)
+        points.foreach_set("interpolation", [INTERPOLATION_LINEAR] * len(frames))
+        curve.update()

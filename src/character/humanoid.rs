@@ -125,6 +125,23 @@ pub fn is_control_name(name: &str) -> bool {
 /// The humanoid of a rig: by `table` (a VRM file's) when given, else by
 /// names, else by shape. The error lists the body parts not found.
 pub fn find(rig: &Rig, table: Option<&vrm::Table>) -> Result<Humanoid, String> {
+    find_with(rig, table, None)
+}
+
+/// The humanoid of a rig by the names of one preset alone (no other
+/// preset, no shape): for a user who says how the rig names its bones.
+pub fn find_named(rig: &Rig, preset: Preset) -> Result<Humanoid, String> {
+    find_with(rig, None, Some(preset))
+}
+
+/// The humanoid of a rig: by `table` when given, else by `preset`'s names
+/// alone when given, else by the names of the preset that maps the most,
+/// else by shape.
+fn find_with(
+    rig: &Rig,
+    table: Option<&vrm::Table>,
+    preset: Option<Preset>,
+) -> Result<Humanoid, String> {
     let not_body: Vec<(usize, NotBody)> = rig
         .joints
         .iter()
@@ -150,11 +167,17 @@ pub fn find(rig: &Rig, table: Option<&vrm::Table>) -> Result<Humanoid, String> {
                 .copied()
                 .filter(|j| !not_body.iter().any(|(n, _)| n == j))
                 .collect();
-            let (preset, bones) = by_names(rig, &body);
+            let presets = match preset {
+                Some(p) => vec![p],
+                None => Preset::ALL.to_vec(),
+            };
+            let (named, bones) = by_names(rig, &body, &presets);
             let bones = prune(rig, bones);
             if missing(&bones).is_empty() {
-                (bones, Source::Names(preset))
-            } else if let Some(shape) = by_shape(rig, &body).filter(|b| missing(b).is_empty()) {
+                (bones, Source::Names(named))
+            } else if let Some(shape) =
+                by_shape(rig, &body).filter(|b| preset.is_none() && missing(b).is_empty())
+            {
                 (shape, Source::Shape)
             } else {
                 let lacks = missing(&bones);
@@ -164,13 +187,19 @@ pub fn find(rig: &Rig, table: Option<&vrm::Table>) -> Result<Humanoid, String> {
                     .map(|b| b.name())
                     .collect();
                 return Err(format!(
-                    "no {} found among its {} joints (by name{}; nor by the skeleton's shape)",
+                    "no {} found among its {} joints (by {}{}{})",
                     lacks.join(", "),
                     rig.joints.len(),
+                    preset.map_or("name".to_string(), |p| format!("{} names", p.name())),
                     if found.is_empty() {
                         String::new()
                     } else {
-                        format!(", {} mapped: {}", preset.name(), found.join(" "))
+                        format!(", {} mapped: {}", named.name(), found.join(" "))
+                    },
+                    if preset.is_none() {
+                        "; nor by the skeleton's shape"
+                    } else {
+                        ""
                     }
                 ));
             }
@@ -179,13 +208,17 @@ pub fn find(rig: &Rig, table: Option<&vrm::Table>) -> Result<Humanoid, String> {
     Ok(build(rig, bones, source, not_body))
 }
 
-/// The preset that names the most of our bones among `joints`, with the
-/// joints (node indices) it gives them; of several candidates for a bone,
-/// the one that hangs under the bone's mapped parent.
-fn by_names(rig: &Rig, joints: &[usize]) -> (Preset, [Option<usize>; BONE_COUNT]) {
+/// The preset of `presets` that names the most of our bones among
+/// `joints`, with the joints (node indices) it gives them; of several
+/// candidates for a bone, the one that hangs under the bone's mapped parent.
+fn by_names(
+    rig: &Rig,
+    joints: &[usize],
+    presets: &[Preset],
+) -> (Preset, [Option<usize>; BONE_COUNT]) {
     let names: Vec<&str> = joints.iter().map(|&j| rig.nodes[j].name.as_str()).collect();
-    let mut best = (Preset::Dance2gltf, [None; BONE_COUNT], 0);
-    for preset in Preset::ALL {
+    let mut best = (presets[0], [None; BONE_COUNT], 0);
+    for &preset in presets {
         if !preset.fits(names.iter().copied()) {
             continue;
         }

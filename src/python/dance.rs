@@ -265,6 +265,62 @@ impl PyDance {
         )
     }
 
+    /// Writes ``character`` (a skinned humanoid glTF 2.0 or VRM file) with
+    /// this dance added as an animation to ``path``: its meshes, materials
+    /// and extensions kept, ``.glb`` (or ``.vrm`` for a VRM avatar), as
+    /// ``dance2gltf SONG --character FILE -o OUT`` does.
+    ///
+    /// Raises FileNotFoundError for a missing character, OSError for one
+    /// that cannot be read or an output that cannot be written, ValueError
+    /// for a file that is not a humanoid character, another extension, or a
+    /// path that is the character's own.
+    fn save_on(&self, py: Python<'_>, character: PathBuf, path: PathBuf) -> PyResult<()> {
+        run_detached(py, || {
+            let files = super::character::render_on(&self.dance, &character, &path)?;
+            export::write_files(&files).map_err(from_export)
+        })
+    }
+
+    /// Puts the dance on a rig given bone by bone, as the command line puts
+    /// it on a character file: ``names`` (unique), ``parents`` (each bone's
+    /// parent's index, or None), ``rest`` (each bone's rest matrix, 4 x 4
+    /// rows, in one space, an armature's) and, optionally, ``bounds`` (each
+    /// bone's mesh box in that space, ``((x, y, z), (x, y, z))`` or None):
+    /// the mesh tells which way the feet point where the rig has no toes.
+    /// ``preset`` (one of ``BONE_PRESETS``) maps by that preset's names
+    /// alone; None finds the rig's humanoid as the command line does (the
+    /// preset that maps the most, else the skeleton's shape).
+    ///
+    /// Returns a dict: ``mapping`` ({our bone: theirs}), ``missing`` (our
+    /// bones not found), ``rotations`` ({their bone: frames x 4 (x, y, z, w)
+    /// float32}, each relative to its parent's frame as ``rest`` has them),
+    /// ``translations`` ({their bone: frames x 3}, in the parent's frame,
+    /// for the bones that move), ``fps``, ``frames`` and ``leg_ratio``
+    /// (their legs' length over ours: the hips' path scale). Bones not in
+    /// either dict keep their rest pose.
+    ///
+    /// Raises ValueError when the rig is not a humanoid or the lists do not
+    /// agree.
+    #[pyo3(signature = (names, parents, rest, bounds = None, preset = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn retarget_rig<'py>(
+        &self,
+        py: Python<'py>,
+        names: Vec<String>,
+        parents: Vec<Option<usize>>,
+        rest: Vec<[[f32; 4]; 4]>,
+        bounds: Option<Vec<Option<([f32; 3], [f32; 3])>>>,
+        preset: Option<&str>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let preset = preset.map(super::rig::preset).transpose()?;
+        let (rig, humanoid, clip) = run_detached(py, || {
+            let rig = super::character::rig_of(names, parents, rest, bounds)?;
+            let (humanoid, clip) = super::character::retarget(&self.dance, &rig, preset)?;
+            Ok((rig, humanoid, clip))
+        })?;
+        super::character::keys(py, &rig, &humanoid, &clip)
+    }
+
     /// The files ``save_gltf``, ``save_bvh`` or ``save_html`` would write
     /// for ``path`` (its extension, ``.glb``, ``.gltf``, ``.bvh`` or
     /// ``.html``, picks the format),
@@ -299,7 +355,7 @@ impl PyDance {
 }
 
 /// A flat vector as a float32 array of shape `shape`.
-fn array2(
+pub(super) fn array2(
     py: Python<'_>,
     shape: (usize, usize),
     flat: Vec<f32>,

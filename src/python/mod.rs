@@ -25,6 +25,7 @@
 
 mod batch;
 mod batch_folder;
+mod character;
 mod dance;
 mod errors;
 mod rig;

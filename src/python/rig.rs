@@ -39,13 +39,7 @@ fn map_bones(
         if preset.eq_ignore_ascii_case("auto") {
             best_preset(&names)
         } else {
-            let p = Preset::from_name(preset).ok_or_else(|| {
-                let known: Vec<&str> = Preset::ALL.map(Preset::name).to_vec();
-                PyValueError::new_err(format!(
-                    "unknown bone-name preset {preset:?}: auto or one of {}",
-                    known.join(", ")
-                ))
-            })?;
+            let p = self::preset(preset)?;
             (p, p.map(&names))
         };
     let mut mapping = BTreeMap::new();
@@ -59,4 +53,15 @@ fn map_bones(
         }
     }
     Ok((preset.name(), mapping, missing))
+}
+
+/// The preset a name (any case) gives, or a ValueError listing them.
+pub fn preset(name: &str) -> PyResult<Preset> {
+    Preset::from_name(name).ok_or_else(|| {
+        let known: Vec<&str> = Preset::ALL.map(Preset::name).to_vec();
+        PyValueError::new_err(format!(
+            "unknown bone-name preset {name:?}: auto or one of {}",
+            known.join(", ")
+        ))
+    })
 }

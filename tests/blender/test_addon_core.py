@@ -97,20 +97,59 @@ def rotation(axis, degrees):
     return np.eye(3) + np.sin(a) * k + (1 - np.cos(a)) * k @ k
 
 
-def test_retarget_pose_turns_bones_as_the_source_does():
-    rest = {"root": rotation([1, 0, 0], 90), "mid": rotation([0, 0, 1], 30), "tip": rotation([0, 1, 1], 45)}
-    parents = {"root": None, "mid": "root", "tip": "mid"}
-    delta = {"a": rotation([0, 0, 1], 20), "c": rotation([1, 1, 0], 50)}
-    mapping = {"a": "root", "c": "tip"}
-    basis = core.retarget_pose(delta, rest, parents, mapping)
-    # Forward kinematics of the keyed bases gives the wanted world rotations.
-    posed = {}
-    for bone, parent in parents.items():
-        inherited = rest[bone] if parent is None else posed[parent] @ rest[parent].T @ rest[bone]
-        posed[bone] = inherited @ basis[bone]
-    assert np.allclose(posed["root"], delta["a"] @ rest["root"])
-    assert np.allclose(posed["tip"], delta["c"] @ rest["tip"])
-    assert np.allclose(basis["mid"], np.eye(3))
+def quat_matrix(w, x, y, z):
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def test_bone_keys_pose_the_bone_where_the_core_puts_it():
+    rest = np.eye(4)
+    rest[:3, :3] = rotation([0, 1, 1], 45)
+    rest[:3, 3] = [0.1, 0.2, -0.3]
+    turns = [rotation([1, 0, 0], 10), rotation([0.3, 1, 0], 160), rotation([1, 2, 3], -70)]
+    # The core's local rotations, (x, y, z, w), and positions.
+    wanted = [np.roll(core.matrix_to_quat_wxyz(m), -1) for m in turns]
+    moved = np.array([[0.1, 0.2, -0.3], [0.0, 0.5, 0.0], [1.0, -1.0, 2.0]])
+    quats, locations = core.bone_keys(rest, np.array(wanted), moved)
+    for q, loc, turn, at in zip(quats, locations, turns, moved):
+        basis = np.eye(4)
+        basis[:3, :3] = quat_matrix(*q)
+        basis[:3, 3] = loc
+        # Blender poses a bone at its rest matrix times the basis.
+        posed = rest @ basis
+        assert np.allclose(posed[:3, :3], turn) and np.allclose(posed[:3, 3], at)
+    # A channel the core does not key is not keyed.
+    assert core.bone_keys(rest, np.array(wanted))[1] is None
+    only_moved, located = core.bone_keys(rest, None, moved)
+    assert only_moved is None and np.allclose(located, locations)
+    # Consecutive keys keep to one hemisphere.
+    assert all(a @ b >= 0 for a, b in zip(quats, quats[1:]))
+
+
+def test_a_root_bone_is_keyed_in_its_armature_space():
+    # An armature object turned a quarter about X, scaled 100 and moved: a
+    # world rotation and position of a root bone come back as the
+    # armature-space ones that the object's matrix takes to them.
+    turn = rotation((1, 0, 0), 90)
+    world = np.eye(4)
+    world[:3, :3] = 100 * turn
+    world[:3, 3] = (1, 2, 3)
+    local_turn = rotation((0, 0, 1), 30)
+    local_at = np.array([0.01, 0.02, -0.03])
+    in_world = world @ np.block([[local_turn, local_at[:, None]], [np.zeros((1, 3)), 1]])
+    q = np.roll(core.matrix_to_quat_wxyz(in_world[:3, :3] / 100), -1)
+    rotations, translations = core.to_armature(world, q[None], in_world[None, :3, 3])
+    got = quat_matrix(*np.roll(rotations[0], 1))
+    assert np.allclose(got, local_turn, atol=1e-6)
+    assert np.allclose(translations[0], local_at)
+    assert core.to_armature(world, None, None) == (None, None)
+
+
+def test_key_frames_start_at_frame_zero():
+    assert np.allclose(core.key_frames(3, 25, 50), [0, 2, 4])
 
 
 def test_matrix_to_quaternion():

@@ -243,17 +243,24 @@ def test_transfer_to_a_rig(extension, song, preset):
     assert result == {"FINISHED"}
     keys = action_keys(target.animation_data.action, target)
     assert keys[0] == scene.frame_start and keys[-1] == scene.frame_end
-    hips, source_hips, arms, worst = [], [], [], 0.0
+    hips, source_hips, arms = [], [], []
+    worst = {"body": 0.0, "legs": 0.0}
     for frame in range(scene.frame_start, scene.frame_end + 1, 5):
         scene.frame_set(frame)
         hips.append(np.array(target.matrix_world @ target.pose.bones[rename("Hips")].head))
         source_hips.append(np.array(source.matrix_world @ source.pose.bones["Hips"].head))
         arms.append(np.array(direction(target, rename("LeftArm"))))
-        for name in ("Spine", "LeftArm", "LeftForeArm", "RightArm", "RightUpLeg", "LeftLeg", "Head"):
+        for name in ("Spine", "LeftArm", "LeftForeArm", "RightArm", "Head", "RightUpLeg", "LeftLeg"):
             angle = direction(source, name).angle(direction(target, rename(name)))
-            worst = max(worst, angle)
-    print(f"largest bone direction difference {math.degrees(worst):.3f} degrees")
-    assert math.degrees(worst) < 1.0
+            part = "legs" if "Leg" in name else "body"
+            worst[part] = max(worst[part], angle)
+    body, legs = (math.degrees(worst[k]) for k in ("body", "legs"))
+    print(f"largest bone direction difference {body:.3f} degrees, legs {legs:.3f}")
+    assert body < 1.0
+    # The legs too, but for the core's hold of the feet on the rig's legs
+    # (the ankle kept where it stood during a contact), which is not the
+    # dance's own foot lock.
+    assert legs < 5.0
     hips, source_hips, arms = np.array(hips), np.array(source_hips), np.array(arms)
     # The hips follow the dancer's, scaled to the rig's 10 % larger size.
     assert np.allclose(hips - hips[0], 1.1 * (source_hips - source_hips[0]), atol=1e-3)
@@ -281,7 +288,7 @@ def test_transfer_reports_the_bones_it_could_not_map(extension, song, capfd):
     # An armature with none of our names cannot take the dance.
     stranger = rig_armature(source, lambda name: f"bone_{name.lower()}_x", (-1.5, 0, 0))
     bpy.context.view_layer.objects.active = stranger
-    with pytest.raises(RuntimeError, match="no bone"):
+    with pytest.raises(RuntimeError, match="not a humanoid"):
         bpy.ops.pose.dance_transfer(source=source.name, preset="VRM")
 
 
