@@ -477,27 +477,27 @@ fn build(
             }
         }
     }
-    let up = axes.y_axis;
+    let up = axes.y_axis.as_dvec3();
+    // In f64, and only over finite points: a file's mesh may lie as far out
+    // as f32 goes, and the height stays a finite f32.
     let height = {
-        let mut lo = f32::INFINITY;
-        let mut hi = f32::NEG_INFINITY;
-        for (a, b) in rig.bounds.iter().flatten() {
-            for p in [*a, *b] {
-                lo = lo.min(p.dot(up));
-                hi = hi.max(p.dot(up));
+        let extent = |points: &mut dyn Iterator<Item = Vec3>| {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for p in points {
+                let h = p.as_dvec3().dot(up);
+                if h.is_finite() {
+                    lo = lo.min(h);
+                    hi = hi.max(h);
+                }
             }
-        }
-        if hi > lo {
-            hi - lo
-        } else {
-            let ys: Vec<f32> = bones
-                .iter()
-                .flatten()
-                .map(|&n| rig.position(n).dot(up))
-                .collect();
-            ys.iter().copied().fold(f32::NEG_INFINITY, f32::max)
-                - ys.iter().copied().fold(f32::INFINITY, f32::min)
-        }
+            (hi > lo).then_some(hi - lo)
+        };
+        let mut meshes = rig.bounds.iter().flatten().flat_map(|&(a, b)| [a, b]);
+        let mut joints = bones.iter().flatten().map(|&n| rig.position(n));
+        extent(&mut meshes)
+            .or_else(|| extent(&mut joints))
+            .unwrap_or(0.0)
+            .min(f64::from(f32::MAX)) as f32
     };
     Humanoid {
         bones,
@@ -563,6 +563,7 @@ impl Humanoid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::character::rig::{RigNode, Trs};
 
     #[test]
     fn control_bones_by_name() {
@@ -600,5 +601,56 @@ mod tests {
         bones[Bone::Spine2.index()] = None;
         bones[Bone::LeftForeArm.index()] = None;
         assert_eq!(missing(&bones), vec!["spine", "left arm"]);
+    }
+
+    /// Our 22 bones standing in a T-pose, +Y up, each a node under its
+    /// parent, all joints.
+    fn t_pose() -> Rig {
+        let head = |b: Bone| -> Vec3 {
+            use Bone::*;
+            let x = if b.name().starts_with("Left") {
+                1.0
+            } else {
+                -1.0
+            };
+            match b {
+                Hips => Vec3::new(0.0, 1.0, 0.0),
+                Spine => Vec3::new(0.0, 1.1, 0.0),
+                Spine1 => Vec3::new(0.0, 1.2, 0.0),
+                Spine2 => Vec3::new(0.0, 1.3, 0.0),
+                Neck => Vec3::new(0.0, 1.5, 0.0),
+                Head => Vec3::new(0.0, 1.6, 0.0),
+                LeftShoulder | RightShoulder => Vec3::new(0.05 * x, 1.45, 0.0),
+                LeftArm | RightArm => Vec3::new(0.18 * x, 1.45, 0.0),
+                LeftForeArm | RightForeArm => Vec3::new(0.45 * x, 1.45, 0.0),
+                LeftHand | RightHand => Vec3::new(0.7 * x, 1.45, 0.0),
+                LeftUpLeg | RightUpLeg => Vec3::new(0.1 * x, 0.95, 0.0),
+                LeftLeg | RightLeg => Vec3::new(0.1 * x, 0.52, 0.0),
+                LeftFoot | RightFoot => Vec3::new(0.1 * x, 0.08, 0.0),
+                LeftToeBase | RightToeBase => Vec3::new(0.1 * x, 0.02, 0.12),
+            }
+        };
+        let nodes = Bone::ALL
+            .into_iter()
+            .map(|b| RigNode {
+                name: b.name().to_string(),
+                parent: b.parent().map(Bone::index),
+                rest: Trs {
+                    translation: head(b) - b.parent().map_or(Vec3::ZERO, head),
+                    ..Trs::default()
+                },
+            })
+            .collect();
+        Rig::new(nodes, (0..BONE_COUNT).collect()).unwrap()
+    }
+
+    #[test]
+    fn a_mesh_as_far_out_as_f32_goes_has_a_finite_height() {
+        let mut rig = t_pose();
+        assert!((find(&rig, None).unwrap().height - 1.58).abs() < 1e-5);
+        rig.bounds[Bone::Head.index()] = Some((Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX)));
+        rig.bounds[Bone::Hips.index()] = Some((Vec3::splat(f32::NAN), Vec3::splat(f32::INFINITY)));
+        let height = find(&rig, None).unwrap().height;
+        assert!(height.is_finite() && height > 1e38, "{height}");
     }
 }
