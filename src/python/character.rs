@@ -12,7 +12,7 @@ use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::dance::array2;
+use super::arrays::array2;
 use super::errors::from_export;
 use crate::character::rig::{Bounds, RigNode, Trs};
 use crate::character::{CharacterError, CharacterErrorKind, Rig, humanoid};
@@ -50,6 +50,10 @@ pub fn render_on(
     dance.render_on(&character, path).map_err(from_export)
 }
 
+/// A bone's mesh box as Python passes it: its lowest and highest corner,
+/// or None for a bone that moves no mesh.
+pub type BoneBox = Option<([f32; 3], [f32; 3])>;
+
 /// A rig from its bones' names, parents (indices, parents before or after
 /// children) and rest matrices in one space (an armature's), with each
 /// bone's mesh box in that space where it has one.
@@ -57,7 +61,7 @@ pub fn rig_of(
     names: Vec<String>,
     parents: Vec<Option<usize>>,
     rest: Vec<[[f32; 4]; 4]>,
-    bounds: Option<Vec<Option<([f32; 3], [f32; 3])>>>,
+    bounds: Option<Vec<BoneBox>>,
 ) -> PyResult<Rig> {
     let n = names.len();
     if parents.len() != n || rest.len() != n {

@@ -3,13 +3,13 @@
 
 use std::path::PathBuf;
 
-use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray2, PyArray3};
+use numpy::{PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use super::errors::{from_export, internal, run_detached};
+use super::arrays::{array2, array3};
+use super::errors::{from_export, run_detached};
 use crate::export::{self, Format};
 use crate::pipeline::Dance;
 use crate::skeleton::{BONE_COUNT, Bone, FootPart, JOINTS, Side};
@@ -309,7 +309,7 @@ impl PyDance {
         names: Vec<String>,
         parents: Vec<Option<usize>>,
         rest: Vec<[[f32; 4]; 4]>,
-        bounds: Option<Vec<Option<([f32; 3], [f32; 3])>>>,
+        bounds: Option<Vec<super::character::BoneBox>>,
         preset: Option<&str>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let preset = preset.map(super::rig::preset).transpose()?;
@@ -352,26 +352,4 @@ impl PyDance {
             self.dance.tempo
         )
     }
-}
-
-/// A flat vector as a float32 array of shape `shape`.
-pub(super) fn array2(
-    py: Python<'_>,
-    shape: (usize, usize),
-    flat: Vec<f32>,
-) -> PyResult<Bound<'_, PyArray2<f32>>> {
-    Ok(Array2::from_shape_vec(shape, flat)
-        .map_err(internal)?
-        .into_pyarray(py))
-}
-
-/// A flat vector as a float32 array of shape `shape`.
-fn array3(
-    py: Python<'_>,
-    shape: (usize, usize, usize),
-    flat: Vec<f32>,
-) -> PyResult<Bound<'_, PyArray3<f32>>> {
-    Ok(Array3::from_shape_vec(shape, flat)
-        .map_err(internal)?
-        .into_pyarray(py))
 }

@@ -23,6 +23,7 @@
 //! one [`Session`] for the process, so a process that dances many songs
 //! (a Ray worker) reads the model once a style.
 
+mod arrays;
 mod batch;
 mod batch_folder;
 mod character;

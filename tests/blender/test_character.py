@@ -204,3 +204,79 @@ def test_transfer_dance_equals_the_command_line(extension, danced, characters, s
     height = max(np.ptp(np.concatenate(list(expected.values())), axis=0))
     print(f"{rig}: largest bone distance {worst * 1000:.3f} mm ({where}), figure {height:.2f} tall")
     assert worst <= 1e-3, f"{where}: {worst * 1000:.2f} mm apart"
+
+
+def test_the_python_module_dances_a_character_as_the_command_line_does(d2g, binary, song, rigs, tmp_path):
+    robot = rigs / "RobotExpressive.glb"
+    dance = d2g.synthesize(str(song), seed=SEED, fps=25)
+    out = tmp_path / "robot.glb"
+    dance.save_on(str(robot), str(out))
+    cli = tmp_path / "cli.glb"
+    subprocess.run(
+        [str(binary), str(song), "--character", str(robot), "-o", str(cli),
+         "--seed", str(SEED), "--fps", "25", "--quiet"],
+        check=True,
+    )
+    assert out.read_bytes() == cli.read_bytes()
+    # Never over the character, and a file that is none is one error.
+    before = robot.read_bytes()
+    with pytest.raises(ValueError, match="refusing to write over the character file"):
+        dance.save_on(str(robot), str(robot))
+    assert robot.read_bytes() == before
+    with pytest.raises(FileNotFoundError):
+        dance.save_on(str(tmp_path / "missing.glb"), str(tmp_path / "x.glb"))
+    (tmp_path / "bad.glb").write_bytes(b"not a glTF file")
+    with pytest.raises(ValueError, match="bad.glb"):
+        dance.save_on(str(tmp_path / "bad.glb"), str(tmp_path / "y.glb"))
+    assert not (tmp_path / "x.glb").exists() and not (tmp_path / "y.glb").exists()
+
+
+#: A T-pose skeleton, +Y up, facing +Z (its left at +X): our bone, its
+#: parent, its head.
+TPOSE = [
+    ("Hips", None, (0, 1.0, 0)), ("Spine", "Hips", (0, 1.1, 0)),
+    ("Spine1", "Spine", (0, 1.2, 0)), ("Spine2", "Spine1", (0, 1.3, 0)),
+    ("Neck", "Spine2", (0, 1.5, 0)), ("Head", "Neck", (0, 1.6, 0)),
+    *[
+        bone
+        for side, x in (("Left", 1), ("Right", -1))
+        for bone in (
+            (f"{side}Shoulder", "Spine2", (0.05 * x, 1.45, 0)),
+            (f"{side}Arm", f"{side}Shoulder", (0.18 * x, 1.45, 0)),
+            (f"{side}ForeArm", f"{side}Arm", (0.45 * x, 1.45, 0)),
+            (f"{side}Hand", f"{side}ForeArm", (0.7 * x, 1.45, 0)),
+            (f"{side}UpLeg", "Hips", (0.1 * x, 0.95, 0)),
+            (f"{side}Leg", f"{side}UpLeg", (0.1 * x, 0.52, 0)),
+            (f"{side}Foot", f"{side}Leg", (0.1 * x, 0.08, 0)),
+            (f"{side}ToeBase", f"{side}Foot", (0.1 * x, 0.02, 0.12)),
+        )
+    ],
+]
+
+
+def test_retarget_rig_maps_a_rig_given_bone_by_bone(d2g, song):
+    # The skeleton as rest matrices (rows) in one space, named as Mixamo
+    # names them: every bone mapped, keys for every frame.
+    dance = d2g.synthesize(str(song), seed=SEED, fps=25)
+    index = {bone: i for i, (bone, _, _) in enumerate(TPOSE)}
+    names = [f"mixamorig:{bone}" for bone, _, _ in TPOSE]
+    parents = [None if parent is None else index[parent] for _, parent, _ in TPOSE]
+    rest = []
+    for _, _, head in TPOSE:
+        m = np.eye(4)
+        m[:3, 3] = head
+        rest.append(m.tolist())
+    result = dance.retarget_rig(names, parents, rest)
+    assert result["missing"] == []
+    assert result["mapping"]["LeftForeArm"] == "mixamorig:LeftForeArm"
+    assert result["frames"] == dance.frames and result["fps"] == 25
+    rotations = result["rotations"]
+    assert all(r.shape == (dance.frames, 4) for r in rotations.values())
+    assert result["translations"]["mixamorig:Hips"].shape == (dance.frames, 3)
+    # The arms dance: the forearm's rotation changes over the dance.
+    forearm = rotations["mixamorig:LeftForeArm"]
+    assert np.abs(forearm - forearm[0]).max() > 0.1
+    with pytest.raises(ValueError, match="not a humanoid"):
+        dance.retarget_rig([f"x{i}" for i in range(len(names))], parents, rest, preset="mixamo")
+    with pytest.raises(ValueError, match="one of each a bone"):
+        dance.retarget_rig(names, parents[:-1], rest)
