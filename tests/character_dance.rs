@@ -119,7 +119,7 @@ const SEGMENTS: [(Bone, Bone); 14] = [
 /// (the ankle against where it was at the contact's first frame); lengths in
 /// our metres (the character's divided by the leg-length ratio), the
 /// character read back from `out`.
-fn measure(dance: &Dance, c: &Character, out: &Path) -> (Vec<f32>, f32, usize, Vec<f32>) {
+fn measure(dance: &Dance, c: &Character, out: &Path) -> Measured {
     let worlds = posed(out, dance.meta.name.as_deref().unwrap_or("dance"));
     assert_eq!(worlds.len(), dance.frames());
     let h = &c.humanoid;
@@ -167,20 +167,65 @@ fn measure(dance: &Dance, c: &Character, out: &Path) -> (Vec<f32>, f32, usize, V
         hips_error = hips_error.max(at(world, mover).distance(want));
     }
     let mut drift = Vec::new();
+    let mut floor = Vec::new();
+    let up = h.axes.y_axis;
     let contacts = dance.meta.contacts.as_ref().expect("contacts");
     for side in Side::BOTH {
-        let Some(ankle) = node(side.leg()[2]) else {
+        let foot = side.leg()[2];
+        let Some(ankle) = node(foot) else {
             continue;
         };
+        let standing = c.rig.position(ankle).dot(up);
         for (first, last) in contacts.frame_ranges(side, dance2gltf::skeleton::FootPart::Heel) {
             let start = at(&worlds[first], ankle);
-            for world in &worlds[first..=last.min(worlds.len() - 1)] {
+            for (f, world) in worlds
+                .iter()
+                .enumerate()
+                .take(last.min(worlds.len() - 1) + 1)
+                .skip(first)
+            {
                 let d = axes.inverse() * (at(world, ankle) - start);
                 drift.push(Vec3::new(d.x, 0.0, d.z).length() / ratio);
+                // Its sole on its floor: the ankle at its standing height,
+                // raised or lowered as far as ours is from our rest.
+                let ours = dance.armature.pose_globals(&dance.clip.poses[f])[foot.index()]
+                    .position
+                    .y
+                    - rest[foot.index()].position.y;
+                let want = standing + ours * ratio;
+                floor.push((at(world, ankle).dot(up) - want).abs() / ratio);
             }
         }
     }
-    (angles, hips_error / ratio, measured, drift)
+    Measured {
+        angles,
+        hips: hips_error / ratio,
+        segments: measured,
+        drift,
+        floor,
+    }
+}
+
+/// What [`measure`] finds on a danced character.
+struct Measured {
+    /// Per frame and segment, the angle to ours (degrees).
+    angles: Vec<f32>,
+    /// The hips' largest distance from their path (our metres).
+    hips: f32,
+    /// Segments measured.
+    segments: usize,
+    /// Per frame of the heel contacts, the ankle's horizontal drift from
+    /// where it stood (our metres).
+    drift: Vec<f32>,
+    /// Per frame of the heel contacts, the ankle's height off its standing
+    /// height on the character's floor (our metres).
+    floor: Vec<f32>,
+}
+
+/// The 99th percentile of some distances.
+fn p99(values: &mut [f32]) -> f32 {
+    values.sort_by(f32::total_cmp);
+    values[(values.len() * 99 / 100).min(values.len() - 1)]
 }
 
 /// Whether two JSON values are equal, numbers to within 1e-12 of their
@@ -247,7 +292,7 @@ fn a_song_danced_on_other_peoples_characters() {
         ));
     }
     println!(
-        "| character | segments | mean deg | p95 deg | max deg | hips path error | ankle drift in heel contacts, p99 |"
+        "| character | segments | mean deg | p95 deg | max deg | hips path error | ankle drift in heel contacts, p99 | ankle off its floor in heel contacts, p99 |"
     );
     for (label, file) in &files {
         let c = character::load(file).unwrap();
@@ -290,19 +335,30 @@ fn a_song_danced_on_other_peoples_characters() {
             );
         }
 
-        let (mut angles, hips, segments, mut drift) = measure(&dance, &c, &out);
-        let (mean, p95, max) = common::stats(&mut angles);
-        drift.sort_by(f32::total_cmp);
-        let p99 = drift[(drift.len() * 99 / 100).min(drift.len() - 1)];
+        let mut m = measure(&dance, &c, &out);
+        let (mean, p95, max) = common::stats(&mut m.angles);
+        let (drift, floor) = (p99(&mut m.drift), p99(&mut m.floor));
+        let (hips, segments) = (m.hips, m.segments);
         println!(
-            "| {label} | {segments} | {mean:.2} | {p95:.2} | {max:.2} | {:.2} mm | {:.1} cm |",
+            "| {label} | {segments} | {mean:.2} | {p95:.2} | {max:.2} | {:.2} mm | {:.1} cm | {:.1} cm |",
             hips * 1000.0,
-            p99 * 100.0
+            drift * 100.0,
+            floor * 100.0
         );
         assert!(segments >= 8, "{label}: {segments} segments measured");
         assert!(mean <= 3.0 && p95 <= 8.0, "{label}: mean {mean}, p95 {p95}");
         assert!(hips <= 0.01, "{label}: hips {hips}");
-        assert!(p99 <= 0.01, "{label}: ankles drift {p99} m while planted");
+        assert!(
+            drift <= 0.01,
+            "{label}: ankles drift {drift} m while planted"
+        );
+        // Within 1 cm on every rig but the Godot robot, on whose legs some
+        // held ankles are out of reach from the hips' path (1.6 cm).
+        let most = if *label == "Godot robot" { 0.02 } else { 0.01 };
+        assert!(
+            floor <= most,
+            "{label}: ankles {floor} m off the floor while planted"
+        );
     }
 
     // On our own mannequin, every bone where the plain dance puts it.
@@ -457,4 +513,124 @@ fn a_vrm_animation_names_every_bone_it_animates() {
     let rig: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(rig["source"], "VRM Animation 1.0 humanoid table");
     assert_eq!(rig["mapped"].as_array().unwrap().len(), 22);
+}
+
+#[test]
+fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
+    let rigs_dir = rigs::rigs_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    common::write_tune(
+        &dir.join("tune.wav"),
+        &dance2gltf::audio::synth::Tune {
+            seconds: 8.0,
+            sample_rate: 22_050,
+            ..Default::default()
+        },
+        1,
+    );
+    let robot = rigs_dir.join("RobotExpressive.glb");
+    let mut characters = vec![robot.clone(), rigs_dir.join("godot-platformer-robot.glb")];
+    for version in [VrmVersion::V0, VrmVersion::V1] {
+        let vrm = dir.join(format!("robot-{version:?}.vrm"));
+        rigs::make_vrm(&robot, rigs::ROBOT_VRM, version, &vrm);
+        characters.push(vrm);
+    }
+    let seed = ["--seed", "4", "-q"];
+    let (code, _, stderr) = common::run_cli(
+        dir,
+        &[&["tune.wav", "-o", "dance.vrma"][..], &seed].concat(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    for character in &characters {
+        let c = character::load(character).unwrap();
+        let ext = c.extension();
+        let name = character.file_stem().unwrap().to_str().unwrap();
+        let (from_song, from_vrma) = (
+            dir.join(format!("{name}-song.{ext}")),
+            dir.join(format!("{name}-vrma.{ext}")),
+        );
+        let character = character.to_str().unwrap();
+        let args = [
+            "tune.wav",
+            "--character",
+            character,
+            "-o",
+            from_song.to_str().unwrap(),
+        ];
+        let (code, _, stderr) = common::run_cli(dir, &[&args[..], &seed].concat());
+        assert_eq!(code, 0, "{stderr}");
+        let args = [
+            "retarget",
+            "dance.vrma",
+            "--character",
+            character,
+            "-o",
+            from_vrma.to_str().unwrap(),
+            "-q",
+        ];
+        let (code, _, stderr) = common::run_cli(dir, &args);
+        assert_eq!(code, 0, "{stderr}");
+        let (a, b) = (posed(&from_song, "tune"), posed(&from_vrma, "tune"));
+        assert_eq!(a.len(), b.len(), "{name}: frames");
+        let worst = a
+            .iter()
+            .zip(&b)
+            .flat_map(|(x, y)| {
+                x.iter()
+                    .zip(y)
+                    .map(|(p, q)| p.w_axis.truncate().distance(q.w_axis.truncate()))
+            })
+            .fold(0.0f32, f32::max);
+        println!(
+            "{name}: the .vrma read back puts every node within {:.4} mm of the song's dance",
+            worst * 1000.0
+        );
+        assert!(worst <= 1e-3, "{name}: {worst} m apart");
+    }
+    // Another tool's VRM Animation is a skeleton alone: without the mesh and
+    // skin ours carries, the same dance on the character.
+    let (mut json, bin) = rigs::split_glb(&std::fs::read(dir.join("dance.vrma")).unwrap());
+    let obj = json.as_object_mut().unwrap();
+    obj.remove("skins");
+    obj.remove("meshes");
+    for node in json["nodes"].as_array_mut().unwrap() {
+        let node = node.as_object_mut().unwrap();
+        node.remove("mesh");
+        node.remove("skin");
+    }
+    std::fs::write(dir.join("bare.vrma"), rigs::join_glb(&json, &bin)).unwrap();
+    for (vrma, out) in [("dance.vrma", "full.glb"), ("bare.vrma", "bare.glb")] {
+        let args = [
+            "retarget",
+            vrma,
+            "--character",
+            robot.to_str().unwrap(),
+            "-o",
+            out,
+            "-q",
+        ];
+        let (code, _, stderr) = common::run_cli(dir, &args);
+        assert_eq!(code, 0, "{vrma}: {stderr}");
+    }
+    assert!(
+        std::fs::read(dir.join("full.glb")).unwrap()
+            == std::fs::read(dir.join("bare.glb")).unwrap(),
+        "a VRM Animation without a mesh dances otherwise"
+    );
+
+    // A file that is no VRM Animation is one error, and nothing is written.
+    let args = [
+        "retarget",
+        robot.to_str().unwrap(),
+        "--character",
+        robot.to_str().unwrap(),
+        "-o",
+        "never.glb",
+    ];
+    let (code, _, stderr) = common::run_cli(dir, &args);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("not a VRM Animation"), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(!dir.join("never.glb").exists());
 }

@@ -108,7 +108,15 @@ pub fn rig(doc: &Document) -> Result<Rig, Kind> {
         }
     }
     if joints.is_empty() {
-        return Err(Kind::NoSkin { nodes: n });
+        // A VRM Animation is a skeleton alone, mostly without a mesh: its
+        // nodes are its joints.
+        if json["extensions"]
+            .get(super::vrm::ANIMATION_EXTENSION)
+            .is_none()
+        {
+            return Err(Kind::NoSkin { nodes: n });
+        }
+        joints = (0..n).collect();
     }
     let rig_nodes = nodes
         .iter()

@@ -8,6 +8,9 @@ use serde_json::Value;
 use super::error::CharacterErrorKind as Kind;
 use crate::skeleton::{BONE_COUNT, Bone, names};
 
+/// The extension of a VRM Animation (`.vrma`).
+pub const ANIMATION_EXTENSION: &str = "VRMC_vrm_animation";
+
 /// Which VRM a file is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Version {
@@ -73,7 +76,7 @@ pub fn table(json: &Value, nodes: usize) -> Result<Option<Table>, Kind> {
     };
     let one = [
         ("VRMC_vrm", Version::V1),
-        ("VRMC_vrm_animation", Version::Animation),
+        (ANIMATION_EXTENSION, Version::Animation),
     ]
     .into_iter()
     .find_map(|(key, version)| extensions.get(key).map(|e| (key, e, version)));

@@ -230,7 +230,7 @@ fn output_paths(
 
 /// Refuses an output that is the song itself, sits in a folder that does
 /// not exist, or exists already (unless `force`).
-fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
+pub(super) fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
     if let (Ok(a), Ok(b)) = (path.canonicalize(), song.canonicalize())
         && a == b
     {
@@ -257,7 +257,7 @@ fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
 }
 
 /// Refuses an output that is the character's own file.
-fn refuse_overwriting(path: &Path, character: &Path) -> anyhow::Result<()> {
+pub(super) fn refuse_overwriting(path: &Path, character: &Path) -> anyhow::Result<()> {
     if crate::output::same_file(path, character) {
         bail!(
             "{}: refusing to write over the character file (give another -o)",

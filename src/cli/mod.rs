@@ -17,6 +17,7 @@ mod eval;
 mod export_dataset;
 mod features;
 mod import_capture;
+mod retarget;
 mod rig;
 mod styles;
 #[cfg(feature = "train")]
@@ -65,6 +66,9 @@ enum Command {
     /// (which of its bones plays each of ours, what was not found, its height
     /// and rest pose).
     Rig(rig::Args),
+    /// Put a VRM Animation (.vrma) on a character: the character's file
+    /// with the dance added, as `--character` writes it.
+    Retarget(retarget::Args),
     /// Retarget a dataset dance to the armature and write it as .glb, .gltf or .bvh.
     ExportDataset(export_dataset::Args),
     /// Train a dance model on the dataset and write a model file.
@@ -124,6 +128,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::ImportCapture(args) => import_capture::run(args),
         Command::Styles(args) => styles::run(args),
         Command::Rig(args) => rig::run(args),
+        Command::Retarget(args) => retarget::run(args),
         Command::BuildLibrary(args) => build_library::run(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(args),

@@ -11,7 +11,7 @@ use crate::retarget::Armature;
 use crate::skeleton::{Bone, Clip, names};
 
 /// The extension's name.
-pub const EXTENSION: &str = "VRMC_vrm_animation";
+pub const EXTENSION: &str = crate::character::vrm::ANIMATION_EXTENSION;
 
 /// A `.vrma` file's bytes.
 pub fn vrma(armature: &Armature, clip: &Clip, meta: &Metadata) -> Result<Vec<u8>, ExportError> {

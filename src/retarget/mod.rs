@@ -7,7 +7,8 @@
 //! - [`lock`]: the feet held in place over their contacts, the legs reaching
 //!   by [`ik`] (analytic two-bone IK);
 //! - [`mannequin`]: a skinned low-poly body bound to the armature;
-//! - [`onto`]: the armature's animation carried onto a character's rig.
+//! - [`onto`]: the armature's animation carried onto a character's rig;
+//! - [`played`]: a VRM Animation read back as a dance of the armature.
 //!
 //! The input is plain joint positions ([`Motion`]), so the dataset's dances
 //! and generated ones go through the same stage.
@@ -20,6 +21,7 @@ pub mod ik;
 pub mod lock;
 pub mod mannequin;
 pub mod onto;
+pub mod played;
 pub mod solver;
 
 use glam::Vec3;

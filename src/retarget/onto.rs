@@ -127,6 +127,9 @@ struct Leg {
     nodes: [usize; 3],
     segments: [usize; 2],
     hinge: Vec3,
+    /// The ankle's rest height along the character's up: where it stands
+    /// with its sole on its floor.
+    standing: f32,
 }
 
 /// Where a foot's ankle is held.
@@ -140,26 +143,37 @@ enum Hold {
     Releasing(Vec3, usize),
 }
 
+/// What holding the feet needs at a frame: the legs, per side whether the
+/// heel stands at each frame, the height each ankle stands at now, and the
+/// character's up.
+struct Feet<'a> {
+    legs: &'a [Leg],
+    planted: &'a [Vec<bool>; 2],
+    heights: [f32; 2],
+    up: Vec3,
+}
+
 /// Holds each planted ankle of the character where it stood at its
-/// contact's first frame (two-bone IK on the character's own leg), and eases
-/// a foot let go back over [`RELEASE_FRAMES`]: turns the thighs' and shins'
-/// entries of `want`. Whether any leg was turned.
+/// contact's first frame, at the height it stands at then (two-bone IK on
+/// the character's own leg), and eases a foot let go back over
+/// [`RELEASE_FRAMES`]: turns the thighs' and shins' entries of `want`.
+/// Whether any leg was turned.
 fn hold_feet(
-    legs: &[Leg],
-    planted: &[Vec<bool>; 2],
+    feet: &Feet,
     frame: usize,
     world: &[Mat4],
     held: &mut [Hold; 2],
     want: &mut [Quat],
 ) -> bool {
     let mut turned = false;
-    for leg in legs {
+    for leg in feet.legs {
         let s = leg.side.index();
         let at = |n: usize| world[n].w_axis.truncate();
         let [hip, knee, ankle] = leg.nodes.map(at);
-        held[s] = match (held[s], planted[s][frame]) {
+        let up = feet.up;
+        held[s] = match (held[s], feet.planted[s][frame]) {
             (Hold::At(p), true) => Hold::At(p),
-            (_, true) => Hold::At(ankle),
+            (_, true) => Hold::At(ankle + up * (feet.heights[s] - ankle.dot(up))),
             (Hold::At(p), false) => Hold::Releasing(p, 1),
             (Hold::Releasing(p, k), false) if k < RELEASE_FRAMES => Hold::Releasing(p, k + 1),
             _ => Hold::Free,
@@ -299,6 +313,7 @@ pub fn retarget(
                 nodes: [thigh?, shin?, foot?],
                 segments: [k(thigh)?, k(shin)?],
                 hinge: humanoid.axes.x_axis,
+                standing: rig.position(foot?).dot(humanoid.axes.y_axis),
             })
         })
         .collect();
@@ -394,7 +409,24 @@ pub fn retarget(
         };
         let (_, local_rot, local_t) = {
             let (world, local_rot, local_t) = fk(&want);
-            match hold_feet(&legs, &planted, frame, &world, &mut held, &mut want) {
+            // The height each ankle stands at: its standing height, raised
+            // or lowered as far as ours is from our rest (scaled), so that
+            // a held foot stands on the character's floor at its soles,
+            // not where our proportions put it.
+            let heights = Side::BOTH.map(|side| {
+                let leg = legs.iter().find(|l| l.side == side);
+                let foot = side.leg()[2].index();
+                leg.map_or(0.0, |l| {
+                    l.standing + (globals[foot].position.y - rest[foot].position.y) * leg_ratio
+                })
+            });
+            let feet = Feet {
+                legs: &legs,
+                planted: &planted,
+                heights,
+                up: humanoid.axes.y_axis,
+            };
+            match hold_feet(&feet, frame, &world, &mut held, &mut want) {
                 true => fk(&want),
                 false => (world, local_rot, local_t),
             }
