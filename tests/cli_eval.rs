@@ -213,6 +213,20 @@ fn eval_reports_both_engines_next_to_real() {
         assert!(lock(set, "skating_locked") < lock(set, "skating_free"));
     }
     assert!(lock(choreo, "skating_locked") <= lock(real, "skating_free"));
+    // Per song, printed (docs/export.md says where the engine falls short).
+    let engine = methods.iter().position(|&m| m == "choreo").unwrap();
+    for song in json["songs"].as_array().unwrap() {
+        let ours = &song["methods"][engine]["quality"]["foot_lock"];
+        let theirs = &song["real"]["foot_lock"];
+        let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+        println!(
+            "{}: choreo skating on the armature {:.3} -> {:.3}, real {:.3}",
+            song["name"].as_str().unwrap(),
+            f(ours, "skating_free"),
+            f(ours, "skating_locked"),
+            f(theirs, "skating_free"),
+        );
+    }
     for set in [choreo, real] {
         let (free, locked) = (lock(set, "knee_p99_free"), lock(set, "knee_p99_locked"));
         assert!(

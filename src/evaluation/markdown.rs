@@ -301,8 +301,8 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[Stri
         md,
         "Each cell: {}.\n\n| song | style | frames | music beats/min | Eq. 10 cm | speed cm/s | \
          BAS Bailando | BAS FACT | bar lock R | PFC × 10⁴ | skating | skating (Lodge) | \
-         runs median / longest | matching |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+         skating on the armature, free → locked | runs median / longest | matching |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         names.join(" / ")
     );
     for s in &eval.songs {
@@ -341,7 +341,7 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[Stri
             .join(" / ");
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} | {eq10} | {} | {} | {} | {} | {} | {} | {} | {} | {matching} |",
+            "| {} | {} | {} | {:.1} | {eq10} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {matching} |",
             s.name,
             s.style,
             s.frames,
@@ -353,6 +353,7 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[Stri
             per(&|q| q.pfc, 2),
             per(&|q| q.skating_ratio, 2),
             per(&|q| q.lodge_skating_ratio, 2),
+            armature_skating(s),
             if runs.is_empty() { "n/a".into() } else { runs },
         );
     }
@@ -540,4 +541,21 @@ fn definitions(eval: &Evaluation) -> String {
         100.0 * FLOOR_QUANTILE,
         100.0 * FLOOR_QUANTILE,
     )
+}
+
+/// A song's skating on the exported armature, its feet free and locked, per
+/// method and for the real dance (`0.39→0.36 / ...`).
+fn armature_skating(s: &super::evaluate::SongQuality) -> String {
+    s.methods
+        .iter()
+        .map(|m| &m.quality)
+        .chain([&s.real])
+        .map(|q| {
+            format!(
+                "{:.2}→{:.2}",
+                q.foot_lock.skating_free, q.foot_lock.skating_locked
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(" / ")
 }
