@@ -10,7 +10,9 @@
 
 mod common;
 
-use dance2gltf::evaluation::foot_lock::{below_floor, bone_skating, contact_drift, knee_speed};
+use dance2gltf::evaluation::foot_lock::{
+    below_floor, bone_skating, bone_sliding, contact_drift, knee_speed,
+};
 use dance2gltf::motion::{self, split::VALIDATION};
 use dance2gltf::pipeline::{Engine, Options, dance_song};
 use dance2gltf::retarget::{Armature, Motion, armature::DANCER_HEIGHT, contact, plant_feet, solve};
@@ -261,5 +263,89 @@ fn choreographed_dances_keep_their_feet_planted() {
     assert!(
         after <= before && after <= real,
         "skating ratio {before:.3} -> {after:.3}, real {real:.3}"
+    );
+}
+
+/// Of a clip's sliding foot-frames ([`bone_sliding`]), how many fall within
+/// `near` frames of a bar's downbeat (`downbeats`, frames), and the share of
+/// all planted foot-frames that lie there: where sliding is no more likely
+/// near the downbeats than elsewhere, the two shares are alike.
+fn near_downbeats(
+    armature: &Armature,
+    clip: &Clip,
+    downbeats: &[f64],
+    near: f64,
+) -> (usize, f64, f64) {
+    let frames = bone_sliding(armature, clip);
+    let close = |i: usize| {
+        // `frames[k]` is the step into frame k + 1.
+        let f = (i + 1) as f64;
+        downbeats.iter().any(|d| (d - f).abs() <= near)
+    };
+    let (mut sliding, mut sliding_near, mut planted, mut planted_near) = (0, 0, 0, 0);
+    for (i, feet) in frames.iter().enumerate() {
+        for foot in feet.iter().flatten() {
+            planted += 1;
+            planted_near += usize::from(close(i));
+            if *foot {
+                sliding += 1;
+                sliding_near += usize::from(close(i));
+            }
+        }
+    }
+    let share = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+    (
+        sliding,
+        share(sliding_near, sliding),
+        share(planted_near, planted),
+    )
+}
+
+#[test]
+fn where_the_composed_dances_slide() {
+    // The default engine composes a dance bar by bar from captured units,
+    // so its joins fall on the downbeats: its sliding, against the real
+    // dance's, near them (within 3 frames, 0.12 s) and elsewhere.
+    let dir = common::dataset_dir();
+    println!(
+        "{:<12} {:>10} {:>14} {:>16} {:>10} {:>14} {:>16}",
+        "song", "choreo", "near joins", "planted near", "real", "near downbeats", "planted near"
+    );
+    let (mut ours, mut theirs) = ((0, 0.0), (0, 0.0));
+    for name in VALIDATION {
+        let song = dir.join(name).join("audio.mp3");
+        let dance = dance_song(&song, &Options::default(), &mut |_| {}).unwrap();
+        let bars = &dance.bars;
+        let downbeats: Vec<f64> = bars
+            .beats
+            .iter()
+            .step_by(bars.beats_per_bar)
+            .copied()
+            .collect();
+        let a = near_downbeats(&dance.armature, &dance.clip, &downbeats, 3.0);
+        let seq = motion::load_sequence(&dir, name).unwrap();
+        let input = Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
+        let armature = Armature::fit(&input, DANCER_HEIGHT).unwrap();
+        let (locked, _) = plant_feet(&armature, &solve(&armature, &input).unwrap());
+        let b = near_downbeats(&armature, &locked, &downbeats, 3.0);
+        println!(
+            "{name:<12} {:>10} {:>13.1}% {:>15.1}% {:>10} {:>13.1}% {:>15.1}%",
+            a.0,
+            100.0 * a.1,
+            100.0 * a.2,
+            b.0,
+            100.0 * b.1,
+            100.0 * b.2
+        );
+        ours = (ours.0 + a.0, ours.1 + a.1 / VALIDATION.len() as f64);
+        theirs = (theirs.0 + b.0, theirs.1 + b.1 / VALIDATION.len() as f64);
+        assert!(a.0 > 0 && b.0 > 0, "{name}: no sliding frame to place");
+    }
+    println!(
+        "sliding foot-frames: choreo {} ({:.1}% near joins), real {} ({:.1}% near downbeats)",
+        ours.0,
+        100.0 * ours.1,
+        theirs.0,
+        100.0 * theirs.1
     );
 }

@@ -112,9 +112,32 @@ pub fn contact_drift(armature: &Armature, clip: &Clip, contacts: &Contacts) -> V
 }
 
 /// The skating of a clip's feet measured on its bone heads (see the module's
-/// documentation); the floor is the [`FLOOR_QUANTILE`] quantile over frames
-/// of the lowest of the four bone heads.
+/// documentation): the shares of [`bone_sliding`]'s frames.
 pub fn bone_skating(armature: &Armature, clip: &Clip) -> Skating {
+    let frames = bone_sliding(armature, clip);
+    let feet = frames.iter().flatten();
+    let total = 2 * frames.len();
+    let planted = feet.clone().filter(|f| f.is_some()).count();
+    let skating = feet.filter(|f| **f == Some(true)).count();
+    let share = |part: usize, whole: usize| {
+        if whole == 0 {
+            0.0
+        } else {
+            part as f64 / whole as f64
+        }
+    };
+    Skating {
+        planted_share: share(planted, total),
+        skating_ratio: share(skating, planted),
+    }
+}
+
+/// Per frame after the first and per foot (left, right), whether the foot
+/// is planted and then whether it slides, on the clip's bone heads: planted
+/// within [`PLANTED_CM`] of the floor (the [`FLOOR_QUANTILE`] quantile over
+/// frames of the lowest of the four bone heads), sliding when its lower
+/// bone head moves faster than [`SKATE_CM_S`] across the floor.
+pub fn bone_sliding(armature: &Armature, clip: &Clip) -> Vec<[Option<bool>; 2]> {
     let feet = Side::BOTH.map(|side| {
         [
             FootPart::Heel.anchor(side).index(),
@@ -142,33 +165,19 @@ pub fn bone_skating(armature: &Armature, clip: &Clip) -> Skating {
             feet.map(|[ankle, ball]| [g[ankle].position, g[ball].position])
         })
         .collect();
-    let (mut planted, mut skating, mut total) = (0usize, 0usize, 0usize);
-    for i in 1..clip.poses.len() {
-        for foot in 0..2 {
-            total += 1;
-            if f64::from(lower[i][foot].y) * CM - floor > PLANTED_CM {
-                continue;
-            }
-            planted += 1;
-            let [ankle, ball] = heads[i][foot];
-            let k = usize::from(ball.y < ankle.y);
-            let step = heads[i][foot][k] - heads[i - 1][foot][k];
-            if f64::from(step.x.hypot(step.z)) * CM * f64::from(clip.fps) > SKATE_CM_S {
-                skating += 1;
-            }
-        }
-    }
-    let share = |part: usize, whole: usize| {
-        if whole == 0 {
-            0.0
-        } else {
-            part as f64 / whole as f64
-        }
-    };
-    Skating {
-        planted_share: share(planted, total),
-        skating_ratio: share(skating, planted),
-    }
+    (1..clip.poses.len())
+        .map(|i| {
+            std::array::from_fn(|foot| {
+                if f64::from(lower[i][foot].y) * CM - floor > PLANTED_CM {
+                    return None;
+                }
+                let [ankle, ball] = heads[i][foot];
+                let k = usize::from(ball.y < ankle.y);
+                let step = heads[i][foot][k] - heads[i - 1][foot][k];
+                Some(f64::from(step.x.hypot(step.z)) * CM * f64::from(clip.fps) > SKATE_CM_S)
+            })
+        })
+        .collect()
 }
 
 /// Per frame and foot, how far (cm) the lower of the foot's heel and toe
