@@ -345,6 +345,33 @@ fn a_batch_on_a_character_is_each_songs_dance_on_it() {
         !root.join("out2").exists(),
         "a batch that cannot start made its folder"
     );
+    // A song whose output is the character's own file fails, and the
+    // character stays as it was.
+    std::fs::create_dir_all(root.join("out3")).unwrap();
+    std::fs::copy(robot, root.join("out3/tune.glb")).unwrap();
+    let before = std::fs::read(root.join("out3/tune.glb")).unwrap();
+    let (code, _, stderr) = run(
+        root,
+        &[
+            "batch",
+            "music",
+            "-o",
+            "out3",
+            "--character",
+            "out3/tune.glb",
+            "--force",
+        ],
+    );
+    assert_ne!(code, 0, "{stderr}");
+    assert!(
+        stderr.contains("refusing to write over the character file"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(root.join("out3/tune.glb")).unwrap(), before);
+    assert!(
+        root.join("out3/live/waltz.glb").is_file(),
+        "the other song was not danced"
+    );
 }
 
 #[test]

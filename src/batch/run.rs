@@ -71,15 +71,6 @@ pub fn dance_job(
     if let Some(conflict) = job.conflict() {
         return Row::failed(job, conflict, 0.0);
     }
-    if let Some(c) = character
-        && crate::output::same_file(&job.out, &c.path)
-    {
-        let why = format!(
-            "{}: refusing to write over the character file",
-            job.out.display()
-        );
-        return Row::failed(job, why, 0.0);
-    }
     let work = || -> Result<Row, String> {
         let dance = session
             .dance(&job.song, options, &mut |_| {})

@@ -259,10 +259,7 @@ pub(super) fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Res
 /// Refuses an output that is the character's own file.
 pub(super) fn refuse_overwriting(path: &Path, character: &Path) -> anyhow::Result<()> {
     if crate::output::same_file(path, character) {
-        bail!(
-            "{}: refusing to write over the character file (give another -o)",
-            path.display()
-        );
+        return Err(export::ExportError::OverCharacter(path.to_path_buf()).into());
     }
     Ok(())
 }

@@ -131,6 +131,9 @@ pub enum ExportError {
         "{0}: a danced character is written as .glb (.vrm for a VRM character) or shown on a page (.html)"
     )]
     CharacterFormat(PathBuf),
+    /// An output that is the character's own file.
+    #[error("{0}: refusing to write over the character file")]
+    OverCharacter(PathBuf),
     /// Serialising the glTF document failed.
     #[error("glTF: {0}")]
     Gltf(String),

@@ -188,7 +188,11 @@ impl Dance {
     /// The file `path` that holds `character`'s own file with this dance
     /// added as an animation (`.glb`, or `.vrm` for a VRM character), or a
     /// page (`.html`) with that character dancing, rendered but not written.
+    /// Never the character's own file.
     pub fn render_on(&self, character: &Character, path: &Path) -> Result<Vec<File>, ExportError> {
+        if crate::output::same_file(path, &character.path) {
+            return Err(ExportError::OverCharacter(path.to_path_buf()));
+        }
         if export::Format::from_path(path).ok() == Some(export::Format::Html) {
             return Ok(vec![self.page_on(character, path)?]);
         }

@@ -33,19 +33,13 @@ pub fn from_character(e: CharacterError) -> PyErr {
     }
 }
 
-/// Reads a character and renders `dance` on it for `path`, refusing to
-/// write over the character.
+/// Reads a character and renders `dance` on it for `path` (never over the
+/// character: [`Dance::render_on`] refuses).
 pub fn render_on(
     dance: &Dance,
     character: &Path,
     path: &Path,
 ) -> PyResult<Vec<crate::export::File>> {
-    if crate::output::same_file(path, character) {
-        return Err(PyValueError::new_err(format!(
-            "{}: refusing to write over the character file",
-            path.display()
-        )));
-    }
     let character = crate::character::load(character).map_err(from_character)?;
     dance.render_on(&character, path).map_err(from_export)
 }

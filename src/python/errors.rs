@@ -120,6 +120,7 @@ pub fn from_export(e: ExportError) -> PyErr {
         }
         e @ (ExportError::UnknownFormat(_)
         | ExportError::CharacterFormat(_)
+        | ExportError::OverCharacter(_)
         | ExportError::PageNeedsSong(_)
         | ExportError::TooLarge { .. }
         | ExportError::Empty

@@ -328,22 +328,25 @@ fn between(times: &[f32], t: f32) -> (usize, usize, f32) {
     (k, after, f.clamp(0.0, 1.0))
 }
 
-fn sample_rotation(ch: &Channel, t: f32) -> Quat {
-    let q = |k: usize| Quat::from_slice(&ch.values[4 * k..4 * k + 4]).normalize();
+/// A channel's value at `t`: the key at or before it for a stepping
+/// channel, else the two keys around it mixed by `mix`.
+fn sample<T>(ch: &Channel, t: f32, key: impl Fn(usize) -> T, mix: impl Fn(T, T, f32) -> T) -> T {
     let (a, b, f) = between(&ch.times, t);
     if ch.step || a == b {
-        return q(a);
+        key(a)
+    } else {
+        mix(key(a), key(b), f)
     }
-    q(a).slerp(q(b), f).normalize()
+}
+
+fn sample_rotation(ch: &Channel, t: f32) -> Quat {
+    let key = |k: usize| Quat::from_slice(&ch.values[4 * k..4 * k + 4]).normalize();
+    sample(ch, t, key, |a, b, f| a.slerp(b, f).normalize())
 }
 
 fn sample_translation(ch: &Channel, t: f32) -> Vec3 {
-    let v = |k: usize| Vec3::from_slice(&ch.values[3 * k..3 * k + 3]);
-    let (a, b, f) = between(&ch.times, t);
-    if ch.step || a == b {
-        return v(a);
-    }
-    v(a).lerp(v(b), f)
+    let key = |k: usize| Vec3::from_slice(&ch.values[3 * k..3 * k + 3]);
+    sample(ch, t, key, Vec3::lerp)
 }
 
 /// The contacts in the foot nodes' extras (`{"contacts": {"heel": [[first,
