@@ -62,6 +62,21 @@ def offered_styles(module, model="", library="", engine=None):
     return _OFFERED[key]
 
 
+def dance_report(armature_name, dance):
+    """The line the add-on reports after dancing: the style with how likely
+    the classifier found it and what came next (``cha-cha 0.89, next tango
+    0.11``), a warning where the guess says little, the tempo and frames."""
+    guesses = list(getattr(dance, "style_guesses", []))
+    style = dance.style
+    if guesses:
+        style = f"{guesses[0][0]} {guesses[0][1]:.2f}"
+        if len(guesses) > 1:
+            style += f", next {guesses[1][0]} {guesses[1][1]:.2f}"
+        if not getattr(dance, "style_sure", True):
+            style += ", a guess"
+    return f"{armature_name}: {style}, {dance.tempo:.1f} BPM, {dance.frames} frames"
+
+
 def frame_range(frames, dance_fps, scene_fps):
     """First and last scene frame of a dance of ``frames`` frames at
     ``dance_fps`` played in a scene at ``scene_fps`` (frame 0 is t = 0)."""

@@ -9,7 +9,7 @@ from bpy_extras.io_utils import ImportHelper
 from . import core, scene
 
 STYLE_DESCRIPTION = (
-    "auto (from the music's tempo and metre) or a style the model and unit "
+    "auto (from the music's rhythm; the report says how sure) or a style the model and unit "
     "library offer: the built-in waltz, tango, cha-cha and rumba, or your own"
 )
 
@@ -104,7 +104,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
         if not self.use_scene_fps:
             scene.set_fps(context.scene, dance.fps)
         armature = scene.add_dance(context, dance, self.add_mesh, self._recipe)
-        self.report({"INFO"}, f"{armature.name}: {dance.style}, {dance.tempo:.1f} BPM, {dance.frames} frames")
+        self.report({"INFO"}, core.dance_report(armature.name, dance))
         return {"FINISHED"}
 
     def _start(self, context, options):

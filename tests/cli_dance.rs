@@ -215,14 +215,78 @@ fn auto_style_says_why() {
     assert_eq!(code, 0, "{stderr}");
     let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let reason = summary["style_reason"].as_str().unwrap();
-    assert!(
-        reason.contains("tempo 125.0 BPM") && reason.contains("beats a bar"),
-        "{reason}"
+    let style = summary["style"].as_str().unwrap();
+    assert!(reason.starts_with(style), "{reason}");
+    assert!(reason.contains("from the song's rhythm"), "{reason}");
+    // The classifier's probabilities: the danced style first, summing to 1.
+    let guesses = summary["style_guesses"].as_array().unwrap();
+    assert_eq!(guesses[0]["style"], style);
+    let total: f64 = guesses
+        .iter()
+        .map(|g| g["probability"].as_f64().unwrap())
+        .sum();
+    assert!((total - 1.0).abs() < 1e-9, "{guesses:?}");
+    let first = guesses[0]["probability"].as_f64().unwrap();
+    assert!(reason.contains(&format!("({first:.2}; next ")), "{reason}");
+    // A synthesised tune is unlike every song the classifier learned from.
+    assert_eq!(summary["style_sure"], false);
+    assert!(reason.contains("a guess"), "{reason}");
+    let (code, stdout, _) = run(
+        dir.path(),
+        &["tune.wav", "--json", "--style", "rumba", "--force"],
     );
-    assert!(
-        reason.starts_with(summary["style"].as_str().unwrap()),
-        "{reason}"
+    assert_eq!(code, 0);
+    let asked: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(asked["style_guesses"].as_array().unwrap().len(), 0);
+    assert_eq!(asked["style_sure"], true);
+}
+
+/// Music the classifier never heard the like of, or too little of it, gets
+/// a style with "a guess" in its reason, or one clear error: a click track,
+/// a rubato melody with no steady beat, a 3 s clip and silence.
+#[test]
+fn music_without_a_dance_rhythm_gets_a_guess_or_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let rate = 22050usize;
+    let click: Vec<f32> = (0..rate * 30)
+        .map(|i| if i % (rate / 2) < 200 { 0.8 } else { 0.0 })
+        .collect();
+    // A melody of decaying tones at irregular times (a fixed pseudo-random walk).
+    let mut rubato = vec![0.0f32; rate * 40];
+    let (mut at, mut state) = (0usize, 12345u64);
+    while at + rate * 2 < rubato.len() {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let step = (state >> 33) as usize % 24;
+        let freq = 220.0 * 2f32.powf(step as f32 / 12.0);
+        for k in 0..rate * 3 / 2 {
+            let t = k as f32 / rate as f32;
+            rubato[at + k] += 0.3 * (std::f32::consts::TAU * freq * t).sin() * (-3.0 * t).exp();
+        }
+        at += rate * 3 / 10 + (state >> 20) as usize % (rate * 13 / 10);
+    }
+    let short: Vec<f32> = click[..rate * 3].to_vec();
+    for (name, samples) in [("click", &click), ("rubato", &rubato), ("short", &short)] {
+        let path = dir.path().join(format!("{name}.wav"));
+        write_wav(&path, samples, rate as u32);
+        let (code, stdout, stderr) = run(dir.path(), &[&format!("{name}.wav"), "--json"]);
+        assert_eq!(code, 0, "{name}: {stderr}");
+        let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(summary["style_sure"], false, "{name}: {summary}");
+        let reason = summary["style_reason"].as_str().unwrap();
+        assert!(reason.contains("a guess"), "{name}: {reason}");
+        println!("{name}: {reason}");
+    }
+    write_wav(
+        &dir.path().join("silence.wav"),
+        &vec![0.0; rate * 10],
+        rate as u32,
     );
+    let (code, _, stderr) = run(dir.path(), &["silence.wav"]);
+    assert_eq!(code, 1);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("no beat to dance to"), "{stderr}");
 }
 
 #[test]
@@ -526,4 +590,20 @@ fn a_model_or_library_that_cannot_be_used_is_one_clear_error() {
         ],
     );
     assert_eq!(code, 0, "{err}");
+}
+
+/// Writes mono 16-bit WAV.
+fn write_wav(path: &Path, samples: &[f32], rate: u32) {
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: rate,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut w = hound::WavWriter::create(path, spec).unwrap();
+    for &s in samples {
+        w.write_sample((s.clamp(-1.0, 1.0) * 32767.0) as i16)
+            .unwrap();
+    }
+    w.finalize().unwrap();
 }

@@ -1,47 +1,68 @@
-//! `--style auto` on the dataset's songs: how often the style picked from
-//! the tempo and metre is the style the song was danced to.
+//! `--style auto` on the dataset's songs: `dance2gltf analyze-styles`, each
+//! song classified by a classifier that never heard it, next to the tempo
+//! and metre rules; and the shipped table is what the command makes.
 
-use dance2gltf::features::analyze_file;
-use dance2gltf::motion::{self, Style};
-use dance2gltf::pipeline::style::choose;
+mod common;
 
 #[test]
-fn auto_style_matches_the_dataset_for_most_songs() {
-    let dir = motion::dataset_dir(None);
-    let names = motion::dataset::sequence_names(&dir).unwrap_or_else(|e| {
-        panic!("the dataset is needed (set DANCE2GLTF_DATA): {e}");
-    });
-    assert_eq!(names.len(), 40);
-    // confusion[real][picked]
-    let mut confusion = [[0usize; 4]; 4];
-    let index = |s: Style| Style::DATASET.iter().position(|&a| a == s).unwrap();
-    for name in &names {
-        let seq = motion::load_sequence(&dir, name).unwrap();
-        let (_, analysis) = analyze_file(&seq.audio).unwrap();
-        let choice = choose(&analysis);
-        println!("{name:12} {}", choice.reason);
-        confusion[index(seq.style)][index(choice.style)] += 1;
-    }
-    println!("real \\ picked  waltz  tango  cha-cha  rumba");
-    for (real, row) in Style::DATASET.iter().zip(&confusion) {
+fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = common::dataset_dir();
+    let table = dir.path().join("songs.csv");
+    let (code, stdout, stderr) = common::run_cli(
+        dir.path(),
+        &[
+            "analyze-styles",
+            "--data",
+            data.to_str().unwrap(),
+            "--write",
+            table.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let songs = report["songs"].as_array().unwrap();
+    assert_eq!(songs.len(), 40);
+    for s in songs {
         println!(
-            "{:13} {:6} {:6} {:8} {:6}",
-            real.name(),
-            row[0],
-            row[1],
-            row[2],
-            row[3]
+            "{:12} {:8} learned {:8} ({:.2})  rules {}",
+            s["song"].as_str().unwrap(),
+            s["style"].as_str().unwrap(),
+            s["learned"].as_str().unwrap(),
+            s["probability"].as_f64().unwrap(),
+            s["rules"].as_str().unwrap()
         );
     }
-    let right: usize = (0..4).map(|i| confusion[i][i]).sum();
-    println!("right: {right} of {}", names.len());
-    // Waltzes must be told from the rest by their metre.
-    let waltz = confusion[index(Style::WALTZ)];
-    assert!(waltz[0] >= 22, "waltzes found: {waltz:?}");
-    let others_as_waltz: usize = (1..4).map(|i| confusion[i][0]).sum();
-    assert!(
-        others_as_waltz <= 2,
-        "duple songs taken for waltzes: {others_as_waltz}"
-    );
-    assert!(right >= 30, "{right} of 40 right");
+    let learned = report["learned_right"].as_u64().unwrap();
+    let rules = report["rules_right"].as_u64().unwrap();
+    println!("learned {learned} of 40 right, rules {rules} of 40");
+    // docs/features.md: 35 of 40 learned (the one tango cannot be learned
+    // without itself), 32 by the rules fitted on these songs.
+    assert!(learned >= 35, "learned {learned} of 40");
+    assert!(rules >= 30, "rules {rules} of 40");
+    let waltzes_right = songs
+        .iter()
+        .filter(|s| s["style"] == "waltz" && s["learned"] == "waltz")
+        .count();
+    assert_eq!(waltzes_right, 29, "every waltz told from its rhythm");
+    // The table the binary ships is the one the command writes today.
+    let made = dance2gltf::hearing::songs::read(&std::fs::read_to_string(&table).unwrap()).unwrap();
+    let shipped = dance2gltf::hearing::songs::shipped();
+    assert_eq!(made.len(), shipped.len());
+    for (a, b) in made.iter().zip(shipped) {
+        assert_eq!((&a.name, a.example.style), (&b.name, b.example.style));
+        let worst = a
+            .example
+            .features
+            .iter()
+            .zip(&b.example.features)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-6,
+            "{}: the shipped signature is off by {worst}",
+            a.name
+        );
+    }
 }

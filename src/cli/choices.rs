@@ -13,7 +13,8 @@ use crate::pipeline::{Engine, Options, Session};
 /// The dance options both commands share.
 #[derive(Debug, Clone, clap::Args)]
 pub struct DanceChoices {
-    /// Dance style: auto (from the song's tempo and metre), or one the model
+    /// Dance style: auto (from the song's rhythm, by a classifier learned
+    /// from the dataset's songs; the summary says how sure), or one the model
     /// and library offer (the built-in ones: waltz, tango, cha-cha and
     /// rumba; `dance2gltf styles` lists them).
     #[arg(long, default_value = "auto")]

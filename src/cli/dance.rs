@@ -100,6 +100,10 @@ struct Summary<'a> {
     fps: u32,
     style: &'a str,
     style_reason: &'a str,
+    /// The classifier's probability per offered style (empty when asked).
+    style_guesses: &'a [crate::hearing::Guess],
+    /// False when the guess says little (the reason says why).
+    style_sure: bool,
     tempo: f64,
     beats: usize,
     seed: u64,
@@ -299,6 +303,8 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             fps: args.choices.fps,
             style: dance.style.name(),
             style_reason: &dance.style_reason,
+            style_guesses: &dance.style_guesses,
+            style_sure: dance.style_sure,
             tempo: dance.tempo,
             beats: dance.beats,
             seed: dance.seed,

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 use crate::export::resample::FRAME_RATES;
 
+mod analyze_styles;
 mod batch;
 mod build_library;
 mod choices;
@@ -62,6 +63,9 @@ enum Command {
     /// List the styles a model and unit library offer (`--style` takes
     /// them).
     Styles(styles::Args),
+    /// How well the style classifier tells the dataset's styles apart, each
+    /// song left out of its own training, next to the tempo rules.
+    AnalyzeStyles(analyze_styles::Args),
     /// Show how a character file's skeleton maps onto the dancer's bones
     /// (which of its bones plays each of ours, what was not found, its height
     /// and rest pose).
@@ -127,6 +131,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::ExportDataset(args) => export_dataset::run(args),
         Command::ImportCapture(args) => import_capture::run(args),
         Command::Styles(args) => styles::run(args),
+        Command::AnalyzeStyles(args) => analyze_styles::run(args),
         Command::Rig(args) => rig::run(args),
         Command::Retarget(args) => retarget::run(args),
         Command::BuildLibrary(args) => build_library::run(args),

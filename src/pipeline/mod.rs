@@ -2,7 +2,7 @@
 //! line and the Python module).
 //!
 //! [`dance_song`] decodes and analyses a song ([`crate::features`]), picks
-//! a style ([`style`]), lets the embedded model dance it
+//! a style ([`crate::hearing`]), lets the embedded model dance it
 //! ([`crate::model::Dancer`]), with the [`Engine::Choreo`] engine composes
 //! the dance from captured bars guided by the model's
 //! ([`crate::choreo`]), places the dance in the room
@@ -14,7 +14,6 @@
 pub mod engine;
 mod page;
 pub mod session;
-pub mod style;
 
 pub use engine::Engine;
 pub use session::Session;
@@ -29,6 +28,7 @@ use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::bars::{Bars, bars};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
+use crate::hearing::{self, Choice, Guess};
 use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::{
@@ -40,7 +40,7 @@ use crate::skeleton::{Clip, JOINTS};
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
     /// The style to dance, or `None` to pick one from the music
-    /// ([`style::choose`]).
+    /// ([`hearing::choose_among`]).
     pub style: Option<Style>,
     /// Picks one of the model's dances to the song: the same seed gives the
     /// same dance.
@@ -156,8 +156,15 @@ pub struct Dance {
     pub bars: Bars,
     /// The style danced.
     pub style: Style,
-    /// Why this style: the rule that picked it, or that it was asked for.
+    /// Why this style: how sure the classifier was, or that it was asked
+    /// for.
     pub style_reason: String,
+    /// The classifier's probability for each offered style, the danced one
+    /// first; empty when the style was asked for or picked by rules.
+    pub style_guesses: Vec<Guess>,
+    /// False when the classifier's guess says little (music too short, or
+    /// unlike every song it learned from); the reason says why.
+    pub style_sure: bool,
     /// The seed the dance was made with.
     pub seed: u64,
     /// The engine that made it.
@@ -260,10 +267,7 @@ fn dance_in(
         return Err(DanceError::NoBeat(path.to_path_buf()));
     }
     let choice = match options.style {
-        Some(style) => style::Choice {
-            style,
-            reason: format!("{}, as asked", style.name()),
-        },
+        Some(style) => Choice::asked(style),
         None => {
             let offered = session.styles(options.engine)?;
             if offered.is_empty() {
@@ -286,7 +290,7 @@ fn dance_in(
                     Engine::Model => Ok((s, s.default_beats_per_bar())),
                 })
                 .collect::<Result<_, _>>()?;
-            style::choose_among(&analysis, &metres)
+            hearing::choose_among(&analysis, &metres)
         }
     };
     progress(Stage::Synthesise);
@@ -339,6 +343,8 @@ fn dance_in(
         bars,
         style: choice.style,
         style_reason: choice.reason,
+        style_guesses: choice.guesses,
+        style_sure: choice.sure,
         seed: options.seed,
         engine: options.engine,
         armature,

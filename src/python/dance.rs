@@ -193,6 +193,25 @@ impl PyDance {
         &self.dance.style_reason
     }
 
+    /// How likely the classifier found each offered style, as ``(style,
+    /// probability)`` pairs, the danced one first; empty when the style was
+    /// asked for or picked by the tempo rules.
+    #[getter]
+    fn style_guesses(&self) -> Vec<(&'static str, f64)> {
+        self.dance
+            .style_guesses
+            .iter()
+            .map(|g| (g.style.name(), g.probability))
+            .collect()
+    }
+
+    /// False when the style is a guess that says little (the music is too
+    /// short, or unlike every song the classifier learned from).
+    #[getter]
+    fn style_sure(&self) -> bool {
+        self.dance.style_sure
+    }
+
     /// The music's tempo, BPM.
     #[getter]
     fn tempo(&self) -> f64 {

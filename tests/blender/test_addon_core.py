@@ -180,3 +180,18 @@ def test_own_files_keep_the_built_in_ones_for_empty_paths():
     assert core.own_files("", "") == {}
     assert core.own_files("/m.d2g", "") == {"model": "/m.d2g"}
     assert core.own_files("", "/u.d2u") == {"library": "/u.d2u"}
+
+
+def test_the_report_says_how_sure_the_style_is(d2g, song):
+    auto = d2g.synthesize(str(song), seed=0)
+    guesses = auto.style_guesses
+    assert guesses and guesses[0][0] == auto.style
+    assert abs(sum(p for _, p in guesses) - 1.0) < 1e-9
+    # 8 s of music is under the tempogram's window: the style is a guess.
+    assert auto.style_sure is False and "a guess" in auto.style_reason
+    line = core.dance_report("Dancer", auto)
+    assert line.startswith(f"Dancer: {guesses[0][0]} {guesses[0][1]:.2f}, next {guesses[1][0]}")
+    assert ", a guess," in line
+    asked = d2g.synthesize(str(song), style="waltz", seed=0)
+    assert asked.style_guesses == [] and asked.style_sure is True
+    assert core.dance_report("Dancer", asked).startswith("Dancer: waltz, ")

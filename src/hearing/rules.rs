@@ -1,4 +1,6 @@
-//! Choosing a dance style for a song from its tempo and metre.
+//! Choosing a dance style for a song from its tempo and metre, by rules:
+//! what [`super::choose_among`] falls back on when the classifier knows
+//! none of the styles offered, and what it is measured against.
 //!
 //! The rules follow the tempos ballroom music is played at (bars per minute
 //! times beats per bar) and the dataset's own songs (`docs/dataset.md`):
@@ -14,6 +16,7 @@
 //! [`HALVE_ABOVE`] are halved first (a 167 BPM waltz is an 84 BPM waltz
 //! counted in eighths).
 
+use super::Choice;
 use crate::features::Analysis;
 use crate::features::bars::HALVE_ABOVE;
 use crate::features::metre::{Metre, metre};
@@ -26,15 +29,6 @@ pub const RUMBA_BELOW: f64 = 110.0;
 /// Duple-metre songs from this tempo (BPM) up dance a tango (31-33 bars a
 /// minute in 4/4, against the cha-cha's 30-32).
 pub const TANGO_FROM: f64 = 128.0;
-
-/// A style picked for a song, and why.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Choice {
-    /// The style.
-    pub style: Style,
-    /// One sentence saying why, for the user.
-    pub reason: String,
-}
 
 /// Picks a style for a song from its tempo and metre (see the module's
 /// table).
@@ -71,6 +65,8 @@ fn choose_offered(rule: Choice, estimate: Option<Metre>, offered: &[(Style, usiz
     };
     Choice {
         style,
+        guesses: Vec::new(),
+        sure: estimate.is_some(),
         reason: format!(
             "{style} ({why}): the table would pick {}, which the model and library do not offer (they offer {})",
             rule.style,
@@ -113,6 +109,8 @@ pub fn choose_from(tempo: f64, estimate: Option<Metre>) -> Choice {
     };
     Choice {
         style,
+        guesses: Vec::new(),
+        sure: estimate.is_some(),
         reason: format!(
             "{} for {rule}: tempo {tempo:.1} BPM{halved}, {metre_text}",
             style.name()

@@ -1,0 +1,100 @@
+//! A song's rhythm signature: how strongly its onsets repeat at each period
+//! from a sixth of a second to four seconds, the input of the style
+//! classifier ([`super::classifier`]).
+//!
+//! The signature is the song's tempogram averaged over all its frames (each
+//! frame is the onset envelope's local autocorrelation, 1 at lag 0), read in
+//! [`BINS`] bands of lags spaced evenly on a log scale from [`FIRST_LAG`] to
+//! [`LAST_LAG`] frames, each band the mean of its lags. It needs no beat
+//! tracker, so a tracker counting half or double time does not move it: a
+//! waltz shows its bar at three beats, a rumba its four-beat bar and
+//! half-beat pulse, whatever tempo the tracker reports.
+
+use crate::features::Matrix;
+
+/// Bands of lags in the signature (before equal rounded edges merge).
+pub const BINS: usize = 30;
+
+/// The shortest lag read, in frames (0.16 s at 25 fps; 375 BPM).
+pub const FIRST_LAG: f64 = 4.0;
+
+/// The longest lag read, in frames (4 s at 25 fps: two bars of a slow
+/// rumba).
+pub const LAST_LAG: f64 = 100.0;
+
+/// The bands' edges in frames of lag: the rounded log-spaced points, equal
+/// neighbours merged; band `i` holds lags `edges[i] .. edges[i + 1]`.
+pub fn edges() -> Vec<usize> {
+    let ratio = (LAST_LAG / FIRST_LAG).ln() / BINS as f64;
+    let mut edges: Vec<usize> = (0..=BINS)
+        .map(|i| (FIRST_LAG * (ratio * i as f64).exp()).round() as usize)
+        .collect();
+    edges.dedup();
+    edges
+}
+
+/// How many values [`signature`] gives.
+pub fn len() -> usize {
+    edges().len() - 1
+}
+
+/// The rhythm signature of a song's tempogram (frames x lags, as
+/// [`crate::features::Analysis::tempogram`]): the mean over frames, scaled
+/// to its peak, averaged within each band of [`edges`]. All zeros for a
+/// song with no frames or no onsets.
+pub fn signature(tempogram: &Matrix) -> Vec<f64> {
+    let mut mean = vec![0.0f64; tempogram.cols()];
+    for row in tempogram.iter_rows() {
+        for (m, &v) in mean.iter_mut().zip(row) {
+            *m += f64::from(v);
+        }
+    }
+    let peak = mean.iter().copied().fold(0.0, f64::max);
+    let scale = if peak > 0.0 { 1.0 / peak } else { 0.0 };
+    edges()
+        .windows(2)
+        .map(|band| {
+            let lags = band[0].min(mean.len())..band[1].min(mean.len());
+            let n = lags.len();
+            if n == 0 {
+                return 0.0;
+            }
+            mean[lags].iter().sum::<f64>() * scale / n as f64
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bands_cover_the_lags_in_order() {
+        let e = edges();
+        assert_eq!(e[0], 4);
+        assert_eq!(*e.last().unwrap(), 100);
+        assert!(e.windows(2).all(|w| w[0] < w[1]), "{e:?}");
+        assert_eq!(len(), e.len() - 1);
+        assert!(len() > 20, "{e:?}");
+    }
+
+    #[test]
+    fn a_pulse_shows_in_its_band_and_the_scale_is_the_peak() {
+        // Every frame: 2 at lag 0, 1 at lag 17 (an 88 BPM beat), 0 elsewhere.
+        let mut m = Matrix::zeros(10, 384);
+        for t in 0..10 {
+            m.row_mut(t)[0] = 2.0;
+            m.row_mut(t)[17] = 1.0;
+        }
+        let s = signature(&m);
+        let e = edges();
+        let band = e
+            .windows(2)
+            .position(|w| (w[0]..w[1]).contains(&17))
+            .unwrap();
+        let width = (e[band + 1] - e[band]) as f64;
+        assert!((s[band] - 0.5 / width).abs() < 1e-12, "{s:?}");
+        assert!(s.iter().enumerate().all(|(i, &v)| i == band || v == 0.0));
+        assert!(signature(&Matrix::zeros(0, 384)).iter().all(|&v| v == 0.0));
+    }
+}
