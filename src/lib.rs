@@ -13,8 +13,9 @@
 //! - [`audio`]: decode a song file and resample it to the analysis rate;
 //! - [`features`]: spectral and rhythm features, beats and the temporal indexes;
 //! - [`motion`]: the dance dataset, motion features and root motion;
-//! - [`hearing`]: what the dancer hears: the song's style, learned from
-//!   the dataset's songs, with its probability and reason;
+//! - [`hearing`]: what the dancer hears: the metre, the bars, and the
+//!   song's style (learned from the dataset's songs, with its probability
+//!   and reason);
 //! - [`capture`]: motion capture (BVH and its song) into the dataset's
 //!   layout;
 //! - [`measure`]: the field's dance measures as pure functions of joint

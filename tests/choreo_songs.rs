@@ -14,7 +14,7 @@ use dance2gltf::audio::synth::{Tune, write_wav};
 use dance2gltf::choreo::slots::Time;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
-use dance2gltf::features::bars::Downbeat;
+use dance2gltf::hearing::bars::Downbeat;
 use dance2gltf::model::Dancer;
 use dance2gltf::model::metric::metric_per_frame;
 use dance2gltf::motion::Style;
@@ -59,8 +59,7 @@ fn dance(path: &Path, style: Style, seed: u64) -> Danced {
     Danced {
         frames: analysis.frames(),
         choreography,
-        downbeat: dance2gltf::features::bars::bars(&analysis, library.beats_per_bar(style))
-            .downbeat,
+        downbeat: dance2gltf::hearing::bars::bars(&analysis, library.beats_per_bar(style)).downbeat,
     }
 }
 

@@ -10,7 +10,7 @@ use dance2gltf::audio::synth::Tune;
 use dance2gltf::choreo::graph::Graph;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
-use dance2gltf::features::bars::bars;
+use dance2gltf::hearing::bars::bars;
 use dance2gltf::measure::timing::{Circular, events, phase};
 use dance2gltf::model::Dancer;
 use dance2gltf::motion::split::VALIDATION;

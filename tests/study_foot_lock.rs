@@ -349,3 +349,205 @@ fn where_the_composed_dances_slide() {
         100.0 * theirs.1
     );
 }
+
+/// Per quarter of the bar, the share of planted foot-frames that slide
+/// (`bone_sliding`), over the bars starting at `starts` (frames); frame
+/// `k + 1` of the clip is the step `k`.
+fn sliding_by_quarter(armature: &Armature, clip: &Clip, starts: &[f64]) -> [(usize, usize); 4] {
+    let frames = bone_sliding(armature, clip);
+    let mut out = [(0usize, 0usize); 4];
+    for (i, feet) in frames.iter().enumerate() {
+        let f = (i + 1) as f64;
+        let k = starts.partition_point(|&s| s <= f);
+        if k == 0 || k >= starts.len() {
+            continue;
+        }
+        let (a, b) = (starts[k - 1], starts[k]);
+        let quarter = (((f - a) / (b - a)) * 4.0).floor().clamp(0.0, 3.0) as usize;
+        for foot in feet.iter().flatten() {
+            out[quarter].1 += 1;
+            out[quarter].0 += usize::from(*foot);
+        }
+    }
+    out
+}
+
+#[test]
+fn where_in_the_bar_the_composed_dances_slide() {
+    // Each composed bar is one captured unit, joined at the downbeat and
+    // blended into over the beats after it, and time-warped to the song's
+    // bar. If the blend slid the feet, the sliding would crowd into the
+    // first quarter of the bar; if the warp did, it would follow the warp.
+    // Against the real dance on the same bars.
+    let dir = common::dataset_dir();
+    println!(
+        "{:<12} {:<34} {:<34}",
+        "song", "choreo, locked: sliding per quarter", "real, locked: sliding per quarter"
+    );
+    let show = |q: &[(usize, usize); 4]| {
+        q.iter()
+            .map(|&(s, p)| format!("{:5.1}%", 100.0 * s as f64 / p.max(1) as f64))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    for name in VALIDATION {
+        let song = dir.join(name).join("audio.mp3");
+        let seq = motion::load_sequence(&dir, name).unwrap();
+        let options = Options {
+            style: Some(seq.style),
+            ..Options::default()
+        };
+        let dance = dance_song(&song, &options, &mut |_| {}).unwrap();
+        let starts = dance.bars.starts();
+        let ours = sliding_by_quarter(&dance.armature, &dance.clip, &starts);
+        let input = Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
+        let armature = Armature::fit(&input, DANCER_HEIGHT).unwrap();
+        let (locked, _) = plant_feet(&armature, &solve(&armature, &input).unwrap());
+        // The real dance starts at its start position in the song.
+        let shift = seq.start_position as f64;
+        let real_starts: Vec<f64> = starts
+            .iter()
+            .map(|s| s - shift)
+            .filter(|&s| s >= 0.0)
+            .collect();
+        let theirs = sliding_by_quarter(&armature, &locked, &real_starts);
+        let total = |q: &[(usize, usize); 4]| q.iter().map(|x| x.0).sum::<usize>();
+        assert!(
+            total(&ours) > 0 && total(&theirs) > 0,
+            "{name}: nothing slides"
+        );
+        println!("{name:<12} {:<34} {:<34}", show(&ours), show(&theirs));
+    }
+}
+
+/// The share of planted foot-frames that slide over a whole clip.
+fn sliding_share(armature: &Armature, clip: &Clip) -> (usize, usize) {
+    let frames = bone_sliding(armature, clip);
+    let planted = frames.iter().flatten().flatten().count();
+    let sliding = frames.iter().flatten().flatten().filter(|s| **s).count();
+    (sliding, planted)
+}
+
+/// A dataset dance retargeted to its fitted armature with its feet locked,
+/// as the evaluation's real rows are.
+fn real_locked(dir: &std::path::Path, name: &str) -> (Armature, Clip) {
+    let seq = motion::load_sequence(dir, name).unwrap();
+    let input = Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
+    let armature = Armature::fit(&input, DANCER_HEIGHT).unwrap();
+    let (locked, _) = plant_feet(&armature, &solve(&armature, &input).unwrap());
+    (armature, locked)
+}
+
+#[test]
+fn the_composed_dances_slide_as_their_units_sources_do() {
+    // A composed dance is made of captured bars of the training dances, so
+    // it inherits their sliding. Per validation song: the composed dance's
+    // sliding share (feet locked), the real dancer's, and the sources'
+    // shares weighted by how many bars each gave the composed dance.
+    use dance2gltf::choreo::{Settings, for_song};
+    use dance2gltf::features::analyze_file;
+    use dance2gltf::pipeline::Session;
+    let dir = common::dataset_dir();
+    let share = |(s, p): (usize, usize)| s as f64 / p.max(1) as f64;
+    let session = Session::new();
+    let library = session.library().unwrap();
+    let mut source_share = std::collections::HashMap::new();
+    let mut pooled = [(0usize, 0usize); 3];
+    println!(
+        "{:<12} {:>8} {:>8} {:>9}  sources (bars)",
+        "song", "choreo", "real", "sources"
+    );
+    for name in VALIDATION {
+        let song = dir.join(name).join("audio.mp3");
+        let seq = motion::load_sequence(&dir, name).unwrap();
+        let options = Options {
+            style: Some(seq.style),
+            ..Options::default()
+        };
+        let dance = dance_song(&song, &options, &mut |_| {}).unwrap();
+        let (s, p) = sliding_share(&dance.armature, &dance.clip);
+        let ours = s as f64 / p as f64;
+        let (armature, locked) = real_locked(&dir, name);
+        let (s, p) = sliding_share(&armature, &locked);
+        let real = s as f64 / p as f64;
+        let (_, analysis) = analyze_file(&song).unwrap();
+        let dancer = session.dancer(seq.style).unwrap();
+        let placed = for_song(library, dancer, &analysis, 0, &Settings::default())
+            .unwrap()
+            .placed;
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        for p in &placed {
+            match counts.iter_mut().find(|(n, _)| *n == p.source) {
+                Some(c) => c.1 += 1,
+                None => counts.push((p.source.clone(), 1)),
+            }
+        }
+        counts.sort_by(|a, b| b.1.cmp(&a.1));
+        let mut weighted = 0.0;
+        for (source, n) in &counts {
+            let share = *source_share.entry(source.clone()).or_insert_with(|| {
+                let (a, c) = real_locked(&dir, source);
+                let (s, p) = sliding_share(&a, &c);
+                s as f64 / p as f64
+            });
+            weighted += share * *n as f64 / placed.len() as f64;
+        }
+        let list: Vec<String> = counts
+            .iter()
+            .map(|(s, n)| {
+                format!(
+                    "{} {:.2} ({n})",
+                    s.trim_start_matches("DANCE_"),
+                    source_share[s]
+                )
+            })
+            .collect();
+        println!(
+            "{name:<12} {ours:>8.3} {real:>8.3} {weighted:>9.3}  {}",
+            list.join(", ")
+        );
+        assert!(!placed.is_empty() && weighted > 0.0, "{name}");
+        // Per unit, how fast it plays (its frames per song frame) and how
+        // much the composed dance slides in its slot.
+        let sliding = bone_sliding(&dance.armature, &dance.clip);
+        let mut by_rate = [(0usize, 0usize); 3];
+        for (k, p) in placed.iter().enumerate() {
+            let end = placed.get(k + 1).map_or(sliding.len() as f64, |n| n.start);
+            let rate = f64::from(library.units[p.unit].length()) / (end - p.start).max(1.0);
+            let bucket = if rate < 0.95 {
+                0
+            } else if rate <= 1.05 {
+                1
+            } else {
+                2
+            };
+            for i in (p.start.max(1.0) as usize)..(end as usize).min(sliding.len() + 1) {
+                for foot in sliding[i - 1].iter().flatten() {
+                    by_rate[bucket].1 += 1;
+                    by_rate[bucket].0 += usize::from(*foot);
+                }
+            }
+        }
+        let show: Vec<String> = by_rate
+            .iter()
+            .zip(["slowed (< 0.95)", "as danced", "sped up (> 1.05)"])
+            .map(|(&(s, p), label)| format!("{label}: {:.3} of {p}", s as f64 / p.max(1) as f64))
+            .collect();
+        println!("{:<12} units {}", "", show.join(", "));
+        for (p, b) in pooled.iter_mut().zip(by_rate) {
+            *p = (p.0 + b.0, p.1 + b.1);
+        }
+    }
+    println!(
+        "all six: units slowed {:.3} of {}, as danced {:.3} of {}, sped up {:.3} of {}",
+        share(pooled[0]),
+        pooled[0].1,
+        share(pooled[1]),
+        pooled[1].1,
+        share(pooled[2]),
+        pooled[2].1
+    );
+    // The finding docs/export.md reports: a unit played faster than it was
+    // danced slides more than one played as danced.
+    assert!(share(pooled[2]) > share(pooled[1]), "{pooled:?}");
+}

@@ -1,5 +1,5 @@
 //! The unit library: every dance of the training split cut into bars at its
-//! song's downbeats ([`crate::features::bars`]), each bar a [`Unit`] with
+//! song's downbeats ([`crate::hearing::bars`]), each bar a [`Unit`] with
 //! its motion, beats, feet and music. Each dance's centre height is
 //! measured from its own floor ([`crate::measure::feet::floor`]), so that
 //! units of different captures stand on the same floor.
@@ -11,8 +11,8 @@
 
 use std::collections::BTreeMap;
 
-use crate::features::bars::{Bars, bars};
 use crate::features::{SongError, analyze_file};
+use crate::hearing::bars::{Bars, bars};
 use crate::measure::feet::{floor, planted};
 use crate::measure::timing::{Circular, events, phase};
 use crate::model::ModelFile;
@@ -244,7 +244,7 @@ impl Library {
         // Where the waltzes' hips sink in the bar, over the dances that keep
         // to their bars; each waltz's downbeat is then moved by whole beats
         // to put its own dancer's low point there (the bars found in the
-        // music can be a beat off, see `features::bars`).
+        // music can be a beat off, see `hearing::bars`).
         let waltz = Circular::of(
             cuts.iter()
                 .filter(|c| c.style == Style::WALTZ && c.lock.r >= WALTZ_LOCK_MIN)

@@ -1,7 +1,7 @@
 //! Choreography: a dance composed of captured bars, chosen to follow the
 //! music and the LSTM-autoencoder.
 //!
-//! The song's bars ([`crate::features::bars`]), re-counted at the dance's
+//! The song's bars ([`crate::hearing::bars`]), re-counted at the dance's
 //! beat ([`slots`]), are each filled with one unit, a bar of a captured
 //! training dance ([`library`]): a beam search ([`search`]) over the units
 //! that may follow one another ([`graph`]) picks, slot by slot, units close
@@ -32,7 +32,7 @@ pub use search::CostWeights;
 pub use unit::Unit;
 
 use crate::features::Analysis;
-use crate::features::bars::{Bars, bars};
+use crate::hearing::bars::{Bars, bars};
 use crate::model::Dancer;
 use crate::model::song::SongInput;
 use crate::motion::Style;

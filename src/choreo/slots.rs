@@ -1,6 +1,6 @@
 //! The slots a choreography fills: the song's bars at the dance's beat.
 //!
-//! The song's bar grid ([`crate::features::bars`]) counts the music's beats.
+//! The song's bar grid ([`crate::hearing::bars`]) counts the music's beats.
 //! A dancer keeps to their own step rate, though: a waltz step takes about
 //! 0.7 s whether the band plays 88 or 176 BPM. So the grid is re-counted at
 //! the beat closest to the library's ([`dance_grid`]): while the song's beat
@@ -11,7 +11,7 @@
 
 use std::f64::consts::SQRT_2;
 
-use crate::features::bars::Bars;
+use crate::hearing::bars::Bars;
 
 /// One bar to dance: its beats, from its downbeat to the next slot's, as
 /// fractional frames of the song.
@@ -109,7 +109,7 @@ fn split(beats: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::features::bars::Downbeat;
+    use crate::hearing::bars::Downbeat;
 
     fn grid(period: f64, count: usize, per_bar: usize) -> Bars {
         Bars {

@@ -10,8 +10,8 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::choreo::{self, Library, LibraryError, Settings, Song};
-use crate::features::bars::Bars;
 use crate::features::{SongError, analyze_file};
+use crate::hearing::bars::Bars;
 use crate::model::ModelFile;
 use crate::model::config::CONTROL_DIMS;
 use crate::model::dataset_song::DatasetSong;
@@ -414,7 +414,7 @@ impl Prepared {
         Ok(Prepared {
             name: song.name,
             style: song.style,
-            bars: crate::features::bars::bars(&analysis, seq.beats_per_bar),
+            bars: crate::hearing::bars::bars(&analysis, seq.beats_per_bar),
             code: code(&model.network, &model.header, &song.input).unwrap_or_default(),
             model: model.header.fingerprint(),
             guide: dance(&model.network, &model.header, &song.input, seed),

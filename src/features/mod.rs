@@ -8,18 +8,16 @@
 //! One function a feature, each documenting its defaults and formula:
 //! [`mel::mel_db`], [`mfcc::mfcc`], [`delta::delta`], [`chroma::chroma_cqt`],
 //! [`onset::onset_strength`], [`tempogram::tempogram`], [`beat::tempo`],
-//! [`beat::beat_track`], [`temporal::temporal_indexes`], [`bars::bars`]. [`analyze`] runs
+//! [`beat::beat_track`], [`temporal::temporal_indexes`]. [`analyze`] runs
 //! them all on a song, and [`Analysis`] assembles the model's input vectors.
 
 pub mod analysis;
-pub mod bars;
 pub mod beat;
 pub mod chroma;
 pub mod cqt;
 pub mod delta;
 mod matrix;
 pub mod mel;
-pub mod metre;
 pub mod mfcc;
 pub mod onset;
 pub mod stft;

@@ -1,4 +1,6 @@
-//! What the dancer hears: which style a song is, how sure we are, and why.
+//! What the dancer hears, between the features and the engines: how many
+//! beats make a bar ([`metre`]), where the bars start ([`bars`]), and which
+//! style the song is, how sure we are and why.
 //!
 //! A song's style comes from a classifier that learned the dataset's songs
 //! ([`songs`]): a multinomial logistic regression ([`classifier`]) on each
@@ -12,8 +14,10 @@
 //! How well it tells the styles apart, each song classified by a model that
 //! never heard it, is in docs/features.md (`dance2gltf analyze-styles`).
 
+pub mod bars;
 pub mod check;
 pub mod classifier;
+pub mod metre;
 pub mod rhythm;
 pub mod rules;
 pub mod songs;
@@ -21,9 +25,9 @@ pub mod songs;
 pub use classifier::Guess;
 
 use crate::features::Analysis;
-use crate::features::metre::MIN_BEATS;
 use crate::features::tempogram::WIN;
 use crate::motion::Style;
+use metre::MIN_BEATS;
 
 /// A style picked for a song, and why.
 #[derive(Debug, Clone, PartialEq)]

@@ -17,9 +17,9 @@
 //! counted in eighths).
 
 use super::Choice;
+use super::bars::HALVE_ABOVE;
+use super::metre::{Metre, metre};
 use crate::features::Analysis;
-use crate::features::bars::HALVE_ABOVE;
-use crate::features::metre::{Metre, metre};
 use crate::motion::Style;
 
 /// Duple-metre songs slower than this (BPM) dance a rumba (25-27 bars a

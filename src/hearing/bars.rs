@@ -1,7 +1,7 @@
 //! Bars: where every bar of a song starts, on a beat grid that covers the
 //! whole song.
 //!
-//! The beat tracker ([`super::beat::beat_track`]) gives the beats where the
+//! The beat tracker ([`crate::features::beat::beat_track`]) gives the beats where the
 //! music has them; the metre ([`super::metre`]) says how many make a bar.
 //! What is left is the downbeat, the first beat of each bar. Two cues mark
 //! it: the harmony changes on it (chords last whole bars), and it is the
@@ -36,10 +36,10 @@
 //!   carry on with, and the grid is the tempo's (or 120 BPM) from the first
 //!   beat or frame 0 ([`Downbeat::TempoGrid`]).
 
-use super::beat::START_BPM;
-use super::chroma::N_CHROMA;
 use super::metre::{MIN_BEATS, accents};
-use super::{Analysis, FPS, Matrix};
+use crate::features::beat::START_BPM;
+use crate::features::chroma::N_CHROMA;
+use crate::features::{Analysis, FPS, Matrix};
 
 /// Tracker tempos above this (BPM) are taken to count half beats: the
 /// fastest ballroom beat (a quickstep or jive, 50 bars a minute) is about
