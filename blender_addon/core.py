@@ -65,7 +65,8 @@ def offered_styles(module, model="", library="", engine=None):
 def dance_report(armature_name, dance):
     """The line the add-on reports after dancing: the style with how likely
     the classifier found it and what came next (``cha-cha 0.89, next tango
-    0.11``), a warning where the guess says little, the tempo and frames."""
+    0.11``), a warning where the guess says little, the tempo (the dance's
+    where it is not the tracker's) and frames."""
     guesses = list(getattr(dance, "style_guesses", []))
     style = dance.style
     if guesses:
@@ -74,7 +75,10 @@ def dance_report(armature_name, dance):
             style += f", next {guesses[1][0]} {guesses[1][1]:.2f}"
         if not getattr(dance, "style_sure", True):
             style += ", a guess"
-    return f"{armature_name}: {style}, {dance.tempo:.1f} BPM, {dance.frames} frames"
+    tempo = f"{dance.tempo:.1f} BPM"
+    if getattr(dance, "tempo_reason", None):
+        tempo = f"danced at {dance.dance_tempo:.1f} BPM (tracked {dance.tempo:.1f})"
+    return f"{armature_name}: {style}, {tempo}, {dance.frames} frames"
 
 
 def frame_range(frames, dance_fps, scene_fps):

@@ -228,6 +228,9 @@ fn auto_style_says_why() {
     assert!((total - 1.0).abs() < 1e-9, "{guesses:?}");
     let first = guesses[0]["probability"].as_f64().unwrap();
     assert!(reason.contains(&format!("({first:.2}; next ")), "{reason}");
+    // The tune's 125 BPM fits every style's range: the dance keeps it.
+    assert_eq!(summary["dance_tempo"], summary["tempo"]);
+    assert!(summary["tempo_reason"].is_null(), "{summary}");
     // A synthesised tune is unlike every song the classifier learned from.
     assert_eq!(summary["style_sure"], false);
     assert!(reason.contains("a guess"), "{reason}");
@@ -606,4 +609,23 @@ fn write_wav(path: &Path, samples: &[f32], rate: u32) {
             .unwrap();
     }
     w.finalize().unwrap();
+}
+
+/// Printing into a pipe whose reader has gone (`dance2gltf styles | head
+/// -0`) ends the process quietly: no panic message.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(assert_cmd::cargo::cargo_bin("dance2gltf"))
+        .arg("styles")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
 }

@@ -10,7 +10,7 @@ use dance2gltf::audio::synth::Tune;
 use dance2gltf::choreo::graph::Graph;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
-use dance2gltf::hearing::bars::bars;
+use dance2gltf::hearing::grid::dance_bars;
 use dance2gltf::measure::timing::{Circular, events, phase};
 use dance2gltf::model::Dancer;
 use dance2gltf::motion::split::VALIDATION;
@@ -31,7 +31,11 @@ fn the_bars_found_in_the_music_agree_with_the_waltzers() {
         .collect();
     for seq in &waltzes {
         let (_, analysis) = analyze_file(&seq.audio).unwrap();
-        let grid = bars(&analysis, Style::WALTZ.default_beats_per_bar());
+        let grid = dance_bars(
+            &analysis,
+            Style::WALTZ,
+            Style::WALTZ.default_beats_per_bar(),
+        );
         let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
         let poses = world_joints(&features.targets(), features.start);
         let offset = seq.start_position as f64;
@@ -58,7 +62,8 @@ fn the_bars_found_in_the_music_agree_with_the_waltzers() {
         across.r,
         across.spread()
     );
-    assert!(locked * 2 > waltzes.len(), "{locked} locked");
+    // docs/choreography.md: 22 of 29 on the dance grid (17 on the tracker's).
+    assert!(locked >= 22, "{locked} locked");
     // A spread of a tenth of a bar (a third of a beat); a downbeat a beat
     // off in every other song would give R 0.5.
     assert!(across.r >= 0.7, "{across:?}");

@@ -391,18 +391,10 @@ fn where_in_the_bar_the_composed_dances_slide() {
             .join(" ")
     };
     for name in VALIDATION {
-        let song = dir.join(name).join("audio.mp3");
-        let seq = motion::load_sequence(&dir, name).unwrap();
-        let options = Options {
-            style: Some(seq.style),
-            ..Options::default()
-        };
-        let dance = dance_song(&song, &options, &mut |_| {}).unwrap();
+        let (seq, dance) = danced_in_its_style(&dir, name);
         let starts = dance.bars.starts();
         let ours = sliding_by_quarter(&dance.armature, &dance.clip, &starts);
-        let input = Motion::from_dataset(&seq.world_joints(), 25.0).facing_plus_z();
-        let armature = Armature::fit(&input, DANCER_HEIGHT).unwrap();
-        let (locked, _) = plant_feet(&armature, &solve(&armature, &input).unwrap());
+        let (armature, locked) = real_locked(&dir, name);
         // The real dance starts at its start position in the song.
         let shift = seq.start_position as f64;
         let real_starts: Vec<f64> = starts
@@ -418,6 +410,21 @@ fn where_in_the_bar_the_composed_dances_slide() {
         );
         println!("{name:<12} {:<34} {:<34}", show(&ours), show(&theirs));
     }
+}
+
+/// A validation song danced by the default engine in the style its dancer
+/// danced it, the whole song; with its sequence.
+fn danced_in_its_style(
+    dir: &std::path::Path,
+    name: &str,
+) -> (motion::Sequence, dance2gltf::pipeline::Dance) {
+    let seq = motion::load_sequence(dir, name).unwrap();
+    let options = Options {
+        style: Some(seq.style),
+        ..Options::default()
+    };
+    let song = dir.join(name).join("audio.mp3");
+    (seq, dance_song(&song, &options, &mut |_| {}).unwrap())
 }
 
 /// The share of planted foot-frames that slide over a whole clip.
@@ -458,19 +465,13 @@ fn the_composed_dances_slide_as_their_units_sources_do() {
         "song", "choreo", "real", "sources"
     );
     for name in VALIDATION {
-        let song = dir.join(name).join("audio.mp3");
-        let seq = motion::load_sequence(&dir, name).unwrap();
-        let options = Options {
-            style: Some(seq.style),
-            ..Options::default()
-        };
-        let dance = dance_song(&song, &options, &mut |_| {}).unwrap();
+        let (seq, dance) = danced_in_its_style(&dir, name);
         let (s, p) = sliding_share(&dance.armature, &dance.clip);
         let ours = s as f64 / p as f64;
         let (armature, locked) = real_locked(&dir, name);
         let (s, p) = sliding_share(&armature, &locked);
         let real = s as f64 / p as f64;
-        let (_, analysis) = analyze_file(&song).unwrap();
+        let (_, analysis) = analyze_file(&seq.audio).unwrap();
         let dancer = session.dancer(seq.style).unwrap();
         let placed = for_song(library, dancer, &analysis, 0, &Settings::default())
             .unwrap()
@@ -482,7 +483,7 @@ fn the_composed_dances_slide_as_their_units_sources_do() {
                 None => counts.push((p.source.clone(), 1)),
             }
         }
-        counts.sort_by(|a, b| b.1.cmp(&a.1));
+        counts.sort_by_key(|c| std::cmp::Reverse(c.1));
         let mut weighted = 0.0;
         for (source, n) in &counts {
             let share = *source_share.entry(source.clone()).or_insert_with(|| {

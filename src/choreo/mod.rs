@@ -32,7 +32,8 @@ pub use search::CostWeights;
 pub use unit::Unit;
 
 use crate::features::Analysis;
-use crate::hearing::bars::{Bars, bars};
+use crate::hearing::bars::Bars;
+use crate::hearing::grid::dance_bars;
 use crate::model::Dancer;
 use crate::model::song::SongInput;
 use crate::motion::Style;
@@ -226,7 +227,7 @@ pub fn for_song(
     let style = dancer.style();
     let guide = dancer.dance(analysis, seed);
     let code = dancer.code(analysis).unwrap_or_default();
-    let bars = bars(analysis, library.beats_per_bar(style));
+    let bars = dance_bars(analysis, style, library.beats_per_bar(style));
     let input = dancer.input(analysis);
     let song = Song {
         bars: &bars,

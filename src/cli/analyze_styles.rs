@@ -1,7 +1,8 @@
 //! `dance2gltf analyze-styles [--data DIR] [--write FILE] [--json]`: how well
 //! the style classifier tells the dataset's styles apart, each song
 //! classified by a classifier trained on all the other songs, next to the
-//! tempo and metre rules; `--write` saves the songs' rhythm signatures as
+//! tempo and metre rules, and each song's tempo by the tracker and as its
+//! style is danced ([`crate::hearing::grid`]); `--write` saves the songs' rhythm signatures as
 //! the table the classifier ships with.
 
 use std::path::PathBuf;
@@ -11,6 +12,7 @@ use serde::Serialize;
 
 use crate::features::analyze_file;
 use crate::hearing::check::Confusion;
+use crate::hearing::grid::dance_grid;
 use crate::hearing::songs::{self, Song};
 use crate::hearing::{classifier::Example, rhythm, rules};
 use crate::motion::{self, Style};
@@ -41,6 +43,10 @@ struct Line {
     probability: Option<f64>,
     /// The rules' pick.
     rules: Style,
+    /// The beat tracker's tempo, BPM.
+    tempo: f64,
+    /// The tempo its own style is danced at ([`crate::hearing::grid`]).
+    dance_tempo: f64,
 }
 
 /// What `--json` prints.
@@ -58,10 +64,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(!names.is_empty(), "{}: no dance sequences", dir.display());
     let mut table = Vec::with_capacity(names.len());
     let mut by_rules = Vec::with_capacity(names.len());
+    let mut tempos = Vec::with_capacity(names.len());
     for name in &names {
         let seq = motion::load_sequence(&dir, name)?;
         let (_, analysis) = analyze_file(&seq.audio)?;
         by_rules.push(rules::choose(&analysis).style);
+        tempos.push((
+            analysis.tempo,
+            dance_grid(&analysis, seq.style).counted_tempo(),
+        ));
         table.push(Song {
             name: name.clone(),
             example: Example {
@@ -80,12 +91,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .zip(&guesses)
         .zip(&by_rules)
-        .map(|((song, g), &rules)| Line {
+        .zip(&tempos)
+        .map(|(((song, g), &rules), &(tempo, dance_tempo))| Line {
             song: song.name.clone(),
             style: song.example.style,
             learned: g.first().map(|g| g.style),
             probability: g.first().map(|g| g.probability),
             rules,
+            tempo,
+            dance_tempo,
         })
         .collect();
     let learned = Confusion::of(
@@ -105,8 +119,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "{:<14} {:<8} {:<16} {:<8}",
-        "song", "danced", "learned (p)", "rules"
+        "{:<14} {:<8} {:<16} {:<8} {:>7} {:>7}",
+        "song", "danced", "learned (p)", "rules", "tracker", "danced"
     );
     for l in &lines {
         let learned = match (l.learned, l.probability) {
@@ -114,8 +128,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => "-".to_string(),
         };
         println!(
-            "{:<14} {:<8} {:<16} {:<8}",
-            l.song, l.style, learned, l.rules
+            "{:<14} {:<8} {:<16} {:<8} {:>7.1} {:>7.1}",
+            l.song,
+            l.style.name(),
+            learned,
+            l.rules.name(),
+            l.tempo,
+            l.dance_tempo
         );
     }
     println!(

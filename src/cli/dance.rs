@@ -105,6 +105,10 @@ struct Summary<'a> {
     /// False when the guess says little (the reason says why).
     style_sure: bool,
     tempo: f64,
+    /// The tempo danced to (the tracker's unless `tempo_reason` says).
+    dance_tempo: f64,
+    /// Why it differs from `tempo`.
+    tempo_reason: Option<&'a str>,
     beats: usize,
     seed: u64,
     engine: &'a str,
@@ -306,6 +310,8 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             style_guesses: &dance.style_guesses,
             style_sure: dance.style_sure,
             tempo: dance.tempo,
+            dance_tempo: dance.dance_tempo,
+            tempo_reason: dance.tempo_reason.as_deref(),
             beats: dance.beats,
             seed: dance.seed,
             engine: dance.engine.name(),
@@ -322,6 +328,9 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
         );
         println!("style: {}", dance.style_reason);
         println!("tempo: {:.1} BPM, {} beats", dance.tempo, dance.beats);
+        if let Some(why) = &dance.tempo_reason {
+            println!("danced at: {:.1} BPM ({why})", dance.dance_tempo);
+        }
         println!("engine: {}", dance.engine.name());
     }
     Ok(())

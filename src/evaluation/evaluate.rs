@@ -414,7 +414,7 @@ impl Prepared {
         Ok(Prepared {
             name: song.name,
             style: song.style,
-            bars: crate::hearing::bars::bars(&analysis, seq.beats_per_bar),
+            bars: crate::hearing::grid::dance_bars(&analysis, seq.style, seq.beats_per_bar),
             code: code(&model.network, &model.header, &song.input).unwrap_or_default(),
             model: model.header.fingerprint(),
             guide: dance(&model.network, &model.header, &song.input, seed),

@@ -17,6 +17,7 @@
 pub mod bars;
 pub mod check;
 pub mod classifier;
+pub mod grid;
 pub mod metre;
 pub mod rhythm;
 pub mod rules;

@@ -38,17 +38,25 @@ pub fn len() -> usize {
     edges().len() - 1
 }
 
-/// The rhythm signature of a song's tempogram (frames x lags, as
-/// [`crate::features::Analysis::tempogram`]): the mean over frames, scaled
-/// to its peak, averaged within each band of [`edges`]. All zeros for a
-/// song with no frames or no onsets.
-pub fn signature(tempogram: &Matrix) -> Vec<f64> {
+/// A tempogram's mean over its frames, one value per lag (0 for none).
+pub fn mean_tempogram(tempogram: &Matrix) -> Vec<f64> {
     let mut mean = vec![0.0f64; tempogram.cols()];
     for row in tempogram.iter_rows() {
         for (m, &v) in mean.iter_mut().zip(row) {
             *m += f64::from(v);
         }
     }
+    let n = tempogram.rows().max(1) as f64;
+    mean.iter_mut().for_each(|m| *m /= n);
+    mean
+}
+
+/// The rhythm signature of a song's tempogram (frames x lags, as
+/// [`crate::features::Analysis::tempogram`]): the mean over frames, scaled
+/// to its peak, averaged within each band of [`edges`]. All zeros for a
+/// song with no frames or no onsets.
+pub fn signature(tempogram: &Matrix) -> Vec<f64> {
+    let mean = mean_tempogram(tempogram);
     let peak = mean.iter().copied().fold(0.0, f64::max);
     let scale = if peak > 0.0 { 1.0 / peak } else { 0.0 };
     edges()

@@ -27,7 +27,8 @@ use crate::character::Character;
 use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
-use crate::hearing::bars::{Bars, bars};
+use crate::hearing::bars::Bars;
+use crate::hearing::grid::dance_grid;
 use crate::hearing::{self, Choice, Guess};
 use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
@@ -147,8 +148,14 @@ pub struct Dance {
     pub song: PathBuf,
     /// Seconds of music danced.
     pub duration: f64,
-    /// The music's tempo, BPM (0 when it has no beat).
+    /// The music's tempo by the beat tracker, BPM (0 when it has no beat).
     pub tempo: f64,
+    /// The tempo the dance keeps ([`crate::hearing::grid`]): the tracker's
+    /// (halved above 160 BPM), or the style's where the tracker's is not a
+    /// dancer's beat.
+    pub dance_tempo: f64,
+    /// Why the dance tempo differs from the tracker's, when it does.
+    pub tempo_reason: Option<String>,
     /// Beats found in the danced music.
     pub beats: usize,
     /// The bars the dance was danced to (frames of the danced music at
@@ -314,7 +321,8 @@ fn dance_in(
         Engine::Choreo => session.library()?.beats_per_bar(choice.style),
         Engine::Model => choice.style.default_beats_per_bar(),
     };
-    let bars = bars(&analysis, beats_per_bar);
+    let grid = dance_grid(&analysis, choice.style);
+    let bars = grid.bars(&analysis, beats_per_bar);
     progress(Stage::Retarget);
     let joints = world_joints(&targets, Default::default());
     let motion = Motion::from_body_joints(&joints, crate::features::FPS as f32).facing_plus_z();
@@ -339,6 +347,8 @@ fn dance_in(
         song: path.to_path_buf(),
         duration: analysis.duration,
         tempo: analysis.tempo,
+        dance_tempo: grid.counted_tempo(),
+        tempo_reason: grid.reason,
         beats: analysis.beats.len(),
         bars,
         style: choice.style,

@@ -218,6 +218,19 @@ impl PyDance {
         self.dance.tempo
     }
 
+    /// The tempo the dance keeps, BPM: the tracker's, or the style's where
+    /// the tracker counted another beat than a dancer would.
+    #[getter]
+    fn dance_tempo(&self) -> f64 {
+        self.dance.dance_tempo
+    }
+
+    /// Why the dance tempo differs from ``tempo``, or ``None``.
+    #[getter]
+    fn tempo_reason(&self) -> Option<&str> {
+        self.dance.tempo_reason.as_deref()
+    }
+
     /// Seconds of music danced.
     #[getter]
     fn duration(&self) -> f64 {
