@@ -139,6 +139,62 @@ pub fn strongest_tempo(mean: &[f64], lo: f64, hi: f64) -> Option<f64> {
 mod tests {
     use super::*;
 
+    /// A synthesised tune at `bpm`, analysed.
+    fn tune(bpm: f64) -> Analysis {
+        use crate::audio::{Audio, SAMPLE_RATE, synth};
+        let tune = synth::Tune {
+            bpm,
+            seconds: 20.0,
+            sample_rate: SAMPLE_RATE,
+            ..synth::Tune::default()
+        };
+        crate::features::analyze(&Audio::from_samples(synth::synthesize(&tune))).unwrap()
+    }
+
+    #[test]
+    fn a_waltz_on_a_fast_count_is_tracked_again_and_the_rest_kept() {
+        let fast = tune(125.0);
+        assert!((fast.tempo - 125.0).abs() < 1.0, "{}", fast.tempo);
+        // 125 BPM is a cha-cha's tempo: the tracker's beats stand.
+        let kept = dance_grid(&fast, Style::CHA_CHA);
+        assert_eq!(
+            (kept.beats.as_slice(), kept.reason.as_ref()),
+            (fast.beats.as_slice(), None)
+        );
+        // Too fast for a waltz: tracked again inside the waltz's range.
+        let waltz = dance_grid(&fast, Style::WALTZ);
+        let (lo, hi) = beat_range(Style::WALTZ).unwrap();
+        assert!((lo..=hi).contains(&waltz.tempo), "{}", waltz.tempo);
+        assert!(
+            waltz
+                .reason
+                .as_deref()
+                .unwrap()
+                .contains("faster than the waltz")
+        );
+        assert!(
+            waltz.beats.len() < fast.beats.len(),
+            "{} beats",
+            waltz.beats.len()
+        );
+        // A style of one's own keeps the tracker's beats.
+        let own = dance_grid(&fast, Style::new("foxtrot").unwrap());
+        assert_eq!(own.beats, fast.beats);
+        // A slow song for the style is left to the double time.
+        let rate = crate::audio::SAMPLE_RATE as usize;
+        let period = rate * 60 / 50;
+        let clicks: Vec<f32> = (0..rate * 30)
+            .map(|i| if i % period < 300 { 0.8 } else { 0.0 })
+            .collect();
+        let slow = crate::features::analyze(&crate::audio::Audio::from_samples(clicks)).unwrap();
+        assert!(
+            slow.tempo < beat_range(Style::RUMBA).unwrap().0,
+            "{}",
+            slow.tempo
+        );
+        assert_eq!(dance_grid(&slow, Style::RUMBA).beats, slow.beats);
+    }
+
     #[test]
     fn the_ranges_are_the_competition_tempos_widened() {
         let (lo, hi) = beat_range(Style::WALTZ).unwrap();
