@@ -19,14 +19,25 @@
 # the repository).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# `train` builds the training code, whose tests (tests/model_train.rs) need it.
+# The Rust build needs none of the tools below, so it compiles while they
+# install (on a fresh machine the installs mostly wait on the network); its
+# output is shown when it ends.
+build_log=$(mktemp)
+cargo test --release --features train --no-run >"$build_log" 2>&1 &
+build=$!
+trap 'kill "$build" 2>/dev/null || true; rm -f "$build_log"' EXIT
 eval "$(bash tests/setup/librosa.sh)"
 eval "$(bash tests/setup/gltf_validator.sh)"
 eval "$(bash tests/setup/blender.sh)"
 eval "$(bash scripts/release_tools.sh)"
 eval "$(bash tests/setup/ray.sh)"
 eval "$(bash tests/setup/chromium.sh)"
+built=0
+wait "$build" || built=$?
+cat "$build_log" >&2
+[ "$built" -eq 0 ] || { echo "the Rust build failed" >&2; exit "$built"; }
 
-# `train` builds the training code, whose tests (tests/model_train.rs) need it.
 cargo test --release --features train
 # The release artefacts: the command line's tarball, the manylinux wheel (the
 # `python` feature) and the Blender extension zip with that wheel inside,
