@@ -1,5 +1,5 @@
 //! A style classifier: multinomial logistic regression on standardised
-//! features, small enough to train in a few milliseconds on each use.
+//! features, small enough (40 songs, 27 features) to train on each use.
 //!
 //! Training minimises `½ |W|² + C Σᵢ −log p(yᵢ | xᵢ)` over the weights `W`
 //! (the intercepts unpenalised), the objective of scikit-learn's
