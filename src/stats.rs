@@ -1,5 +1,6 @@
 //! Order statistics, one convention each, for every stage: the median, the
-//! upper median and the nearest-rank quantile.
+//! upper median and the nearest-rank quantile; and where between its samples
+//! a sampled curve peaks.
 //!
 //! They sort the slice they are given in place (callers pass a scratch
 //! copy), order by `total_cmp` and return `None` for no values; callers
@@ -59,6 +60,18 @@ pub fn quantile<T: Sample>(values: &mut [T], q: f64) -> Option<T> {
     values.sort_by(T::order);
     let at = ((values.len() - 1) as f64 * q).round() as usize;
     Some(values[at.min(values.len() - 1)])
+}
+
+/// Where between samples a sampled curve peaks, for a sample `y1` no lower
+/// than its neighbours `y0` and `y2`: the offset (-0.5 to 0.5 samples) of the
+/// vertex of the parabola through the three; 0 where they do not bend down.
+pub fn parabolic_peak(y0: f64, y1: f64, y2: f64) -> f64 {
+    let curve = y0 - 2.0 * y1 + y2;
+    if curve < 0.0 {
+        (0.5 * (y0 - y2) / curve).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]

@@ -15,6 +15,7 @@ use dance2gltf::choreo::slots::Time;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
 use dance2gltf::hearing::bars::Downbeat;
+use dance2gltf::hearing::grid::dance_bars;
 use dance2gltf::model::Dancer;
 use dance2gltf::model::metric::metric_per_frame;
 use dance2gltf::motion::Style;
@@ -54,12 +55,20 @@ fn dance(path: &Path, style: Style, seed: u64) -> Danced {
     let (_, analysis) = analyze_file(path).expect("analysis");
     let dancer = Dancer::embedded(style).expect("model");
     let library = Library::embedded().expect("library");
-    let choreography =
-        choreo::for_song(library, &dancer, &analysis, seed, &Settings::default()).expect("dance");
+    let bars = dance_bars(&analysis, style, library.beats_per_bar(style));
+    let choreography = choreo::for_song(
+        library,
+        &dancer,
+        &analysis,
+        &bars,
+        seed,
+        &Settings::default(),
+    )
+    .expect("dance");
     Danced {
         frames: analysis.frames(),
         choreography,
-        downbeat: dance2gltf::hearing::bars::bars(&analysis, library.beats_per_bar(style)).downbeat,
+        downbeat: bars.downbeat,
     }
 }
 

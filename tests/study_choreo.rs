@@ -1,7 +1,7 @@
-//! The choreography's data on the dataset: the bars found in the music
-//! against the dancers' own bars, the unit library the binary carries (built
-//! from the training split only, compact, and rebuilt byte for byte by
-//! `dance2gltf build-library`), and the tango, which has one capture.
+//! The choreography's data on the dataset: the unit library the binary
+//! carries (built from the training split only, compact, and rebuilt byte
+//! for byte by `dance2gltf build-library`), and the tango, which has one
+//! capture.
 
 mod common;
 
@@ -11,64 +11,9 @@ use dance2gltf::choreo::graph::Graph;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
 use dance2gltf::hearing::grid::dance_bars;
-use dance2gltf::measure::timing::{Circular, events, phase};
 use dance2gltf::model::Dancer;
+use dance2gltf::motion::Style;
 use dance2gltf::motion::split::VALIDATION;
-use dance2gltf::motion::target::world_joints;
-use dance2gltf::motion::{MotionFeatures, Style, load_all, spur};
-
-#[test]
-fn the_bars_found_in_the_music_agree_with_the_waltzers() {
-    // Per waltz, where the dancer's hips sink in the bars found in its
-    // music: over the dances that keep to those bars (phase-locking 0.4 or
-    // more), the mean phases must agree from song to song.
-    let sequences = load_all(&common::dataset_dir()).unwrap();
-    let mut means = Vec::new();
-    let mut locked = 0;
-    let waltzes: Vec<_> = sequences
-        .iter()
-        .filter(|s| s.style == Style::WALTZ)
-        .collect();
-    for seq in &waltzes {
-        let (_, analysis) = analyze_file(&seq.audio).unwrap();
-        let grid = dance_bars(
-            &analysis,
-            Style::WALTZ,
-            Style::WALTZ.default_beats_per_bar(),
-        );
-        let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
-        let poses = world_joints(&features.targets(), features.start);
-        let offset = seq.start_position as f64;
-        let beats: Vec<f64> = grid.beats.iter().map(|b| b - offset).collect();
-        let lock = Circular::of(
-            events(&poses, Style::WALTZ)
-                .into_iter()
-                .filter_map(|t| phase(t as f64, &beats, 3)),
-        );
-        eprintln!(
-            "{}: hips low at {:.2} of the bar, R {:.2} ({} lows)",
-            seq.name, lock.mean, lock.r, lock.n
-        );
-        if lock.r >= 0.4 {
-            locked += 1;
-            means.push(lock.mean);
-        }
-    }
-    let across = Circular::of(means.iter().copied());
-    eprintln!(
-        "{locked} of {} waltzes keep to their bars; their mean phases: mean {:.2}, R {:.2}, circular spread {:.3} of a bar",
-        waltzes.len(),
-        across.mean,
-        across.r,
-        across.spread()
-    );
-    // docs/choreography.md: 22 of 29 on the dance grid (17 on the tracker's).
-    assert!(locked >= 22, "{locked} locked");
-    // A spread of a tenth of a bar (a third of a beat); a downbeat a beat
-    // off in every other song would give R 0.5.
-    assert!(across.r >= 0.7, "{across:?}");
-    assert!(across.spread() <= 0.15, "{across:?}");
-}
 
 #[test]
 fn the_embedded_library_is_the_training_split_and_rebuilds_byte_for_byte() {
@@ -135,7 +80,8 @@ fn the_tango_has_one_capture_and_repeats_itself_in_a_long_song() {
     common::write_tune(&path, &tune, 1);
     let (_, analysis) = analyze_file(&path).unwrap();
     let dancer = Dancer::embedded(Style::TANGO).unwrap();
-    let c = choreo::for_song(library, &dancer, &analysis, 0, &Settings::default()).unwrap();
+    let bars = dance_bars(&analysis, Style::TANGO, library.beats_per_bar(Style::TANGO));
+    let c = choreo::for_song(library, &dancer, &analysis, &bars, 0, &Settings::default()).unwrap();
     let mut uses = std::collections::BTreeMap::new();
     for p in &c.placed {
         *uses.entry(p.unit).or_insert(0usize) += 1;

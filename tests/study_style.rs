@@ -1,6 +1,8 @@
 //! `--style auto` on the dataset's songs: `dance2gltf analyze-styles`, each
 //! song classified by a classifier that never heard it, next to the tempo
-//! and metre rules; and the shipped table is what the command makes.
+//! and metre rules; the shipped table is what the command makes; and the
+//! tempo each song is danced at, checked against the dancers' own bar in
+//! its capture.
 
 mod common;
 
@@ -46,6 +48,8 @@ fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
         .filter(|s| s["style"] == "waltz" && s["learned"] == "waltz")
         .count();
     assert_eq!(waltzes_right, 29, "every waltz told from its rhythm");
+    dance_tempos_keep_to_the_dancers_bars(songs, &report);
+    the_waltzers_keep_to_the_bars_found_in_their_music(songs, &report);
     // The table the binary ships is the one the command writes today.
     let made = dance2gltf::hearing::songs::read(&std::fs::read_to_string(&table).unwrap()).unwrap();
     let shipped = dance2gltf::hearing::songs::shipped();
@@ -65,4 +69,97 @@ fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
             a.name
         );
     }
+}
+
+/// The dancers' bar read from each capture spans the style's beats a bar at
+/// the dance tempo (docs/features.md, "Against the dancers"): on every
+/// waltz, on at least 35 of the 40 songs, and on every song the dance grid
+/// tracks again, where the tracker's tempo does not.
+fn dance_tempos_keep_to_the_dancers_bars(songs: &[serde_json::Value], report: &serde_json::Value) {
+    let per_bar = |s: &serde_json::Value| if s["style"] == "waltz" { 3 } else { 4 };
+    let agrees = |s: &serde_json::Value, key: &str| s[key].as_u64() == Some(per_bar(s));
+    for s in songs {
+        println!(
+            "{:12} dancers' bar {:?} s: {:?} beats of the tracker's {:.1} BPM, {:?} of the dance's {:.1}",
+            s["song"].as_str().unwrap(),
+            s["dancers_bar"].as_f64(),
+            s["tracker_beats_a_bar"].as_u64(),
+            s["tempo"].as_f64().unwrap(),
+            s["dance_beats_a_bar"].as_u64(),
+            s["dance_tempo"].as_f64().unwrap(),
+        );
+    }
+    let dance = report["dance_tempo_agrees"].as_u64().unwrap();
+    let tracker = report["tracker_tempo_agrees"].as_u64().unwrap();
+    println!(
+        "the dancers' bar is the style's at the dance tempo on {dance} of 40, at the tracker's on {tracker}"
+    );
+    assert_eq!(
+        dance as usize,
+        songs
+            .iter()
+            .filter(|s| agrees(s, "dance_beats_a_bar"))
+            .count()
+    );
+    assert!(dance >= 35, "{dance} of 40 at the dance tempo");
+    assert!(
+        tracker < dance,
+        "the tracker's tempo agrees as often ({tracker})"
+    );
+    for s in songs.iter().filter(|s| s["style"] == "waltz") {
+        assert!(agrees(s, "dance_beats_a_bar"), "{}", s["song"]);
+    }
+    let tracked_again: Vec<_> = songs
+        .iter()
+        .filter(|s| {
+            let counted = dance2gltf::hearing::bars::counted_tempo(s["tempo"].as_f64().unwrap());
+            (counted - s["dance_tempo"].as_f64().unwrap()).abs() > 0.05
+        })
+        .collect();
+    assert!(
+        tracked_again.len() >= 6,
+        "{} songs tracked again",
+        tracked_again.len()
+    );
+    for s in tracked_again {
+        assert!(
+            agrees(s, "dance_beats_a_bar") && !agrees(s, "tracker_beats_a_bar"),
+            "{}: the dancers' bar spans {} beats of the dance tempo, {} of the tracker's",
+            s["song"],
+            s["dance_beats_a_bar"],
+            s["tracker_beats_a_bar"]
+        );
+    }
+}
+
+/// Per waltz, where the dancer's hips sink in the bars the dance grid finds
+/// in its music: over the dances that keep to those bars (phase-locking 0.4
+/// or more), the mean phases must agree from song to song.
+fn the_waltzers_keep_to_the_bars_found_in_their_music(
+    songs: &[serde_json::Value],
+    report: &serde_json::Value,
+) {
+    for s in songs.iter().filter(|s| s["style"] == "waltz") {
+        let lock = &s["bar_lock"];
+        println!(
+            "{}: hips low at {:.2} of the bar, R {:.2} ({} lows)",
+            s["song"].as_str().unwrap(),
+            lock["mean"].as_f64().unwrap(),
+            lock["r"].as_f64().unwrap(),
+            lock["n"]
+        );
+    }
+    let locked = report["waltzes_keep_to_their_bars"].as_u64().unwrap();
+    let across = &report["waltzes_mean_phases"];
+    let r = across["r"].as_f64().unwrap();
+    let spread = (-2.0 * r.ln()).sqrt() / std::f64::consts::TAU;
+    println!(
+        "{locked} of 29 waltzes keep to their bars; their mean phases agree with R {r:.2}, spread {spread:.3} of a bar"
+    );
+    // docs/choreography.md: 22 of 29 on the dance grid (17 on the tracker's).
+    assert!(locked >= 22, "{locked} locked");
+    assert_eq!(across["n"].as_u64(), Some(locked));
+    // A spread of a tenth of a bar (a third of a beat); a downbeat a beat
+    // off in every other song would give R 0.5.
+    assert!(r >= 0.7 && spread <= 0.15, "R {r}, spread {spread}");
 }

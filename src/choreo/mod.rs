@@ -33,7 +33,6 @@ pub use unit::Unit;
 
 use crate::features::Analysis;
 use crate::hearing::bars::Bars;
-use crate::hearing::grid::dance_bars;
 use crate::model::Dancer;
 use crate::model::song::SongInput;
 use crate::motion::Style;
@@ -215,11 +214,14 @@ pub fn choreograph(
 
 /// A song's choreography as the pipeline makes it: `dancer` (the model)
 /// dances the song first with `seed`, and its dance and its code of the
-/// music guide the search through `library`.
+/// music guide the search through `library` along the song's `bars` (the
+/// dance grid's, [`crate::hearing::grid::dance_bars`], at the library's
+/// beats a bar for the dancer's style).
 pub fn for_song(
     library: &Library,
     dancer: &Dancer,
     analysis: &Analysis,
+    bars: &Bars,
     seed: u64,
     settings: &Settings,
 ) -> Result<Choreography, LibraryError> {
@@ -227,10 +229,9 @@ pub fn for_song(
     let style = dancer.style();
     let guide = dancer.dance(analysis, seed);
     let code = dancer.code(analysis).unwrap_or_default();
-    let bars = dance_bars(analysis, style, library.beats_per_bar(style));
     let input = dancer.input(analysis);
     let song = Song {
-        bars: &bars,
+        bars,
         input: &input,
         guide: &guide,
         code: &code,

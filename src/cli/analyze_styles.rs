@@ -2,8 +2,10 @@
 //! the style classifier tells the dataset's styles apart, each song
 //! classified by a classifier trained on all the other songs, next to the
 //! tempo and metre rules, and each song's tempo by the tracker and as its
-//! style is danced ([`crate::hearing::grid`]); `--write` saves the songs' rhythm signatures as
-//! the table the classifier ships with.
+//! style is danced ([`crate::hearing::grid`]), checked against the dancers'
+//! own bar in the captured motion ([`crate::measure::period`]); `--write`
+//! saves the songs' rhythm signatures as the table the classifier ships
+//! with.
 
 use std::path::PathBuf;
 
@@ -11,11 +13,14 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::features::analyze_file;
+use crate::hearing::bars::counted_tempo;
 use crate::hearing::check::Confusion;
 use crate::hearing::grid::dance_grid;
 use crate::hearing::songs::{self, Song};
 use crate::hearing::{classifier::Example, rhythm, rules};
-use crate::motion::{self, Style};
+use crate::measure::period::{bar_period, beats_a_repeat};
+use crate::measure::timing::{Circular, bar_lock_in};
+use crate::motion::{self, Style, target::captured_joints};
 
 /// Arguments of `dance2gltf analyze-styles`.
 #[derive(Debug, clap::Args)]
@@ -47,6 +52,40 @@ struct Line {
     tempo: f64,
     /// The tempo its own style is danced at ([`crate::hearing::grid`]).
     dance_tempo: f64,
+    /// The dancers' bar in the captured motion, s ([`bar_period`]).
+    dancers_bar: Option<f64>,
+    /// How many beats of the dance tempo the dancers' bar spans.
+    dance_beats_a_bar: Option<usize>,
+    /// How many beats of the tracker's tempo (halved above 160 BPM, as the
+    /// bars count it) the dancers' bar spans.
+    tracker_beats_a_bar: Option<usize>,
+    /// Where in the bars found in the music the dancers' bar events fall
+    /// (a waltz's hips low, the others' foot plants; docs/choreography.md).
+    bar_lock: Circular,
+}
+
+impl Line {
+    /// Whether the dancers' bar is the style's bar at the dance tempo.
+    fn dance_tempo_agrees(&self) -> bool {
+        self.dance_beats_a_bar == Some(self.style.default_beats_per_bar())
+    }
+
+    /// Whether it is at the tracker's tempo.
+    fn tracker_tempo_agrees(&self) -> bool {
+        self.tracker_beats_a_bar == Some(self.style.default_beats_per_bar())
+    }
+}
+
+/// A song's tempos, and the dancers' bar in its capture.
+struct Tempos {
+    /// The beat tracker's, BPM.
+    tracker: f64,
+    /// The dance grid's, BPM.
+    dance: f64,
+    /// The dancers' bar, s.
+    dancers_bar: Option<f64>,
+    /// The dancers' events in the dance grid's bars.
+    bar_lock: Circular,
 }
 
 /// What `--json` prints.
@@ -55,7 +94,20 @@ struct Report {
     songs: Vec<Line>,
     learned_right: usize,
     rules_right: usize,
+    /// Songs whose dancers' bar is their style's bar at the dance tempo.
+    dance_tempo_agrees: usize,
+    /// The same at the tracker's tempo.
+    tracker_tempo_agrees: usize,
+    /// Waltzes whose hips keep to the bars found in their music
+    /// ([`KEEPS_TO_THE_BAR`]).
+    waltzes_keep_to_their_bars: usize,
+    /// The agreement of those waltzes' mean phases from song to song.
+    waltzes_mean_phases: Circular,
 }
+
+/// The phase-locking value (R) from which a dance keeps to the bars found
+/// in its music (docs/choreography.md).
+pub const KEEPS_TO_THE_BAR: f64 = 0.4;
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -69,10 +121,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let seq = motion::load_sequence(&dir, name)?;
         let (_, analysis) = analyze_file(&seq.audio)?;
         by_rules.push(rules::choose(&analysis).style);
-        tempos.push((
-            analysis.tempo,
-            dance_grid(&analysis, seq.style).counted_tempo(),
-        ));
+        let grid = dance_grid(&analysis, seq.style);
+        let poses = captured_joints(&seq);
+        // The song's beats in frames of the dance, which starts at
+        // `start_position` of the song.
+        let beats: Vec<f64> = grid
+            .bars(&analysis, seq.beats_per_bar)
+            .beats
+            .iter()
+            .map(|b| b - seq.start_position as f64)
+            .collect();
+        tempos.push(Tempos {
+            tracker: analysis.tempo,
+            dance: grid.counted_tempo(),
+            dancers_bar: bar_period(&poses, seq.style),
+            bar_lock: bar_lock_in(&poses, &beats, seq.beats_per_bar, seq.style),
+        });
         table.push(Song {
             name: name.clone(),
             example: Example {
@@ -92,14 +156,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .zip(&guesses)
         .zip(&by_rules)
         .zip(&tempos)
-        .map(|(((song, g), &rules), &(tempo, dance_tempo))| Line {
+        .map(|(((song, g), &rules), t)| Line {
             song: song.name.clone(),
             style: song.example.style,
             learned: g.first().map(|g| g.style),
             probability: g.first().map(|g| g.probability),
             rules,
-            tempo,
-            dance_tempo,
+            tempo: t.tracker,
+            dance_tempo: t.dance,
+            dancers_bar: t.dancers_bar,
+            dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
+            tracker_beats_a_bar: t
+                .dancers_bar
+                .and_then(|p| beats_a_repeat(p, counted_tempo(t.tracker))),
+            bar_lock: t.bar_lock,
         })
         .collect();
     let learned = Confusion::of(
@@ -109,34 +179,75 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .collect::<Vec<_>>(),
     );
     let rules = Confusion::of(&lines.iter().map(|l| (l.style, l.rules)).collect::<Vec<_>>());
+    let dance_agrees = lines.iter().filter(|l| l.dance_tempo_agrees()).count();
+    let tracker_agrees = lines.iter().filter(|l| l.tracker_tempo_agrees()).count();
+    let waltzes = lines.iter().filter(|l| l.style == Style::WALTZ);
+    let waltz_count = waltzes.clone().count();
+    let locked: Vec<f64> = waltzes
+        .filter(|l| l.bar_lock.r >= KEEPS_TO_THE_BAR)
+        .map(|l| l.bar_lock.mean)
+        .collect();
+    let mean_phases = Circular::of(locked.iter().copied());
     if args.json {
         let report = Report {
             learned_right: learned.right(),
             rules_right: rules.right(),
+            dance_tempo_agrees: dance_agrees,
+            tracker_tempo_agrees: tracker_agrees,
+            waltzes_keep_to_their_bars: locked.len(),
+            waltzes_mean_phases: mean_phases,
             songs: lines,
         };
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
     println!(
-        "{:<14} {:<8} {:<16} {:<8} {:>7} {:>7}",
-        "song", "danced", "learned (p)", "rules", "tracker", "danced"
+        "{:<14} {:<8} {:<16} {:<8} {:>7} {:>7} {:>13} {:>13}",
+        "song",
+        "danced",
+        "learned (p)",
+        "rules",
+        "tracker",
+        "danced",
+        "dancers' bar",
+        "beats in it"
     );
+    let count = |n: Option<usize>| n.map_or("-".to_string(), |n| n.to_string());
     for l in &lines {
         let learned = match (l.learned, l.probability) {
             (Some(s), Some(p)) => format!("{s} ({p:.2})"),
             _ => "-".to_string(),
         };
+        let bar = l
+            .dancers_bar
+            .map_or("-".to_string(), |b| format!("{b:.2} s"));
         println!(
-            "{:<14} {:<8} {:<16} {:<8} {:>7.1} {:>7.1}",
+            "{:<14} {:<8} {:<16} {:<8} {:>7.1} {:>7.1} {:>13} {:>13} {:>12.2}",
             l.song,
             l.style.name(),
             learned,
             l.rules.name(),
             l.tempo,
-            l.dance_tempo
+            l.dance_tempo,
+            bar,
+            format!(
+                "{} / {}",
+                count(l.tracker_beats_a_bar),
+                count(l.dance_beats_a_bar)
+            ),
+            l.bar_lock.r
         );
     }
+    println!(
+        "\nbeats in it: how many beats of the tracker's / the dance tempo the dancers' bar spans; it is the style's bar at the dance tempo on {dance_agrees} of {} songs, at the tracker's on {tracker_agrees}",
+        lines.len()
+    );
+    println!(
+        "bar lock R: how well the dancers' bar events (a waltz's hips low, the others' foot plants) keep to the bars found in the music; {} of {waltz_count} waltzes at R {KEEPS_TO_THE_BAR} or more, their mean phases agreeing with R {:.2} (circular spread {:.3} of a bar)",
+        locked.len(),
+        mean_phases.r,
+        mean_phases.spread()
+    );
     println!(
         "\nlearned, each song left out of its own training: {} of {} right\n\n{}",
         learned.right(),

@@ -20,8 +20,8 @@ use crate::model::metric::{joint_speed, metric_per_frame};
 use crate::model::song::{BEAT_ONSET, SongInput};
 use crate::motion::root::Start;
 use crate::motion::split::VALIDATION;
-use crate::motion::target::{Target, world_joints};
-use crate::motion::{DatasetError, MotionFeatures, Part, Sequence, Style, load_all, spur};
+use crate::motion::target::{Target, captured_joints, world_joints};
+use crate::motion::{DatasetError, Part, Sequence, Style, load_all};
 use crate::retarget::RetargetError;
 use crate::stats::median;
 
@@ -480,13 +480,6 @@ fn beat_rate(poses: &[Joints]) -> f64 {
     kinematic_beats(poses).len() as f64 / minutes.max(1e-9)
 }
 
-/// Real world joints of a training sequence (spurs removed, as the model
-/// learns them).
-fn real_poses(seq: &Sequence) -> Vec<Joints> {
-    let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
-    world_joints(&features.targets(), features.start)
-}
-
 /// Evaluates ways of dancing on the validation songs of the dataset in
 /// `dir`: each song danced by each method with `seed` (the choreographies
 /// guided by `model`'s dance), scored next to its real dance. `model_label`
@@ -529,7 +522,7 @@ pub fn evaluate(
     let reference: Vec<Vec<Joints>> = sequences
         .iter()
         .filter(|s| Part::of(&s.name) == Part::Train && model.header.dances(s.style))
-        .map(real_poses)
+        .map(captured_joints)
         .collect();
     let mut sets: Vec<Vec<&[Joints]>> = danced
         .iter()

@@ -47,6 +47,21 @@ use crate::features::{Analysis, FPS, Matrix};
 /// at 167 BPM.
 pub const HALVE_ABOVE: f64 = 160.0;
 
+/// Whether a tracker tempo (BPM) counts half beats ([`HALVE_ABOVE`]).
+pub fn counts_halves(tempo: f64) -> bool {
+    tempo > HALVE_ABOVE
+}
+
+/// The tempo (BPM) a dancer counts for a tracker tempo: half of it where it
+/// [`counts_halves`].
+pub fn counted_tempo(tempo: f64) -> f64 {
+    if counts_halves(tempo) {
+        tempo / 2.0
+    } else {
+        tempo
+    }
+}
+
 /// How the downbeat was chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Downbeat {
@@ -125,7 +140,7 @@ pub fn bars_of(
 ) -> Bars {
     let frames = chroma.rows().max(onset.len());
     let per_bar = beats_per_bar.max(1);
-    let halved = tempo > HALVE_ABOVE && beats.len() >= 2 * MIN_BEATS;
+    let halved = counts_halves(tempo) && beats.len() >= 2 * MIN_BEATS;
     let accent = accents(onset, beats);
     let counted: Vec<usize> = if halved {
         let mean = |parity: usize| {
@@ -316,7 +331,7 @@ mod tests {
             onset[b] = 1.0;
         }
         for t in 0..chroma.rows() {
-            let bar = (t + 4 * 12 - 30 - 2 * 12) / (4 * 12);
+            let bar = (t + 2 * 4 * 12 - 30 - 2 * 12) / (4 * 12);
             chroma.row_mut(t)[(bar * 5) % N_CHROMA] = 1.0;
         }
         let bars = bars_of(&onset, &chroma, &beats, 125.0, 4);

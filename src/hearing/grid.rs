@@ -7,7 +7,7 @@
 //! 167. Once the style is known, its competition tempo says which beat a
 //! dancer counts (WDSF, in bars a minute: waltz 28-30, tango 31-33, cha-cha
 //! 30-32, rumba 25-27). Where the tracker's tempo, or half of it above
-//! [`HALVE_ABOVE`] (which [`super::bars`] already counts in halves), is
+//! [`super::bars::HALVE_ABOVE`] (which [`super::bars`] already counts in halves), is
 //! faster than that range widened by [`SLACK`], the tracker counted another
 //! beat than the dancer's, and the grid takes the strongest period of the
 //! song's tempogram within the range and tracks the beats again at that
@@ -16,7 +16,7 @@
 //! double time. Styles without a known tempo (a studio's own) keep the
 //! tracker's beats.
 
-use super::bars::{Bars, HALVE_ABOVE, bars_of};
+use super::bars::{Bars, bars_of, counted_tempo};
 use super::rhythm::mean_tempogram;
 use crate::features::{Analysis, FPS, beat::beat_track};
 use crate::motion::Style;
@@ -89,13 +89,9 @@ pub fn dance_grid(analysis: &Analysis, style: Style) -> Grid {
 
 impl Grid {
     /// The tempo a dancer counts on this grid: half the beats' above
-    /// [`HALVE_ABOVE`], as [`bars_of`] counts them.
+    /// [`super::bars::HALVE_ABOVE`], as [`bars_of`] counts them.
     pub fn counted_tempo(&self) -> f64 {
-        if self.tempo > HALVE_ABOVE {
-            self.tempo / 2.0
-        } else {
-            self.tempo
-        }
+        counted_tempo(self.tempo)
     }
 
     /// The bars of this grid in the song of `analysis`, `beats_per_bar`
@@ -125,13 +121,7 @@ pub fn strongest_tempo(mean: &[f64], lo: f64, hi: f64) -> Option<f64> {
     let first = ((per_minute / hi).ceil() as usize).max(1);
     let last = ((per_minute / lo).floor() as usize).min(mean.len().saturating_sub(2));
     let k = (first..=last).max_by(|&a, &b| mean[a].total_cmp(&mean[b]))?;
-    let (y0, y1, y2) = (mean[k - 1], mean[k], mean[k + 1]);
-    let curve = y0 - 2.0 * y1 + y2;
-    let shift = if curve < 0.0 {
-        (0.5 * (y0 - y2) / curve).clamp(-0.5, 0.5)
-    } else {
-        0.0
-    };
+    let shift = crate::stats::parabolic_peak(mean[k - 1], mean[k], mean[k + 1]);
     Some((per_minute / (k as f64 + shift)).clamp(lo, hi))
 }
 

@@ -13,11 +13,11 @@
 //! | duple | from [`TANGO_FROM`] | tango |
 //!
 //! A beat tracker can lock onto half or double the beat rate; tempos above
-//! [`HALVE_ABOVE`] are halved first (a 167 BPM waltz is an 84 BPM waltz
+//! [`super::bars::HALVE_ABOVE`] are halved first (a 167 BPM waltz is an 84 BPM waltz
 //! counted in eighths).
 
 use super::Choice;
-use super::bars::HALVE_ABOVE;
+use super::bars::counted_tempo;
 use super::metre::{Metre, metre};
 use crate::features::Analysis;
 use crate::motion::Style;
@@ -77,11 +77,7 @@ fn choose_offered(rule: Choice, estimate: Option<Metre>, offered: &[(Style, usiz
 
 /// [`choose`] for a tempo (BPM, 0 if unknown) and a metre estimate.
 pub fn choose_from(tempo: f64, estimate: Option<Metre>) -> Choice {
-    let beat = if tempo > HALVE_ABOVE {
-        tempo / 2.0
-    } else {
-        tempo
-    };
+    let beat = counted_tempo(tempo);
     let metre_text = match estimate {
         Some(m) => format!(
             "{} beats a bar (accent contrast {:.2} in threes and sixes, {:.2} in fours and eights)",

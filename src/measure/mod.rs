@@ -12,7 +12,8 @@
 //! - [`feet`]: the floor, planted feet, foot skating (ours and Lodge's) and
 //!   EDGE's physical foot contact score;
 //! - [`body`]: bone-length variation and jerk;
-//! - [`timing`]: bar lock, the dance's events in the music's bars.
+//! - [`timing`]: bar lock, the dance's events in the music's bars;
+//! - [`period`]: the dancers' own bar, read from the motion alone.
 //!
 //! The stages use them (the unit library measures its bars, the foot
 //! contacts stand on [`feet::floor`]); the evaluation
@@ -24,4 +25,5 @@ pub mod body;
 pub mod feet;
 pub mod fid;
 pub mod geometric;
+pub mod period;
 pub mod timing;

@@ -106,11 +106,16 @@ pub fn events(poses: &[Joints], style: Style) -> Vec<usize> {
 /// the style's [`Style::default_beats_per_bar`].
 pub fn bar_lock(poses: &[Joints], beats: &[usize], style: Style) -> Circular {
     let grid: Vec<f64> = beats.iter().map(|&b| b as f64).collect();
-    let per_bar = style.default_beats_per_bar();
+    bar_lock_in(poses, &grid, style.default_beats_per_bar(), style)
+}
+
+/// [`bar_lock`] in a grid of beats at any frames of the dance (before its
+/// start too, as a song's beats are) folded by `per_bar` beats.
+pub fn bar_lock_in(poses: &[Joints], grid: &[f64], per_bar: usize, style: Style) -> Circular {
     Circular::of(
         events(poses, style)
             .into_iter()
-            .filter_map(|t| phase(t as f64, &grid, per_bar)),
+            .filter_map(|t| phase(t as f64, grid, per_bar)),
     )
 }
 

@@ -129,6 +129,14 @@ pub fn place<const N: usize>(frames: &[[[f32; 3]; N]], path: &Trajectory) -> Vec
         .collect()
 }
 
+/// The captured dance of a dataset sequence as the model learns it: the
+/// room coordinates (cm) of joints 0 to 20 with the capture's spurs removed
+/// ([`spur::THRESHOLD_CM`]).
+pub fn captured_joints(seq: &Sequence) -> Vec<[[f32; 3]; JOINTS]> {
+    let features = MotionFeatures::new(seq, Some(spur::THRESHOLD_CM));
+    world_joints(&features.targets(), features.start)
+}
+
 /// The room coordinates (cm) of joints 0 to 20 for a sequence of target
 /// frames, integrating the root channels from `start`.
 pub fn world_joints(targets: &[Target], start: Start) -> Vec<[[f32; 3]; JOINTS]> {

@@ -300,6 +300,12 @@ fn dance_in(
             hearing::choose_among(&analysis, &metres)
         }
     };
+    let beats_per_bar = match options.engine {
+        Engine::Choreo => session.library()?.beats_per_bar(choice.style),
+        Engine::Model => choice.style.default_beats_per_bar(),
+    };
+    let grid = dance_grid(&analysis, choice.style);
+    let bars = grid.bars(&analysis, beats_per_bar);
     progress(Stage::Synthesise);
     let dancer = session.dancer(choice.style)?;
     let targets = match options.engine {
@@ -311,18 +317,13 @@ fn dance_in(
                 library,
                 dancer,
                 &analysis,
+                &bars,
                 options.seed,
                 &Settings::default(),
             )?
             .targets
         }
     };
-    let beats_per_bar = match options.engine {
-        Engine::Choreo => session.library()?.beats_per_bar(choice.style),
-        Engine::Model => choice.style.default_beats_per_bar(),
-    };
-    let grid = dance_grid(&analysis, choice.style);
-    let bars = grid.bars(&analysis, beats_per_bar);
     progress(Stage::Retarget);
     let joints = world_joints(&targets, Default::default());
     let motion = Motion::from_body_joints(&joints, crate::features::FPS as f32).facing_plus_z();
