@@ -38,13 +38,28 @@ wait "$build" || built=$?
 cat "$build_log" >&2
 [ "$built" -eq 0 ] || { echo "the Rust build failed" >&2; exit "$built"; }
 
-cargo test --release --features train
 # The release artefacts: the command line's tarball, the manylinux wheel (the
 # `python` feature) and the Blender extension zip with that wheel inside,
-# which the Blender tests install. The command line the Blender tests run is
-# this release build (without `train`).
-export DANCE2GLTF_DIST="${DANCE2GLTF_DIST:-${CARGO_TARGET_DIR:-target}/dist}"
-bash scripts/release.sh --out "$DANCE2GLTF_DIST"
+# which the Blender tests install. The wheel builds while the tests run
+# (which leave a core idle), at a lower priority and in a target folder of
+# its own (maturin builds every crate for its manylinux target anyway, and
+# cargo locks a target folder while it builds); the command line after the
+# tests, as it shares their build of the crates and its build replaces the
+# binary they run. The command line the Blender tests run is this release
+# build (without `train`).
+target="$(mkdir -p "${CARGO_TARGET_DIR:-target}" && cd "${CARGO_TARGET_DIR:-target}" && pwd)"
+export DANCE2GLTF_DIST="${DANCE2GLTF_DIST:-$target/dist}"
+wheel_log=$(mktemp)
+CARGO_TARGET_DIR="$target/wheel" nice -n 10 \
+    bash scripts/release.sh --out "$DANCE2GLTF_DIST" --only python >"$wheel_log" 2>&1 &
+wheel=$!
+trap 'kill "$build" "$wheel" 2>/dev/null || true; rm -f "$build_log" "$wheel_log"' EXIT
+cargo test --release --features train
+bash scripts/release.sh --out "$DANCE2GLTF_DIST" --only cli
+built=0
+wait "$wheel" || built=$?
+cat "$wheel_log" >&2
+[ "$built" -eq 0 ] || { echo "the wheel's build failed" >&2; exit "$built"; }
 "$DANCE2GLTF_BLENDER_PYTHON" -m pytest -p no:cacheprovider tests/blender
 # The Ray example's test, with the release's wheel.
 "$DANCE2GLTF_RAY_PYTHON" -m pip install --quiet --disable-pip-version-check \
