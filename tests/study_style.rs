@@ -76,7 +76,7 @@ fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
 /// waltz, on at least 35 of the 40 songs, and on every song the dance grid
 /// tracks again, where the tracker's tempo does not.
 fn dance_tempos_keep_to_the_dancers_bars(songs: &[serde_json::Value], report: &serde_json::Value) {
-    let per_bar = |s: &serde_json::Value| if s["style"] == "waltz" { 3 } else { 4 };
+    let per_bar = |s: &serde_json::Value| s["beats_per_bar"].as_u64().unwrap();
     let agrees = |s: &serde_json::Value, key: &str| s[key].as_u64() == Some(per_bar(s));
     for s in songs {
         println!(

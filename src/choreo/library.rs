@@ -119,9 +119,8 @@ pub enum LibraryError {
 /// bars for its units to enter the library. A waltz rises and falls once a
 /// bar; where its dance does not keep to the bars found in its music (the
 /// beat tracker locked onto another tempo, say), cutting it there would make
-/// units that start anywhere in the dancer's bar. 0.4 is twice the value of
-/// events at random over a song's 25 or so bars (1/√25).
-pub const WALTZ_LOCK_MIN: f64 = 0.4;
+/// units that start anywhere in the dancer's bar.
+pub const WALTZ_LOCK_MIN: f64 = crate::measure::timing::KEEPS_TO_THE_BAR;
 
 /// The target channel of the centre's height.
 const HEIGHT: usize = POSE_DIMS + 2;

@@ -19,7 +19,7 @@ use crate::hearing::grid::dance_grid;
 use crate::hearing::songs::{self, Song};
 use crate::hearing::{classifier::Example, rhythm, rules};
 use crate::measure::period::{bar_period, beats_a_repeat};
-use crate::measure::timing::{Circular, bar_lock_in};
+use crate::measure::timing::{Circular, KEEPS_TO_THE_BAR, bar_lock_in};
 use crate::motion::{self, Style, target::captured_joints};
 
 /// Arguments of `dance2gltf analyze-styles`.
@@ -52,6 +52,8 @@ struct Line {
     tempo: f64,
     /// The tempo its own style is danced at ([`crate::hearing::grid`]).
     dance_tempo: f64,
+    /// Beats a bar of its dance.
+    beats_per_bar: usize,
     /// The dancers' bar in the captured motion, s ([`bar_period`]).
     dancers_bar: Option<f64>,
     /// How many beats of the dance tempo the dancers' bar spans.
@@ -67,12 +69,12 @@ struct Line {
 impl Line {
     /// Whether the dancers' bar is the style's bar at the dance tempo.
     fn dance_tempo_agrees(&self) -> bool {
-        self.dance_beats_a_bar == Some(self.style.default_beats_per_bar())
+        self.dance_beats_a_bar == Some(self.beats_per_bar)
     }
 
     /// Whether it is at the tracker's tempo.
     fn tracker_tempo_agrees(&self) -> bool {
-        self.tracker_beats_a_bar == Some(self.style.default_beats_per_bar())
+        self.tracker_beats_a_bar == Some(self.beats_per_bar)
     }
 }
 
@@ -82,6 +84,8 @@ struct Tempos {
     tracker: f64,
     /// The dance grid's, BPM.
     dance: f64,
+    /// Beats a bar of the dance.
+    beats_per_bar: usize,
     /// The dancers' bar, s.
     dancers_bar: Option<f64>,
     /// The dancers' events in the dance grid's bars.
@@ -104,10 +108,6 @@ struct Report {
     /// The agreement of those waltzes' mean phases from song to song.
     waltzes_mean_phases: Circular,
 }
-
-/// The phase-locking value (R) from which a dance keeps to the bars found
-/// in its music (docs/choreography.md).
-pub const KEEPS_TO_THE_BAR: f64 = 0.4;
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -134,6 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         tempos.push(Tempos {
             tracker: analysis.tempo,
             dance: grid.counted_tempo(),
+            beats_per_bar: seq.beats_per_bar,
             dancers_bar: bar_period(&poses, seq.style),
             bar_lock: bar_lock_in(&poses, &beats, seq.beats_per_bar, seq.style),
         });
@@ -164,6 +165,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             rules,
             tempo: t.tracker,
             dance_tempo: t.dance,
+            beats_per_bar: t.beats_per_bar,
             dancers_bar: t.dancers_bar,
             dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
             tracker_beats_a_bar: t

@@ -39,6 +39,11 @@ pub const LOW_WINDOW_SECONDS: f64 = 4.0;
 /// in.
 pub const LOW_SHARE: f64 = 0.3;
 
+/// The phase-locking value from which a dance keeps to a grid of bars:
+/// twice the value of events at random over a song's 25 or so bars
+/// (1/√25).
+pub const KEEPS_TO_THE_BAR: f64 = 0.4;
+
 /// The mean direction and concentration of phases on a circle.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Circular {
