@@ -162,7 +162,9 @@ fn a_folder_of_songs_becomes_a_folder_of_dances_and_resumes() {
             );
             assert!(row["error"].len() > row["path"].len() + 5, "{row:?}");
             assert!(
-                row["style"].is_empty() && row["frames"].is_empty(),
+                row["style"].is_empty()
+                    && row["style_probability"].is_empty()
+                    && row["frames"].is_empty(),
                 "{row:?}"
             );
             continue;
@@ -178,6 +180,12 @@ fn a_folder_of_songs_becomes_a_folder_of_dances_and_resumes() {
         );
         let tempo: f64 = row["tempo"].parse().unwrap();
         assert!((80.0..200.0).contains(&tempo), "{row:?}");
+        // `--style auto`: the classifier's probability of the style danced,
+        // and the tempo it is danced at.
+        let sure: f64 = row["style_probability"].parse().unwrap();
+        assert!(sure > 0.0 && sure <= 1.0, "{row:?}");
+        let danced: f64 = row["dance_tempo"].parse().unwrap();
+        assert!((40.0..200.0).contains(&danced), "{row:?}");
         assert!(row["seconds"].parse::<f64>().unwrap() > 0.0, "{row:?}");
         // The dance is a whole glTF file of the song's length.
         let gltf = common::read_gltf(Path::new(&root.join(&row["output"])));

@@ -1,7 +1,8 @@
 //! What became of each song of a batch ([`Row`]) and the summary table of
 //! them (CSV, the columns of [`COLUMNS`]).
 //!
-//! Numbers are rounded to hundredths (tempo, duration, seconds taken) and
+//! Numbers are rounded to hundredths (probability, tempos, duration, seconds
+//! taken) and
 //! written as the shortest decimal that reads back as the same number; an
 //! empty field is a value that does not apply (a skipped song's tempo, a
 //! danced song's error).
@@ -15,8 +16,18 @@ use crate::pipeline::Dance;
 use super::{BatchError, Job};
 
 /// The summary table's columns, in order.
-pub const COLUMNS: [&str; 9] = [
-    "path", "output", "status", "style", "tempo", "duration", "frames", "seconds", "error",
+pub const COLUMNS: [&str; 11] = [
+    "path",
+    "output",
+    "status",
+    "style",
+    "style_probability",
+    "tempo",
+    "dance_tempo",
+    "duration",
+    "frames",
+    "seconds",
+    "error",
 ];
 
 /// What became of a song.
@@ -42,8 +53,13 @@ pub struct Row {
     pub status: Status,
     /// The style danced.
     pub style: Option<String>,
-    /// The music's tempo, BPM.
+    /// How sure the classifier was of it, 0 to 1 (none where the style was
+    /// asked for, or picked by the tempo and metre rules).
+    pub style_probability: Option<f64>,
+    /// The music's tempo by the beat tracker, BPM.
     pub tempo: Option<f64>,
+    /// The tempo it was danced at, BPM (`hearing::grid`).
+    pub dance_tempo: Option<f64>,
     /// Seconds of music danced.
     pub duration: Option<f64>,
     /// Frames of the animation.
@@ -60,7 +76,13 @@ impl Row {
     pub fn done(job: &Job, dance: &Dance, seconds: f64) -> Row {
         Row {
             style: Some(dance.style.name().to_string()),
+            style_probability: dance
+                .style_guesses
+                .iter()
+                .find(|g| g.style == dance.style)
+                .map(|g| hundredths(g.probability)),
             tempo: Some(hundredths(dance.tempo)),
+            dance_tempo: Some(hundredths(dance.dance_tempo)),
             duration: Some(hundredths(dance.duration)),
             frames: Some(dance.frames()),
             seconds: Some(hundredths(seconds)),
@@ -89,7 +111,9 @@ impl Row {
             output: job.out.display().to_string(),
             status,
             style: None,
+            style_probability: None,
             tempo: None,
+            dance_tempo: None,
             duration: None,
             frames: None,
             seconds: None,
@@ -146,10 +170,10 @@ mod tests {
         let text = String::from_utf8(to_csv(&rows).unwrap()).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], COLUMNS.join(","));
-        assert_eq!(lines[1], "\"m/a, b.mp3\",\"out/a, b.glb\",skipped,,,,,,");
+        assert_eq!(lines[1], "\"m/a, b.mp3\",\"out/a, b.glb\",skipped,,,,,,,,");
         assert_eq!(
             lines[2],
-            "\"m/a, b.mp3\",\"out/a, b.glb\",failed,,,,,0.0,\"m/a, b.mp3: empty file\""
+            "\"m/a, b.mp3\",\"out/a, b.glb\",failed,,,,,,,0.0,\"m/a, b.mp3: empty file\""
         );
         let empty = String::from_utf8(to_csv(&[]).unwrap()).unwrap();
         assert_eq!(empty.trim_end(), COLUMNS.join(","));

@@ -97,9 +97,9 @@ impl PyBatchFolder {
     /// nothing, as ``dance2gltf batch`` writes it: one row per song, each a
     /// dict with the keys of ``SUMMARY_COLUMNS`` (``path``, ``output`` and
     /// ``status``, one of ``done``, ``skipped`` and ``failed``, required;
-    /// the others None or left out where they do not apply). Tempo,
-    /// duration and seconds are rounded to hundredths. Returns the table's
-    /// path.
+    /// the others None or left out where they do not apply). Numbers
+    /// (probability, tempos, duration, seconds) are rounded to hundredths.
+    /// Returns the table's path.
     ///
     /// Raises ValueError for a row that is not one and OSError when the
     /// table cannot be written.
@@ -152,7 +152,11 @@ pub struct SummaryRow {
     #[pyo3(default)]
     style: Option<String>,
     #[pyo3(default)]
+    style_probability: Option<f64>,
+    #[pyo3(default)]
     tempo: Option<f64>,
+    #[pyo3(default)]
+    dance_tempo: Option<f64>,
     #[pyo3(default)]
     duration: Option<f64>,
     #[pyo3(default)]
@@ -182,7 +186,9 @@ impl SummaryRow {
             output: self.output,
             status,
             style: self.style,
+            style_probability: self.style_probability.map(hundredths),
             tempo: self.tempo.map(hundredths),
+            dance_tempo: self.dance_tempo.map(hundredths),
             duration: self.duration.map(hundredths),
             frames: self.frames,
             seconds: self.seconds.map(hundredths),
