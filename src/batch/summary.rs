@@ -2,10 +2,9 @@
 //! them (CSV, the columns of [`COLUMNS`]).
 //!
 //! Numbers are rounded to hundredths (probability, tempos, duration, seconds
-//! taken) and
-//! written as the shortest decimal that reads back as the same number; an
-//! empty field is a value that does not apply (a skipped song's tempo, a
-//! danced song's error).
+//! taken) and written as the shortest decimal that reads back as the same
+//! number; an empty field is a value that does not apply (a skipped song's
+//! tempo, a danced song's error).
 
 use std::path::Path;
 

@@ -7,11 +7,11 @@
 //! 167. Once the style is known, its competition tempo says which beat a
 //! dancer counts (WDSF, in bars a minute: waltz 28-30, tango 31-33, cha-cha
 //! 30-32, rumba 25-27). Where the tracker's tempo, or half of it above
-//! [`super::bars::HALVE_ABOVE`] (which [`super::bars`] already counts in halves), is
-//! faster than that range widened by [`SLACK`], the tracker counted another
-//! beat than the dancer's, and the grid takes the strongest period of the
-//! song's tempogram within the range and tracks the beats again at that
-//! tempo. Otherwise the tracker's beats stand: in the range, or below it,
+//! [`super::bars::HALVE_ABOVE`] (which [`super::bars`] already counts in
+//! halves), is faster than that range widened by [`SLACK`], the tracker
+//! counted another beat than the dancer's, and the grid takes the strongest
+//! period of the song's tempogram within the range and tracks the beats
+//! again at that tempo. Otherwise the tracker's beats stand: in the range, or below it,
 //! where the song is slow for the style and the choreography dances it in
 //! double time. Styles without a known tempo (a studio's own) keep the
 //! tracker's beats.

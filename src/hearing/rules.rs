@@ -13,8 +13,8 @@
 //! | duple | from [`TANGO_FROM`] | tango |
 //!
 //! A beat tracker can lock onto half or double the beat rate; tempos above
-//! [`super::bars::HALVE_ABOVE`] are halved first (a 167 BPM waltz is an 84 BPM waltz
-//! counted in eighths).
+//! [`super::bars::HALVE_ABOVE`] are halved first (a 167 BPM waltz is an 84
+//! BPM waltz counted in eighths).
 
 use super::Choice;
 use super::bars::counted_tempo;
