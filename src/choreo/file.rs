@@ -4,16 +4,23 @@
 //! `u32`, the header as JSON ([`Header`]: format version, the model's
 //! fingerprint, the sources, and per unit its style, source, bar, frame
 //! count and beats), then the body compressed with deflate. The body holds,
-//! unit after unit:
+//! in this order:
 //!
-//! - the frames, quantised to `i16` with the steps of [`quantum`] (0.05 cm
-//!   for positions, 0.01 cm a frame for the steps, 10⁻⁴ rad a frame for the
-//!   turn), each channel stored as its first value and then the differences
-//!   from frame to frame (a smooth motion's small differences compress
-//!   well);
+//! - the frames of all units, quantised to `i16` with the steps of
+//!   [`quantum`] (0.05 cm for positions, 0.01 cm a frame for the steps,
+//!   10⁻⁴ rad a frame for the turn). Channel by channel, and within a
+//!   channel unit after unit, each value is stored as its difference from
+//!   the frame before (the first frame of a unit from zero), zigzag-coded
+//!   so that small steps either way are small numbers; the low bytes of all
+//!   of them come first, then the high bytes. A smooth motion's steps are
+//!   small, so the high bytes are nearly all zero and one channel's steps
+//!   look alike from unit to unit, which deflate packs far tighter than
+//!   the same numbers unit by unit with their bytes side by side (format
+//!   version 1; docs/choreography.md has both sizes);
 //! - one byte per frame for the feet (bit 0 the left planted, bit 1 the
-//!   right);
-//! - the music and the code of each beat as half-precision floats.
+//!   right), unit after unit;
+//! - per unit, the music and the code of each beat as half-precision
+//!   floats.
 //!
 //! All integers are little-endian.
 
@@ -36,8 +43,9 @@ use super::unit::Unit;
 /// First bytes of every unit library file.
 pub const MAGIC: &[u8; 8] = b"D2GUNITS";
 
-/// The format version this code reads and writes.
-pub const VERSION: u32 = 1;
+/// The format version this code reads and writes (version 1 stored the
+/// body unit by unit).
+pub const VERSION: u32 = 2;
 
 /// The quantisation step of each target channel: 0.05 cm for the 63 pose
 /// features and the height, 0.01 cm a frame for the forward and sideways
@@ -72,6 +80,20 @@ struct UnitHeader {
     beats: Vec<f32>,
 }
 
+impl UnitHeader {
+    /// Beats a bar: one fewer than the beats listed (the last is the next
+    /// bar's downbeat).
+    fn beats_per_bar(&self) -> usize {
+        self.beats.len().saturating_sub(1)
+    }
+
+    /// The half floats of music and code this unit has in the body.
+    fn halves(&self, code_dims: usize) -> Option<usize> {
+        self.beats_per_bar()
+            .checked_mul(ACOUSTIC_DIMS.checked_add(code_dims)?)
+    }
+}
+
 impl Library {
     /// The library as file bytes.
     pub fn to_bytes(&self) -> Result<Vec<u8>, LibraryError> {
@@ -93,10 +115,7 @@ impl Library {
                 .collect(),
         };
         let json = serde_json::to_vec(&header).map_err(|e| LibraryError::Format(e.to_string()))?;
-        let mut body = Vec::new();
-        for unit in &self.units {
-            encode_unit(unit, self.code_dims, &mut body)?;
-        }
+        let body = encode_body(&self.units, self.code_dims)?;
         let mut out = Vec::with_capacity(json.len() + body.len() / 2);
         out.extend_from_slice(MAGIC);
         let len = u32::try_from(json.len())
@@ -129,30 +148,23 @@ impl Library {
             serde_json::from_slice(json).map_err(|e| format(&format!("header: {e}")))?;
         if header.version != VERSION {
             return Err(format(&format!(
-                "format version {}, this build reads {VERSION}",
+                "format version {}, this build reads {VERSION} \
+                 (rebuild it with `dance2gltf build-library`)",
                 header.version
             )));
         }
-        let mut body = Vec::new();
-        DeflateDecoder::new(&rest[len..])
-            .read_to_end(&mut body)
-            .map_err(|e| format(&format!("body: {e}")))?;
-        let mut reader = Reader {
-            bytes: &body,
-            at: 0,
-        };
-        let mut units = Vec::with_capacity(header.units.len());
-        for u in header.units {
+        for u in &header.units {
             if u.source >= header.sources.len() {
                 return Err(format(&format!("unit of unknown source {}", u.source)));
             }
-            let per_bar = u.beats.len().checked_sub(1).filter(|&p| p > 0);
-            let per_bar = per_bar.ok_or_else(|| format("a unit without beats"))?;
-            units.push(decode_unit(u, per_bar, header.code_dims, &mut reader)?);
+            if u.beats_per_bar() == 0 {
+                return Err(format("a unit without beats"));
+            }
         }
-        if reader.at != body.len() {
-            return Err(format("the body is longer than its units"));
-        }
+        let expected = body_len(&header.units, header.code_dims)
+            .ok_or_else(|| format("the header's units are too long"))?;
+        let body = inflate(&rest[len..], expected)?;
+        let units = decode_body(header.units, header.code_dims, &body);
         Ok(Library {
             model: header.model,
             code_dims: header.code_dims,
@@ -183,101 +195,146 @@ impl Library {
     }
 }
 
-fn encode_unit(unit: &Unit, code_dims: usize, out: &mut Vec<u8>) -> Result<(), LibraryError> {
+/// A difference from frame to frame as an unsigned number that is small
+/// when the difference is small either way: 0, -1, 1, -2, 2... as 0, 1,
+/// 2, 3, 4...
+fn zigzag(delta: i16) -> u16 {
+    ((delta << 1) ^ (delta >> 15)) as u16
+}
+
+/// The difference [`zigzag`] coded.
+fn unzigzag(step: u16) -> i16 {
+    ((step >> 1) as i16) ^ -((step & 1) as i16)
+}
+
+/// The body's bytes for a header's units, or `None` if they would not fit
+/// in memory's addresses.
+fn body_len(units: &[UnitHeader], code_dims: usize) -> Option<usize> {
+    units.iter().try_fold(0usize, |sum, u| {
+        let frames = u.frames.checked_mul(2 * DIMS + 1)?;
+        let halves = u.halves(code_dims)?.checked_mul(2)?;
+        sum.checked_add(frames)?.checked_add(halves)
+    })
+}
+
+/// The body, decompressed, refused unless it is the `expected` length its
+/// header's units add up to; no more than that is taken from the stream.
+fn inflate(stream: &[u8], expected: usize) -> Result<Vec<u8>, LibraryError> {
+    let format = |m: String| LibraryError::Format(m);
+    let mut body = Vec::new();
+    DeflateDecoder::new(stream)
+        .take(expected as u64 + 1)
+        .read_to_end(&mut body)
+        .map_err(|e| format(format!("body: {e}")))?;
+    match body.len().cmp(&expected) {
+        std::cmp::Ordering::Less => Err(format("the body ends inside a unit".into())),
+        std::cmp::Ordering::Greater => Err(format("the body is longer than its units".into())),
+        std::cmp::Ordering::Equal => Ok(body),
+    }
+}
+
+/// The body of `units` (see the module's documentation).
+fn encode_body(units: &[Unit], code_dims: usize) -> Result<Vec<u8>, LibraryError> {
+    for unit in units {
+        let per_bar = unit.beats_per_bar();
+        if unit.music.len() != per_bar * ACOUSTIC_DIMS || unit.code.len() != per_bar * code_dims {
+            return Err(LibraryError::Format(
+                "a unit's music or code does not match its beats".into(),
+            ));
+        }
+    }
+    let frames: usize = units.iter().map(|u| u.frames.len()).sum();
+    let mut steps = Vec::with_capacity(frames * DIMS);
     for c in 0..DIMS {
         let q = quantum(c);
-        let mut previous = 0i32;
-        for frame in &unit.frames {
-            let value = (frame[c] / q).round();
-            if !value.is_finite() || value.abs() > f32::from(i16::MAX) {
-                return Err(LibraryError::Format(format!(
-                    "channel {c} value {} is out of the format's range",
-                    frame[c]
-                )));
+        for unit in units {
+            let mut previous = 0i32;
+            for frame in &unit.frames {
+                let value = (frame[c] / q).round();
+                if !value.is_finite() || value.abs() > f32::from(i16::MAX) {
+                    return Err(LibraryError::Format(format!(
+                        "channel {c} value {} is out of the format's range",
+                        frame[c]
+                    )));
+                }
+                let value = value as i32;
+                let delta = i16::try_from(value - previous).map_err(|_| {
+                    LibraryError::Format(format!("channel {c} jumps too far between frames"))
+                })?;
+                steps.push(zigzag(delta));
+                previous = value;
             }
-            let value = value as i32;
-            let delta = i16::try_from(value - previous).map_err(|_| {
-                LibraryError::Format(format!("channel {c} jumps too far between frames"))
-            })?;
-            out.extend_from_slice(&delta.to_le_bytes());
-            previous = value;
         }
     }
-    out.extend(
-        unit.feet
-            .iter()
-            .map(|f| u8::from(f[0]) | (u8::from(f[1]) << 1)),
-    );
-    let per_bar = unit.beats_per_bar();
-    if unit.music.len() != per_bar * ACOUSTIC_DIMS || unit.code.len() != per_bar * code_dims {
-        return Err(LibraryError::Format(
-            "a unit's music or code does not match its beats".into(),
-        ));
+    let mut out = Vec::with_capacity(steps.len() * 2 + frames);
+    out.extend(steps.iter().map(|s| s.to_le_bytes()[0]));
+    out.extend(steps.iter().map(|s| s.to_le_bytes()[1]));
+    for unit in units {
+        out.extend(
+            unit.feet
+                .iter()
+                .map(|f| u8::from(f[0]) | (u8::from(f[1]) << 1)),
+        );
     }
-    for &v in unit.music.iter().chain(&unit.code) {
-        out.extend_from_slice(&f16::from_f32(v).to_le_bytes());
+    for unit in units {
+        for &v in unit.music.iter().chain(&unit.code) {
+            out.extend_from_slice(&f16::from_f32(v).to_le_bytes());
+        }
     }
-    Ok(())
+    Ok(out)
 }
 
-/// Reads values off the decompressed body.
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-}
-
-impl Reader<'_> {
-    fn take(&mut self, n: usize) -> Result<&[u8], LibraryError> {
-        let slice = self
-            .bytes
-            .get(self.at..self.at + n)
-            .ok_or_else(|| LibraryError::Format("the body ends inside a unit".into()))?;
-        self.at += n;
-        Ok(slice)
-    }
-}
-
-fn decode_unit(
-    u: UnitHeader,
-    per_bar: usize,
-    code_dims: usize,
-    reader: &mut Reader<'_>,
-) -> Result<Unit, LibraryError> {
-    let n = u.frames;
-    let mut frames: Vec<Target> = vec![[0.0; DIMS]; n];
+/// The units of a body whose length [`body_len`] has checked.
+fn decode_body(headers: Vec<UnitHeader>, code_dims: usize, body: &[u8]) -> Vec<Unit> {
+    let total: usize = headers.iter().map(|u| u.frames).sum();
+    let (low, rest) = body.split_at(total * DIMS);
+    let (high, rest) = rest.split_at(total * DIMS);
+    let (feet, mut halves) = rest.split_at(total);
+    let mut frames: Vec<Vec<Target>> = headers
+        .iter()
+        .map(|u| vec![[0.0; DIMS]; u.frames])
+        .collect();
+    let mut at = 0;
     for c in 0..DIMS {
         let q = quantum(c);
-        let raw = reader.take(2 * n)?;
-        let mut value = 0i32;
-        for (frame, pair) in frames.iter_mut().zip(raw.chunks_exact(2)) {
-            value += i32::from(i16::from_le_bytes([pair[0], pair[1]]));
-            frame[c] = value as f32 * q;
+        for unit in &mut frames {
+            let mut value = 0i32;
+            for frame in unit.iter_mut() {
+                value += i32::from(unzigzag(u16::from_le_bytes([low[at], high[at]])));
+                frame[c] = value as f32 * q;
+                at += 1;
+            }
         }
     }
-    let feet = reader
-        .take(n)?
-        .iter()
-        .map(|&b| [b & 1 != 0, b & 2 != 0])
-        .collect();
-    let halves = |reader: &mut Reader<'_>, count: usize| -> Result<Vec<f32>, LibraryError> {
-        Ok(reader
-            .take(2 * count)?
+    let mut feet = feet.iter().map(|&b| [b & 1 != 0, b & 2 != 0]);
+    let mut half_floats = |count: usize| -> Vec<f32> {
+        let (these, after) = halves.split_at(2 * count);
+        halves = after;
+        these
             .chunks_exact(2)
             .map(|p| f16::from_le_bytes([p[0], p[1]]).to_f32())
-            .collect())
+            .collect()
     };
-    let music = halves(reader, per_bar * ACOUSTIC_DIMS)?;
-    let code = halves(reader, per_bar * code_dims)?;
-    Ok(Unit {
-        style: u.style,
-        source: u.source,
-        bar: u.bar,
-        frames,
-        beats: u.beats,
-        feet,
-        music,
-        code,
-    })
+    headers
+        .into_iter()
+        .zip(frames)
+        .map(|(u, frames)| {
+            let per_bar = u.beats_per_bar();
+            let feet = feet.by_ref().take(u.frames).collect();
+            let music = half_floats(per_bar * ACOUSTIC_DIMS);
+            let code = half_floats(per_bar * code_dims);
+            Unit {
+                style: u.style,
+                source: u.source,
+                bar: u.bar,
+                frames,
+                beats: u.beats,
+                feet,
+                music,
+                code,
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -369,10 +426,34 @@ mod tests {
         let at = 12
             + wrong[12..]
                 .windows(11)
-                .position(|w| w == b"\"version\":1")
+                .position(|w| w == b"\"version\":2")
                 .unwrap();
         wrong[at + 10] = b'7';
         assert!(err(&wrong).contains("format version 7"));
+    }
+
+    #[test]
+    fn a_body_must_be_as_long_as_its_units() {
+        let bytes = tiny().to_bytes().unwrap();
+        let err = |b: &[u8]| Library::from_bytes(b).unwrap_err().to_string();
+        let header = 12 + u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize;
+        // The header's first unit claims a frame more, or one fewer, than
+        // the body holds.
+        let with_frames = |change: i64| {
+            let mut json: serde_json::Value = serde_json::from_slice(&bytes[12..header]).unwrap();
+            let frames = &mut json["units"][0]["frames"];
+            *frames = (frames.as_i64().unwrap() + change).into();
+            let json = serde_json::to_vec(&json).unwrap();
+            let mut out = MAGIC.to_vec();
+            out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+            out.extend_from_slice(&json);
+            out.extend_from_slice(&bytes[header..]);
+            out
+        };
+        assert!(err(&with_frames(1)).contains("ends inside a unit"));
+        assert!(err(&with_frames(-1)).contains("longer than its units"));
+        // A claim of more frames than memory has addresses for.
+        assert!(err(&with_frames(i64::MAX / 2)).contains("too long"));
     }
 
     #[test]

@@ -17,6 +17,10 @@ import zipfile
 from conftest import REPO, release_artefact
 
 MAX_BINARY_MB = 15.0
+# The wheel carries the library, the model and the page's bundle inside the
+# extension module; it must stay under the 5.59 MB it had before the
+# evaluation (plots, font) moved out of the Python build.
+MAX_WHEEL_MB = 5.59
 # The newest glibc the wheel may need: manylinux_2_28.
 MAX_GLIBC_MINOR = 28
 
@@ -56,6 +60,12 @@ def test_wheel_is_manylinux_2_28_or_older(dist):
     found = re.search(r'platform tag: "(manylinux_2_\d+_\w+)"', report)
     assert found, report
     assert _glibc_minor(found[1]) <= MAX_GLIBC_MINOR, report
+
+
+def test_wheel_stays_small(dist):
+    wheel = release_artefact(dist, "dance2gltf-*.whl")
+    size_mb = wheel.stat().st_size / 1e6
+    assert size_mb < MAX_WHEEL_MB, f"the wheel is {size_mb:.2f} MB"
 
 
 def test_extension_zip_bundles_the_release_wheel(dist, addon_zip):
