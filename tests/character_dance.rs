@@ -634,3 +634,129 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     assert!(!dir.join("never.glb").exists());
 }
+
+/// A 2 x 2 RGB PNG: its signature, header, one deflated image chunk and
+/// its end, each chunk with its CRC.
+fn tiny_png() -> Vec<u8> {
+    use std::io::Write as _;
+    let chunk = |kind: &[u8; 4], data: &[u8], out: &mut Vec<u8>| {
+        out.extend_from_slice(&(data.len() as u32).to_be_bytes());
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(kind);
+        crc.update(data);
+        out.extend_from_slice(kind);
+        out.extend_from_slice(data);
+        out.extend_from_slice(&crc.finalize().to_be_bytes());
+    };
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut header = Vec::new();
+    header.extend_from_slice(&2u32.to_be_bytes());
+    header.extend_from_slice(&2u32.to_be_bytes());
+    header.extend_from_slice(&[8, 2, 0, 0, 0]);
+    chunk(b"IHDR", &header, &mut png);
+    let rows = [0u8, 255, 0, 0, 0, 255, 0, 0, 0, 0, 255, 255, 255, 255];
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::best());
+    z.write_all(&rows).unwrap();
+    chunk(b"IDAT", &z.finish().unwrap(), &mut png);
+    chunk(b"IEND", &[], &mut png);
+    png
+}
+
+#[test]
+fn a_gltf_character_and_its_files_become_one_glb() {
+    let validator = common::validator_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    common::write_tune(
+        &dir.join("tune.wav"),
+        &dance2gltf::audio::synth::Tune {
+            seconds: 8.0,
+            sample_rate: 22_050,
+            ..Default::default()
+        },
+        1,
+    );
+    // Our mannequin as a .gltf with its buffer and a texture in files of
+    // their own, one folder down.
+    let glb = dir.join("mannequin.glb");
+    rigs::write_mannequin(&glb);
+    let (mut json, bin) = rigs::split_glb(&std::fs::read(&glb).unwrap());
+    let folder = dir.join("character");
+    std::fs::create_dir_all(folder.join("skin textures")).unwrap();
+    std::fs::write(folder.join("mannequin.bin"), &bin).unwrap();
+    let png = tiny_png();
+    std::fs::write(folder.join("skin textures/skin.png"), &png).unwrap();
+    json["buffers"][0]["uri"] = "mannequin.bin".into();
+    json["images"] = serde_json::json!([{"uri": "skin%20textures/skin.png"}]);
+    json["textures"] = serde_json::json!([{"source": 0}]);
+    let gltf = folder.join("mannequin.gltf");
+    std::fs::write(&gltf, serde_json::to_vec(&json).unwrap()).unwrap();
+
+    let (code, stdout, stderr) = common::run_cli(
+        dir,
+        &[
+            "tune.wav",
+            "--character",
+            "character/mannequin.gltf",
+            "-o",
+            "danced.glb",
+            "-q",
+        ],
+    );
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let danced = dir.join("danced.glb");
+    let (out, out_bin) = rigs::split_glb(&std::fs::read(&danced).unwrap());
+    let image = &out["images"][0];
+    assert!(image.get("uri").is_none(), "{image}");
+    assert_eq!(image["mimeType"], "image/png");
+    let view = &out["bufferViews"][image["bufferView"].as_u64().unwrap() as usize];
+    let start = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let length = view["byteLength"].as_u64().unwrap() as usize;
+    assert_eq!(&out_bin[start..start + length], png.as_slice());
+    // The file stands alone: no more errors or warnings than the character
+    // read with its files beside it.
+    let before = validator_counts(&validator, &gltf);
+    let after = validator_counts(&validator, &danced);
+    println!("validator errors/warnings: character {before:?}, danced {after:?}");
+    assert!(after.0 <= before.0 && after.1 <= before.1);
+
+    // A texture file that is not there: one error naming it, nothing
+    // written.
+    std::fs::remove_file(folder.join("skin textures/skin.png")).unwrap();
+    let (code, _, stderr) = common::run_cli(
+        dir,
+        &[
+            "tune.wav",
+            "--character",
+            "character/mannequin.gltf",
+            "-o",
+            "missing.glb",
+        ],
+    );
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("mannequin.gltf")
+            && stderr.contains("image 0")
+            && stderr.contains("skin.png"),
+        "{stderr}"
+    );
+    assert!(!dir.join("missing.glb").exists());
+    // Not an image.
+    std::fs::write(folder.join("skin textures/skin.png"), b"not a picture").unwrap();
+    let (code, _, stderr) = common::run_cli(
+        dir,
+        &[
+            "tune.wav",
+            "--character",
+            "character/mannequin.gltf",
+            "-o",
+            "missing.glb",
+        ],
+    );
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("is not a PNG, JPEG, WebP or KTX2 image"),
+        "{stderr}"
+    );
+    assert!(!dir.join("missing.glb").exists());
+}

@@ -5,6 +5,9 @@
 //! against what the file holds: a GLB's length and chunk lengths against the
 //! file's size, a buffer's `byteLength` against its chunk, its file or its
 //! data URI.
+//!
+//! Images a JSON names by a file are read too, so that the character's own
+//! file written as binary glTF anywhere carries its textures.
 
 use std::path::Path;
 
@@ -38,6 +41,19 @@ pub struct Document {
     pub json: Value,
     /// Each buffer's bytes, exactly `byteLength` of them.
     pub buffers: Vec<Vec<u8>>,
+    /// The images whose URI names a file, read.
+    pub image_files: Vec<ImageFile>,
+}
+
+/// An image that the JSON names by a file URI, with the file's bytes.
+#[derive(Debug, Clone)]
+pub struct ImageFile {
+    /// Its index in `images`.
+    pub image: usize,
+    /// Its media type: the JSON's `mimeType`, else what its first bytes say.
+    pub media_type: String,
+    /// The file's bytes.
+    pub bytes: Vec<u8>,
 }
 
 /// Reads the glTF document in `bytes`, the contents of a file in `folder`
@@ -80,10 +96,12 @@ pub fn parse(bytes: &[u8], folder: &Path) -> Result<Document, Kind> {
         }));
     }
     let buffers = load_buffers(&json, bin, folder)?;
+    let image_files = load_image_files(&json, folder)?;
     Ok(Document {
         container,
         json,
         buffers,
+        image_files,
     })
 }
 
@@ -208,6 +226,59 @@ fn load_buffers(json: &Value, bin: Option<&[u8]>, folder: &Path) -> Result<Vec<V
         out.push(data);
     }
     Ok(out)
+}
+
+/// The images whose URI is a file name (not a data URI), read from
+/// `folder`.
+fn load_image_files(json: &Value, folder: &Path) -> Result<Vec<ImageFile>, Kind> {
+    let Some(list) = json.get("images") else {
+        return Ok(Vec::new());
+    };
+    let list = list
+        .as_array()
+        .ok_or_else(|| Kind::Json("`images` is not an array".into()))?;
+    let mut out = Vec::new();
+    for (i, image) in list.iter().enumerate() {
+        let Some(uri) = image.get("uri").and_then(Value::as_str) else {
+            continue;
+        };
+        if uri.starts_with("data:") {
+            continue;
+        }
+        let bytes = resolve(uri, folder, 0).map_err(|e| Kind::Data(format!("image {i}: {e}")))?;
+        let media_type = match image.get("mimeType").and_then(Value::as_str) {
+            Some(given) => given.to_string(),
+            None => media_type(&bytes)
+                .ok_or_else(|| {
+                    Kind::Data(format!(
+                        "image {i}: {uri:?} is not a PNG, JPEG, WebP or KTX2 image"
+                    ))
+                })?
+                .to_string(),
+        };
+        out.push(ImageFile {
+            image: i,
+            media_type,
+            bytes,
+        });
+    }
+    Ok(out)
+}
+
+/// The media type of an image by its first bytes: the formats glTF and
+/// its common texture extensions name.
+fn media_type(bytes: &[u8]) -> Option<&'static str> {
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        Some("image/png")
+    } else if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
+        Some("image/jpeg")
+    } else if bytes.starts_with(b"RIFF") && bytes.get(8..12) == Some(b"WEBP".as_slice()) {
+        Some("image/webp")
+    } else if bytes.starts_with(b"\xABKTX 20\xBB\r\n\x1a\n") {
+        Some("image/ktx2")
+    } else {
+        None
+    }
 }
 
 /// The bytes a URI points to: a base64 data URI, or a file relative to

@@ -1,8 +1,8 @@
 //! A character's own file with a dance added: its glTF JSON kept as it was
 //! (meshes, materials, textures, morph targets, skins, other animations,
-//! extensions such as VRM's), its buffers gathered into the binary chunk,
-//! and one more animation whose samplers, accessors and buffer view are
-//! appended.
+//! extensions such as VRM's), its buffers and the image files it named
+//! gathered into the binary chunk, and one more animation whose samplers,
+//! accessors and buffer view are appended.
 
 use glam::{Quat, Vec3};
 use serde_json::{Value, json};
@@ -51,6 +51,19 @@ pub fn glb(doc: &Document, clip: &NodeClip, name: &str) -> Result<Vec<u8>, Expor
                 view["byteOffset"] = json!(start + offset);
             }
         }
+    }
+    // Images from files go into the binary chunk, which a file written
+    // anywhere carries with it.
+    for file in &doc.image_files {
+        pad(&mut bin, 4, 0);
+        let view = push_view(&mut json, bin.len(), file.bytes.len())?;
+        bin.extend_from_slice(&file.bytes);
+        let image = json["images"][file.image]
+            .as_object_mut()
+            .ok_or_else(|| ExportError::Gltf(format!("image {} is not an object", file.image)))?;
+        image.remove("uri");
+        image.insert("bufferView".into(), json!(view));
+        image.insert("mimeType".into(), json!(file.media_type));
     }
     // The animation's data: times, then each channel's keys.
     pad(&mut bin, 16, 0);
@@ -109,17 +122,7 @@ pub fn glb(doc: &Document, clip: &NodeClip, name: &str) -> Result<Vec<u8>, Expor
     if values_not_finite(&bin[view_start..]) {
         return Err(ExportError::Gltf("the danced keys are not finite".into()));
     }
-    let views = json
-        .as_object_mut()
-        .ok_or_else(|| ExportError::Gltf("the character's JSON is not an object".into()))?
-        .entry("bufferViews")
-        .or_insert_with(|| json!([]));
-    let views = views
-        .as_array_mut()
-        .ok_or_else(|| ExportError::Gltf("bufferViews is not an array".into()))?;
-    views
-        .push(json!({"buffer": 0, "byteOffset": view_start, "byteLength": bin.len() - view_start}));
-    let view = views.len() - 1;
+    let view = push_view(&mut json, view_start, bin.len() - view_start)?;
     let list = json["accessors"].as_array().map_or(0, Vec::len);
     for a in &mut accessors {
         a["bufferView"] = json!(view);
@@ -141,6 +144,21 @@ pub fn glb(doc: &Document, clip: &NodeClip, name: &str) -> Result<Vec<u8>, Expor
     )?;
     json["buffers"] = json!([{"byteLength": bin.len()}]);
     pack(&json, bin)
+}
+
+/// Appends a view of `length` bytes from `start` of the binary chunk to
+/// the document's `bufferViews`, and returns its index.
+fn push_view(json: &mut Value, start: usize, length: usize) -> Result<usize, ExportError> {
+    let views = json
+        .as_object_mut()
+        .ok_or_else(|| ExportError::Gltf("the character's JSON is not an object".into()))?
+        .entry("bufferViews")
+        .or_insert_with(|| json!([]));
+    let views = views
+        .as_array_mut()
+        .ok_or_else(|| ExportError::Gltf("bufferViews is not an array".into()))?;
+    views.push(json!({"buffer": 0, "byteOffset": start, "byteLength": length}));
+    Ok(views.len() - 1)
 }
 
 /// A binary glTF of this JSON and binary chunk.
