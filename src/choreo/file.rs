@@ -290,22 +290,27 @@ fn decode_body(headers: Vec<UnitHeader>, code_dims: usize, body: &[u8]) -> Vec<U
     let (low, rest) = body.split_at(total * DIMS);
     let (high, rest) = rest.split_at(total * DIMS);
     let (feet, mut halves) = rest.split_at(total);
-    let mut frames: Vec<Vec<Target>> = headers
+    // Unit by unit, so that the frames written stay in the cache; a unit's
+    // steps in one channel are a run of each plane.
+    let mut first = 0;
+    let frames: Vec<Vec<Target>> = headers
         .iter()
-        .map(|u| vec![[0.0; DIMS]; u.frames])
-        .collect();
-    let mut at = 0;
-    for c in 0..DIMS {
-        let q = quantum(c);
-        for unit in &mut frames {
-            let mut value = 0i32;
-            for frame in unit.iter_mut() {
-                value += i32::from(unzigzag(u16::from_le_bytes([low[at], high[at]])));
-                frame[c] = value as f32 * q;
-                at += 1;
+        .map(|u| {
+            let mut frames = vec![[0.0; DIMS]; u.frames];
+            for c in 0..DIMS {
+                let q = quantum(c);
+                let run = c * total + first..c * total + first + u.frames;
+                let steps = low[run.clone()].iter().zip(&high[run]);
+                let mut value = 0i32;
+                for (frame, (&lo, &hi)) in frames.iter_mut().zip(steps) {
+                    value += i32::from(unzigzag(u16::from_le_bytes([lo, hi])));
+                    frame[c] = value as f32 * q;
+                }
             }
-        }
-    }
+            first += u.frames;
+            frames
+        })
+        .collect();
     let mut feet = feet.iter().map(|&b| [b & 1 != 0, b & 2 != 0]);
     let mut half_floats = |count: usize| -> Vec<f32> {
         let (these, after) = halves.split_at(2 * count);

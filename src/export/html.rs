@@ -15,6 +15,7 @@
 //! [`Info`]; [`page`] renders it.
 
 use std::fmt::Write as _;
+use std::io::Read as _;
 
 use base64::Engine as _;
 use serde::Serialize;
@@ -32,8 +33,21 @@ const PLAYER: &str = include_str!("page/page.js");
 const BVH: &str = include_str!("page/bvh.js");
 /// three.js with its GLTFLoader and OrbitControls, and three-vrm with its
 /// VRM Animation loader, bundled and minified by `scripts/web_vendor.sh`
-/// (their licences and checksums beside it).
-const VENDOR: &str = include_str!("../../assets/web/vendor.min.js");
+/// (`assets/web/vendor.min.js`, their licences and checksums beside it),
+/// deflated by build.rs.
+static VENDOR_DEFLATED: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/vendor.min.js.deflate"));
+
+/// The vendored bundle's script, inflated once.
+fn vendor() -> &'static str {
+    static VENDOR: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    VENDOR.get_or_init(|| {
+        let mut script = String::new();
+        flate2::read::DeflateDecoder::new(VENDOR_DEFLATED)
+            .read_to_string(&mut script)
+            .expect("build.rs deflated the bundle's UTF-8 text");
+        script
+    })
+}
 /// three.js's licence, which the page carries with its code.
 const THREE_LICENCE: &str = include_str!("../../assets/web/LICENSE-three.txt");
 /// three-vrm's licence, which the page carries with its code.
@@ -168,7 +182,7 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
         "default-src 'none'; script-src '{}' '{}'; style-src 'unsafe-inline'; \
          img-src data: blob:; media-src data: blob:; connect-src data: blob:; \
          base-uri 'none'; form-action 'none'",
-        script_hash(VENDOR),
+        script_hash(vendor()),
         script_hash(&player)
     );
     let generator = format!("dance2gltf {}", env!("CARGO_PKG_VERSION"));
@@ -185,7 +199,7 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
                 "vendor_licence",
                 &format!("three:\n{THREE_LICENCE}\nthree-vrm:\n{THREE_VRM_LICENCE}"),
             ),
-            ("vendor", VENDOR),
+            ("vendor", vendor()),
             ("script", &player),
         ],
     )
@@ -296,7 +310,7 @@ mod tests {
 
     #[test]
     fn inlined_scripts_cannot_end_their_element() {
-        for (name, script) in [("vendor", VENDOR), ("player", PLAYER), ("bvh", BVH)] {
+        for (name, script) in [("vendor", vendor()), ("player", PLAYER), ("bvh", BVH)] {
             let lower = script.to_ascii_lowercase();
             assert!(!lower.contains("</script"), "{name} holds </script");
             assert!(!lower.contains("<!--"), "{name} holds <!--");
@@ -329,12 +343,12 @@ mod tests {
         let player = format!("{BVH}\n{PLAYER}");
         let csp_at = html.find("Content-Security-Policy\" content=\"").unwrap();
         let csp = &html[csp_at..csp_at + html[csp_at..].find("\">").unwrap()];
-        assert!(csp.contains(&script_hash(VENDOR)));
+        assert!(csp.contains(&script_hash(vendor())));
         assert!(csp.contains(&script_hash(&player)));
         assert!(csp.contains("default-src 'none'"));
         assert!(!csp.contains("http"));
         // The scripts are in the page exactly as hashed.
-        assert!(html.contains(&format!("<script>{VENDOR}</script>")));
+        assert!(html.contains(&format!("<script>{}</script>", vendor())));
         assert!(html.contains(&format!("<script>{player}</script>")));
     }
 
@@ -357,7 +371,7 @@ mod tests {
                 .collect::<String>()
         };
         for (name, bytes) in [
-            ("vendor.min.js", VENDOR.as_bytes()),
+            ("vendor.min.js", vendor().as_bytes()),
             ("LICENSE-three.txt", THREE_LICENCE.as_bytes()),
             ("LICENSE-three-vrm.txt", THREE_VRM_LICENCE.as_bytes()),
         ] {
