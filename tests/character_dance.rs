@@ -353,8 +353,9 @@ fn a_song_danced_on_other_peoples_characters() {
             "{label}: ankles drift {drift} m while planted"
         );
         // Within 1 cm on every rig but the Godot robot, on whose legs some
-        // held ankles are out of reach from the hips' path (1.6 cm).
-        let most = if *label == "Godot robot" { 0.02 } else { 0.01 };
+        // held ankles are out of reach from the hips' path even with the
+        // hips' give (1.3 cm; docs/export.md).
+        let most = if *label == "Godot robot" { 0.015 } else { 0.01 };
         assert!(
             floor <= most,
             "{label}: ankles {floor} m off the floor while planted"

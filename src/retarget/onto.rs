@@ -19,7 +19,9 @@ use glam::{Mat4, Quat, Vec3};
 
 use super::Armature;
 use super::Contacts;
-use super::ik::Chain;
+use super::contact::HIP_DROP_LIMIT;
+use super::ik::{Chain, drop_to_reach};
+use super::lock::{EASE_S, ease_peaks};
 use crate::character::rig::rotation_of;
 use crate::character::{Humanoid, Rig};
 use crate::skeleton::{Bone, Clip, FootPart, Side};
@@ -151,21 +153,28 @@ struct Feet<'a> {
     planted: &'a [Vec<bool>; 2],
     heights: [f32; 2],
     up: Vec3,
+    /// From the character's world to its axes (+Y up).
+    to_axes: Quat,
+    /// The most the hips may come down, in the character's units.
+    drop_limit: f32,
 }
 
 /// Holds each planted ankle of the character where it stood at its
 /// contact's first frame, at the height it stands at then (two-bone IK on
 /// the character's own leg), and eases a foot let go back over
 /// [`RELEASE_FRAMES`]: turns the thighs' and shins' entries of `want`.
-/// Whether any leg was turned.
+/// Whether any leg was turned, and how far the hips would have to come
+/// down for every held ankle to be within its leg's firm reach (at most
+/// the feet's `drop_limit`).
 fn hold_feet(
     feet: &Feet,
     frame: usize,
     world: &[Mat4],
     held: &mut [Hold; 2],
     want: &mut [Quat],
-) -> bool {
+) -> (bool, f32) {
     let mut turned = false;
+    let mut need = 0.0f32;
     for leg in feet.legs {
         let s = leg.side.index();
         let at = |n: usize| world[n].w_axis.truncate();
@@ -192,13 +201,19 @@ fn hold_feet(
             ankle,
             hinge: leg.hinge,
         };
+        let drop = drop_to_reach(
+            feet.to_axes * hip,
+            feet.to_axes * target,
+            chain.firm_reach(),
+        );
+        need = need.max(drop.unwrap_or(feet.drop_limit));
         let turns = chain.reach_for(target);
         let [thigh, shin] = leg.segments;
         want[thigh] = (turns.thigh * want[thigh]).normalize();
         want[shin] = (turns.shin * want[shin]).normalize();
         turned = true;
     }
-    turned
+    (turned, need.min(feet.drop_limit))
 }
 
 /// Puts `clip`, danced on `armature`, on a character's rig; with the
@@ -291,13 +306,13 @@ pub fn retarget(
 
     let n = rig.nodes.len();
     let frames = clip.poses.len();
-    let mut rotations: Vec<(usize, Vec<Quat>)> = segments
+    let rotations: Vec<(usize, Vec<Quat>)> = segments
         .iter()
         .map(|s| (s.node, Vec::with_capacity(frames)))
         .collect();
     let mut moved: Vec<usize> = vec![mover];
     moved.extend(detached.iter().copied().filter(|&d| d != mover));
-    let mut translations: Vec<(usize, Vec<Vec3>)> = moved
+    let translations: Vec<(usize, Vec<Vec3>)> = moved
         .iter()
         .map(|&m| (m, Vec::with_capacity(frames)))
         .collect();
@@ -329,114 +344,139 @@ pub fn retarget(
         }
         on
     });
-    let mut held: [Hold; 2] = [Hold::Free, Hold::Free];
-    for (frame, pose) in clip.poses.iter().enumerate() {
-        let globals = armature.pose_globals(pose);
-        // The world rotation each mapped node should have.
-        let mut want: Vec<Quat> = segments
-            .iter()
-            .map(|s| {
-                let now = axes * globals[s.bone.index()].rotation;
-                let turn = now * s.our_rest.inverse();
-                let q = turn * s.aligned;
-                let target = our_dir(&globals, s.bone, s.end);
-                (Quat::from_rotation_arc(turn * s.our_dir, target) * q).normalize()
-            })
-            .collect();
-        let hips_at = mover_rest + axes * (pose.root - root_rest) * leg_ratio;
-        let fk = |want: &[Quat]| {
-            let mut world = rig.world.clone();
-            let mut local_rot = vec![Quat::IDENTITY; n];
-            let mut local_t = vec![Vec3::ZERO; n];
-            let mut done = vec![false; n];
-            // Parents first; a detached node waits for its body parent.
-            let mut pending: Vec<usize> = rig
-                .order
+    // Dances every frame with the hips lowered by `drops` (per frame, in
+    // the character's units; none if empty): the keys, and per frame how
+    // far the hips would have to come down for the held ankles.
+    let dance = |drops: &[f32]| {
+        let mut rotations = rotations.clone();
+        let mut translations = translations.clone();
+        let mut needs = Vec::with_capacity(frames);
+        let mut held: [Hold; 2] = [Hold::Free, Hold::Free];
+        for (frame, pose) in clip.poses.iter().enumerate() {
+            let globals = armature.pose_globals(pose);
+            // The world rotation each mapped node should have.
+            let mut want: Vec<Quat> = segments
                 .iter()
-                .copied()
-                .filter(|&i| rig.nodes[i].parent.is_none())
-                .collect();
-            let mut waiting: Vec<usize> = Vec::new();
-            let place = |i: usize,
-                         world: &mut Vec<Mat4>,
-                         local_rot: &mut Vec<Quat>,
-                         local_t: &mut Vec<Vec3>| {
-                let node = &rig.nodes[i];
-                let parent = node.parent.map_or(Mat4::IDENTITY, |p| world[p]);
-                let parent_rot = rotation_of(&parent);
-                let mut rot = node.rest.rotation;
-                let mut t = node.rest.translation;
-                if let Some(k) = mapped_of_node(i) {
-                    rot = (parent_rot.inverse() * want[k]).normalize();
-                }
-                let target = if i == mover {
-                    Some(hips_at)
-                } else {
-                    detached_rel
-                        .iter()
-                        .find(|(d, _, _)| *d == i)
-                        .map(|(_, p, rel)| (world[*p] * *rel).w_axis.truncate())
-                };
-                if let Some(p) = target {
-                    t = parent.inverse().transform_point3(p);
-                }
-                local_rot[i] = rot;
-                local_t[i] = t;
-                world[i] = parent * Mat4::from_scale_rotation_translation(node.rest.scale, rot, t);
-            };
-            while let Some(i) = pending.pop() {
-                if detached.contains(&i)
-                    && detached_rel.iter().any(|(d, p, _)| *d == i && !done[*p])
-                {
-                    waiting.push(i);
-                } else {
-                    place(i, &mut world, &mut local_rot, &mut local_t);
-                    done[i] = true;
-                    pending.extend(rig.children[i].iter().copied());
-                }
-                if pending.is_empty() {
-                    // Detached nodes whose body parent is now placed.
-                    let ready: Vec<usize> = waiting
-                        .iter()
-                        .copied()
-                        .filter(|&w| detached_rel.iter().any(|(d, p, _)| *d == w && done[*p]))
-                        .collect();
-                    waiting.retain(|w| !ready.contains(w));
-                    pending.extend(ready);
-                }
-            }
-            (world, local_rot, local_t)
-        };
-        let (_, local_rot, local_t) = {
-            let (world, local_rot, local_t) = fk(&want);
-            // The height each ankle stands at: its standing height, raised
-            // or lowered as far as ours is from our rest (scaled), so that
-            // a held foot stands on the character's floor at its soles,
-            // not where our proportions put it.
-            let heights = Side::BOTH.map(|side| {
-                let leg = legs.iter().find(|l| l.side == side);
-                let foot = side.leg()[2].index();
-                leg.map_or(0.0, |l| {
-                    l.standing + (globals[foot].position.y - rest[foot].position.y) * leg_ratio
+                .map(|s| {
+                    let now = axes * globals[s.bone.index()].rotation;
+                    let turn = now * s.our_rest.inverse();
+                    let q = turn * s.aligned;
+                    let target = our_dir(&globals, s.bone, s.end);
+                    (Quat::from_rotation_arc(turn * s.our_dir, target) * q).normalize()
                 })
-            });
-            let feet = Feet {
-                legs: &legs,
-                planted: &planted,
-                heights,
-                up: humanoid.axes.y_axis,
+                .collect();
+            let drop = drops.get(frame).copied().unwrap_or(0.0);
+            let hips_at = mover_rest + axes * (pose.root - root_rest) * leg_ratio
+                - humanoid.axes.y_axis * drop;
+            let fk = |want: &[Quat]| {
+                let mut world = rig.world.clone();
+                let mut local_rot = vec![Quat::IDENTITY; n];
+                let mut local_t = vec![Vec3::ZERO; n];
+                let mut done = vec![false; n];
+                // Parents first; a detached node waits for its body parent.
+                let mut pending: Vec<usize> = rig
+                    .order
+                    .iter()
+                    .copied()
+                    .filter(|&i| rig.nodes[i].parent.is_none())
+                    .collect();
+                let mut waiting: Vec<usize> = Vec::new();
+                let place = |i: usize,
+                             world: &mut Vec<Mat4>,
+                             local_rot: &mut Vec<Quat>,
+                             local_t: &mut Vec<Vec3>| {
+                    let node = &rig.nodes[i];
+                    let parent = node.parent.map_or(Mat4::IDENTITY, |p| world[p]);
+                    let parent_rot = rotation_of(&parent);
+                    let mut rot = node.rest.rotation;
+                    let mut t = node.rest.translation;
+                    if let Some(k) = mapped_of_node(i) {
+                        rot = (parent_rot.inverse() * want[k]).normalize();
+                    }
+                    let target = if i == mover {
+                        Some(hips_at)
+                    } else {
+                        detached_rel
+                            .iter()
+                            .find(|(d, _, _)| *d == i)
+                            .map(|(_, p, rel)| (world[*p] * *rel).w_axis.truncate())
+                    };
+                    if let Some(p) = target {
+                        t = parent.inverse().transform_point3(p);
+                    }
+                    local_rot[i] = rot;
+                    local_t[i] = t;
+                    world[i] =
+                        parent * Mat4::from_scale_rotation_translation(node.rest.scale, rot, t);
+                };
+                while let Some(i) = pending.pop() {
+                    if detached.contains(&i)
+                        && detached_rel.iter().any(|(d, p, _)| *d == i && !done[*p])
+                    {
+                        waiting.push(i);
+                    } else {
+                        place(i, &mut world, &mut local_rot, &mut local_t);
+                        done[i] = true;
+                        pending.extend(rig.children[i].iter().copied());
+                    }
+                    if pending.is_empty() {
+                        // Detached nodes whose body parent is now placed.
+                        let ready: Vec<usize> = waiting
+                            .iter()
+                            .copied()
+                            .filter(|&w| detached_rel.iter().any(|(d, p, _)| *d == w && done[*p]))
+                            .collect();
+                        waiting.retain(|w| !ready.contains(w));
+                        pending.extend(ready);
+                    }
+                }
+                (world, local_rot, local_t)
             };
-            match hold_feet(&feet, frame, &world, &mut held, &mut want) {
-                true => fk(&want),
-                false => (world, local_rot, local_t),
+            let (_, local_rot, local_t) = {
+                let (world, local_rot, local_t) = fk(&want);
+                // The height each ankle stands at: its standing height, raised
+                // or lowered as far as ours is from our rest (scaled), so that
+                // a held foot stands on the character's floor at its soles,
+                // not where our proportions put it.
+                let heights = Side::BOTH.map(|side| {
+                    let leg = legs.iter().find(|l| l.side == side);
+                    let foot = side.leg()[2].index();
+                    leg.map_or(0.0, |l| {
+                        l.standing + (globals[foot].position.y - rest[foot].position.y) * leg_ratio
+                    })
+                });
+                let feet = Feet {
+                    legs: &legs,
+                    planted: &planted,
+                    heights,
+                    up: humanoid.axes.y_axis,
+                    to_axes: axes.inverse(),
+                    drop_limit: HIP_DROP_LIMIT * leg_ratio,
+                };
+                let (turned, need) = hold_feet(&feet, frame, &world, &mut held, &mut want);
+                needs.push(need);
+                match turned {
+                    true => fk(&want),
+                    false => (world, local_rot, local_t),
+                }
+            };
+            for (node, keys) in &mut rotations {
+                keys.push(local_rot[*node]);
             }
-        };
-        for (node, keys) in &mut rotations {
-            keys.push(local_rot[*node]);
+            for (node, keys) in &mut translations {
+                keys.push(local_t[*node]);
+            }
         }
-        for (node, keys) in &mut translations {
-            keys.push(local_t[*node]);
-        }
+        (rotations, translations, needs)
+    };
+    // Where a held ankle is out of the leg's firm reach, the hips come
+    // down as our own foot lock lowers ours (at most `HIP_DROP_LIMIT`,
+    // scaled), eased in and out over `EASE_S`, and every frame is danced
+    // again.
+    let (mut rotations, mut translations, needs) = dance(&[]);
+    if needs.iter().any(|&d| d > 0.0) {
+        let ease = ((EASE_S * clip.fps).round() as usize).max(1);
+        (rotations, translations, _) = dance(&ease_peaks(&needs, ease));
     }
     for (_, keys) in &mut rotations {
         for k in 1..keys.len() {
