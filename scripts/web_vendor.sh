@@ -9,6 +9,7 @@
 #                      the VRM Animation loader; one classic script
 #                      (esbuild, minified, IIFE) setting the global
 #                      `dance2gltfVendor`
+#   vendor.min.js.gz   the same, gzipped: what the binary embeds
 #   LICENSE-three.txt  three.js's licence
 #   LICENSE-three-vrm.txt  three-vrm's licence
 #   SHA256SUMS         the three files' SHA-256 digests, which the crate's
@@ -50,6 +51,9 @@ cp assets/web/vendor.js "$dir/vendor.js"
 cp "$dir/node_modules/three/LICENSE" "$out/LICENSE-three.txt"
 cp "$dir/node_modules/@pixiv/three-vrm/LICENSE" "$out/LICENSE-three-vrm.txt"
 (cd "$out" && sha256sum vendor.min.js LICENSE-three.txt LICENSE-three-vrm.txt > SHA256SUMS)
+if ! $check; then
+    gzip -9 -n -c "$out/vendor.min.js" > "$out/vendor.min.js.gz"
+fi
 
 if $check; then
     for f in vendor.min.js LICENSE-three.txt LICENSE-three-vrm.txt SHA256SUMS; do
@@ -58,6 +62,10 @@ if $check; then
             exit 1
         fi
     done
+    if ! gzip -d -c assets/web/vendor.min.js.gz | cmp -s - assets/web/vendor.min.js; then
+        echo "web_vendor.sh: assets/web/vendor.min.js.gz is not vendor.min.js gzipped" >&2
+        exit 1
+    fi
     echo "assets/web: the bundle is what the pinned packages build" >&2
 else
     ls -l assets/web/vendor.min.js >&2

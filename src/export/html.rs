@@ -34,17 +34,24 @@ const BVH: &str = include_str!("page/bvh.js");
 /// three.js with its GLTFLoader and OrbitControls, and three-vrm with its
 /// VRM Animation loader, bundled and minified by `scripts/web_vendor.sh`
 /// (`assets/web/vendor.min.js`, their licences and checksums beside it),
-/// deflated by build.rs.
-static VENDOR_DEFLATED: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/vendor.min.js.deflate"));
+/// gzipped by the same script: the binary carries a quarter of its size.
+static VENDOR_GZ: &[u8] = include_bytes!("../../assets/web/vendor.min.js.gz");
 
-/// The vendored bundle's script, inflated once.
+/// The length of a gzip header without optional fields (RFC 1952, as
+/// `gzip -n` writes it): the deflate stream follows it.
+const GZIP_HEADER: usize = 10;
+
+/// The vendored bundle's script, unzipped once. The deflate stream is read
+/// past the gzip header (a full gzip reader would add 32 KB to the binary);
+/// a unit test checks the header has no optional fields and the script its
+/// checksum.
 fn vendor() -> &'static str {
     static VENDOR: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     VENDOR.get_or_init(|| {
         let mut script = String::new();
-        flate2::read::DeflateDecoder::new(VENDOR_DEFLATED)
+        flate2::read::DeflateDecoder::new(&VENDOR_GZ[GZIP_HEADER..])
             .read_to_string(&mut script)
-            .expect("build.rs deflated the bundle's UTF-8 text");
+            .expect("assets/web/vendor.min.js.gz is the bundle's UTF-8 text");
         script
     })
 }
@@ -362,6 +369,12 @@ mod tests {
     }
 
     #[test]
+    fn the_embedded_bundle_is_gzip_without_optional_fields() {
+        // Magic, deflate, no flags: the deflate stream starts at byte 10.
+        assert_eq!(VENDOR_GZ[..4], [0x1f, 0x8b, 8, 0]);
+    }
+
+    #[test]
     fn the_vendored_code_is_what_its_checksums_and_pins_say() {
         let sums = include_str!("../../assets/web/SHA256SUMS");
         let digest = |bytes: &[u8]| {
@@ -370,7 +383,12 @@ mod tests {
                 .map(|b| format!("{b:02x}"))
                 .collect::<String>()
         };
+        // The bundle as committed and as the binary carries it (gzipped).
         for (name, bytes) in [
+            (
+                "vendor.min.js",
+                include_bytes!("../../assets/web/vendor.min.js").as_slice(),
+            ),
             ("vendor.min.js", vendor().as_bytes()),
             ("LICENSE-three.txt", THREE_LICENCE.as_bytes()),
             ("LICENSE-three-vrm.txt", THREE_VRM_LICENCE.as_bytes()),
