@@ -247,6 +247,19 @@ fn same_json(a: &serde_json::Value, b: &serde_json::Value) -> bool {
     }
 }
 
+/// An 8 s tune, `tune.wav` in `dir`, for the command line to dance.
+fn write_tune(dir: &Path) {
+    common::write_tune(
+        &dir.join("tune.wav"),
+        &dance2gltf::audio::synth::Tune {
+            seconds: 8.0,
+            sample_rate: 22_050,
+            ..Default::default()
+        },
+        1,
+    );
+}
+
 fn validator_counts(dir: &Path, file: &Path) -> (u64, u64) {
     let report = common::validate(dir, file);
     let i = &report["issues"];
@@ -391,16 +404,7 @@ fn the_command_line_dances_a_character_and_never_writes_over_it() {
     let rigs_dir = rigs::rigs_dir();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let song = dir.join("tune.wav");
-    common::write_tune(
-        &song,
-        &dance2gltf::audio::synth::Tune {
-            seconds: 8.0,
-            sample_rate: 22_050,
-            ..Default::default()
-        },
-        1,
-    );
+    write_tune(dir);
     let robot = dir.join("robot.glb");
     std::fs::copy(rigs_dir.join("RobotExpressive.glb"), &robot).unwrap();
     let before = std::fs::read(&robot).unwrap();
@@ -521,15 +525,7 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
     let rigs_dir = rigs::rigs_dir();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    common::write_tune(
-        &dir.join("tune.wav"),
-        &dance2gltf::audio::synth::Tune {
-            seconds: 8.0,
-            sample_rate: 22_050,
-            ..Default::default()
-        },
-        1,
-    );
+    write_tune(dir);
     let robot = rigs_dir.join("RobotExpressive.glb");
     let mut characters = vec![robot.clone(), rigs_dir.join("godot-platformer-robot.glb")];
     for version in [VrmVersion::V0, VrmVersion::V1] {
@@ -668,15 +664,7 @@ fn a_gltf_character_and_its_files_become_one_glb() {
     let validator = common::validator_dir();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    common::write_tune(
-        &dir.join("tune.wav"),
-        &dance2gltf::audio::synth::Tune {
-            seconds: 8.0,
-            sample_rate: 22_050,
-            ..Default::default()
-        },
-        1,
-    );
+    write_tune(dir);
     // Our mannequin as a .gltf with its buffer and a texture in files of
     // their own, one folder down.
     let glb = dir.join("mannequin.glb");
@@ -721,43 +709,33 @@ fn a_gltf_character_and_its_files_become_one_glb() {
     println!("validator errors/warnings: character {before:?}, danced {after:?}");
     assert!(after.0 <= before.0 && after.1 <= before.1);
 
-    // A texture file that is not there: one error naming it, nothing
-    // written.
-    std::fs::remove_file(folder.join("skin textures/skin.png")).unwrap();
-    let (code, _, stderr) = common::run_cli(
-        dir,
-        &[
+    // A texture file that is not there, or not an image: one error naming
+    // it, nothing written.
+    let refused = || {
+        let args = [
             "tune.wav",
             "--character",
             "character/mannequin.gltf",
             "-o",
-            "missing.glb",
-        ],
-    );
-    assert_eq!(code, 1);
+            "no.glb",
+        ];
+        let (code, _, stderr) = common::run_cli(dir, &args);
+        assert_eq!(code, 1, "{stderr}");
+        assert!(!dir.join("no.glb").exists());
+        stderr
+    };
+    std::fs::remove_file(folder.join("skin textures/skin.png")).unwrap();
+    let stderr = refused();
     assert!(
         stderr.contains("mannequin.gltf")
             && stderr.contains("image 0")
             && stderr.contains("skin.png"),
         "{stderr}"
     );
-    assert!(!dir.join("missing.glb").exists());
-    // Not an image.
     std::fs::write(folder.join("skin textures/skin.png"), b"not a picture").unwrap();
-    let (code, _, stderr) = common::run_cli(
-        dir,
-        &[
-            "tune.wav",
-            "--character",
-            "character/mannequin.gltf",
-            "-o",
-            "missing.glb",
-        ],
-    );
-    assert_eq!(code, 1);
+    let stderr = refused();
     assert!(
         stderr.contains("is not a PNG, JPEG, WebP or KTX2 image"),
         "{stderr}"
     );
-    assert!(!dir.join("missing.glb").exists());
 }
