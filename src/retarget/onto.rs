@@ -13,7 +13,9 @@
 //! parent (an IK rig's foot) is placed where the body parent carries it.
 //! While the dance's heel stands, the character's ankle is held where it
 //! stood (two-bone IK on its own thigh and shin), so its feet do not slide
-//! on proportions other than ours.
+//! on proportions other than ours; where a held ankle is beyond the leg's
+//! firm reach, the hips come down as our own foot lock lowers ours (at most
+//! [`HIP_DROP_LIMIT`], scaled by the legs' ratio).
 
 use glam::{Mat4, Quat, Vec3};
 
