@@ -34,7 +34,8 @@ const BVH: &str = include_str!("page/bvh.js");
 /// three.js with its GLTFLoader and OrbitControls, and three-vrm with its
 /// VRM Animation loader, bundled and minified by `scripts/web_vendor.sh`
 /// (`assets/web/vendor.min.js`, their licences and checksums beside it),
-/// gzipped by the same script: the binary carries a quarter of its size.
+/// gzipped by the same script, which is what the binary carries
+/// (docs/export.md gives both sizes).
 static VENDOR_GZ: &[u8] = include_bytes!("../../assets/web/vendor.min.js.gz");
 
 /// The length of a gzip header without optional fields (RFC 1952, as
@@ -42,9 +43,9 @@ static VENDOR_GZ: &[u8] = include_bytes!("../../assets/web/vendor.min.js.gz");
 const GZIP_HEADER: usize = 10;
 
 /// The vendored bundle's script, unzipped once. The deflate stream is read
-/// past the gzip header (a full gzip reader would add 32 KB to the binary);
-/// a unit test checks the header has no optional fields and the script its
-/// checksum.
+/// past the gzip header, as a full gzip reader would make the binary
+/// larger (docs/export.md); a unit test checks the header has no optional
+/// fields and the script its checksum.
 fn vendor() -> &'static str {
     static VENDOR: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     VENDOR.get_or_init(|| {
