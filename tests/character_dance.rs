@@ -168,6 +168,7 @@ fn measure(dance: &Dance, c: &Character, out: &Path) -> Measured {
     }
     let mut drift = Vec::new();
     let mut floor = Vec::new();
+    let mut swings = Vec::new();
     let up = h.axes.y_axis;
     let contacts = dance.meta.contacts.as_ref().expect("contacts");
     for side in Side::BOTH {
@@ -176,6 +177,10 @@ fn measure(dance: &Dance, c: &Character, out: &Path) -> Measured {
             continue;
         };
         let standing = c.rig.position(ankle).dot(up);
+        for f in 1..worlds.len() - 1 {
+            let p = |k: usize| at(&worlds[k], ankle);
+            swings.push((p(f + 1) - 2.0 * p(f) + p(f - 1)).length() / ratio);
+        }
         for (first, last) in contacts.frame_ranges(side, dance2gltf::skeleton::FootPart::Heel) {
             let start = at(&worlds[first], ankle);
             for (f, world) in worlds
@@ -203,6 +208,7 @@ fn measure(dance: &Dance, c: &Character, out: &Path) -> Measured {
         segments: measured,
         drift,
         floor,
+        swings,
     }
 }
 
@@ -220,6 +226,10 @@ struct Measured {
     /// Per frame of the heel contacts, the ankle's height off its standing
     /// height on the character's floor (our metres).
     floor: Vec<f32>,
+    /// Per frame, how far each ankle's step from the frame before differs
+    /// from its step to the next (our metres a frame, a frame): large where
+    /// a foot jumps.
+    swings: Vec<f32>,
 }
 
 /// The 99th percentile of some distances.
@@ -305,7 +315,7 @@ fn a_song_danced_on_other_peoples_characters() {
         ));
     }
     println!(
-        "| character | segments | mean deg | p95 deg | max deg | hips path error | ankle drift in heel contacts, p99 | ankle off its floor in heel contacts, p99 |"
+        "| character | segments | mean deg | p95 deg | max deg | hips path error | ankle drift in heel contacts, p99 | ankle off its floor in heel contacts, p99 | ankle's change of step, p99 |"
     );
     for (label, file) in &files {
         let c = character::load(file).unwrap();
@@ -350,13 +360,14 @@ fn a_song_danced_on_other_peoples_characters() {
 
         let mut m = measure(&dance, &c, &out);
         let (mean, p95, max) = common::stats(&mut m.angles);
-        let (drift, floor) = (p99(&mut m.drift), p99(&mut m.floor));
+        let (drift, floor, swing) = (p99(&mut m.drift), p99(&mut m.floor), p99(&mut m.swings));
         let (hips, segments) = (m.hips, m.segments);
         println!(
-            "| {label} | {segments} | {mean:.2} | {p95:.2} | {max:.2} | {:.2} mm | {:.1} cm | {:.1} cm |",
+            "| {label} | {segments} | {mean:.2} | {p95:.2} | {max:.2} | {:.2} mm | {:.1} cm | {:.1} cm | {:.1} cm |",
             hips * 1000.0,
             drift * 100.0,
-            floor * 100.0
+            floor * 100.0,
+            swing * 100.0
         );
         assert!(segments >= 8, "{label}: {segments} segments measured");
         assert!(mean <= 3.0 && p95 <= 8.0, "{label}: mean {mean}, p95 {p95}");
@@ -365,12 +376,8 @@ fn a_song_danced_on_other_peoples_characters() {
             drift <= 0.01,
             "{label}: ankles drift {drift} m while planted"
         );
-        // Within 1 cm on every rig but the Godot robot, on whose legs some
-        // held ankles are out of reach from the hips' path even with the
-        // hips' give (1.3 cm; docs/export.md).
-        let most = if *label == "Godot robot" { 0.015 } else { 0.01 };
         assert!(
-            floor <= most,
+            floor <= 0.01,
             "{label}: ankles {floor} m off the floor while planted"
         );
     }

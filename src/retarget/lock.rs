@@ -347,7 +347,7 @@ fn smoothed(rotations: &[Quat], half: usize) -> Vec<Quat> {
 /// peaks and falls from it by a smoothstep over `ease` frames: at each frame
 /// the largest of `need[k]` weighted by the smoothstep of its distance from
 /// `k`.
-pub(super) fn ease_peaks(need: &[f32], ease: usize) -> Vec<f32> {
+fn ease_peaks(need: &[f32], ease: usize) -> Vec<f32> {
     let n = need.len();
     let mut out = need.to_vec();
     for (k, &v) in need.iter().enumerate() {

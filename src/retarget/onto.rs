@@ -11,19 +11,19 @@
 //! hips do, scaled by the ratio of the legs' lengths. Unmapped nodes keep
 //! their rest transforms; a mapped bone that does not hang under its body
 //! parent (an IK rig's foot) is placed where the body parent carries it.
-//! While the dance's heel stands, the character's ankle is held where it
-//! stood (two-bone IK on its own thigh and shin), so its feet do not slide
-//! on proportions other than ours; where a held ankle is beyond the leg's
-//! firm reach, the hips come down as our own foot lock lowers ours (at most
-//! [`HIP_DROP_LIMIT`], scaled by the legs' ratio).
+//! While the dance's heel stands, the character's ankle is held still
+//! (two-bone IK on its own thigh and shin, eased on before the contact and
+//! off after it), so its feet do not slide on proportions other than ours:
+//! where the copied pose put it when the contact began, or as far from
+//! there towards where the dance puts it from the hip (our ankle's offset
+//! from our hip, scaled) as keeps it within the leg's reach through the
+//! contact ([`hold_points`]).
 
 use glam::{Mat4, Quat, Vec3};
 
 use super::Armature;
 use super::Contacts;
-use super::contact::HIP_DROP_LIMIT;
-use super::ik::{Chain, drop_to_reach};
-use super::lock::{EASE_S, ease_peaks};
+use super::ik::Chain;
 use crate::character::rig::rotation_of;
 use crate::character::{Humanoid, Rig};
 use crate::skeleton::{Bone, Clip, FootPart, Side};
@@ -120,9 +120,9 @@ struct Segment {
     our_dir: Vec3,
 }
 
-/// Frames over which a foot let go after a contact comes back to where the
-/// dance puts it.
-const RELEASE_FRAMES: usize = 6;
+/// Frames over which a foot eases onto its hold before a contact, and back
+/// to the copied pose after it.
+const FOOT_EASE_FRAMES: usize = 6;
 
 /// A character's leg that can be held: its thigh, shin and foot nodes, the
 /// indices of the thigh's and shin's segments, the knee's hinge axis.
@@ -134,6 +134,69 @@ struct Leg {
     /// The ankle's rest height along the character's up: where it stands
     /// with its sole on its floor.
     standing: f32,
+    /// How far the ankle gets from the hip exactly ([`Chain::firm_reach`]).
+    firm_reach: f32,
+}
+
+/// Where a leg's ankle could be held from a frame on: the leg's hip, and
+/// the ankle where the copied pose puts it and where the dance puts it from
+/// the hip (our ankle's offset from our hip, scaled), both at the height
+/// the ankle stands at.
+#[derive(Debug, Clone, Copy)]
+struct Reach {
+    hip: Vec3,
+    copied: Vec3,
+    danced: Vec3,
+}
+
+/// Per side and frame, the point a contact that starts there holds its
+/// ankle at (`None` where none starts): of the points from where the copied
+/// pose puts the ankle to where the dance puts it, the nearest the copied
+/// pose that stays within the leg's firm reach of its hip all through the
+/// contact; the dance's own point where none does.
+///
+/// The copied pose keeps the character's knee bent as ours is, but on legs
+/// of other proportions (a short thigh on a long shin) a bent knee carries
+/// the ankle farther from the hip than ours does: held there, the ankle can
+/// fall out of reach as the hips travel over it. From the dance's point it
+/// is within reach wherever ours is, at the cost of a knee bent otherwise.
+fn hold_points(
+    legs: &[Leg],
+    planted: &[Vec<bool>; 2],
+    track: &[[Option<Reach>; 2]],
+) -> [Vec<Option<Vec3>>; 2] {
+    const STEPS: usize = 10;
+    let mut points = [vec![None; track.len()], vec![None; track.len()]];
+    for leg in legs {
+        let s = leg.side.index();
+        let on = &planted[s];
+        let mut first = 0;
+        while first < on.len() {
+            if !on[first] {
+                first += 1;
+                continue;
+            }
+            let last = (first..on.len())
+                .take_while(|&f| on[f])
+                .last()
+                .unwrap_or(first);
+            if let Some(start) = track[first][s] {
+                let reaches = |p: Vec3| {
+                    track[first..=last]
+                        .iter()
+                        .filter_map(|r| r[s])
+                        .all(|r| r.hip.distance(p) <= leg.firm_reach)
+                };
+                let point = (0..=STEPS)
+                    .map(|k| start.copied.lerp(start.danced, k as f32 / STEPS as f32))
+                    .find(|&p| reaches(p))
+                    .unwrap_or(start.danced);
+                points[s][first] = Some(point);
+            }
+            first = last + 1;
+        }
+    }
+    points
 }
 
 /// Where a foot's ankle is held.
@@ -147,52 +210,49 @@ enum Hold {
     Releasing(Vec3, usize),
 }
 
-/// What holding the feet needs at a frame: the legs, per side whether the
-/// heel stands at each frame, the height each ankle stands at now, and the
-/// character's up.
+/// What holding the feet needs: the legs, per side whether the heel
+/// stands at each frame and where each contact holds its ankle
+/// ([`hold_points`]).
 struct Feet<'a> {
     legs: &'a [Leg],
     planted: &'a [Vec<bool>; 2],
-    heights: [f32; 2],
-    up: Vec3,
-    /// From the character's world to its axes (+Y up).
-    to_axes: Quat,
-    /// The most the hips may come down, in the character's units.
-    drop_limit: f32,
+    points: &'a [Vec<Option<Vec3>>; 2],
 }
 
-/// Holds each planted ankle of the character where it stood at its
-/// contact's first frame, at the height it stands at then (two-bone IK on
-/// the character's own leg), and eases a foot let go back over
-/// [`RELEASE_FRAMES`]: turns the thighs' and shins' entries of `want`.
-/// Whether any leg was turned, and how far the hips would have to come
-/// down for every held ankle to be within its leg's firm reach (at most
-/// the feet's `drop_limit`).
+/// Holds each planted ankle of the character at its contact's point
+/// ([`hold_points`]; two-bone IK on the character's own leg); eases a foot
+/// onto that point over the [`FOOT_EASE_FRAMES`] before the contact and
+/// back to the copied pose over as many after it: turns the thighs' and
+/// shins' entries of `want`. Whether any leg was turned.
 fn hold_feet(
     feet: &Feet,
     frame: usize,
     world: &[Mat4],
     held: &mut [Hold; 2],
     want: &mut [Quat],
-) -> (bool, f32) {
+) -> bool {
     let mut turned = false;
-    let mut need = 0.0f32;
     for leg in feet.legs {
         let s = leg.side.index();
         let at = |n: usize| world[n].w_axis.truncate();
         let [hip, knee, ankle] = leg.nodes.map(at);
-        let up = feet.up;
+        let point = |f: usize| feet.points[s].get(f).copied().flatten();
         held[s] = match (held[s], feet.planted[s][frame]) {
             (Hold::At(p), true) => Hold::At(p),
-            (_, true) => Hold::At(ankle + up * (feet.heights[s] - ankle.dot(up))),
+            (_, true) => Hold::At(point(frame).unwrap_or(ankle)),
             (Hold::At(p), false) => Hold::Releasing(p, 1),
-            (Hold::Releasing(p, k), false) if k < RELEASE_FRAMES => Hold::Releasing(p, k + 1),
+            (Hold::Releasing(p, k), false) if k < FOOT_EASE_FRAMES => Hold::Releasing(p, k + 1),
             _ => Hold::Free,
         };
-        let target = match held[s] {
-            Hold::Free => continue,
-            Hold::At(p) => p,
-            Hold::Releasing(p, k) => p.lerp(ankle, k as f32 / RELEASE_FRAMES as f32),
+        let coming = (1..=FOOT_EASE_FRAMES).find_map(|j| point(frame + j).map(|p| (j, p)));
+        let ease = |k: usize, of: usize| k as f32 / of as f32;
+        let target = match (held[s], coming) {
+            (Hold::Free, None) => continue,
+            (Hold::Free, Some((j, p))) => {
+                ankle.lerp(p, ease(FOOT_EASE_FRAMES + 1 - j, FOOT_EASE_FRAMES + 1))
+            }
+            (Hold::At(p), _) => p,
+            (Hold::Releasing(p, k), _) => p.lerp(ankle, ease(k, FOOT_EASE_FRAMES)),
         };
         if target.distance(ankle) < 1e-6 {
             continue;
@@ -203,19 +263,13 @@ fn hold_feet(
             ankle,
             hinge: leg.hinge,
         };
-        let drop = drop_to_reach(
-            feet.to_axes * hip,
-            feet.to_axes * target,
-            chain.firm_reach(),
-        );
-        need = need.max(drop.unwrap_or(feet.drop_limit));
         let turns = chain.reach_for(target);
         let [thigh, shin] = leg.segments;
         want[thigh] = (turns.thigh * want[thigh]).normalize();
         want[shin] = (turns.shin * want[shin]).normalize();
         turned = true;
     }
-    (turned, need.min(feet.drop_limit))
+    turned
 }
 
 /// Puts `clip`, danced on `armature`, on a character's rig; with the
@@ -331,6 +385,13 @@ pub fn retarget(
                 segments: [k(thigh)?, k(shin)?],
                 hinge: humanoid.axes.x_axis,
                 standing: rig.position(foot?).dot(humanoid.axes.y_axis),
+                firm_reach: Chain {
+                    hip: rig.position(thigh?),
+                    knee: rig.position(shin?),
+                    ankle: rig.position(foot?),
+                    hinge: humanoid.axes.x_axis,
+                }
+                .firm_reach(),
             })
         })
         .collect();
@@ -346,13 +407,13 @@ pub fn retarget(
         }
         on
     });
-    // Dances every frame with the hips lowered by `drops` (per frame, in
-    // the character's units; none if empty): the keys, and per frame how
-    // far the hips would have to come down for the held ankles.
-    let dance = |drops: &[f32]| {
+    // Dances every frame: with the contacts' points, holding the feet;
+    // without, copying the pose and noting where each leg could hold its
+    // ankle from each frame.
+    let dance = |points: Option<&[Vec<Option<Vec3>>; 2]>| {
         let mut rotations = rotations.clone();
         let mut translations = translations.clone();
-        let mut needs = Vec::with_capacity(frames);
+        let mut track: Vec<[Option<Reach>; 2]> = Vec::with_capacity(frames);
         let mut held: [Hold; 2] = [Hold::Free, Hold::Free];
         for (frame, pose) in clip.poses.iter().enumerate() {
             let globals = armature.pose_globals(pose);
@@ -367,9 +428,7 @@ pub fn retarget(
                     (Quat::from_rotation_arc(turn * s.our_dir, target) * q).normalize()
                 })
                 .collect();
-            let drop = drops.get(frame).copied().unwrap_or(0.0);
-            let hips_at = mover_rest + axes * (pose.root - root_rest) * leg_ratio
-                - humanoid.axes.y_axis * drop;
+            let hips_at = mover_rest + axes * (pose.root - root_rest) * leg_ratio;
             let fk = |want: &[Quat]| {
                 let mut world = rig.world.clone();
                 let mut local_rot = vec![Quat::IDENTITY; n];
@@ -447,19 +506,35 @@ pub fn retarget(
                         l.standing + (globals[foot].position.y - rest[foot].position.y) * leg_ratio
                     })
                 });
-                let feet = Feet {
-                    legs: &legs,
-                    planted: &planted,
-                    heights,
-                    up: humanoid.axes.y_axis,
-                    to_axes: axes.inverse(),
-                    drop_limit: HIP_DROP_LIMIT * leg_ratio,
-                };
-                let (turned, need) = hold_feet(&feet, frame, &world, &mut held, &mut want);
-                needs.push(need);
-                match turned {
-                    true => fk(&want),
-                    false => (world, local_rot, local_t),
+                match points {
+                    None => {
+                        let up = humanoid.axes.y_axis;
+                        let at_height = |p: Vec3, s: usize| p + up * (heights[s] - p.dot(up));
+                        track.push(Side::BOTH.map(|side| {
+                            let leg = legs.iter().find(|l| l.side == side)?;
+                            let [hip, _, ankle] = leg.nodes.map(|n| world[n].w_axis.truncate());
+                            let [thigh, _, foot, _] =
+                                side.leg().map(|b| globals[b.index()].position);
+                            let s = side.index();
+                            Some(Reach {
+                                hip,
+                                copied: at_height(ankle, s),
+                                danced: at_height(hip + axes * (foot - thigh) * leg_ratio, s),
+                            })
+                        }));
+                        (world, local_rot, local_t)
+                    }
+                    Some(points) => {
+                        let feet = Feet {
+                            legs: &legs,
+                            planted: &planted,
+                            points,
+                        };
+                        match hold_feet(&feet, frame, &world, &mut held, &mut want) {
+                            true => fk(&want),
+                            false => (world, local_rot, local_t),
+                        }
+                    }
                 }
             };
             for (node, keys) in &mut rotations {
@@ -469,16 +544,12 @@ pub fn retarget(
                 keys.push(local_t[*node]);
             }
         }
-        (rotations, translations, needs)
+        (rotations, translations, track)
     };
-    // Where a held ankle is out of the leg's firm reach, the hips come
-    // down as our own foot lock lowers ours (at most `HIP_DROP_LIMIT`,
-    // scaled), eased in and out over `EASE_S`, and every frame is danced
-    // again.
-    let (mut rotations, mut translations, needs) = dance(&[]);
-    if needs.iter().any(|&d| d > 0.0) {
-        let ease = ((EASE_S * clip.fps).round() as usize).max(1);
-        (rotations, translations, _) = dance(&ease_peaks(&needs, ease));
+    let (mut rotations, mut translations, track) = dance(None);
+    if legs.iter().any(|l| planted[l.side.index()].contains(&true)) {
+        let points = hold_points(&legs, &planted, &track);
+        (rotations, translations, _) = dance(Some(&points));
     }
     for (_, keys) in &mut rotations {
         for k in 1..keys.len() {

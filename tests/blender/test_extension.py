@@ -262,12 +262,8 @@ def test_transfer_to_a_rig(extension, song, preset):
     # dance's own foot lock.
     assert legs < 5.0
     hips, source_hips, arms = np.array(hips), np.array(source_hips), np.array(arms)
-    # The hips follow the dancer's, scaled to the rig's 10 % larger size;
-    # the core may lower them by at most 0.5 cm, scaled, where a held ankle
-    # is beyond the leg's firm reach (docs/export.md).
-    off = (hips - hips[0]) - 1.1 * (source_hips - source_hips[0])
-    print(f"hips off the scaled path: at most {np.abs(off).max() * 1000:.2f} mm")
-    assert np.abs(off).max() <= 1.1 * 0.005 + 1e-3, off
+    # The hips follow the dancer's, scaled to the rig's 10 % larger size.
+    assert np.allclose(hips - hips[0], 1.1 * (source_hips - source_hips[0]), atol=1e-3)
     travel = np.linalg.norm(hips - hips[0], axis=1).max()
     swing = np.degrees(np.arccos(np.clip(arms @ arms[0], -1, 1))).max()
     print(f"hips travel {travel * 100:.2f} cm, left arm swings {swing:.2f} degrees")
