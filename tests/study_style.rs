@@ -162,4 +162,21 @@ fn the_waltzers_keep_to_the_bars_found_in_their_music(
     // A spread of a tenth of a bar (a third of a beat); a downbeat a beat
     // off in every other song would give R 0.5.
     assert!(r >= 0.7 && spread <= 0.15, "R {r}, spread {spread}");
+
+    // Read with each capture spread over its song's span, more keep to
+    // their bars, and as much in phase (docs/choreography.md: 25).
+    let spread_locked = report["waltzes_keep_to_their_bars_over_span"]
+        .as_u64()
+        .unwrap();
+    let across = &report["waltzes_mean_phases_over_span"];
+    let r = across["r"].as_f64().unwrap();
+    let spread = (-2.0 * r.ln()).sqrt() / std::f64::consts::TAU;
+    println!(
+        "over each capture's span: {spread_locked} of 29 keep to their bars, R {r:.2}, spread {spread:.3}"
+    );
+    assert!(
+        spread_locked >= 24 && spread_locked > locked,
+        "{spread_locked}"
+    );
+    assert!(r >= 0.7 && spread <= 0.15, "R {r}, spread {spread}");
 }

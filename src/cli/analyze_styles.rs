@@ -64,6 +64,10 @@ struct Line {
     /// Where in the bars found in the music the dancers' bar events fall
     /// (a waltz's hips low, the others' foot plants; docs/choreography.md).
     bar_lock: Circular,
+    /// The same with the capture's frames spread over the span of the song
+    /// its config gives ([`crate::motion::span`]), not one frame a frame
+    /// from its start.
+    bar_lock_over_span: Circular,
 }
 
 impl Line {
@@ -90,6 +94,8 @@ struct Tempos {
     dancers_bar: Option<f64>,
     /// The dancers' events in the dance grid's bars.
     bar_lock: Circular,
+    /// The same, the capture spread over its span.
+    bar_lock_over_span: Circular,
 }
 
 /// What `--json` prints.
@@ -107,6 +113,22 @@ struct Report {
     waltzes_keep_to_their_bars: usize,
     /// The agreement of those waltzes' mean phases from song to song.
     waltzes_mean_phases: Circular,
+    /// The same two with each capture spread over its span.
+    waltzes_keep_to_their_bars_over_span: usize,
+    waltzes_mean_phases_over_span: Circular,
+}
+
+/// The mean phases of the waltzes whose bar lock (as `lock` reads it from
+/// a line) keeps to the bar, and how well they agree.
+fn waltz_phases(lines: &[Line], lock: impl Fn(&Line) -> Circular) -> (usize, Circular) {
+    let locked: Vec<f64> = lines
+        .iter()
+        .filter(|l| l.style == Style::WALTZ)
+        .map(lock)
+        .filter(|c| c.r >= KEEPS_TO_THE_BAR)
+        .map(|c| c.mean)
+        .collect();
+    (locked.len(), Circular::of(locked))
 }
 
 /// Runs the subcommand.
@@ -124,19 +146,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let grid = dance_grid(&analysis, seq.style);
         let poses = captured_joints(&seq);
         // The song's beats in frames of the dance, which starts at
-        // `start_position` of the song.
-        let beats: Vec<f64> = grid
-            .bars(&analysis, seq.beats_per_bar)
-            .beats
-            .iter()
-            .map(|b| b - seq.start_position as f64)
-            .collect();
+        // `start_position` of the song, one frame a frame or spread over
+        // its span.
+        let bars = grid.bars(&analysis, seq.beats_per_bar);
+        let span = seq.span();
+        let beats = |frame: &dyn Fn(f64) -> f64| -> Vec<f64> {
+            bars.beats.iter().map(|&b| frame(b)).collect()
+        };
+        let from_start = beats(&|b| b - seq.start_position as f64);
+        let over_span = beats(&|b| span.capture_frame(b));
         tempos.push(Tempos {
             tracker: analysis.tempo,
             dance: grid.counted_tempo(),
             beats_per_bar: seq.beats_per_bar,
             dancers_bar: bar_period(&poses, seq.style),
-            bar_lock: bar_lock_in(&poses, &beats, seq.beats_per_bar, seq.style),
+            bar_lock: bar_lock_in(&poses, &from_start, seq.beats_per_bar, seq.style),
+            bar_lock_over_span: bar_lock_in(&poses, &over_span, seq.beats_per_bar, seq.style),
         });
         table.push(Song {
             name: name.clone(),
@@ -172,6 +197,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .dancers_bar
                 .and_then(|p| beats_a_repeat(p, counted_tempo(t.tracker))),
             bar_lock: t.bar_lock,
+            bar_lock_over_span: t.bar_lock_over_span,
         })
         .collect();
     let learned = Confusion::of(
@@ -183,21 +209,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let rules = Confusion::of(&lines.iter().map(|l| (l.style, l.rules)).collect::<Vec<_>>());
     let dance_agrees = lines.iter().filter(|l| l.dance_tempo_agrees()).count();
     let tracker_agrees = lines.iter().filter(|l| l.tracker_tempo_agrees()).count();
-    let waltzes = lines.iter().filter(|l| l.style == Style::WALTZ);
-    let waltz_count = waltzes.clone().count();
-    let locked: Vec<f64> = waltzes
-        .filter(|l| l.bar_lock.r >= KEEPS_TO_THE_BAR)
-        .map(|l| l.bar_lock.mean)
-        .collect();
-    let mean_phases = Circular::of(locked.iter().copied());
+    let waltz_count = lines.iter().filter(|l| l.style == Style::WALTZ).count();
+    let (locked, mean_phases) = waltz_phases(&lines, |l| l.bar_lock);
+    let (spread_locked, spread_phases) = waltz_phases(&lines, |l| l.bar_lock_over_span);
     if args.json {
         let report = Report {
             learned_right: learned.right(),
             rules_right: rules.right(),
             dance_tempo_agrees: dance_agrees,
             tracker_tempo_agrees: tracker_agrees,
-            waltzes_keep_to_their_bars: locked.len(),
+            waltzes_keep_to_their_bars: locked,
             waltzes_mean_phases: mean_phases,
+            waltzes_keep_to_their_bars_over_span: spread_locked,
+            waltzes_mean_phases_over_span: spread_phases,
             songs: lines,
         };
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -246,9 +270,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     println!(
         "bar lock R: how well the dancers' bar events (a waltz's hips low, the others' foot plants) keep to the bars found in the music; {} of {waltz_count} waltzes at R {KEEPS_TO_THE_BAR} or more, their mean phases agreeing with R {:.2} (circular spread {:.3} of a bar)",
-        locked.len(),
+        locked,
         mean_phases.r,
         mean_phases.spread()
+    );
+    println!(
+        "the same, each capture's frames spread over the span of its song its config gives: {spread_locked} of {waltz_count} waltzes, their mean phases agreeing with R {:.2} (spread {:.3})",
+        spread_phases.r,
+        spread_phases.spread()
     );
     println!(
         "\nlearned, each song left out of its own training: {} of {} right\n\n{}",

@@ -81,7 +81,7 @@ fn field_prefix(field: &str) -> String {
 
 /// One dance of the dataset: the song, where the dance starts in it, and the
 /// captured motion at 25 fps. Motion frame `i` belongs to music frame
-/// `start_position + i`.
+/// `start_position + i` ([`Sequence::span`] is the other reading).
 #[derive(Clone, Debug)]
 pub struct Sequence {
     /// Folder name, like `DANCE_W_12`.
@@ -107,6 +107,12 @@ impl Sequence {
     /// Number of motion frames.
     pub fn frames(&self) -> usize {
         self.skeletons.len()
+    }
+
+    /// The motion's frames spread over `start_position` to `end_position`
+    /// of the song ([`super::span`]).
+    pub fn span(&self) -> super::span::Span {
+        super::span::Span::new(self.start_position, self.end_position, self.frames())
     }
 
     /// The 23 points per frame in room coordinates: centre plus skeleton, cm.

@@ -13,6 +13,7 @@
 pub mod dataset;
 pub mod facing;
 pub mod root;
+pub mod span;
 pub mod split;
 pub mod spur;
 pub mod stats;
