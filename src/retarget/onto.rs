@@ -165,6 +165,8 @@ fn hold_points(
     planted: &[Vec<bool>; 2],
     track: &[[Option<Reach>; 2]],
 ) -> [Vec<Option<Vec3>>; 2] {
+    // The points tried, evenly spaced from the copied pose's to the
+    // dance's: a tenth of the way at a time.
     const STEPS: usize = 10;
     let mut points = [vec![None; track.len()], vec![None; track.len()]];
     for leg in legs {
