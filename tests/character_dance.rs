@@ -257,12 +257,12 @@ fn same_json(a: &serde_json::Value, b: &serde_json::Value) -> bool {
     }
 }
 
-/// An 8 s tune, `tune.wav` in `dir`, for the command line to dance.
-fn write_tune(dir: &Path) {
+/// A tune of `seconds`, `tune.wav` in `dir`, for the command line to dance.
+fn write_tune(dir: &Path, seconds: f64) {
     common::write_tune(
         &dir.join("tune.wav"),
         &dance2gltf::audio::synth::Tune {
-            seconds: 8.0,
+            seconds,
             sample_rate: 22_050,
             ..Default::default()
         },
@@ -411,7 +411,7 @@ fn the_command_line_dances_a_character_and_never_writes_over_it() {
     let rigs_dir = rigs::rigs_dir();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    write_tune(dir);
+    write_tune(dir, 8.0);
     let robot = dir.join("robot.glb");
     std::fs::copy(rigs_dir.join("RobotExpressive.glb"), &robot).unwrap();
     let before = std::fs::read(&robot).unwrap();
@@ -476,15 +476,7 @@ fn a_vrm_animation_names_every_bone_it_animates() {
     let validator = common::validator_dir();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    common::write_tune(
-        &dir.join("tune.wav"),
-        &dance2gltf::audio::synth::Tune {
-            seconds: 6.0,
-            sample_rate: 22_050,
-            ..Default::default()
-        },
-        1,
-    );
+    write_tune(dir, 6.0);
     let (code, _, stderr) = common::run_cli(dir, &["tune.wav", "-o", "dance.vrma", "-q"]);
     assert_eq!(code, 0, "{stderr}");
     let vrma = dir.join("dance.vrma");
@@ -532,7 +524,7 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
     let rigs_dir = rigs::rigs_dir();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    write_tune(dir);
+    write_tune(dir, 8.0);
     let robot = rigs_dir.join("RobotExpressive.glb");
     let mut characters = vec![robot.clone(), rigs_dir.join("godot-platformer-robot.glb")];
     for version in [VrmVersion::V0, VrmVersion::V1] {
@@ -671,7 +663,7 @@ fn a_gltf_character_and_its_files_become_one_glb() {
     let validator = common::validator_dir();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    write_tune(dir);
+    write_tune(dir, 8.0);
     // Our mannequin as a .gltf with its buffer and a texture in files of
     // their own, one folder down.
     let glb = dir.join("mannequin.glb");
