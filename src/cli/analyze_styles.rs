@@ -150,11 +150,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         // its span.
         let bars = grid.bars(&analysis, seq.beats_per_bar);
         let span = seq.span();
-        let beats = |frame: &dyn Fn(f64) -> f64| -> Vec<f64> {
-            bars.beats.iter().map(|&b| frame(b)).collect()
-        };
-        let from_start = beats(&|b| b - seq.start_position as f64);
-        let over_span = beats(&|b| span.capture_frame(b));
+        let from_start: Vec<f64> = bars
+            .beats
+            .iter()
+            .map(|b| b - seq.start_position as f64)
+            .collect();
+        let over_span: Vec<f64> = bars.beats.iter().map(|&b| span.capture_frame(b)).collect();
         tempos.push(Tempos {
             tracker: analysis.tempo,
             dance: grid.counted_tempo(),
