@@ -19,6 +19,9 @@
 # the repository).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each stage says when it ended, so a slow run shows where its time went (a
+# wait that ends long after the stage before it was waiting on a build).
+stage() { printf 'tests/run.sh: %s at %d min %02d s\n' "$1" $((SECONDS / 60)) $((SECONDS % 60)) >&2; }
 # `train` builds the training code, whose tests (tests/model_train.rs) need it.
 # The Rust build needs none of the tools below, so it compiles while they
 # install (on a fresh machine the installs mostly wait on the network); its
@@ -33,10 +36,12 @@ eval "$(bash tests/setup/blender.sh)"
 eval "$(bash scripts/release_tools.sh)"
 eval "$(bash tests/setup/ray.sh)"
 eval "$(bash tests/setup/chromium.sh)"
+stage "tools installed"
 built=0
 wait "$build" || built=$?
 cat "$build_log" >&2
 [ "$built" -eq 0 ] || { echo "the Rust build failed" >&2; exit "$built"; }
+stage "Rust build waited for"
 
 # The release artefacts: the command line's tarball, the manylinux wheel (the
 # `python` feature) and the Blender extension zip with that wheel inside,
@@ -55,13 +60,18 @@ CARGO_TARGET_DIR="$target/wheel" nice -n 10 \
 wheel=$!
 trap 'kill "$build" "$wheel" 2>/dev/null || true; rm -f "$build_log" "$wheel_log"' EXIT
 cargo test --release --features train
+stage "Rust tests passed"
 bash scripts/release.sh --out "$DANCE2GLTF_DIST" --only cli
+stage "command line released"
 built=0
 wait "$wheel" || built=$?
 cat "$wheel_log" >&2
 [ "$built" -eq 0 ] || { echo "the wheel's build failed" >&2; exit "$built"; }
+stage "wheel waited for"
 "$DANCE2GLTF_BLENDER_PYTHON" -m pytest -p no:cacheprovider tests/blender
+stage "Blender tests passed"
 # The Ray example's test, with the release's wheel.
 "$DANCE2GLTF_RAY_PYTHON" -m pip install --quiet --disable-pip-version-check \
     --force-reinstall --no-deps "$DANCE2GLTF_DIST"/dance2gltf-*.whl
 "$DANCE2GLTF_RAY_PYTHON" -m pytest -p no:cacheprovider tests/ray
+stage "Ray test passed"
