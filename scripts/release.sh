@@ -10,8 +10,8 @@
 #   bash scripts/release.sh [--out DIR] [--only cli|python]
 #
 # --only cli builds the tarball alone, --only python the wheel and the
-# extension (tests/run.sh builds the wheel while the tests run, and the
-# command line after them, as it shares the tests' build of the crates).
+# extension (tests/run.sh builds the command line first, before the tests'
+# build, which reuses its crates, and the wheel beside them).
 #
 # On Linux the wheel is linked by zig against glibc 2.28 (maturin --zig), so
 # that it installs on distributions from 2018 on, and auditwheel checks its
@@ -36,12 +36,15 @@ while [ $# -gt 0 ]; do
 done
 
 glibc="2_28"
-if [ -z "${DANCE2GLTF_RELEASE_PYTHON:-}" ]; then
-    eval "$(bash scripts/release_tools.sh)"
+# The wheel's tools; the command line needs none.
+if [ "$only" != cli ]; then
+    if [ -z "${DANCE2GLTF_RELEASE_PYTHON:-}" ]; then
+        eval "$(bash scripts/release_tools.sh)"
+    fi
+    python="$DANCE2GLTF_RELEASE_PYTHON"
+    # maturin finds zig as `python3 -m ziglang`, with the first python3 on PATH.
+    export PATH="$(dirname "$python"):$PATH"
 fi
-python="$DANCE2GLTF_RELEASE_PYTHON"
-# maturin finds zig as `python3 -m ziglang`, with the first python3 on PATH.
-export PATH="$(dirname "$python"):$PATH"
 
 version="$(sed -n 's/^version = "\(.*\)"$/\1/p' Cargo.toml | head -n 1)"
 host="$(rustc -vV | sed -n 's/^host: //p')"

@@ -22,18 +22,38 @@ cd "$(dirname "$0")/.."
 # Each stage says when it ended, so a slow run shows where its time went (a
 # wait that ends long after the stage before it was waiting on a build).
 stage() { printf 'tests/run.sh: %s at %d min %02d s\n' "$1" $((SECONDS / 60)) $((SECONDS % 60)) >&2; }
-# `train` builds the training code, whose tests (tests/model_train.rs) need it.
+# The release artefacts the Blender tests install: the command line's
+# tarball, the manylinux wheel (the `python` feature) and the Blender
+# extension zip with that wheel inside.
+target="$(mkdir -p "${CARGO_TARGET_DIR:-target}" && cd "${CARGO_TARGET_DIR:-target}" && pwd)"
+export DANCE2GLTF_DIST="${DANCE2GLTF_DIST:-$target/dist}"
 # The Rust build needs none of the tools below, so it compiles while they
-# install (on a fresh machine the installs mostly wait on the network); its
-# output is shown when it ends.
+# install (on a fresh machine the installs mostly wait on the network): first
+# the command line's release (without `train`; the tests' build then reuses
+# its crates), then the tests, with `train`, which builds the training code
+# whose tests (tests/model_train.rs) need it. The tests' build replaces the
+# release's binary in the target folder, after the tarball has copied it.
+# Its output is shown when it ends.
 build_log=$(mktemp)
-cargo test --release --features train --no-run >"$build_log" 2>&1 &
+wheel_log=$(mktemp)
+{
+    bash scripts/release.sh --out "$DANCE2GLTF_DIST" --only cli &&
+        cargo test --release --features train --no-run
+} >"$build_log" 2>&1 &
 build=$!
-trap 'kill "$build" 2>/dev/null || true; rm -f "$build_log"' EXIT
+wheel=
+trap 'kill $build $wheel 2>/dev/null || true; rm -f "$build_log" "$wheel_log"' EXIT
 eval "$(bash tests/setup/librosa.sh)"
 eval "$(bash tests/setup/gltf_validator.sh)"
 eval "$(bash tests/setup/blender.sh)"
 eval "$(bash scripts/release_tools.sh)"
+# The wheel builds from here on, at a lower priority (it takes the cycles
+# the installs and the tests leave idle) and in a target folder of its own
+# (maturin builds every crate for its manylinux target anyway, and cargo
+# locks a target folder while it builds).
+CARGO_TARGET_DIR="$target/wheel" nice -n 10 \
+    bash scripts/release.sh --out "$DANCE2GLTF_DIST" --only python >"$wheel_log" 2>&1 &
+wheel=$!
 eval "$(bash tests/setup/ray.sh)"
 eval "$(bash tests/setup/chromium.sh)"
 stage "tools installed"
@@ -43,26 +63,8 @@ cat "$build_log" >&2
 [ "$built" -eq 0 ] || { echo "the Rust build failed" >&2; exit "$built"; }
 stage "Rust build waited for"
 
-# The release artefacts: the command line's tarball, the manylinux wheel (the
-# `python` feature) and the Blender extension zip with that wheel inside,
-# which the Blender tests install. The wheel builds while the tests run
-# (which leave a core idle), at a lower priority and in a target folder of
-# its own (maturin builds every crate for its manylinux target anyway, and
-# cargo locks a target folder while it builds); the command line after the
-# tests, as it shares their build of the crates and its build replaces the
-# binary they run. The command line the Blender tests run is this release
-# build (without `train`).
-target="$(mkdir -p "${CARGO_TARGET_DIR:-target}" && cd "${CARGO_TARGET_DIR:-target}" && pwd)"
-export DANCE2GLTF_DIST="${DANCE2GLTF_DIST:-$target/dist}"
-wheel_log=$(mktemp)
-CARGO_TARGET_DIR="$target/wheel" nice -n 10 \
-    bash scripts/release.sh --out "$DANCE2GLTF_DIST" --only python >"$wheel_log" 2>&1 &
-wheel=$!
-trap 'kill "$build" "$wheel" 2>/dev/null || true; rm -f "$build_log" "$wheel_log"' EXIT
 cargo test --release --features train
 stage "Rust tests passed"
-bash scripts/release.sh --out "$DANCE2GLTF_DIST" --only cli
-stage "command line released"
 built=0
 wait "$wheel" || built=$?
 cat "$wheel_log" >&2
