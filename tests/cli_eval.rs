@@ -2,8 +2,9 @@
 //! for every validation song and both engines, the numbers make sense
 //! (scores in range, the real validation dances far nearer the training
 //! dances than the model's), the choreography engine meets the quality it
-//! is held to next to the real dances, and the report and its figures are
-//! written; user errors are one clear message and exit code 1.
+//! is held to next to the real dances, the report and its figures are
+//! written, and `--seeds` sets the judged rows of each seed side by side;
+//! user errors are one clear message and exit code 1.
 
 mod common;
 
@@ -50,7 +51,7 @@ fn eval_reports_both_engines_next_to_real() {
     let out = common::scratch("quality-eval");
     let output = cli()
         .env("DANCE2GLTF_DATA", &data)
-        .args(["eval", "--json", "--out"])
+        .args(["eval", "--json", "--seeds", "2", "--out"])
         .arg(&out)
         .output()
         .unwrap();
@@ -250,6 +251,33 @@ fn eval_reports_both_engines_next_to_real() {
     ] {
         assert!(report.contains(text), "report lacks {text:?}");
     }
+    // At two seeds: seed 0's rows are the report's, seed 1 dances other
+    // dances, and the report shows both.
+    let across = &json["across_seeds"];
+    assert_eq!(across["seeds"], serde_json::json!([0, 1]));
+    let pairs = number(&json, "matching_pairs");
+    for (k, set) in [model, choreo].into_iter().enumerate() {
+        let m = &across["methods"][k];
+        assert_eq!(m["name"], set["name"]);
+        assert_eq!(number(m, "bas_bailando.0"), q(set, "bas_bailando"));
+        assert_eq!(number(m, "skating_ratio.0"), q(set, "skating_ratio"));
+        assert_eq!(number(m, "fid_g.0"), number(set, "fid_g"));
+        assert_eq!(
+            number(m, "matching_wins.0"),
+            (number(set, "matching_share") * pairs).round()
+        );
+        assert!(number(m, "matching_wins.1") <= pairs);
+    }
+    let bas = |seed: usize| number(&across["methods"][1], &format!("bas_bailando.{seed}"));
+    assert_ne!(bas(0), bas(1), "the choreography danced the same at both seeds");
+    for text in [
+        "## Across seeds",
+        "| method | metric | seed 0 | seed 1 | all seeds | better |",
+        "| choreo | matching, pairs won of",
+    ] {
+        assert!(report.contains(text), "report lacks {text:?}");
+    }
+
     let mut figures = vec!["bas.png".to_string(), "speed.png".to_string()];
     figures.extend(VALIDATION.iter().map(|n| format!("speed-{n}.png")));
     for f in figures {

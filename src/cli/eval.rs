@@ -1,14 +1,15 @@
 //! `dance2gltf eval [--data DIR] [--model FILE] [--library FILE] [--ablation]
-//! [--out DIR] [--json]`: the quality report of both engines (the model's own
-//! dance and the choreography) on the validation songs, next to the real
-//! dances (see [`crate::evaluation`]).
+//! [--seed N] [--seeds K] [--out DIR] [--json]`: the quality report of both
+//! engines (the model's own dance and the choreography) on the validation
+//! songs, next to the real dances (see [`crate::evaluation`]), at one seed or
+//! at several side by side.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
 use crate::choreo::Library;
-use crate::evaluation::{self, ablation, report};
+use crate::evaluation::{self, ablation, report, seeds};
 use crate::model::{self, ModelFile};
 use crate::output::write_all_atomically;
 
@@ -39,6 +40,11 @@ pub struct Args {
     /// Seed of the generated dances.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Evaluate at this many seeds, from --seed on, and report the judged
+    /// rows at each side by side (the figures and the per-song tables are
+    /// --seed's).
+    #[arg(long, default_value_t = 1, value_name = "K", value_parser = clap::value_parser!(u64).range(1..=100))]
+    pub seeds: u64,
     /// Print the numbers as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -89,15 +95,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .into_iter()
         .unzip();
 
-    let mut progress = |what: &str| eprintln!("eval: {what}");
-    let eval = evaluation::evaluate(&dir, &model, &label, &methods, args.seed, &mut progress)?;
+    let mut evals = Vec::new();
+    for k in 0..args.seeds {
+        let seed = args.seed.saturating_add(k);
+        let mut progress = |what: &str| {
+            if args.seeds > 1 {
+                eprintln!("eval, seed {seed}: {what}");
+            } else {
+                eprintln!("eval: {what}");
+            }
+        };
+        evals.push(evaluation::evaluate(
+            &dir,
+            &model,
+            &label,
+            &methods,
+            seed,
+            &mut progress,
+        )?);
+    }
+    let across = (evals.len() > 1).then(|| seeds::across(&evals)).flatten();
+    let eval = &evals[0];
+    let progress = |what: &str| eprintln!("eval: {what}");
 
     progress("drawing the figures");
     let layout = report::Layout {
         figures: &args.out,
         report: &report_path,
     };
-    let files = report::render(&eval, &layout, &command_line(), &about)?;
+    let files = report::render(eval, &layout, &command_line(), &about, across.as_ref())?;
     let refs: Vec<(&Path, &[u8])> = files
         .iter()
         .map(|(p, b)| (p.as_path(), b.as_slice()))
@@ -105,7 +131,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     write_all_atomically(&refs)?;
 
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&eval)?);
+        let json = Json {
+            evaluation: eval,
+            across_seeds: across.as_ref(),
+        };
+        println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         println!(
             "wrote {} and {} figures in {}",
@@ -123,8 +153,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 100.0 * m.matching_share
             );
         }
+        if let Some(across) = &across {
+            for m in &across.methods {
+                let won: usize = m.matching_wins.iter().sum();
+                println!(
+                    "{} at seeds {}: matching {won} of {} pairs, BAS (Bailando) {}",
+                    m.name,
+                    seed_range(&across.seeds),
+                    across.matching_pairs * across.seeds.len(),
+                    m.bas_bailando
+                        .iter()
+                        .map(|v| format!("{v:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+        }
     }
     Ok(())
+}
+
+/// `--json`'s output: the evaluation at --seed, and with --seeds, the
+/// judged rows at every seed.
+#[derive(serde::Serialize)]
+struct Json<'a> {
+    #[serde(flatten)]
+    evaluation: &'a evaluation::Evaluation,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    across_seeds: Option<&'a seeds::Seeds>,
+}
+
+/// "0 to 3" for seeds 0, 1, 2 and 3.
+fn seed_range(seeds: &[u64]) -> String {
+    match (seeds.first(), seeds.last()) {
+        (Some(a), Some(b)) if a != b => format!("{a} to {b}"),
+        (Some(a), _) => a.to_string(),
+        _ => String::new(),
+    }
 }
 
 /// The model to evaluate, a file's or the built-in one, with the report's

@@ -6,6 +6,7 @@ use std::fmt::Write;
 
 use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
 use super::foot_lock::FootLockQuality;
+use super::seeds::Seeds;
 use crate::measure::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
 use crate::measure::feet::{
     FLOOR_QUANTILE, LODGE_ANKLE_CM, LODGE_SLIDE_CM, LODGE_TOE_CM, PLANTED_CM, SKATE_CM_S,
@@ -222,8 +223,15 @@ fn summary_rows(eval: &Evaluation) -> Vec<Row> {
 }
 
 /// The report. `command` is the command line that made it, `about` says
-/// what each method is (one line each, in the methods' order).
-pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[String]) -> String {
+/// what each method is (one line each, in the methods' order), `seeds` the
+/// same methods at other seeds beside `eval`'s, when it was run at several.
+pub fn render(
+    eval: &Evaluation,
+    figures: &Figures,
+    command: &str,
+    about: &[String],
+    seeds: Option<&Seeds>,
+) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Dance quality on the validation split\n");
     let _ = writeln!(
@@ -284,6 +292,17 @@ pub fn render(eval: &Evaluation, figures: &Figures, command: &str, about: &[Stri
         let _ = writeln!(md);
     }
     let _ = writeln!(md);
+
+    if let Some(seeds) = seeds {
+        let _ = writeln!(
+            md,
+            "## Across seeds\n\nThe rows a change to the dance is judged on, with each seed's \
+             dances (means over the songs; matching in pairs won); the rest of the report is \
+             seed {}.\n\n{}",
+            eval.seed,
+            super::seeds::markdown(seeds)
+        );
+    }
 
     let _ = writeln!(md, "## What the numbers say\n");
     for line in observations(eval) {

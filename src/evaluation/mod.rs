@@ -9,7 +9,8 @@
 //! - [`foot_lock`]: foot locking measured on the exported armature's bones
 //!   (contact drift, skating, depth below the floor, knee speed);
 //! - [`markdown`] and [`plot`]: the report and its PNG figures, which
-//!   [`report`] renders together.
+//!   [`report`] renders together;
+//! - [`seeds`]: evaluations at several seeds side by side.
 
 pub mod ablation;
 pub mod evaluate;
@@ -17,5 +18,6 @@ pub mod foot_lock;
 pub mod markdown;
 pub mod plot;
 pub mod report;
+pub mod seeds;
 
 pub use evaluate::{EvalError, Evaluation, evaluate};

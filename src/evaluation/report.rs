@@ -7,6 +7,7 @@ use std::path::{Component, Path, PathBuf};
 use super::evaluate::{Evaluation, MotionQuality};
 use super::markdown;
 use super::plot::{self, PlotError};
+use super::seeds::Seeds;
 
 /// Seconds of each song the speed-over-time figures show.
 pub const CURVE_SECONDS: f64 = 20.0;
@@ -25,12 +26,14 @@ pub struct Layout<'a> {
 /// The report's and the figures' paths and bytes, the report last.
 ///
 /// `command` is the command line that made the evaluation, `about` one
-/// sentence per method.
+/// sentence per method, `seeds` the methods at every seed it was run at
+/// (the figures are `eval`'s).
 pub fn render(
     eval: &Evaluation,
     layout: &Layout,
     command: &str,
     about: &[String],
+    seeds: Option<&Seeds>,
 ) -> Result<Vec<(PathBuf, Vec<u8>)>, PlotError> {
     let names: Vec<String> = eval
         .songs
@@ -96,7 +99,7 @@ pub fn render(
             .collect(),
         curve_seconds: CURVE_SECONDS,
     };
-    let report = markdown::render(eval, &figures, command, about);
+    let report = markdown::render(eval, &figures, command, about, seeds);
     files.push((layout.report.to_path_buf(), report.into_bytes()));
     Ok(files)
 }
