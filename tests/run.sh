@@ -63,7 +63,28 @@ cat "$build_log" >&2
 [ "$built" -eq 0 ] || { echo "the Rust build failed" >&2; exit "$built"; }
 stage "Rust build waited for"
 
-cargo test --release --features train
+# The test programs run as two cargo commands side by side (cargo locks the
+# target folder only while it builds, which the build above has done): these
+# three keep at most one core busy, a single test training a model on one
+# thread, one long song, and a browser waiting on its software renderer,
+# and run beside all the others (the library's unit tests, the command
+# line's, every other file of tests/ and the doc tests).
+beside=(cli_own_dances model_long_song export_web_page)
+others=()
+for file in tests/*.rs; do
+    name=$(basename "$file" .rs)
+    case " ${beside[*]} " in *" $name "*) ;; *) others+=(--test "$name") ;; esac
+done
+beside_log=$(mktemp)
+trap 'kill $build $wheel ${tests:-} 2>/dev/null || true; rm -f "$build_log" "$wheel_log" "$beside_log"' EXIT
+cargo test --release --features train "${beside[@]/#/--test=}" >"$beside_log" 2>&1 &
+tests=$!
+passed=0
+cargo test --release --features train --lib --bins "${others[@]}" || passed=$?
+cargo test --release --features train --doc || passed=$?
+wait "$tests" || passed=$?
+cat "$beside_log"
+[ "$passed" -eq 0 ] || { echo "the Rust tests failed" >&2; exit "$passed"; }
 stage "Rust tests passed"
 built=0
 wait "$wheel" || built=$?
