@@ -8,12 +8,12 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
 
-/// The crate names in the normal (non-dev, non-build) dependency tree of the
-/// given feature arguments.
-fn tree(features: &[&str]) -> Vec<String> {
+/// `cargo tree` of `edges` (such as `normal`), one line per crate in
+/// `format`, for the given feature arguments.
+fn cargo_tree(edges: &str, format: &str, features: &[&str]) -> String {
     let output = Command::new(env!("CARGO"))
         .args([
-            "tree", "--locked", "-e", "normal", "--prefix", "none", "--format", "{p}",
+            "tree", "--locked", "-e", edges, "--prefix", "none", "--format", format,
         ])
         .args(features)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -24,7 +24,13 @@ fn tree(features: &[&str]) -> Vec<String> {
         "cargo tree failed: {}",
         String::from_utf8_lossy(&output.stderr)
     );
-    String::from_utf8_lossy(&output.stdout)
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+/// The crate names in the normal (non-dev, non-build) dependency tree of the
+/// given feature arguments.
+fn tree(features: &[&str]) -> Vec<String> {
+    cargo_tree("normal", "{p}", features)
         .lines()
         .filter_map(|line| line.split_whitespace().next())
         .map(str::to_string)
@@ -90,21 +96,9 @@ fn features(args: &[&str], dev: bool) -> BTreeMap<String, BTreeSet<String>> {
     } else {
         "normal,build"
     };
-    let output = Command::new(env!("CARGO"))
-        .args([
-            "tree", "--locked", "-e", edges, "--prefix", "none", "--format", "{p}|{f}",
-        ])
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo tree runs");
-    assert!(
-        output.status.success(),
-        "cargo tree failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let text = cargo_tree(edges, "{p}|{f}", args);
     let mut crates: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for line in String::from_utf8_lossy(&output.stdout).lines() {
+    for line in text.lines() {
         let Some((package, features)) = line.split_once('|') else {
             continue;
         };

@@ -269,7 +269,11 @@ fn eval_reports_both_engines_next_to_real() {
         assert!(number(m, "matching_wins.1") <= pairs);
     }
     let bas = |seed: usize| number(&across["methods"][1], &format!("bas_bailando.{seed}"));
-    assert_ne!(bas(0), bas(1), "the choreography danced the same at both seeds");
+    assert_ne!(
+        bas(0),
+        bas(1),
+        "the choreography danced the same at both seeds"
+    );
     for text in [
         "## Across seeds",
         "| method | metric | seed 0 | seed 1 | all seeds | better |",
