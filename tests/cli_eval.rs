@@ -352,3 +352,19 @@ fn a_bad_model_file_and_an_unusable_out_folder_are_clear_errors() {
     );
     assert!(msg.contains("output folder"), "{msg}");
 }
+
+#[test]
+fn seeds_past_the_largest_are_one_clear_error_before_any_work() {
+    let out = common::scratch("quality-seeds").join("report");
+    let msg = fails(cli().args([
+        "eval",
+        "--seed",
+        &u64::MAX.to_string(),
+        "--seeds",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert!(msg.contains("--seeds 2 runs past the largest seed"), "{msg}");
+    assert!(!out.exists(), "the output folder was made");
+}

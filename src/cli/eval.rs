@@ -65,6 +65,13 @@ fn command_line() -> String {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.seed.checked_add(args.seeds - 1).is_none() {
+        anyhow::bail!(
+            "--seed {} with --seeds {} runs past the largest seed",
+            args.seed,
+            args.seeds
+        );
+    }
     let dir = crate::motion::dataset_dir(args.data.as_deref());
     // A missing dataset is the commonest mistake: say so before anything.
     crate::motion::sequence_names(&dir)?;
@@ -97,7 +104,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let mut evals = Vec::new();
     for k in 0..args.seeds {
-        let seed = args.seed.saturating_add(k);
+        let seed = args.seed + k;
         let mut progress = |what: &str| {
             if args.seeds > 1 {
                 eprintln!("eval, seed {seed}: {what}");
