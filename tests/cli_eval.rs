@@ -365,6 +365,9 @@ fn seeds_past_the_largest_are_one_clear_error_before_any_work() {
         "--out",
         out.to_str().unwrap(),
     ]));
-    assert!(msg.contains("--seeds 2 runs past the largest seed"), "{msg}");
+    assert!(
+        msg.contains("--seeds 2 runs past the largest seed"),
+        "{msg}"
+    );
     assert!(!out.exists(), "the output folder was made");
 }
