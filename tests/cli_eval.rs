@@ -268,6 +268,29 @@ fn eval_reports_both_engines_next_to_real() {
         );
         assert!(number(m, "matching_wins.1") <= pairs);
     }
+    // Song by song: the validation songs, their wins adding up to the
+    // method's at each seed, seed 0's values the per-song table's.
+    for (k, set) in [model, choreo].into_iter().enumerate() {
+        let m = &across["methods"][k];
+        let per_song = m["songs"].as_array().unwrap();
+        let names: Vec<&str> = per_song
+            .iter()
+            .map(|s| s["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, VALIDATION, "{}", set["name"]);
+        for seed in 0..2 {
+            let won: f64 = per_song
+                .iter()
+                .map(|s| number(s, &format!("matching_wins.{seed}")))
+                .sum();
+            assert_eq!(won, number(m, &format!("matching_wins.{seed}")));
+        }
+        for (s, song) in per_song.iter().zip(songs) {
+            let at = format!("methods.{k}.quality.bar_lock");
+            assert_eq!(number(s, "bar_lock.0"), number(song, &at));
+            assert_eq!(number(s, "matching_pairs"), number(song, "matching_others"));
+        }
+    }
     let bas = |seed: usize| number(&across["methods"][1], &format!("bas_bailando.{seed}"));
     assert_ne!(
         bas(0),
@@ -278,6 +301,8 @@ fn eval_reports_both_engines_next_to_real() {
         "## Across seeds",
         "| method | metric | seed 0 | seed 1 | all seeds | better |",
         "| choreo | matching, pairs won of",
+        "The choreo engine song by song at each seed:",
+        "| song | metric | seed 0 | seed 1 | all seeds | better |",
     ] {
         assert!(report.contains(text), "report lacks {text:?}");
     }

@@ -162,13 +162,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         if let Some(across) = &across {
             for m in &across.methods {
-                let won: usize = m.matching_wins.iter().sum();
+                let won: usize = m.at.matching_wins.iter().sum();
                 println!(
                     "{} at seeds {}: matching {won} of {} pairs, BAS (Bailando) {}",
                     m.name,
                     seed_range(&across.seeds),
                     across.matching_pairs * across.seeds.len(),
-                    m.bas_bailando
+                    m.at.bas_bailando
                         .iter()
                         .map(|v| format!("{v:.4}"))
                         .collect::<Vec<_>>()

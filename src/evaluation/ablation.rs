@@ -7,6 +7,10 @@ use crate::choreo::{CostWeights, Library, Settings};
 
 use super::evaluate::Method;
 
+/// The full choreography's name among the methods: the default engine's
+/// (`--engine choreo`).
+pub const CHOREO: &str = "choreo";
+
 /// The methods to evaluate with their descriptions: the model's own dance
 /// and the full choreography, then, when `ablation`, the choreography
 /// without the model term, without the music term, and a random walk.
@@ -18,7 +22,7 @@ pub fn methods(library: &Library, ablation: bool) -> Vec<(Method<'_>, String)> {
             "the LSTM-autoencoder's own dance (`--engine model`)".to_string(),
         ),
         (
-            Method::choreo("choreo", library, full),
+            Method::choreo(CHOREO, library, full),
             "bars of the training dances composed by the full cost (`--engine choreo`)".into(),
         ),
     ];

@@ -4,6 +4,7 @@
 
 use std::fmt::Write;
 
+use super::ablation::CHOREO;
 use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
 use super::foot_lock::FootLockQuality;
 use super::seeds::Seeds;
@@ -302,6 +303,12 @@ pub fn render(
             eval.seed,
             super::seeds::markdown(seeds)
         );
+        if let Some(table) = super::seeds::songs_markdown(seeds, CHOREO) {
+            let _ = writeln!(
+                md,
+                "The {CHOREO} engine song by song at each seed:\n\n{table}"
+            );
+        }
     }
 
     let _ = writeln!(md, "## What the numbers say\n");
