@@ -105,13 +105,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut evals = Vec::new();
     for k in 0..args.seeds {
         let seed = args.seed + k;
-        let mut progress = |what: &str| {
-            if args.seeds > 1 {
-                eprintln!("eval, seed {seed}: {what}");
-            } else {
-                eprintln!("eval: {what}");
-            }
+        let who = if args.seeds > 1 {
+            format!("eval, seed {seed}")
+        } else {
+            "eval".to_string()
         };
+        let mut progress = |what: &str| eprintln!("{who}: {what}");
         evals.push(evaluation::evaluate(
             &dir,
             &model,

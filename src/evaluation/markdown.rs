@@ -1,13 +1,14 @@
 //! The evaluation as a Markdown report: a summary table (each method next
-//! to real), a table per song, the figures, what the numbers say, and the
-//! definitions with the thresholds in force.
+//! to real), a table per song, the figures, the judged rows across seeds
+//! when it ran at several, what the numbers say, and the definitions with
+//! the thresholds in force.
 
 use std::fmt::Write;
 
 use super::ablation::CHOREO;
 use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
 use super::foot_lock::FootLockQuality;
-use super::seeds::Seeds;
+use super::seeds::{AtSeeds, Seeds};
 use crate::measure::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
 use crate::measure::feet::{
     FLOOR_QUANTILE, LODGE_ANKLE_CM, LODGE_SLIDE_CM, LODGE_TOE_CM, PLANTED_CM, SKATE_CM_S,
@@ -301,9 +302,9 @@ pub fn render(
              dances (means over the songs; matching in pairs won); the rest of the report is \
              seed {}.\n\n{}",
             eval.seed,
-            super::seeds::markdown(seeds)
+            seeds_table(seeds)
         );
-        if let Some(table) = super::seeds::songs_markdown(seeds, CHOREO) {
+        if let Some(table) = seeds_songs_table(seeds, CHOREO) {
             let _ = writeln!(
                 md,
                 "The {CHOREO} engine song by song at each seed:\n\n{table}"
@@ -584,4 +585,109 @@ fn armature_skating(s: &super::evaluate::SongQuality) -> String {
         })
         .collect::<Vec<_>>()
         .join(" / ")
+}
+
+/// The mean of the finite values, `None` if any is missing.
+fn seeds_mean(values: &[Option<f64>]) -> Option<f64> {
+    let all: Option<Vec<f64>> = values.iter().map(|v| v.filter(|x| x.is_finite())).collect();
+    all.filter(|a| !a.is_empty())
+        .map(|a| a.iter().sum::<f64>() / a.len() as f64)
+}
+
+/// A table's head: `first` (what a row is), the metric, a column per seed,
+/// the seeds together and what is better.
+fn seeds_head(first: &str, seeds: &[u64]) -> String {
+    let mut md = format!("| {first} | metric |");
+    for s in seeds {
+        let _ = write!(md, " seed {s} |");
+    }
+    let _ = writeln!(
+        md,
+        " all seeds | better |\n|---|---|{}---|---|",
+        "---:|".repeat(seeds.len())
+    );
+    md
+}
+
+/// Writes a row: the row's `who`, the metric, each seed's value, the mean
+/// and what is better.
+fn seeds_row(
+    md: &mut String,
+    who: &str,
+    metric: &str,
+    values: &[Option<f64>],
+    digits: usize,
+    better: &str,
+) {
+    let cells: Vec<String> = values.iter().map(|&v| opt(v, digits)).collect();
+    let _ = writeln!(
+        md,
+        "| {who} | {metric} | {} | {} (mean) | {better} |",
+        cells.join(" | "),
+        opt(seeds_mean(values), digits)
+    );
+}
+
+/// Writes `at`'s rows for `who`: BAS, bar lock and skating, then `extra`'s
+/// rows, then the pairs won, of `pairs` at each seed.
+fn seeds_rows(
+    md: &mut String,
+    who: &str,
+    at: &AtSeeds,
+    extra: &[(&str, &[Option<f64>])],
+    pairs: usize,
+) {
+    let some = |v: &[f64]| v.iter().map(|&x| Some(x)).collect::<Vec<_>>();
+    seeds_row(
+        md,
+        who,
+        "BAS (Bailando)",
+        &some(&at.bas_bailando),
+        4,
+        "higher",
+    );
+    seeds_row(md, who, "bar lock R", &some(&at.bar_lock), 3, "higher");
+    seeds_row(
+        md,
+        who,
+        "foot-skating ratio",
+        &some(&at.skating_ratio),
+        3,
+        "lower",
+    );
+    for (metric, values) in extra {
+        seeds_row(md, who, metric, values, 2, "lower");
+    }
+    let cells: Vec<String> = at.matching_wins.iter().map(|w| w.to_string()).collect();
+    let _ = writeln!(
+        md,
+        "| {who} | matching, pairs won of {pairs} | {} | {} of {} | higher |",
+        cells.join(" | "),
+        at.matching_wins.iter().sum::<usize>(),
+        pairs * at.matching_wins.len()
+    );
+}
+
+/// The table: a row per method and measure, a column per seed, then the
+/// mean over the seeds (for matching, the pairs won of all the seeds').
+fn seeds_table(seeds: &Seeds) -> String {
+    let mut md = seeds_head("method", &seeds.seeds);
+    for m in &seeds.methods {
+        let fid = [("FID_k", m.fid_k.as_slice()), ("FID_g", m.fid_g.as_slice())];
+        seeds_rows(&mut md, &m.name, &m.at, &fid, seeds.matching_pairs);
+    }
+    md
+}
+
+/// The method called `method` song by song: a row per song and measure, a
+/// column per seed, then the mean over the seeds (for matching, the song's
+/// pairs won of all the seeds'); `None` without that method.
+fn seeds_songs_table(seeds: &Seeds, method: &str) -> Option<String> {
+    let m = seeds.methods.iter().find(|m| m.name == method)?;
+    let mut md = seeds_head("song", &seeds.seeds);
+    for song in &m.songs {
+        let name = song.name.replace("DANCE_", "");
+        seeds_rows(&mut md, &name, &song.at, &[], song.matching_pairs);
+    }
+    Some(md)
 }

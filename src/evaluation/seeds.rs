@@ -3,9 +3,7 @@
 //! matching experiment), each method's value at every seed and over all of
 //! them. One seed's matching moves by many pairs between seeds of the same
 //! dance, so a change of a few pairs is read over seeds; the per-seed values
-//! stay beside the pooled one.
-
-use std::fmt::Write;
+//! stay beside the pooled one. [`super::markdown`] renders them.
 
 use serde::Serialize;
 
@@ -133,107 +131,4 @@ pub fn across(evals: &[Evaluation]) -> Option<Seeds> {
         matching_pairs: first.matching_pairs,
         methods,
     })
-}
-
-/// The mean of the finite values, `None` if any is missing.
-fn mean(values: &[Option<f64>]) -> Option<f64> {
-    let all: Option<Vec<f64>> = values.iter().map(|v| v.filter(|x| x.is_finite())).collect();
-    all.filter(|a| !a.is_empty())
-        .map(|a| a.iter().sum::<f64>() / a.len() as f64)
-}
-
-fn number(v: Option<f64>, digits: usize) -> String {
-    v.map_or_else(|| "n/a".to_string(), |v| format!("{v:.digits$}"))
-}
-
-/// A table's head: `first` (what a row is), the metric, a column per seed,
-/// the seeds together and what is better.
-fn table_head(first: &str, seeds: &[u64]) -> String {
-    let mut md = format!("| {first} | metric |");
-    for s in seeds {
-        let _ = write!(md, " seed {s} |");
-    }
-    let _ = writeln!(
-        md,
-        " all seeds | better |\n|---|---|{}---|---|",
-        "---:|".repeat(seeds.len())
-    );
-    md
-}
-
-/// Writes a row: the row's `who`, the metric, each seed's value, the mean
-/// and what is better.
-fn row(
-    md: &mut String,
-    who: &str,
-    metric: &str,
-    values: &[Option<f64>],
-    digits: usize,
-    better: &str,
-) {
-    let cells: Vec<String> = values.iter().map(|&v| number(v, digits)).collect();
-    let _ = writeln!(
-        md,
-        "| {who} | {metric} | {} | {} (mean) | {better} |",
-        cells.join(" | "),
-        number(mean(values), digits)
-    );
-}
-
-/// Writes `at`'s rows for `who`: BAS, bar lock and skating, then `extra`'s
-/// rows, then the pairs won, of `pairs` at each seed.
-fn rows(md: &mut String, who: &str, at: &AtSeeds, extra: &[(&str, &[Option<f64>])], pairs: usize) {
-    let some = |v: &[f64]| v.iter().map(|&x| Some(x)).collect::<Vec<_>>();
-    row(
-        md,
-        who,
-        "BAS (Bailando)",
-        &some(&at.bas_bailando),
-        4,
-        "higher",
-    );
-    row(md, who, "bar lock R", &some(&at.bar_lock), 3, "higher");
-    row(
-        md,
-        who,
-        "foot-skating ratio",
-        &some(&at.skating_ratio),
-        3,
-        "lower",
-    );
-    for (metric, values) in extra {
-        row(md, who, metric, values, 2, "lower");
-    }
-    let cells: Vec<String> = at.matching_wins.iter().map(|w| w.to_string()).collect();
-    let _ = writeln!(
-        md,
-        "| {who} | matching, pairs won of {pairs} | {} | {} of {} | higher |",
-        cells.join(" | "),
-        at.matching_wins.iter().sum::<usize>(),
-        pairs * at.matching_wins.len()
-    );
-}
-
-/// The table: a row per method and measure, a column per seed, then the
-/// mean over the seeds (for matching, the pairs won of all the seeds').
-pub fn markdown(seeds: &Seeds) -> String {
-    let mut md = table_head("method", &seeds.seeds);
-    for m in &seeds.methods {
-        let fid = [("FID_k", m.fid_k.as_slice()), ("FID_g", m.fid_g.as_slice())];
-        rows(&mut md, &m.name, &m.at, &fid, seeds.matching_pairs);
-    }
-    md
-}
-
-/// The method called `method` song by song: a row per song and measure, a
-/// column per seed, then the mean over the seeds (for matching, the song's
-/// pairs won of all the seeds'); `None` without that method.
-pub fn songs_markdown(seeds: &Seeds, method: &str) -> Option<String> {
-    let m = seeds.methods.iter().find(|m| m.name == method)?;
-    let mut md = table_head("song", &seeds.seeds);
-    for song in &m.songs {
-        let name = song.name.replace("DANCE_", "");
-        rows(&mut md, &name, &song.at, &[], song.matching_pairs);
-    }
-    Some(md)
 }
