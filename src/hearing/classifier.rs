@@ -1,10 +1,12 @@
 //! A style classifier: multinomial logistic regression on standardised
-//! features, small enough (40 songs, 27 features) to train on each use.
+//! features, small enough (120 rows: 40 songs at three tempos, 27 features)
+//! to train on each use.
 //!
 //! Training minimises `½ |W|² + C Σᵢ −log p(yᵢ | xᵢ)` over the weights `W`
 //! (the intercepts unpenalised), the objective of scikit-learn's
 //! `LogisticRegression(C)` after its `StandardScaler`, by Nesterov's
-//! accelerated gradient descent with the step the loss's smoothness allows.
+//! accelerated gradient descent with the step the loss's smoothness allows,
+//! its momentum restarted whenever a step runs against the gradient.
 //! The problem is convex, so the answer does not depend on where it starts.
 
 use crate::motion::Style;
@@ -13,9 +15,9 @@ use crate::motion::Style;
 /// of the weight penalty, small enough that 40 songs do not get memorised.
 pub const C: f64 = 0.3;
 
-/// Gradient steps of [`Classifier::train`]; enough for the objective to
-/// settle to 1e-9 on the dataset's songs.
-pub const STEPS: usize = 4000;
+/// Gradient steps of [`Classifier::train`]: enough that four times as many
+/// move no probability of a shipped song by 1e-9.
+pub const STEPS: usize = 1000;
 
 /// One song to learn from: its style and its features.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,7 +80,7 @@ impl Classifier {
                 (class, standardise(&e.features, &mean, &inv_sd))
             })
             .collect();
-        let weights = fit(&rows, styles.len(), dims, c);
+        let weights = fit(&rows, styles.len(), dims, c, STEPS);
         Some(Classifier {
             styles,
             mean,
@@ -138,21 +140,34 @@ fn softmax(weights: &[Vec<f64>], x: &[f64]) -> Vec<f64> {
 
 /// The weights minimising the module's objective, by accelerated gradient
 /// descent from zero.
-fn fit(rows: &[(usize, Vec<f64>)], classes: usize, dims: usize, c: f64) -> Vec<Vec<f64>> {
+fn fit(
+    rows: &[(usize, Vec<f64>)],
+    classes: usize,
+    dims: usize,
+    c: f64,
+    steps: usize,
+) -> Vec<Vec<f64>> {
     let zero = vec![vec![0.0; dims + 1]; classes];
     if classes < 2 {
         return zero;
     }
-    // The cross-entropy's gradient is Lipschitz with constant at most
-    // ½ Σ |x̃|² (x̃ with the intercept's 1); the penalty adds 1.
-    let smooth = 0.5
-        * c
-        * rows
-            .iter()
-            .map(|(_, x)| 1.0 + x.iter().map(|v| v * v).sum::<f64>())
-            .sum::<f64>()
-        + 1.0;
-    let step = 1.0 / smooth;
+    // The cross-entropy's Hessian is at most ½ C Σ x̃ x̃ᵀ per class (x̃ the
+    // row with the intercept's 1), and the penalty adds 1 to the weights'.
+    // The features are standardised, so their mean is 0 and the intercept
+    // stands apart in that bound: its step is one over ½ C n, the weights'
+    // one over ½ C Σ |x|² + 1 (the trace bounding the largest eigenvalue).
+    // Each step then minimises a quadratic that lies above the objective,
+    // and an intercept that a tiny C leaves almost flat still moves.
+    let n = rows.len() as f64;
+    let intercept_step = 1.0 / (0.5 * c * n);
+    let weight_step = 1.0
+        / (0.5
+            * c
+            * rows
+                .iter()
+                .map(|(_, x)| x.iter().map(|v| v * v).sum::<f64>())
+                .sum::<f64>()
+            + 1.0);
     let gradient = |w: &[Vec<f64>]| {
         let mut g: Vec<Vec<f64>> = w
             .iter()
@@ -176,8 +191,13 @@ fn fit(rows: &[(usize, Vec<f64>)], classes: usize, dims: usize, c: f64) -> Vec<V
     };
     let mut w = zero.clone();
     let mut previous = zero;
-    for t in 0..STEPS {
-        let momentum = t as f64 / (t as f64 + 3.0);
+    // Steps since the momentum was last reset: it is, whenever the step
+    // just taken runs against the gradient it was taken along (the
+    // gradient restart of O'Donoghue and Candes), which keeps the descent
+    // fast on a strongly convex objective without knowing how strongly.
+    let mut since = 0usize;
+    for _ in 0..steps {
+        let momentum = since as f64 / (since as f64 + 3.0);
         let look: Vec<Vec<f64>> = w
             .iter()
             .zip(&previous)
@@ -193,8 +213,27 @@ fn fit(rows: &[(usize, Vec<f64>)], classes: usize, dims: usize, c: f64) -> Vec<V
         w = look
             .iter()
             .zip(&g)
-            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x - step * y).collect())
+            .map(|(a, b)| {
+                a.iter()
+                    .zip(b)
+                    .enumerate()
+                    .map(|(j, (x, y))| {
+                        let step = if j == 0 { intercept_step } else { weight_step };
+                        x - step * y
+                    })
+                    .collect()
+            })
             .collect();
+        let against: f64 = g
+            .iter()
+            .zip(w.iter().zip(&previous))
+            .flat_map(|(gk, (a, b))| {
+                gk.iter()
+                    .zip(a.iter().zip(b))
+                    .map(|(g, (x, y))| g * (x - y))
+            })
+            .sum();
+        since = if against > 0.0 { 0 } else { since + 1 };
     }
     w
 }
@@ -235,6 +274,31 @@ mod tests {
         let share = |s: Style| g.iter().find(|g| g.style == s).unwrap().probability;
         assert!((share(Style::WALTZ) - 0.4).abs() < 0.02, "{g:?}");
         assert!((share(Style::TANGO) - 0.2).abs() < 0.02, "{g:?}");
+    }
+
+    #[test]
+    fn training_on_the_shipped_table_has_settled() {
+        let songs = crate::hearing::songs::shipped();
+        let examples: Vec<Example> = songs.iter().map(|s| s.example.clone()).collect();
+        let model = Classifier::train(&examples, C).unwrap();
+        let rows: Vec<(usize, Vec<f64>)> = examples
+            .iter()
+            .map(|e| {
+                let class = model.styles.iter().position(|&s| s == e.style).unwrap();
+                (class, standardise(&e.features, &model.mean, &model.inv_sd))
+            })
+            .collect();
+        let dims = examples[0].features.len();
+        let longer = fit(&rows, model.styles.len(), dims, C, 4 * STEPS);
+        let worst = rows
+            .iter()
+            .flat_map(|(_, x)| {
+                let (a, b) = (softmax(&model.weights, x), softmax(&longer, x));
+                a.into_iter().zip(b).map(|(p, q)| (p - q).abs())
+            })
+            .fold(0.0, f64::max);
+        println!("largest change of a probability with 4 times the steps: {worst:e}");
+        assert!(worst < 1e-9, "{worst}");
     }
 
     #[test]
