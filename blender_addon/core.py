@@ -64,8 +64,8 @@ def offered_styles(module, model="", library="", engine=None):
 
 def dance_report(armature_name, dance):
     """The line the add-on reports after dancing: the style with how likely
-    the classifier found it and what came next (``cha-cha 0.89, next tango
-    0.11``), a warning where the guess says little, the tempo (the dance's
+    the classifier found it and what came next (``cha-cha 0.83, next tango
+    0.17``), a warning where the guess says little, the tempo (the dance's
     where it is not the tracker's) and frames."""
     guesses = list(getattr(dance, "style_guesses", []))
     style = dance.style

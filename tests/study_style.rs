@@ -43,6 +43,17 @@ fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
     // without itself), 32 by the rules fitted on these songs.
     assert!(learned >= 35, "learned {learned} of 40");
     assert!(rules >= 30, "rules {rules} of 40");
+    // Each song played 5 % slower and 5 % faster, still left out: 32 and
+    // 33 of 40 (a classifier that learned each song at its own tempo alone
+    // gets 31 and 28, tests/reference/style_loso.py).
+    for at in report["learned_right_played_at"].as_array().unwrap() {
+        let (rate, right) = (
+            at["played_at"].as_f64().unwrap(),
+            at["right"].as_u64().unwrap(),
+        );
+        println!("played at {rate}: {right} of 40 right");
+        assert!(right >= 32, "played at {rate}: {right} of 40");
+    }
     let waltzes_right = songs
         .iter()
         .filter(|s| s["style"] == "waltz" && s["learned"] == "waltz")
@@ -55,7 +66,10 @@ fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
     let shipped = dance2gltf::hearing::songs::shipped();
     assert_eq!(made.len(), shipped.len());
     for (a, b) in made.iter().zip(shipped) {
-        assert_eq!((&a.name, a.example.style), (&b.name, b.example.style));
+        assert_eq!(
+            (&a.name, a.example.style, a.played_at),
+            (&b.name, b.example.style, b.played_at)
+        );
         let worst = a
             .example
             .features

@@ -16,8 +16,8 @@ use crate::features::analyze_file;
 use crate::hearing::bars::counted_tempo;
 use crate::hearing::check::Confusion;
 use crate::hearing::grid::dance_grid;
-use crate::hearing::songs::{self, Song};
-use crate::hearing::{classifier::Example, rhythm, rules};
+use crate::hearing::songs;
+use crate::hearing::{rhythm, rules};
 use crate::measure::period::{bar_period, beats_a_repeat};
 use crate::measure::timing::{Circular, KEEPS_TO_THE_BAR, bar_lock_in};
 use crate::motion::{self, Style, target::captured_joints};
@@ -46,6 +46,9 @@ struct Line {
     learned: Option<Style>,
     /// Its probability.
     probability: Option<f64>,
+    /// The classifier's picks for the song played slower and faster
+    /// ([`songs::PLAYED_AT`] other than 1).
+    learned_played_at: Vec<PlayedAt>,
     /// The rules' pick.
     rules: Style,
     /// The beat tracker's tempo, BPM.
@@ -82,6 +85,22 @@ impl Line {
     }
 }
 
+/// The classifier's pick for a song played at another tempo.
+#[derive(Debug, Serialize)]
+struct PlayedAt {
+    /// The tempo, a multiple of the recording's.
+    played_at: f64,
+    /// The pick, trained without the song.
+    learned: Option<Style>,
+}
+
+/// How many songs the classifier gets right at one tempo.
+#[derive(Debug, Serialize)]
+struct RightAt {
+    played_at: f64,
+    right: usize,
+}
+
 /// A song's tempos, and the dancers' bar in its capture.
 struct Tempos {
     /// The beat tracker's, BPM.
@@ -103,6 +122,8 @@ struct Tempos {
 struct Report {
     songs: Vec<Line>,
     learned_right: usize,
+    /// The same, the songs played slower and faster.
+    learned_right_played_at: Vec<RightAt>,
     rules_right: usize,
     /// Songs whose dancers' bar is their style's bar at the dance tempo.
     dance_tempo_agrees: usize,
@@ -164,41 +185,60 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             bar_lock: bar_lock_in(&poses, &from_start, seq.beats_per_bar, seq.style),
             bar_lock_over_span: bar_lock_in(&poses, &over_span, seq.beats_per_bar, seq.style),
         });
-        table.push(Song {
-            name: name.clone(),
-            example: Example {
-                style: seq.style,
-                features: rhythm::signature(&analysis.tempogram),
-            },
-        });
+        table.extend(songs::rows(
+            name,
+            seq.style,
+            &rhythm::mean_tempogram(&analysis.tempogram),
+        ));
     }
     if let Some(path) = &args.write {
         let bytes = songs::write(&table)?;
         crate::output::write_atomically(path, &bytes)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let guesses = songs::leave_one_out(&table);
-    let lines: Vec<Line> = table
+    let left_out = songs::leave_one_out(&table);
+    let others: Vec<f64> = songs::PLAYED_AT.into_iter().filter(|&r| r != 1.0).collect();
+    let lines: Vec<Line> = left_out
         .iter()
-        .zip(&guesses)
         .zip(&by_rules)
         .zip(&tempos)
-        .map(|(((song, g), &rules), t)| Line {
-            song: song.name.clone(),
-            style: song.example.style,
-            learned: g.first().map(|g| g.style),
-            probability: g.first().map(|g| g.probability),
-            rules,
-            tempo: t.tracker,
-            dance_tempo: t.dance,
-            beats_per_bar: t.beats_per_bar,
-            dancers_bar: t.dancers_bar,
-            dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
-            tracker_beats_a_bar: t
-                .dancers_bar
-                .and_then(|p| beats_a_repeat(p, counted_tempo(t.tracker))),
-            bar_lock: t.bar_lock,
-            bar_lock_over_span: t.bar_lock_over_span,
+        .map(|((song, &rules), t)| {
+            let pick = |rate: f64| song.at(rate).and_then(|g| g.first()).copied();
+            Line {
+                song: song.name.clone(),
+                style: song.style,
+                learned: pick(1.0).map(|g| g.style),
+                probability: pick(1.0).map(|g| g.probability),
+                learned_played_at: others
+                    .iter()
+                    .map(|&played_at| PlayedAt {
+                        played_at,
+                        learned: pick(played_at).map(|g| g.style),
+                    })
+                    .collect(),
+                rules,
+                tempo: t.tracker,
+                dance_tempo: t.dance,
+                beats_per_bar: t.beats_per_bar,
+                dancers_bar: t.dancers_bar,
+                dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
+                tracker_beats_a_bar: t
+                    .dancers_bar
+                    .and_then(|p| beats_a_repeat(p, counted_tempo(t.tracker))),
+                bar_lock: t.bar_lock,
+                bar_lock_over_span: t.bar_lock_over_span,
+            }
+        })
+        .collect();
+    let right_at: Vec<RightAt> = others
+        .iter()
+        .enumerate()
+        .map(|(i, &played_at)| RightAt {
+            played_at,
+            right: lines
+                .iter()
+                .filter(|l| l.learned_played_at[i].learned == Some(l.style))
+                .count(),
         })
         .collect();
     let learned = Confusion::of(
@@ -216,6 +256,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.json {
         let report = Report {
             learned_right: learned.right(),
+            learned_right_played_at: right_at,
             rules_right: rules.right(),
             dance_tempo_agrees: dance_agrees,
             tracker_tempo_agrees: tracker_agrees,
@@ -286,8 +327,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         learned.total(),
         learned.markdown()
     );
+    for r in &right_at {
+        println!(
+            "the same songs played {:.0} % {}: {} of {} right",
+            (r.played_at - 1.0).abs() * 100.0,
+            if r.played_at < 1.0 {
+                "slower"
+            } else {
+                "faster"
+            },
+            r.right,
+            lines.len()
+        );
+    }
     println!(
-        "rules (tempo and metre; no training): {} of {} right\n\n{}",
+        "\nrules (tempo and metre; no training): {} of {} right\n\n{}",
         rules.right(),
         rules.total(),
         rules.markdown()

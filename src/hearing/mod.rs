@@ -2,8 +2,8 @@
 //! beats make a bar ([`metre`]), where the bars start ([`bars`]), and which
 //! style the song is, how sure we are and why.
 //!
-//! A song's style comes from a classifier that learned the dataset's songs
-//! ([`songs`]): a multinomial logistic regression ([`classifier`]) on each
+//! A song's style comes from a classifier that learned the dataset's songs,
+//! each at its own tempo and 5 % either side ([`songs`]): a multinomial logistic regression ([`classifier`]) on each
 //! song's rhythm signature ([`rhythm`]), how strongly its onsets repeat at
 //! each period from a sixth of a second to four seconds. It gives every
 //! style a probability; the likeliest of the styles the model and library
@@ -93,7 +93,7 @@ pub fn choose_among(analysis: &Analysis, offered: &[(Style, usize)]) -> Choice {
             "{} ({:.2}{next}) from the song's rhythm, as the {} songs of the dataset taught it{guess}",
             best.style,
             best.probability,
-            songs::shipped().len()
+            songs::song_count(songs::shipped())
         ),
         guesses: known,
         sure: caveat.is_none(),

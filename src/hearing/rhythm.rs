@@ -51,12 +51,38 @@ pub fn mean_tempogram(tempogram: &Matrix) -> Vec<f64> {
     mean
 }
 
+/// A mean tempogram (one value per lag in frames) as the same song would
+/// give played `rate` times as fast: what repeated every `L` frames then
+/// repeats every `L / rate`, so lag `L` reads the original at lag
+/// `L * rate`, linearly between lags (the last lag held past the end).
+pub fn played_at(mean: &[f64], rate: f64) -> Vec<f64> {
+    let Some(&last) = mean.last() else {
+        return Vec::new();
+    };
+    (0..mean.len())
+        .map(|lag| {
+            let at = lag as f64 * rate;
+            let below = at.floor() as usize;
+            match (mean.get(below), mean.get(below + 1)) {
+                (Some(&a), Some(&b)) => a + (b - a) * (at - below as f64),
+                (Some(&a), None) => a,
+                _ => last,
+            }
+        })
+        .collect()
+}
+
 /// The rhythm signature of a song's tempogram (frames x lags, as
 /// [`crate::features::Analysis::tempogram`]): the mean over frames, scaled
 /// to its peak, averaged within each band of [`edges`]. All zeros for a
 /// song with no frames or no onsets.
 pub fn signature(tempogram: &Matrix) -> Vec<f64> {
-    let mean = mean_tempogram(tempogram);
+    signature_of_mean(&mean_tempogram(tempogram))
+}
+
+/// The rhythm signature of a mean tempogram ([`mean_tempogram`]): scaled
+/// to its peak, averaged within each band of [`edges`].
+pub fn signature_of_mean(mean: &[f64]) -> Vec<f64> {
     let peak = mean.iter().copied().fold(0.0, f64::max);
     let scale = if peak > 0.0 { 1.0 / peak } else { 0.0 };
     edges()
@@ -104,5 +130,30 @@ mod tests {
         assert!((s[band] - 0.5 / width).abs() < 1e-12, "{s:?}");
         assert!(s.iter().enumerate().all(|(i, &v)| i == band || v == 0.0));
         assert!(signature(&Matrix::zeros(0, 384)).iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn a_song_played_faster_repeats_at_shorter_lags() {
+        // A beat every 20 frames, played 5 % faster: every 19.05 frames.
+        let mut mean = vec![0.0; 100];
+        mean[0] = 1.0;
+        mean[20] = 1.0;
+        let faster = played_at(&mean, 1.05);
+        let peak = (1..100)
+            .max_by(|&a, &b| faster[a].total_cmp(&faster[b]))
+            .unwrap();
+        assert_eq!(peak, 19, "{faster:?}");
+        // Lag 19 reads the original at 19.95, most of the way to its peak.
+        assert!((faster[19] - 0.95).abs() < 1e-12, "{}", faster[19]);
+        assert_eq!(faster[0], 1.0);
+        // Past the original's last lag, that lag is held.
+        mean[99] = 0.5;
+        let fast = played_at(&mean, 1.5);
+        assert_eq!((fast.len(), fast[70], fast[99]), (100, 0.5, 0.5));
+        // Slower: the beat moves out to 20 / 0.95 = 21.05 frames.
+        let slower = played_at(&mean, 0.95);
+        assert!(slower[21] > 0.9 && slower[20] < 0.1, "{slower:?}");
+        assert_eq!(played_at(&mean, 1.0), mean);
+        assert!(played_at(&[], 1.05).is_empty());
     }
 }
