@@ -5,8 +5,9 @@
 //! Training minimises `½ |W|² + C Σᵢ −log p(yᵢ | xᵢ)` over the weights `W`
 //! (the intercepts unpenalised), the objective of scikit-learn's
 //! `LogisticRegression(C)` after its `StandardScaler`, by Nesterov's
-//! accelerated gradient descent with the step the loss's smoothness allows,
-//! its momentum restarted whenever a step runs against the gradient.
+//! accelerated gradient descent with the steps the loss's smoothness allows
+//! (the intercepts' and the weights' apart), its momentum restarted
+//! whenever a step runs against the gradient.
 //! The problem is convex, so the answer does not depend on where it starts.
 
 use crate::motion::Style;
@@ -148,7 +149,9 @@ fn fit(
     steps: usize,
 ) -> Vec<Vec<f64>> {
     let zero = vec![vec![0.0; dims + 1]; classes];
-    if classes < 2 {
+    // Without a second class, or without the data's term (C = 0), zero
+    // minimises the objective.
+    if classes < 2 || c <= 0.0 {
         return zero;
     }
     // The cross-entropy's Hessian is at most ½ C Σ x̃ x̃ᵀ per class (x̃ the
@@ -304,6 +307,12 @@ mod tests {
     #[test]
     fn one_style_or_none_is_no_classifier_to_speak_of() {
         assert!(Classifier::train(&[], C).is_none());
+        let no_data = Classifier::train(
+            &[example(Style::WALTZ, &[0.0]), example(Style::RUMBA, &[1.0])],
+            0.0,
+        )
+        .unwrap();
+        assert_eq!(no_data.guesses(&[1.0])[0].probability, 0.5);
         let one = Classifier::train(&[example(Style::WALTZ, &[1.0])], C).unwrap();
         assert_eq!(one.guesses(&[5.0])[0].probability, 1.0);
         // A constant feature and a non-finite input do not break it.
