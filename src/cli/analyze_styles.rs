@@ -12,11 +12,11 @@ use std::path::PathBuf;
 use anyhow::Context;
 use serde::Serialize;
 
-use crate::features::analyze_file;
+use crate::features::{Analysis, analyze_file};
 use crate::hearing::bars::counted_tempo;
 use crate::hearing::check::Confusion;
 use crate::hearing::grid::dance_grid;
-use crate::hearing::songs;
+use crate::hearing::songs::{self, LeftOut};
 use crate::hearing::{rhythm, rules};
 use crate::measure::period::{bar_period, beats_a_repeat};
 use crate::measure::timing::{Circular, KEEPS_TO_THE_BAR, bar_lock_in};
@@ -152,39 +152,121 @@ fn waltz_phases(lines: &[Line], lock: impl Fn(&Line) -> Circular) -> (usize, Cir
     (locked.len(), Circular::of(locked))
 }
 
+/// The tempos and bars of one dataset sequence whose song is `analysis`
+/// (see [`Tempos`]).
+fn tempos_of(seq: &motion::Sequence, analysis: &Analysis) -> Tempos {
+    let grid = dance_grid(analysis, seq.style);
+    let poses = captured_joints(seq);
+    // The song's beats in frames of the dance, which starts at
+    // `start_position` of the song, one frame a frame or spread over its
+    // span.
+    let bars = grid.bars(analysis, seq.beats_per_bar);
+    let span = seq.span();
+    let from_start: Vec<f64> = bars
+        .beats
+        .iter()
+        .map(|b| b - seq.start_position as f64)
+        .collect();
+    let over_span: Vec<f64> = bars.beats.iter().map(|&b| span.capture_frame(b)).collect();
+    Tempos {
+        tracker: analysis.tempo,
+        dance: grid.counted_tempo(),
+        beats_per_bar: seq.beats_per_bar,
+        dancers_bar: bar_period(&poses, seq.style),
+        bar_lock: bar_lock_in(&poses, &from_start, seq.beats_per_bar, seq.style),
+        bar_lock_over_span: bar_lock_in(&poses, &over_span, seq.beats_per_bar, seq.style),
+    }
+}
+
+/// One song's line: the classifier's picks for it left out (at its own
+/// tempo and at each of `others`), the rules' pick and its tempos.
+fn line(song: &LeftOut, rules: Style, t: &Tempos, others: &[f64]) -> Line {
+    let pick = |rate: f64| song.at(rate).and_then(|g| g.first()).copied();
+    Line {
+        song: song.name.clone(),
+        style: song.style,
+        learned: pick(1.0).map(|g| g.style),
+        probability: pick(1.0).map(|g| g.probability),
+        learned_played_at: others
+            .iter()
+            .map(|&played_at| PlayedAt {
+                played_at,
+                learned: pick(played_at).map(|g| g.style),
+            })
+            .collect(),
+        rules,
+        tempo: t.tracker,
+        dance_tempo: t.dance,
+        beats_per_bar: t.beats_per_bar,
+        dancers_bar: t.dancers_bar,
+        dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
+        tracker_beats_a_bar: t
+            .dancers_bar
+            .and_then(|p| beats_a_repeat(p, counted_tempo(t.tracker))),
+        bar_lock: t.bar_lock,
+        bar_lock_over_span: t.bar_lock_over_span,
+    }
+}
+
+/// The classifier's picks against the danced styles.
+fn learned_confusion(lines: &[Line]) -> Confusion {
+    Confusion::of(
+        &lines
+            .iter()
+            .filter_map(|l| Some((l.style, l.learned?)))
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// The rules' picks against the danced styles.
+fn rules_confusion(lines: &[Line]) -> Confusion {
+    Confusion::of(&lines.iter().map(|l| (l.style, l.rules)).collect::<Vec<_>>())
+}
+
+impl Report {
+    /// The report of `lines`, the songs also played at the tempos `others`.
+    fn of(lines: Vec<Line>, others: &[f64]) -> Report {
+        let learned_right_played_at = others
+            .iter()
+            .enumerate()
+            .map(|(i, &played_at)| RightAt {
+                played_at,
+                right: lines
+                    .iter()
+                    .filter(|l| l.learned_played_at[i].learned == Some(l.style))
+                    .count(),
+            })
+            .collect();
+        let (locked, mean_phases) = waltz_phases(&lines, |l| l.bar_lock);
+        let (spread_locked, spread_phases) = waltz_phases(&lines, |l| l.bar_lock_over_span);
+        Report {
+            learned_right: learned_confusion(&lines).right(),
+            learned_right_played_at,
+            rules_right: rules_confusion(&lines).right(),
+            dance_tempo_agrees: lines.iter().filter(|l| l.dance_tempo_agrees()).count(),
+            tracker_tempo_agrees: lines.iter().filter(|l| l.tracker_tempo_agrees()).count(),
+            waltzes_keep_to_their_bars: locked,
+            waltzes_mean_phases: mean_phases,
+            waltzes_keep_to_their_bars_over_span: spread_locked,
+            waltzes_mean_phases_over_span: spread_phases,
+            songs: lines,
+        }
+    }
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let dir = motion::dataset_dir(args.data.as_deref());
     let names = motion::dataset::sequence_names(&dir)?;
     anyhow::ensure!(!names.is_empty(), "{}: no dance sequences", dir.display());
-    let mut table = Vec::with_capacity(names.len());
+    let mut table = Vec::with_capacity(names.len() * songs::PLAYED_AT.len());
     let mut by_rules = Vec::with_capacity(names.len());
     let mut tempos = Vec::with_capacity(names.len());
     for name in &names {
         let seq = motion::load_sequence(&dir, name)?;
         let (_, analysis) = analyze_file(&seq.audio)?;
         by_rules.push(rules::choose(&analysis).style);
-        let grid = dance_grid(&analysis, seq.style);
-        let poses = captured_joints(&seq);
-        // The song's beats in frames of the dance, which starts at
-        // `start_position` of the song, one frame a frame or spread over
-        // its span.
-        let bars = grid.bars(&analysis, seq.beats_per_bar);
-        let span = seq.span();
-        let from_start: Vec<f64> = bars
-            .beats
-            .iter()
-            .map(|b| b - seq.start_position as f64)
-            .collect();
-        let over_span: Vec<f64> = bars.beats.iter().map(|&b| span.capture_frame(b)).collect();
-        tempos.push(Tempos {
-            tracker: analysis.tempo,
-            dance: grid.counted_tempo(),
-            beats_per_bar: seq.beats_per_bar,
-            dancers_bar: bar_period(&poses, seq.style),
-            bar_lock: bar_lock_in(&poses, &from_start, seq.beats_per_bar, seq.style),
-            bar_lock_over_span: bar_lock_in(&poses, &over_span, seq.beats_per_bar, seq.style),
-        });
+        tempos.push(tempos_of(&seq, &analysis));
         table.extend(songs::rows(
             name,
             seq.style,
@@ -196,79 +278,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         crate::output::write_atomically(path, &bytes)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let left_out = songs::leave_one_out(&table);
     let others: Vec<f64> = songs::PLAYED_AT.into_iter().filter(|&r| r != 1.0).collect();
-    let lines: Vec<Line> = left_out
+    let lines = songs::leave_one_out(&table)
         .iter()
         .zip(&by_rules)
         .zip(&tempos)
-        .map(|((song, &rules), t)| {
-            let pick = |rate: f64| song.at(rate).and_then(|g| g.first()).copied();
-            Line {
-                song: song.name.clone(),
-                style: song.style,
-                learned: pick(1.0).map(|g| g.style),
-                probability: pick(1.0).map(|g| g.probability),
-                learned_played_at: others
-                    .iter()
-                    .map(|&played_at| PlayedAt {
-                        played_at,
-                        learned: pick(played_at).map(|g| g.style),
-                    })
-                    .collect(),
-                rules,
-                tempo: t.tracker,
-                dance_tempo: t.dance,
-                beats_per_bar: t.beats_per_bar,
-                dancers_bar: t.dancers_bar,
-                dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
-                tracker_beats_a_bar: t
-                    .dancers_bar
-                    .and_then(|p| beats_a_repeat(p, counted_tempo(t.tracker))),
-                bar_lock: t.bar_lock,
-                bar_lock_over_span: t.bar_lock_over_span,
-            }
-        })
+        .map(|((song, &rules), t)| line(song, rules, t, &others))
         .collect();
-    let right_at: Vec<RightAt> = others
-        .iter()
-        .enumerate()
-        .map(|(i, &played_at)| RightAt {
-            played_at,
-            right: lines
-                .iter()
-                .filter(|l| l.learned_played_at[i].learned == Some(l.style))
-                .count(),
-        })
-        .collect();
-    let learned = Confusion::of(
-        &lines
-            .iter()
-            .filter_map(|l| Some((l.style, l.learned?)))
-            .collect::<Vec<_>>(),
-    );
-    let rules = Confusion::of(&lines.iter().map(|l| (l.style, l.rules)).collect::<Vec<_>>());
-    let dance_agrees = lines.iter().filter(|l| l.dance_tempo_agrees()).count();
-    let tracker_agrees = lines.iter().filter(|l| l.tracker_tempo_agrees()).count();
-    let waltz_count = lines.iter().filter(|l| l.style == Style::WALTZ).count();
-    let (locked, mean_phases) = waltz_phases(&lines, |l| l.bar_lock);
-    let (spread_locked, spread_phases) = waltz_phases(&lines, |l| l.bar_lock_over_span);
+    let report = Report::of(lines, &others);
     if args.json {
-        let report = Report {
-            learned_right: learned.right(),
-            learned_right_played_at: right_at,
-            rules_right: rules.right(),
-            dance_tempo_agrees: dance_agrees,
-            tracker_tempo_agrees: tracker_agrees,
-            waltzes_keep_to_their_bars: locked,
-            waltzes_mean_phases: mean_phases,
-            waltzes_keep_to_their_bars_over_span: spread_locked,
-            waltzes_mean_phases_over_span: spread_phases,
-            songs: lines,
-        };
         println!("{}", serde_json::to_string_pretty(&report)?);
-        return Ok(());
+    } else {
+        print_tables(&report);
     }
+    Ok(())
+}
+
+/// Prints `report` as the command's tables.
+fn print_tables(report: &Report) {
+    let lines = &report.songs;
     println!(
         "{:<14} {:<8} {:<16} {:<8} {:>7} {:>7} {:>13} {:>13}",
         "song",
@@ -281,7 +309,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "beats in it"
     );
     let count = |n: Option<usize>| n.map_or("-".to_string(), |n| n.to_string());
-    for l in &lines {
+    for l in lines {
         let learned = match (l.learned, l.probability) {
             (Some(s), Some(p)) => format!("{s} ({p:.2})"),
             _ => "-".to_string(),
@@ -306,28 +334,33 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             l.bar_lock.r
         );
     }
+    let waltz_count = lines.iter().filter(|l| l.style == Style::WALTZ).count();
     println!(
-        "\nbeats in it: how many beats of the tracker's / the dance tempo the dancers' bar spans; it is the style's bar at the dance tempo on {dance_agrees} of {} songs, at the tracker's on {tracker_agrees}",
-        lines.len()
+        "\nbeats in it: how many beats of the tracker's / the dance tempo the dancers' bar spans; it is the style's bar at the dance tempo on {} of {} songs, at the tracker's on {}",
+        report.dance_tempo_agrees,
+        lines.len(),
+        report.tracker_tempo_agrees
     );
     println!(
         "bar lock R: how well the dancers' bar events (a waltz's hips low, the others' foot plants) keep to the bars found in the music; {} of {waltz_count} waltzes at R {KEEPS_TO_THE_BAR} or more, their mean phases agreeing with R {:.2} (circular spread {:.3} of a bar)",
-        locked,
-        mean_phases.r,
-        mean_phases.spread()
+        report.waltzes_keep_to_their_bars,
+        report.waltzes_mean_phases.r,
+        report.waltzes_mean_phases.spread()
     );
     println!(
-        "the same, each capture's frames spread over the span of its song its config gives: {spread_locked} of {waltz_count} waltzes, their mean phases agreeing with R {:.2} (spread {:.3})",
-        spread_phases.r,
-        spread_phases.spread()
+        "the same, each capture's frames spread over the span of its song its config gives: {} of {waltz_count} waltzes, their mean phases agreeing with R {:.2} (spread {:.3})",
+        report.waltzes_keep_to_their_bars_over_span,
+        report.waltzes_mean_phases_over_span.r,
+        report.waltzes_mean_phases_over_span.spread()
     );
+    let learned = learned_confusion(lines);
     println!(
         "\nlearned, each song left out of its own training: {} of {} right\n\n{}",
         learned.right(),
         learned.total(),
         learned.markdown()
     );
-    for r in &right_at {
+    for r in &report.learned_right_played_at {
         println!(
             "the same songs played {:.0} % {}: {} of {} right",
             (r.played_at - 1.0).abs() * 100.0,
@@ -340,11 +373,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             lines.len()
         );
     }
+    let rules = rules_confusion(lines);
     println!(
         "\nrules (tempo and metre; no training): {} of {} right\n\n{}",
         rules.right(),
         rules.total(),
         rules.markdown()
     );
-    Ok(())
 }
