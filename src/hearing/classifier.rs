@@ -74,13 +74,7 @@ impl Classifier {
                 if var > 1e-24 { 1.0 / var.sqrt() } else { 1.0 }
             })
             .collect();
-        let rows: Vec<(usize, Vec<f64>)> = examples
-            .iter()
-            .map(|e| {
-                let class = styles.iter().position(|&s| s == e.style).unwrap_or(0);
-                (class, standardise(&e.features, &mean, &inv_sd))
-            })
-            .collect();
+        let rows = labelled(examples, &styles, &mean, &inv_sd);
         let weights = fit(&rows, styles.len(), dims, c, STEPS);
         Some(Classifier {
             styles,
@@ -114,6 +108,23 @@ impl Classifier {
         out.sort_by(|a, b| b.probability.total_cmp(&a.probability));
         out
     }
+}
+
+/// The examples as the fit reads them: each one's class (its style's place
+/// in `styles`) and its standardised features.
+fn labelled(
+    examples: &[Example],
+    styles: &[Style],
+    mean: &[f64],
+    inv_sd: &[f64],
+) -> Vec<(usize, Vec<f64>)> {
+    examples
+        .iter()
+        .map(|e| {
+            let class = styles.iter().position(|&s| s == e.style).unwrap_or(0);
+            (class, standardise(&e.features, mean, inv_sd))
+        })
+        .collect()
 }
 
 /// `x` standardised: each value minus its mean, times one over its
@@ -284,13 +295,7 @@ mod tests {
         let songs = crate::hearing::songs::shipped();
         let examples: Vec<Example> = songs.iter().map(|s| s.example.clone()).collect();
         let model = Classifier::train(&examples, C).unwrap();
-        let rows: Vec<(usize, Vec<f64>)> = examples
-            .iter()
-            .map(|e| {
-                let class = model.styles.iter().position(|&s| s == e.style).unwrap();
-                (class, standardise(&e.features, &model.mean, &model.inv_sd))
-            })
-            .collect();
+        let rows = labelled(&examples, &model.styles, &model.mean, &model.inv_sd);
         let dims = examples[0].features.len();
         let longer = fit(&rows, model.styles.len(), dims, C, 4 * STEPS);
         let worst = rows

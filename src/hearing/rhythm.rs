@@ -54,7 +54,8 @@ pub fn mean_tempogram(tempogram: &Matrix) -> Vec<f64> {
 /// A mean tempogram (one value per lag in frames) as the same song would
 /// give played `rate` times as fast: what repeated every `L` frames then
 /// repeats every `L / rate`, so lag `L` reads the original at lag
-/// `L * rate`, linearly between lags (the last lag held past the end).
+/// `L * rate`, linearly between lags (the last lag held past the end);
+/// `rate` is positive ([`super::songs::PLAYED_AT`]).
 pub fn played_at(mean: &[f64], rate: f64) -> Vec<f64> {
     let Some(&last) = mean.last() else {
         return Vec::new();
