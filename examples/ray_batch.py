@@ -9,8 +9,8 @@ its summary table out, as ``dance2gltf batch`` makes them on one machine.
 INPUT is songs, folders (searched with their subfolders) and text files
 listing songs or folders one a line, as for ``dance2gltf batch``; the dances
 go under OUTDIR mirroring the folders, with ``OUTDIR/summary.csv`` (path,
-output, status, style, style_probability, tempo, dance_tempo, duration,
-frames, seconds, error). Dances
+output, status, style, style_probability, tempo, dance_tempo,
+beats_per_bar, metre_confidence, duration, frames, seconds, error). Dances
 already there are skipped unless ``--force``, so an interrupted batch
 resumes; a song that fails is reported and the rest are danced; the exit
 code is 1 when any song failed. The same seed gives the same files, byte for
@@ -173,6 +173,8 @@ def dance_song(song, name, shown, output, options):
         "style_probability": next((p for s, p in dance.style_guesses if s == dance.style), None),
         "tempo": dance.tempo,
         "dance_tempo": dance.dance_tempo,
+        "beats_per_bar": dance.beats_per_bar,
+        "metre_confidence": dance.metre_confidence,
         "duration": dance.duration,
         "frames": dance.frames,
         "seconds": time.perf_counter() - started,

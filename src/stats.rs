@@ -39,6 +39,13 @@ pub fn median(values: &mut [f64]) -> Option<f64> {
     })
 }
 
+/// The median gap between consecutive values (beat times, say), or `None`
+/// with fewer than two.
+pub fn median_gap(values: &[f64]) -> Option<f64> {
+    let mut gaps: Vec<f64> = values.windows(2).map(|w| w[1] - w[0]).collect();
+    median(&mut gaps)
+}
+
 /// The upper median: the value at index `n / 2` of the sorted values, so for
 /// an even count the higher of the two middle ones, and always one of the
 /// values. The armature fit measures its bone lengths so; changing the

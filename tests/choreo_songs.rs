@@ -15,7 +15,8 @@ use dance2gltf::choreo::slots::Time;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
 use dance2gltf::hearing::bars::Downbeat;
-use dance2gltf::hearing::grid::dance_bars;
+use dance2gltf::hearing::count::count;
+use dance2gltf::hearing::metre::metre;
 use dance2gltf::model::Dancer;
 use dance2gltf::model::metric::metric_per_frame;
 use dance2gltf::motion::Style;
@@ -55,7 +56,8 @@ fn dance(path: &Path, style: Style, seed: u64) -> Danced {
     let (_, analysis) = analyze_file(path).expect("analysis");
     let dancer = Dancer::embedded(style).expect("model");
     let library = Library::embedded().expect("library");
-    let bars = dance_bars(&analysis, style, library.beats_per_bar(style));
+    let bars = count(&analysis, metre(&analysis), Some(style))
+        .bars(&analysis, library.beats_per_bar(style));
     let choreography = choreo::for_song(
         library,
         &dancer,

@@ -217,7 +217,17 @@ fn auto_style_says_why() {
     let reason = summary["style_reason"].as_str().unwrap();
     let style = summary["style"].as_str().unwrap();
     assert!(reason.starts_with(style), "{reason}");
-    assert!(reason.contains("from the song's rhythm"), "{reason}");
+    assert!(reason.contains("and its rhythm"), "{reason}");
+    // The metre heard, or none in a clip too short to hear one.
+    let per_bar = summary["beats_per_bar"].as_u64().unwrap();
+    assert!(per_bar == 3 || per_bar == 4, "{summary}");
+    assert!(summary["metre_sure"].is_boolean(), "{summary}");
+    if let Some(p) = summary["metre_confidence"].as_f64() {
+        assert!((0.0..=1.0).contains(&p), "{summary}");
+        assert_eq!(summary["metre_sure"], p >= 0.5);
+    } else {
+        assert_eq!(summary["metre_sure"], false);
+    }
     // The classifier's probabilities: the danced style first, summing to 1.
     let guesses = summary["style_guesses"].as_array().unwrap();
     assert_eq!(guesses[0]["style"], style);

@@ -10,7 +10,8 @@ use dance2gltf::audio::synth::Tune;
 use dance2gltf::choreo::graph::Graph;
 use dance2gltf::choreo::{self, Library, Settings};
 use dance2gltf::features::analyze_file;
-use dance2gltf::hearing::grid::dance_bars;
+use dance2gltf::hearing::count::count;
+use dance2gltf::hearing::metre::metre;
 use dance2gltf::model::Dancer;
 use dance2gltf::motion::Style;
 use dance2gltf::motion::split::VALIDATION;
@@ -80,7 +81,8 @@ fn the_tango_has_one_capture_and_repeats_itself_in_a_long_song() {
     common::write_tune(&path, &tune, 1);
     let (_, analysis) = analyze_file(&path).unwrap();
     let dancer = Dancer::embedded(Style::TANGO).unwrap();
-    let bars = dance_bars(&analysis, Style::TANGO, library.beats_per_bar(Style::TANGO));
+    let bars = count(&analysis, metre(&analysis), Some(Style::TANGO))
+        .bars(&analysis, library.beats_per_bar(Style::TANGO));
     let c = choreo::for_song(library, &dancer, &analysis, &bars, 0, &Settings::default()).unwrap();
     let mut uses = std::collections::BTreeMap::new();
     for p in &c.placed {

@@ -13,7 +13,8 @@ mod common;
 use dance2gltf::evaluation::foot_lock::{
     below_floor, bone_skating, bone_sliding, contact_drift, knee_speed,
 };
-use dance2gltf::hearing::grid::dance_bars;
+use dance2gltf::hearing::count::count;
+use dance2gltf::hearing::metre::metre;
 use dance2gltf::motion::{self, split::VALIDATION};
 use dance2gltf::pipeline::{Engine, Options, dance_song};
 use dance2gltf::retarget::{Armature, Motion, armature::DANCER_HEIGHT, contact, plant_feet, solve};
@@ -474,7 +475,8 @@ fn the_composed_dances_slide_as_their_units_sources_do() {
         let real = s as f64 / p as f64;
         let (_, analysis) = analyze_file(&seq.audio).unwrap();
         let dancer = session.dancer(seq.style).unwrap();
-        let bars = dance_bars(&analysis, seq.style, library.beats_per_bar(seq.style));
+        let bars = count(&analysis, metre(&analysis), Some(seq.style))
+            .bars(&analysis, library.beats_per_bar(seq.style));
         let placed = for_song(library, dancer, &analysis, &bars, 0, &Settings::default())
             .unwrap()
             .placed;

@@ -39,10 +39,26 @@ fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
     let learned = report["learned_right"].as_u64().unwrap();
     let rules = report["rules_right"].as_u64().unwrap();
     println!("learned {learned} of 40 right, rules {rules} of 40");
-    // docs/features.md: 35 of 40 learned (the one tango cannot be learned
-    // without itself), 32 by the rules fitted on these songs.
-    assert!(learned >= 35, "learned {learned} of 40");
-    assert!(rules >= 30, "rules {rules} of 40");
+    // docs/features.md: the metre heard is the style's on all 40; within
+    // it, 38 of 40 learned (the one tango cannot be learned without
+    // itself), 38 by the rules.
+    assert_eq!(report["metre_right"].as_u64(), Some(40));
+    for s in songs {
+        let heard = s["metre"].as_u64();
+        assert_eq!(heard, s["beats_per_bar"].as_u64(), "{}", s["song"]);
+    }
+    assert!(learned >= 38, "learned {learned} of 40");
+    assert!(rules >= 34, "rules {rules} of 40");
+    // The probabilities mean what they say: of the picks at 0.8 or more,
+    // at least 80 % right, and no pick wrong at 0.9 or more.
+    let calibration = &report["calibration"];
+    let sure = calibration["called_sure"].as_u64().unwrap();
+    let right = calibration["called_sure_right"].as_u64().unwrap();
+    println!("calibration: {right} of {sure} picked at 0.8 or more right: {calibration}");
+    assert!(sure >= 30 && right * 5 >= sure * 4, "{right} of {sure}");
+    for p in calibration["wrong_at"].as_array().unwrap() {
+        assert!(p.as_f64().unwrap() < 0.9, "a wrong pick at {p}");
+    }
     // Each song played 5 % slower and 5 % faster, still left out: 32 and
     // 33 of 40 (a classifier that learned each song at its own tempo alone
     // gets 31 and 28, tests/reference/style_loso.py).
@@ -86,9 +102,9 @@ fn each_song_left_out_is_told_its_style_and_the_table_is_the_commands() {
 }
 
 /// The dancers' bar read from each capture spans the style's beats a bar at
-/// the dance tempo (docs/features.md, "Against the dancers"): on every
-/// waltz, on at least 35 of the 40 songs, and on every song the dance grid
-/// tracks again, where the tracker's tempo does not.
+/// the counted tempo (docs/features.md, "Against the dancers' own bar"): on
+/// every waltz, on at least 34 of the 40 songs, and on every song whose
+/// beats are tracked again, where the tracker's tempo does not.
 fn dance_tempos_keep_to_the_dancers_bars(songs: &[serde_json::Value], report: &serde_json::Value) {
     let per_bar = |s: &serde_json::Value| s["beats_per_bar"].as_u64().unwrap();
     let agrees = |s: &serde_json::Value, key: &str| s[key].as_u64() == Some(per_bar(s));
@@ -115,7 +131,7 @@ fn dance_tempos_keep_to_the_dancers_bars(songs: &[serde_json::Value], report: &s
             .filter(|s| agrees(s, "dance_beats_a_bar"))
             .count()
     );
-    assert!(dance >= 35, "{dance} of 40 at the dance tempo");
+    assert!(dance >= 34, "{dance} of 40 at the dance tempo");
     assert!(
         tracker < dance,
         "the tracker's tempo agrees as often ({tracker})"
@@ -126,12 +142,14 @@ fn dance_tempos_keep_to_the_dancers_bars(songs: &[serde_json::Value], report: &s
     let tracked_again: Vec<_> = songs
         .iter()
         .filter(|s| {
-            let counted = dance2gltf::hearing::bars::counted_tempo(s["tempo"].as_f64().unwrap());
+            let tracker = s["tempo"].as_f64().unwrap();
+            let halves = tracker > dance2gltf::hearing::count::HALVE_ABOVE;
+            let counted = if halves { tracker / 2.0 } else { tracker };
             (counted - s["dance_tempo"].as_f64().unwrap()).abs() > 0.05
         })
         .collect();
     assert!(
-        tracked_again.len() >= 6,
+        tracked_again.len() >= 5,
         "{} songs tracked again",
         tracked_again.len()
     );

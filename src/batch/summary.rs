@@ -15,7 +15,7 @@ use crate::pipeline::Dance;
 use super::{BatchError, Job};
 
 /// The summary table's columns, in order.
-pub const COLUMNS: [&str; 11] = [
+pub const COLUMNS: [&str; 13] = [
     "path",
     "output",
     "status",
@@ -23,6 +23,8 @@ pub const COLUMNS: [&str; 11] = [
     "style_probability",
     "tempo",
     "dance_tempo",
+    "beats_per_bar",
+    "metre_confidence",
     "duration",
     "frames",
     "seconds",
@@ -57,8 +59,13 @@ pub struct Row {
     pub style_probability: Option<f64>,
     /// The music's tempo by the beat tracker, BPM.
     pub tempo: Option<f64>,
-    /// The tempo it was danced at, BPM (`hearing::grid`).
+    /// The tempo it was danced at, the one a dancer counts, BPM
+    /// (`hearing::count`).
     pub dance_tempo: Option<f64>,
+    /// Beats a bar heard in the music (none when too short to hear).
+    pub beats_per_bar: Option<usize>,
+    /// How sure that metre is, 0 to 1 (under 0.5: a guess).
+    pub metre_confidence: Option<f64>,
     /// Seconds of music danced.
     pub duration: Option<f64>,
     /// Frames of the animation.
@@ -82,6 +89,8 @@ impl Row {
                 .map(|g| hundredths(g.probability)),
             tempo: Some(hundredths(dance.tempo)),
             dance_tempo: Some(hundredths(dance.dance_tempo)),
+            beats_per_bar: dance.metre.map(|m| m.beats_per_bar()),
+            metre_confidence: dance.metre.map(|m| hundredths(m.confidence)),
             duration: Some(hundredths(dance.duration)),
             frames: Some(dance.frames()),
             seconds: Some(hundredths(seconds)),
@@ -113,6 +122,8 @@ impl Row {
             style_probability: None,
             tempo: None,
             dance_tempo: None,
+            beats_per_bar: None,
+            metre_confidence: None,
             duration: None,
             frames: None,
             seconds: None,
@@ -169,10 +180,13 @@ mod tests {
         let text = String::from_utf8(to_csv(&rows).unwrap()).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], COLUMNS.join(","));
-        assert_eq!(lines[1], "\"m/a, b.mp3\",\"out/a, b.glb\",skipped,,,,,,,,");
+        assert_eq!(
+            lines[1],
+            "\"m/a, b.mp3\",\"out/a, b.glb\",skipped,,,,,,,,,,"
+        );
         assert_eq!(
             lines[2],
-            "\"m/a, b.mp3\",\"out/a, b.glb\",failed,,,,,,,0.0,\"m/a, b.mp3: empty file\""
+            "\"m/a, b.mp3\",\"out/a, b.glb\",failed,,,,,,,,,0.0,\"m/a, b.mp3: empty file\""
         );
         let empty = String::from_utf8(to_csv(&[]).unwrap()).unwrap();
         assert_eq!(empty.trim_end(), COLUMNS.join(","));

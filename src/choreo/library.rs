@@ -12,7 +12,8 @@
 use std::collections::BTreeMap;
 
 use crate::features::{SongError, analyze_file};
-use crate::hearing::bars::{Bars, bars};
+use crate::hearing::bars::Bars;
+use crate::hearing::count::tracked;
 use crate::measure::feet::{floor, planted};
 use crate::measure::timing::{Circular, events, phase};
 use crate::model::ModelFile;
@@ -335,7 +336,7 @@ impl Dance {
             name: seq.name.clone(),
             source: e,
         })?;
-        let grid = bars(&analysis, seq.beats_per_bar);
+        let grid = tracked(&analysis).bars(&analysis, seq.beats_per_bar);
         let slot = model
             .header
             .slot(seq.style)

@@ -40,7 +40,7 @@ use crate::motion::target::Target;
 
 use graph::Graph;
 use search::SongMusic;
-use slots::{Time, dance_grid};
+use slots::{Time, cut};
 
 /// How a choreography is searched for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -158,7 +158,7 @@ pub fn choreograph(
     }
     let per_bar = library.beats_per_bar(style);
     let unit_beat = median_unit_beat(library, &graph);
-    let grid = dance_grid(song.bars, unit_beat, per_bar);
+    let grid = cut(song.bars, unit_beat, per_bar);
     let (input, guide, code) = (song.input, song.guide, song.code);
     let music = SongMusic {
         acoustic: &input.acoustic,
@@ -214,8 +214,8 @@ pub fn choreograph(
 
 /// A song's choreography as the pipeline makes it: `dancer` (the model)
 /// dances the song first with `seed`, and its dance and its code of the
-/// music guide the search through `library` along the song's `bars` (the
-/// dance grid's, [`crate::hearing::grid::dance_bars`], at the library's
+/// music guide the search through `library` along the song's `bars` (those
+/// of its count, [`crate::hearing::count::Count::bars`], at the library's
 /// beats a bar for the dancer's style).
 pub fn for_song(
     library: &Library,

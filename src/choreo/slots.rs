@@ -3,7 +3,7 @@
 //! The song's bar grid ([`crate::hearing::bars`]) counts the music's beats.
 //! A dancer keeps to their own step rate, though: a waltz step takes about
 //! 0.7 s whether the band plays 88 or 176 BPM. So the grid is re-counted at
-//! the beat closest to the library's ([`dance_grid`]): while the song's beat
+//! the beat closest to the library's ([`cut`]): while the song's beat
 //! is more than √2 times the units' median beat, each beat is split in two
 //! (double time: two steps a beat); while it is less than 1/√2 times, every
 //! other beat is dropped (half time: a step every two beats). Each slot is
@@ -56,7 +56,7 @@ pub struct DanceGrid {
 /// The song's bars re-counted for units whose median beat is `unit_beat`
 /// frames (see the module's introduction), in slots of `beats_per_bar`
 /// beats.
-pub fn dance_grid(bars: &Bars, unit_beat: f64, beats_per_bar: usize) -> DanceGrid {
+pub fn cut(bars: &Bars, unit_beat: f64, beats_per_bar: usize) -> DanceGrid {
     let per_bar = beats_per_bar.max(1);
     let song_beat = bars.beat_period();
     let mut beats = bars.beats.clone();
@@ -115,14 +115,13 @@ mod tests {
         Bars {
             beats: (0..count).map(|k| k as f64 * period - 3.0).collect(),
             beats_per_bar: per_bar,
-            halved: false,
             downbeat: Downbeat::FirstBeat,
         }
     }
 
     #[test]
     fn a_song_at_the_units_tempo_keeps_its_bars() {
-        let g = dance_grid(&grid(17.0, 31, 3), 17.0, 3);
+        let g = cut(&grid(17.0, 31, 3), 17.0, 3);
         assert_eq!(g.time, Time::Normal);
         assert_eq!(g.slots.len(), 10);
         assert_eq!(g.slots[1].beats, [48.0, 65.0, 82.0, 99.0]);
@@ -132,12 +131,12 @@ mod tests {
     #[test]
     fn slow_music_is_danced_in_double_time_and_fast_in_half() {
         // 40 BPM (37.5 frames a beat) for units at 12.5 frames: split twice.
-        let g = dance_grid(&grid(37.5, 21, 4), 12.5, 4);
+        let g = cut(&grid(37.5, 21, 4), 12.5, 4);
         assert_eq!(g.time, Time::Double(4));
         assert!((g.slots[0].beats[1] - g.slots[0].beats[0] - 9.375).abs() < 1e-9);
         assert!(g.slots.len() >= 20);
         // 220 BPM (6.8 frames) for units at 13: every other beat.
-        let g = dance_grid(&grid(6.8, 41, 4), 13.0, 4);
+        let g = cut(&grid(6.8, 41, 4), 13.0, 4);
         assert_eq!(g.time, Time::Half(2));
         assert!((g.slots[0].beats[1] - g.slots[0].beats[0] - 13.6).abs() < 1e-9);
         assert_eq!(g.slots.len(), 5);
@@ -145,7 +144,7 @@ mod tests {
 
     #[test]
     fn a_grid_that_does_not_divide_is_carried_on_to_whole_slots() {
-        let g = dance_grid(&grid(10.0, 12, 4), 10.0, 4);
+        let g = cut(&grid(10.0, 12, 4), 10.0, 4);
         assert_eq!(g.slots.len(), 3);
         assert_eq!(g.slots[2].beats, [77.0, 87.0, 97.0, 107.0, 117.0]);
     }

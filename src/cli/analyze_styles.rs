@@ -1,9 +1,11 @@
 //! `dance2gltf analyze-styles [--data DIR] [--write FILE] [--json]`: how well
 //! the style classifier tells the dataset's styles apart, each song
 //! classified by a classifier trained on all the other songs, next to the
-//! tempo and metre rules, and each song's tempo by the tracker and as its
-//! style is danced ([`crate::hearing::grid`]), checked against the dancers'
-//! own bar in the captured motion ([`crate::measure::period`]); `--write`
+//! tempo and metre rules, each song's metre as heard ([`crate::hearing::metre`])
+//! and its tempo by the tracker and as a dancer counts it
+//! ([`crate::hearing::count`]), checked against the dancers' own bar in the
+//! captured motion ([`crate::measure::period`]), and how far the stated
+//! probabilities can be trusted ([`Calibration`]); `--write`
 //! saves the songs' rhythm signatures as the table the classifier ships
 //! with.
 
@@ -13,11 +15,11 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::features::{Analysis, analyze_file};
-use crate::hearing::bars::counted_tempo;
 use crate::hearing::check::Confusion;
-use crate::hearing::grid::dance_grid;
+use crate::hearing::count::{Count, HALVE_ABOVE, count};
+use crate::hearing::metre::{Metre, metre};
 use crate::hearing::songs::{self, LeftOut};
-use crate::hearing::{rhythm, rules};
+use crate::hearing::{Guess, metre_weighted, rhythm, rules};
 use crate::measure::period::{bar_period, beats_a_repeat};
 use crate::measure::timing::{Circular, KEEPS_TO_THE_BAR, bar_lock_in};
 use crate::motion::{self, Style, target::captured_joints};
@@ -42,7 +44,12 @@ pub struct Args {
 struct Line {
     song: String,
     style: Style,
-    /// The classifier's pick, trained without this song.
+    /// Beats a bar heard in its music (none when too short to hear).
+    metre: Option<usize>,
+    /// How sure that metre is, 0 to 1.
+    metre_confidence: Option<f64>,
+    /// The classifier's pick, trained without this song, within the metre
+    /// heard ([`metre_weighted`]).
     learned: Option<Style>,
     /// Its probability.
     probability: Option<f64>,
@@ -53,7 +60,7 @@ struct Line {
     rules: Style,
     /// The beat tracker's tempo, BPM.
     tempo: f64,
-    /// The tempo its own style is danced at ([`crate::hearing::grid`]).
+    /// The tempo a dancer counts ([`crate::hearing::count`]).
     dance_tempo: f64,
     /// Beats a bar of its dance.
     beats_per_bar: usize,
@@ -62,7 +69,7 @@ struct Line {
     /// How many beats of the dance tempo the dancers' bar spans.
     dance_beats_a_bar: Option<usize>,
     /// How many beats of the tracker's tempo (halved above 160 BPM, as the
-    /// bars count it) the dancers' bar spans.
+    /// count does without a metre) the dancers' bar spans.
     tracker_beats_a_bar: Option<usize>,
     /// Where in the bars found in the music the dancers' bar events fall
     /// (a waltz's hips low, the others' foot plants; docs/choreography.md).
@@ -105,8 +112,10 @@ struct RightAt {
 struct Tempos {
     /// The beat tracker's, BPM.
     tracker: f64,
-    /// The dance grid's, BPM.
+    /// The counted one, BPM.
     dance: f64,
+    /// The metre heard.
+    metre: Option<Metre>,
     /// Beats a bar of the dance.
     beats_per_bar: usize,
     /// The dancers' bar, s.
@@ -125,6 +134,10 @@ struct Report {
     /// The same, the songs played slower and faster.
     learned_right_played_at: Vec<RightAt>,
     rules_right: usize,
+    /// Songs whose metre heard is their style's.
+    metre_right: usize,
+    /// How far the learned picks' probabilities can be trusted.
+    calibration: Calibration,
     /// Songs whose dancers' bar is their style's bar at the dance tempo.
     dance_tempo_agrees: usize,
     /// The same at the tracker's tempo.
@@ -137,6 +150,41 @@ struct Report {
     /// The same two with each capture spread over its span.
     waltzes_keep_to_their_bars_over_span: usize,
     waltzes_mean_phases_over_span: Circular,
+}
+
+/// How far the learned picks' probabilities (each song left out) mean what
+/// they say.
+#[derive(Debug, Serialize)]
+struct Calibration {
+    /// Songs picked at [`SURE_PICK`] or more.
+    called_sure: usize,
+    /// Of those, the right ones.
+    called_sure_right: usize,
+    /// The probabilities of the wrong picks, largest first.
+    wrong_at: Vec<f64>,
+}
+
+/// A pick at this probability or more is called sure.
+const SURE_PICK: f64 = 0.8;
+
+impl Calibration {
+    fn of(lines: &[Line]) -> Calibration {
+        let sure: Vec<&Line> = lines
+            .iter()
+            .filter(|l| l.probability.is_some_and(|p| p >= SURE_PICK))
+            .collect();
+        let mut wrong_at: Vec<f64> = lines
+            .iter()
+            .filter(|l| l.learned != Some(l.style))
+            .filter_map(|l| l.probability)
+            .collect();
+        wrong_at.sort_by(|a, b| b.total_cmp(a));
+        Calibration {
+            called_sure: sure.len(),
+            called_sure_right: sure.iter().filter(|l| l.learned == Some(l.style)).count(),
+            wrong_at,
+        }
+    }
 }
 
 /// The mean phases of the waltzes whose bar lock (as `lock` reads it from
@@ -154,13 +202,12 @@ fn waltz_phases(lines: &[Line], lock: impl Fn(&Line) -> Circular) -> (usize, Cir
 
 /// The tempos and bars of one dataset sequence whose song is `analysis`
 /// (see [`Tempos`]).
-fn tempos_of(seq: &motion::Sequence, analysis: &Analysis) -> Tempos {
-    let grid = dance_grid(analysis, seq.style);
+fn tempos_of(seq: &motion::Sequence, analysis: &Analysis, count: &Count) -> Tempos {
     let poses = captured_joints(seq);
     // The song's beats in frames of the dance, which starts at
     // `start_position` of the song, one frame a frame or spread over its
     // span.
-    let bars = grid.bars(analysis, seq.beats_per_bar);
+    let bars = count.bars(analysis, seq.beats_per_bar);
     let span = seq.span();
     let from_start: Vec<f64> = bars
         .beats
@@ -170,7 +217,8 @@ fn tempos_of(seq: &motion::Sequence, analysis: &Analysis) -> Tempos {
     let over_span: Vec<f64> = bars.beats.iter().map(|&b| span.capture_frame(b)).collect();
     Tempos {
         tracker: analysis.tempo,
-        dance: grid.counted_tempo(),
+        dance: count.tempo,
+        metre: count.metre,
         beats_per_bar: seq.beats_per_bar,
         dancers_bar: bar_period(&poses, seq.style),
         bar_lock: bar_lock_in(&poses, &from_start, seq.beats_per_bar, seq.style),
@@ -178,13 +226,35 @@ fn tempos_of(seq: &motion::Sequence, analysis: &Analysis) -> Tempos {
     }
 }
 
+/// The dataset's styles, each with its beats a bar.
+fn dataset_styles() -> Vec<(Style, usize)> {
+    Style::DATASET
+        .iter()
+        .map(|&s| (s, s.default_beats_per_bar()))
+        .collect()
+}
+
 /// One song's line: the classifier's picks for it left out (at its own
-/// tempo and at each of `others`), the rules' pick and its tempos.
+/// tempo and at each of `others`) within its metre, the rules' pick and its
+/// tempos.
 fn line(song: &LeftOut, rules: Style, t: &Tempos, others: &[f64]) -> Line {
-    let pick = |rate: f64| song.at(rate).and_then(|g| g.first()).copied();
+    let offered = dataset_styles();
+    let pick = |rate: f64| -> Option<Guess> {
+        let guesses = song.at(rate)?.to_vec();
+        metre_weighted(guesses, &offered, t.metre).first().copied()
+    };
+    let halved = |tempo: f64| {
+        if tempo > HALVE_ABOVE {
+            tempo / 2.0
+        } else {
+            tempo
+        }
+    };
     Line {
         song: song.name.clone(),
         style: song.style,
+        metre: t.metre.map(|m| m.beats_per_bar()),
+        metre_confidence: t.metre.map(|m| m.confidence),
         learned: pick(1.0).map(|g| g.style),
         probability: pick(1.0).map(|g| g.probability),
         learned_played_at: others
@@ -202,7 +272,7 @@ fn line(song: &LeftOut, rules: Style, t: &Tempos, others: &[f64]) -> Line {
         dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
         tracker_beats_a_bar: t
             .dancers_bar
-            .and_then(|p| beats_a_repeat(p, counted_tempo(t.tracker))),
+            .and_then(|p| beats_a_repeat(p, halved(t.tracker))),
         bar_lock: t.bar_lock,
         bar_lock_over_span: t.bar_lock_over_span,
     }
@@ -243,6 +313,11 @@ impl Report {
             learned_right: learned_confusion(&lines).right(),
             learned_right_played_at,
             rules_right: rules_confusion(&lines).right(),
+            metre_right: lines
+                .iter()
+                .filter(|l| l.metre == Some(l.beats_per_bar))
+                .count(),
+            calibration: Calibration::of(&lines),
             dance_tempo_agrees: lines.iter().filter(|l| l.dance_tempo_agrees()).count(),
             tracker_tempo_agrees: lines.iter().filter(|l| l.tracker_tempo_agrees()).count(),
             waltzes_keep_to_their_bars: locked,
@@ -265,8 +340,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for name in &names {
         let seq = motion::load_sequence(&dir, name)?;
         let (_, analysis) = analyze_file(&seq.audio)?;
-        by_rules.push(rules::choose(&analysis).style);
-        tempos.push(tempos_of(&seq, &analysis));
+        let heard = metre(&analysis);
+        by_rules.push(rules::choose(&count(&analysis, heard, None)).style);
+        let danced = count(&analysis, heard, Some(seq.style));
+        tempos.push(tempos_of(&seq, &analysis, &danced));
         table.extend(songs::rows(
             name,
             seq.style,
@@ -298,9 +375,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn print_tables(report: &Report) {
     let lines = &report.songs;
     println!(
-        "{:<14} {:<8} {:<16} {:<8} {:>7} {:>7} {:>13} {:>13}",
+        "{:<14} {:<8} {:<11} {:<16} {:<8} {:>7} {:>7} {:>13} {:>13}",
         "song",
         "danced",
+        "metre (p)",
         "learned (p)",
         "rules",
         "tracker",
@@ -317,10 +395,15 @@ fn print_tables(report: &Report) {
         let bar = l
             .dancers_bar
             .map_or("-".to_string(), |b| format!("{b:.2} s"));
+        let metre = match (l.metre, l.metre_confidence) {
+            (Some(m), Some(p)) => format!("{m} ({p:.2})"),
+            _ => "-".to_string(),
+        };
         println!(
-            "{:<14} {:<8} {:<16} {:<8} {:>7.1} {:>7.1} {:>13} {:>13} {:>12.2}",
+            "{:<14} {:<8} {:<11} {:<16} {:<8} {:>7.1} {:>7.1} {:>13} {:>13} {:>12.2}",
             l.song,
             l.style.name(),
+            metre,
             learned,
             l.rules.name(),
             l.tempo,
@@ -353,12 +436,29 @@ fn print_tables(report: &Report) {
         report.waltzes_mean_phases_over_span.r,
         report.waltzes_mean_phases_over_span.spread()
     );
+    println!(
+        "\nmetre heard: the style's on {} of {} songs",
+        report.metre_right,
+        lines.len()
+    );
     let learned = learned_confusion(lines);
     println!(
-        "\nlearned, each song left out of its own training: {} of {} right\n\n{}",
+        "\nlearned, each song left out of its own training, within the metre heard: {} of {} right\n\n{}",
         learned.right(),
         learned.total(),
         learned.markdown()
+    );
+    let c = &report.calibration;
+    let wrong: Vec<String> = c.wrong_at.iter().map(|p| format!("{p:.2}")).collect();
+    println!(
+        "calibration: {} of {} songs picked at {SURE_PICK} or more are right; the wrong picks were called at {}",
+        c.called_sure_right,
+        c.called_sure,
+        if wrong.is_empty() {
+            "-".to_string()
+        } else {
+            wrong.join(", ")
+        }
     );
     for r in &report.learned_right_played_at {
         println!(

@@ -109,6 +109,12 @@ struct Summary<'a> {
     dance_tempo: f64,
     /// Why it differs from `tempo`.
     tempo_reason: Option<&'a str>,
+    /// Beats a bar heard in the music (3 or 4; 4 when too short to hear).
+    beats_per_bar: usize,
+    /// How sure the metre is, 0 to 1 (null when too short to hear).
+    metre_confidence: Option<f64>,
+    /// False when the metre is a guess.
+    metre_sure: bool,
     beats: usize,
     seed: u64,
     engine: &'a str,
@@ -295,6 +301,23 @@ pub(super) fn draw_target(quiet: bool) -> ProgressDrawTarget {
     }
 }
 
+/// The summary's metre line: its beats a bar and how sure, or why none.
+fn metre_line(metre: Option<crate::hearing::metre::Metre>) -> String {
+    match metre {
+        Some(m) if m.sure() => format!(
+            "{} beats a bar ({:.2} sure)",
+            m.beats_per_bar(),
+            m.confidence
+        ),
+        Some(m) => format!(
+            "{} beats a bar, a guess ({:.2} sure)",
+            m.beats_per_bar(),
+            m.confidence
+        ),
+        None => "a guess: 4 beats a bar (the music is too short to hear its metre)".to_string(),
+    }
+}
+
 /// Prints what was written: a summary, JSON, or nothing with `--quiet`.
 fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
     let names: Vec<String> = files.iter().map(|f| f.path.display().to_string()).collect();
@@ -312,6 +335,9 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             tempo: dance.tempo,
             dance_tempo: dance.dance_tempo,
             tempo_reason: dance.tempo_reason.as_deref(),
+            beats_per_bar: dance.metre.map_or(4, |m| m.beats_per_bar()),
+            metre_confidence: dance.metre.map(|m| m.confidence),
+            metre_sure: dance.metre.is_some_and(|m| m.sure()),
             beats: dance.beats,
             seed: dance.seed,
             engine: dance.engine.name(),
@@ -326,6 +352,7 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             dance.frames(),
             args.choices.fps
         );
+        println!("metre: {}", metre_line(dance.metre));
         println!("style: {}", dance.style_reason);
         println!("tempo: {:.1} BPM, {} beats", dance.tempo, dance.beats);
         if let Some(why) = &dance.tempo_reason {

@@ -406,15 +406,19 @@ impl Prepared {
             .ok_or_else(|| EvalError::NoStyle(model.header.styles.join(", ")))?;
         let song = DatasetSong::of(seq, &analysis, slot);
         let n = song.targets.len();
+        // Bailando's beat alignment is over the music's beats as librosa
+        // tracks them; the dances are made on the bars of the count.
         let beats = (song.start..song.start + n)
             .filter(|&t| song.input.control[t * CONTROL_DIMS + BEAT_ONSET] == 1.0)
             .map(|t| t - song.start)
             .collect();
+        let heard = crate::hearing::metre::metre(&analysis);
+        let count = crate::hearing::count::count(&analysis, heard, Some(seq.style));
         let real = world_joints(&song.targets, song.room);
         Ok(Prepared {
             name: song.name,
             style: song.style,
-            bars: crate::hearing::grid::dance_bars(&analysis, seq.style, seq.beats_per_bar),
+            bars: count.bars(&analysis, seq.beats_per_bar),
             code: code(&model.network, &model.header, &song.input).unwrap_or_default(),
             model: model.header.fingerprint(),
             guide: dance(&model.network, &model.header, &song.input, seed),

@@ -7,7 +7,7 @@ use super::cqt::BINS_PER_OCTAVE;
 use super::mfcc::{N_MFCC, mfcc};
 use super::tempogram::{WIN, tempogram};
 use super::tuning::TuningStream;
-use super::{FPS, Matrix, beat, delta, frame_count, mel, onset, temporal};
+use super::{Matrix, beat, delta, frame_count, mel, onset, temporal};
 use crate::audio::{Audio, AudioError, SAMPLE_RATE};
 
 /// The shortest song we analyse, in seconds: below this there is no beat to
@@ -183,12 +183,7 @@ impl Analysis {
 
     /// The beat period in frames at the song's tempo (120 BPM if it has none).
     pub fn beat_period(&self) -> f64 {
-        60.0 * FPS
-            / if self.tempo > 0.0 {
-                self.tempo
-            } else {
-                beat::START_BPM
-            }
+        beat::period_at(self.tempo)
     }
 
     /// The acoustic input vectors, frames x dimensions, with a name per

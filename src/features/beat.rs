@@ -7,6 +7,12 @@ use super::tempogram::mean_tempogram;
 /// The tempo prior's centre in BPM (`start_bpm`).
 pub const START_BPM: f64 = 120.0;
 
+/// Frames a beat lasts at `bpm`, or at [`START_BPM`] where `bpm` is not
+/// positive (a song without a beat): every grid's fallback.
+pub fn period_at(bpm: f64) -> f64 {
+    60.0 * FPS / if bpm > 0.0 { bpm } else { START_BPM }
+}
+
 /// The fastest tempo considered, in BPM (`max_tempo`).
 pub const MAX_TEMPO: f64 = 320.0;
 

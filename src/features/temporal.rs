@@ -1,7 +1,8 @@
 //! The paper's three temporal indexes (Table 2 of *Dance with Melody*).
 
-use super::beat::START_BPM;
-use super::{FPS, Matrix};
+use super::Matrix;
+use super::beat::period_at;
+use crate::stats::median_gap;
 
 /// Names of the three temporal-index columns.
 pub const NAMES: [&str; 3] = ["song_progress", "beat_onset", "beat_progress"];
@@ -21,8 +22,8 @@ pub const NAMES: [&str; 3] = ["song_progress", "beat_onset", "beat_progress"];
 pub fn temporal_indexes(frames: usize, beats: &[usize], bpm: f64) -> Matrix {
     let mut out = Matrix::zeros(frames, 3);
     let span = frames.saturating_sub(1).max(1) as f64;
-    let fallback_period = 60.0 * FPS / if bpm > 0.0 { bpm } else { START_BPM };
-    let period = median_gap(beats).unwrap_or(fallback_period);
+    let times: Vec<f64> = beats.iter().map(|&b| b as f64).collect();
+    let period = median_gap(&times).unwrap_or_else(|| period_at(bpm));
     let anchor = beats.first().copied().unwrap_or(0);
     let mut next = 0; // index of the first beat after frame t
     for t in 0..frames {
@@ -46,11 +47,6 @@ pub fn temporal_indexes(frames: usize, beats: &[usize], bpm: f64) -> Matrix {
         row[2] = phase as f32;
     }
     out
-}
-
-fn median_gap(beats: &[usize]) -> Option<f64> {
-    let mut gaps: Vec<f64> = beats.windows(2).map(|w| (w[1] - w[0]) as f64).collect();
-    crate::stats::median(&mut gaps)
 }
 
 #[cfg(test)]

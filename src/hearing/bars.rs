@@ -1,14 +1,14 @@
 //! Bars: where every bar of a song starts, on a beat grid that covers the
 //! whole song.
 //!
-//! The beat tracker ([`crate::features::beat::beat_track`]) gives the beats where the
-//! music has them; the metre ([`super::metre`]) says how many make a bar.
+//! The counted beats ([`super::count`]) say where the beats are; the metre
+//! ([`super::metre`]) says how many make a bar.
 //! What is left is the downbeat, the first beat of each bar. Two cues mark
 //! it: the harmony changes on it (chords last whole bars), and it is the
 //! most accented beat. Per beat, the *harmonic change* is the cosine
 //! distance between the mean chroma of the beat before and of the beat
 //! after it, and the *accent* the onset peak at it
-//! ([`super::metre::accents`]). Each cue is folded by the bar length, each
+//! ([`accents`]). Each cue is folded by the bar length, each
 //! phase's mean taken relative to the mean of the phases in standard
 //! deviations of the cue's per-beat values, and the two summed; the phase
 //! with the largest sum starts the bar ([`downbeat_phase`]). A cue that does
@@ -21,54 +21,34 @@
 //! downbeat where the dancers do in 15, the accent alone in 12, the sum in
 //! 15 (`docs/choreography.md`).
 //!
-//! Three corrections make that a grid to dance on:
+//! Two corrections make that a grid to dance on:
 //!
-//! - **Half beats.** A tracker tempo above [`HALVE_ABOVE`] BPM counts half
-//!   beats (a 167 BPM waltz is an 83 BPM waltz in eighths), so every other
-//!   tracked beat is kept: the set (odd or even) with the larger mean accent.
 //! - **The whole song.** The tracker drops weak beats at the start and end;
 //!   the grid carries on before the first and after the last beat with the
 //!   median gap, so every frame lies in some bar (bars may start before
 //!   frame 0 and end after the last frame).
-//! - **Too few beats.** With fewer than [`super::metre::MIN_BEATS`] counted
+//! - **Too few beats.** With fewer than [`MIN_BEATS`] counted
 //!   beats the fold says nothing: the first beat is taken as the downbeat
 //!   ([`Downbeat::FirstBeat`]). With fewer than two beats there is no gap to
 //!   carry on with, and the grid is the tempo's (or 120 BPM) from the first
 //!   beat or frame 0 ([`Downbeat::TempoGrid`]).
 
-use super::metre::{MIN_BEATS, accents};
-use crate::features::beat::START_BPM;
+use crate::features::Matrix;
+use crate::features::beat::period_at;
 use crate::features::chroma::N_CHROMA;
-use crate::features::{Analysis, FPS, Matrix};
+use crate::stats::median_gap;
 
-/// Tracker tempos above this (BPM) are taken to count half beats: the
-/// fastest ballroom beat (a quickstep or jive, 50 bars a minute) is about
-/// 200 BPM, while the dataset's 84-88 BPM waltzes come out of the tracker
-/// at 167 BPM.
-pub const HALVE_ABOVE: f64 = 160.0;
-
-/// Whether a tracker tempo (BPM) counts half beats ([`HALVE_ABOVE`]).
-pub fn counts_halves(tempo: f64) -> bool {
-    tempo > HALVE_ABOVE
-}
-
-/// The tempo (BPM) a dancer counts for a tracker tempo: half of it where it
-/// [`counts_halves`].
-pub fn counted_tempo(tempo: f64) -> f64 {
-    if counts_halves(tempo) {
-        tempo / 2.0
-    } else {
-        tempo
-    }
-}
+/// The fewest counted beats whose accents are folded for the downbeat: two
+/// rounds of the longest fold (8 beats, two bars of 4).
+pub const MIN_BEATS: usize = 16;
 
 /// How the downbeat was chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Downbeat {
-    /// The loudest phase of the accent fold; `contrast` is how far it stands
-    /// above the mean phase, in standard deviations of the accents.
+    /// The phase where the cues ([`downbeat_phase`]) stand highest;
+    /// `contrast` is how far, in their standard deviations.
     Accents {
-        /// The fold's contrast (see [`super::metre::contrast`]).
+        /// The cues' summed contrast.
         contrast: f64,
     },
     /// Too few beats to fold: the first beat starts a bar.
@@ -87,8 +67,6 @@ pub struct Bars {
     /// Beats per bar: bar `i` spans beats `i * beats_per_bar ..= (i + 1) *
     /// beats_per_bar`, so the grid starts on a downbeat and ends on one.
     pub beats_per_bar: usize,
-    /// Whether the tracker's beats were halved ([`HALVE_ABOVE`]).
-    pub halved: bool,
     /// How the downbeat was found.
     pub downbeat: Downbeat,
 }
@@ -113,24 +91,14 @@ impl Bars {
 
     /// The median gap between beats (frames).
     pub fn beat_period(&self) -> f64 {
-        median_gap(&self.beats).unwrap_or(60.0 * FPS / START_BPM)
+        median_gap(&self.beats).unwrap_or_else(|| period_at(0.0))
     }
 }
 
-/// The bars of a song with `beats_per_bar` beats a bar.
-pub fn bars(analysis: &Analysis, beats_per_bar: usize) -> Bars {
-    bars_of(
-        &analysis.onset,
-        &analysis.chroma,
-        &analysis.beats,
-        analysis.tempo,
-        beats_per_bar,
-    )
-}
-
-/// [`bars`] from the parts of an analysis it reads: the onset strength, the
-/// chroma (frames x 12; its rows give the song's length), the tracked beats
-/// and the tempo (BPM, 0 if none).
+/// A song's bars with `beats_per_bar` beats a bar, from the parts of its
+/// analysis they read: the onset strength, the chroma (frames x 12; its rows
+/// give the song's length), the counted beats ([`super::count`]) and their
+/// tempo (BPM, 0 if none).
 pub fn bars_of(
     onset: &[f32],
     chroma: &Matrix,
@@ -140,34 +108,23 @@ pub fn bars_of(
 ) -> Bars {
     let frames = chroma.rows().max(onset.len());
     let per_bar = beats_per_bar.max(1);
-    let halved = counts_halves(tempo) && beats.len() >= 2 * MIN_BEATS;
-    let accent = accents(onset, beats);
-    let counted: Vec<usize> = if halved {
-        let mean = |parity: usize| {
-            let a: Vec<f64> = accent.iter().copied().skip(parity).step_by(2).collect();
-            a.iter().sum::<f64>() / a.len().max(1) as f64
-        };
-        let parity = usize::from(mean(1) > mean(0));
-        beats.iter().copied().skip(parity).step_by(2).collect()
-    } else {
-        beats.to_vec()
-    };
+    let counted = beats;
     let (phase, downbeat) = if counted.len() < 2 {
         (0, Downbeat::TempoGrid)
     } else if counted.len() < MIN_BEATS {
         (0, Downbeat::FirstBeat)
     } else {
         let (phase, contrast) = downbeat_phase(
-            &[accents(onset, &counted), harmonic_change(chroma, &counted)],
+            &[accents(onset, counted), harmonic_change(chroma, counted)],
             per_bar,
         );
         (phase, Downbeat::Accents { contrast })
     };
     let period = if counted.len() >= 2 {
         median_gap(&counted.iter().map(|&b| b as f64).collect::<Vec<_>>())
-            .unwrap_or(60.0 * FPS / START_BPM)
+            .unwrap_or_else(|| period_at(0.0))
     } else {
-        60.0 * FPS / if tempo > 0.0 { tempo } else { START_BPM }
+        period_at(tempo)
     };
     let anchor = counted.first().map_or(0.0, |&b| b as f64);
     let tracked: Vec<f64> = if counted.is_empty() {
@@ -196,9 +153,25 @@ pub fn bars_of(
     Bars {
         beats: grid,
         beats_per_bar: per_bar,
-        halved,
         downbeat,
     }
+}
+
+/// Each beat's accent: the largest onset strength from the frame before the
+/// beat to the frame after it.
+pub fn accents(onset: &[f32], beats: &[usize]) -> Vec<f64> {
+    beats
+        .iter()
+        .map(|&b| {
+            let lo = b.saturating_sub(1);
+            let hi = (b + 2).min(onset.len());
+            onset
+                .get(lo..hi)
+                .into_iter()
+                .flatten()
+                .fold(0.0f64, |m, &v| m.max(f64::from(v)))
+        })
+        .collect()
 }
 
 /// Per beat, the cosine distance between the mean chroma from the beat
@@ -274,12 +247,6 @@ pub fn downbeat_phase(cues: &[Vec<f64>], period: usize) -> (usize, f64) {
         .copied()
         .enumerate()
         .fold((0, f64::MIN), |b, (j, m)| if m > b.1 { (j, m) } else { b })
-}
-
-/// The median gap between consecutive values, or `None` with fewer than two.
-fn median_gap(values: &[f64]) -> Option<f64> {
-    let mut gaps: Vec<f64> = values.windows(2).map(|w| w[1] - w[0]).collect();
-    crate::stats::median(&mut gaps)
 }
 
 #[cfg(test)]
@@ -363,26 +330,9 @@ mod tests {
     }
 
     #[test]
-    fn half_beats_are_halved_keeping_the_louder_set() {
-        // 96 half beats 9 frames apart; the on-beats (odd ones) louder, the
-        // bar's first beat loudest.
-        let b: Vec<usize> = (0..96).map(|k| 10 + 9 * k).collect();
-        let mut onset = vec![0.1f32; 10 + 9 * 96 + 10];
-        for (k, &f) in b.iter().enumerate() {
-            onset[f] = match (k % 2, (k / 2) % 3) {
-                (0, _) => 0.5,
-                (_, 0) => 2.0,
-                _ => 1.0,
-            };
-        }
-        let chroma = Matrix::zeros(onset.len(), N_CHROMA);
-        let bars = bars_of(&onset, &chroma, &b, 166.7, 3);
-        assert!(bars.halved);
-        assert!((bars.beat_period() - 18.0).abs() < 1e-9);
-        for k in 0..96 {
-            let down = k % 2 == 1 && (k / 2) % 3 == 0;
-            assert_eq!(starts_a_bar(&bars, 10, 9, k), down, "half beat {k}");
-        }
+    fn the_accent_is_the_peak_next_to_the_beat() {
+        let onset = [0.0, 3.0, 1.0, 0.0, 0.0, 5.0];
+        assert_eq!(accents(&onset, &[2, 4]), [3.0, 5.0]);
     }
 
     #[test]

@@ -1,8 +1,11 @@
-//! What the dancer hears, between the features and the engines: how many
-//! beats make a bar ([`metre`]), where the bars start ([`bars`]), and which
-//! style the song is, how sure we are and why.
+//! What the dancer hears, between the features and the engines: how long a
+//! bar is and how many beats make it ([`metre`]), which beats are counted
+//! ([`count`], the one owner of the beat), where the bars start ([`bars`]),
+//! and which style the song is, how sure we are and why.
 //!
-//! A song's style comes from a classifier that learned the dataset's songs,
+//! The metre comes first, from the music alone; the style is then chosen
+//! among the styles of that metre, weighted by how sure the metre is
+//! ([`metre_weighted`]). Within a metre, a song's style comes from a classifier that learned the dataset's songs,
 //! each at its own tempo and 5 % either side ([`songs`]): a multinomial logistic regression ([`classifier`]) on each
 //! song's rhythm signature ([`rhythm`]), how strongly its onsets repeat at
 //! each period from a sixth of a second to four seconds. It gives every
@@ -17,7 +20,7 @@
 pub mod bars;
 pub mod check;
 pub mod classifier;
-pub mod grid;
+pub mod count;
 pub mod metre;
 pub mod rhythm;
 pub mod rules;
@@ -28,7 +31,8 @@ pub use classifier::Guess;
 use crate::features::Analysis;
 use crate::features::tempogram::WIN;
 use crate::motion::Style;
-use metre::MIN_BEATS;
+use bars::MIN_BEATS;
+use metre::Metre;
 
 /// A style picked for a song, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,24 +69,31 @@ impl Choice {
 }
 
 /// Picks a style for a song among those offered, each with its beats per
-/// bar: the classifier's likeliest offered style, or the rules' choice
-/// ([`rules::choose_among`]) when a style it never learned is offered (it
-/// cannot weigh one it does not know). `offered` must not be empty.
-pub fn choose_among(analysis: &Analysis, offered: &[(Style, usize)]) -> Choice {
+/// bar: the likeliest offered style, the classifier's probabilities
+/// weighted by the metre heard ([`metre_weighted`]), or the rules' choice
+/// ([`rules::choose_among`]) when a style the classifier never learned is
+/// offered (it cannot weigh one it does not know). `offered` must not be
+/// empty.
+pub fn choose_among(
+    analysis: &Analysis,
+    heard: Option<Metre>,
+    offered: &[(Style, usize)],
+) -> Choice {
     let model = songs::classifier();
+    let by_rules = || rules::choose_among(&count::count(analysis, heard, None), offered);
     if offered.iter().any(|(s, _)| !model.styles.contains(s)) {
-        return rules::choose_among(analysis, offered);
+        return by_rules();
     }
     let signature = rhythm::signature(&analysis.tempogram);
-    let known = offered_guesses(model.guesses(&signature), offered);
+    let known = metre_weighted(model.guesses(&signature), offered, heard);
     let Some(best) = known.first().copied() else {
-        return rules::choose_among(analysis, offered);
+        return by_rules();
     };
     let next = match known.get(1) {
         Some(g) => format!("; next {} {:.2}", g.style, g.probability),
         None => String::new(),
     };
-    let caveat = caveat(analysis, &signature);
+    let caveat = caveat(analysis, heard, &signature);
     let guess = match &caveat {
         Some(why) => format!(" (a guess: {why})"),
         None => String::new(),
@@ -90,9 +101,10 @@ pub fn choose_among(analysis: &Analysis, offered: &[(Style, usize)]) -> Choice {
     Choice {
         style: best.style,
         reason: format!(
-            "{} ({:.2}{next}) from the song's rhythm, as the {} songs of the dataset taught it{guess}",
+            "{} ({:.2}{next}) from the song's {} and its rhythm, as the {} songs of the dataset taught it{guess}",
             best.style,
             best.probability,
+            metre::describe(heard),
             songs::song_count(songs::shipped())
         ),
         guesses: known,
@@ -100,23 +112,59 @@ pub fn choose_among(analysis: &Analysis, offered: &[(Style, usize)]) -> Choice {
     }
 }
 
-/// `guesses` restricted to the offered styles, their probabilities scaled
-/// to sum to 1, the likeliest first.
-fn offered_guesses(guesses: Vec<Guess>, offered: &[(Style, usize)]) -> Vec<Guess> {
-    let kept: Vec<Guess> = guesses
+/// The classifier's `guesses` restricted to the offered styles and
+/// weighted by the metre heard, the likeliest first. The metre's
+/// probability is taken as `(1 + confidence) / 2`; the offered styles of the
+/// heard metre share it, the others the rest, each group in proportion to
+/// the classifier's probabilities within it (a group none of whose styles
+/// is offered gives its share to the other). Without a metre, the
+/// classifier's probabilities scaled to sum to 1.
+pub fn metre_weighted(
+    guesses: Vec<Guess>,
+    offered: &[(Style, usize)],
+    metre: Option<Metre>,
+) -> Vec<Guess> {
+    let kept: Vec<(Guess, usize)> = guesses
         .into_iter()
-        .filter(|g| offered.iter().any(|&(s, _)| s == g.style))
-        .collect();
-    let total: f64 = kept.iter().map(|g| g.probability).sum();
-    if total.is_nan() || total <= 0.0 {
-        return Vec::new();
-    }
-    kept.into_iter()
-        .map(|g| Guess {
-            probability: g.probability / total,
-            ..g
+        .filter_map(|g| {
+            offered
+                .iter()
+                .find(|&&(s, _)| s == g.style)
+                .map(|&(_, per_bar)| (g, per_bar))
         })
-        .collect()
+        .collect();
+    let in_metre = |per_bar: usize| metre.is_none_or(|m| m.beats_per_bar() == per_bar);
+    let total = |inside: bool| -> f64 {
+        kept.iter()
+            .filter(|(_, b)| in_metre(*b) == inside)
+            .map(|(g, _)| g.probability)
+            .sum()
+    };
+    let (mass_in, mass_out) = (total(true), total(false));
+    let heard = metre.map_or(1.0, |m| (1.0 + m.confidence) / 2.0);
+    let (share_in, share_out) = match (mass_in > 0.0, mass_out > 0.0) {
+        (true, true) => (heard, 1.0 - heard),
+        (true, false) => (1.0, 0.0),
+        (false, true) => (0.0, 1.0),
+        (false, false) => return Vec::new(),
+    };
+    let mut out: Vec<Guess> = kept
+        .into_iter()
+        .map(|(g, b)| {
+            let (share, mass) = if in_metre(b) {
+                (share_in, mass_in)
+            } else {
+                (share_out, mass_out)
+            };
+            Guess {
+                probability: share * g.probability / mass,
+                ..g
+            }
+        })
+        .filter(|g| g.probability.is_finite())
+        .collect();
+    out.sort_by(|a, b| b.probability.total_cmp(&a.probability));
+    out
 }
 
 /// How much farther than [`songs::familiar_within`] a song may be from the
@@ -125,9 +173,10 @@ pub const FAMILIAR_MARGIN: f64 = 1.5;
 
 /// What the reason adds when the probabilities say little: the music is
 /// too short for its signature (under one tempogram window, about 15 s, or
-/// [`MIN_BEATS`] beats), or its signature is unlike every song the
-/// classifier learned from ([`songs::familiar_within`]).
-fn caveat(analysis: &Analysis, signature: &[f64]) -> Option<String> {
+/// [`MIN_BEATS`] beats), its metre is unsure ([`metre::SURE`]), or its
+/// signature is unlike every song the classifier learned from
+/// ([`songs::familiar_within`]).
+fn caveat(analysis: &Analysis, heard: Option<Metre>, signature: &[f64]) -> Option<String> {
     let window = WIN as f64 / crate::features::FPS;
     if analysis.duration < window || analysis.beats.len() < MIN_BEATS {
         return Some(format!(
@@ -135,6 +184,9 @@ fn caveat(analysis: &Analysis, signature: &[f64]) -> Option<String> {
             analysis.duration,
             analysis.beats.len()
         ));
+    }
+    if !heard.is_some_and(|m| m.sure()) {
+        return Some(format!("the metre is unsure ({})", metre::describe(heard)));
     }
     let nearest = songs::nearest(signature);
     let within = FAMILIAR_MARGIN * songs::familiar_within();
@@ -150,7 +202,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn only_offered_styles_are_guessed_and_they_sum_to_one() {
+    fn only_offered_styles_are_guessed_and_the_metre_weighs_them() {
         let guesses = vec![
             Guess {
                 style: Style::WALTZ,
@@ -165,11 +217,35 @@ mod tests {
                 probability: 0.2,
             },
         ];
-        let kept = offered_guesses(guesses.clone(), &[(Style::RUMBA, 4), (Style::TANGO, 4)]);
+        let kept = metre_weighted(
+            guesses.clone(),
+            &[(Style::RUMBA, 4), (Style::TANGO, 4)],
+            None,
+        );
         assert_eq!(kept.len(), 2);
         assert_eq!(kept[0].style, Style::TANGO);
         assert!((kept[0].probability - 0.6).abs() < 1e-12);
         let foxtrot = Style::new("foxtrot").unwrap();
-        assert!(offered_guesses(guesses, &[(foxtrot, 4)]).is_empty());
+        assert!(metre_weighted(guesses.clone(), &[(foxtrot, 4)], None).is_empty());
+        // A sure duple metre outweighs the classifier's waltz.
+        let duple = Metre {
+            kind: metre::Kind::Duple,
+            bar: 60.0,
+            confidence: 0.8,
+            triple: 0.0,
+            duple: 3.0,
+            quintuple: 0.0,
+            recurs: 5.0,
+        };
+        let four = [(Style::WALTZ, 3), (Style::TANGO, 4), (Style::RUMBA, 4)];
+        let w = metre_weighted(guesses.clone(), &four, Some(duple));
+        assert_eq!(w[0].style, Style::TANGO);
+        assert!((w[0].probability - 0.9 * 0.6).abs() < 1e-12, "{w:?}");
+        assert!((w[2].probability - 0.1).abs() < 1e-12, "{w:?}");
+        let sum: f64 = w.iter().map(|g| g.probability).sum();
+        assert!((sum - 1.0).abs() < 1e-12);
+        // With no offered style of the heard metre, the others share all.
+        let w = metre_weighted(guesses, &[(Style::WALTZ, 3)], Some(duple));
+        assert_eq!((w[0].style, w[0].probability), (Style::WALTZ, 1.0));
     }
 }

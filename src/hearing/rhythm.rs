@@ -10,7 +10,7 @@
 //! waltz shows its bar at three beats, a rumba its four-beat bar and
 //! half-beat pulse, whatever tempo the tracker reports.
 
-use crate::features::Matrix;
+use crate::features::{FPS, Matrix};
 
 /// Bands of lags in the signature (before equal rounded edges merge).
 pub const BINS: usize = 30;
@@ -49,6 +49,19 @@ pub fn mean_tempogram(tempogram: &Matrix) -> Vec<f64> {
     let n = tempogram.rows().max(1) as f64;
     mean.iter_mut().for_each(|m| *m /= n);
     mean
+}
+
+/// The tempo (BPM) of the largest value of a mean tempogram (one value per
+/// lag in frames) between `lo` and `hi` BPM, refined between lags by a
+/// parabola through the peak and its neighbours; `None` when the range
+/// holds no lag with neighbours inside the tempogram.
+pub fn strongest_tempo(mean: &[f64], lo: f64, hi: f64) -> Option<f64> {
+    let per_minute = 60.0 * FPS;
+    let first = ((per_minute / hi).ceil() as usize).max(1);
+    let last = ((per_minute / lo).floor() as usize).min(mean.len().saturating_sub(2));
+    let k = (first..=last).max_by(|&a, &b| mean[a].total_cmp(&mean[b]))?;
+    let shift = crate::stats::parabolic_peak(mean[k - 1], mean[k], mean[k + 1]);
+    Some((per_minute / (k as f64 + shift)).clamp(lo, hi))
 }
 
 /// A mean tempogram (one value per lag in frames) as the same song would
@@ -156,5 +169,21 @@ mod tests {
         assert!(slower[21] > 0.9 && slower[20] < 0.1, "{slower:?}");
         assert_eq!(played_at(&mean, 1.0), mean);
         assert!(played_at(&[], 1.05).is_empty());
+    }
+
+    #[test]
+    fn the_strongest_tempo_is_found_between_lags() {
+        // A peak at lag 17 with a slightly larger neighbour at 18: between.
+        let mut mean = vec![0.1; 384];
+        mean[17] = 1.0;
+        mean[18] = 0.8;
+        mean[16] = 0.4;
+        let t = strongest_tempo(&mean, 71.4, 103.5).unwrap();
+        assert!(t < 1500.0 / 17.0 && t > 1500.0 / 18.0, "{t}");
+        // A stronger peak outside the range (lag 12, 125 BPM) is not taken.
+        mean[12] = 2.0;
+        let t = strongest_tempo(&mean, 71.4, 103.5).unwrap();
+        assert!((80.0..90.0).contains(&t), "{t}");
+        assert_eq!(strongest_tempo(&[1.0; 3], 71.4, 103.5), None);
     }
 }

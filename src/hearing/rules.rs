@@ -12,14 +12,12 @@
 //! | duple | from [`RUMBA_BELOW`] to [`TANGO_FROM`] | cha-cha |
 //! | duple | from [`TANGO_FROM`] | tango |
 //!
-//! A beat tracker can lock onto half or double the beat rate; tempos above
-//! [`super::bars::HALVE_ABOVE`] are halved first (a 167 BPM waltz is an 84
-//! BPM waltz counted in eighths).
+//! The tempo is the counted one ([`super::count`]): a 167 BPM waltz is an 84
+//! BPM waltz counted in eighths.
 
 use super::Choice;
-use super::bars::counted_tempo;
-use super::metre::{Metre, metre};
-use crate::features::Analysis;
+use super::count::Count;
+use super::metre::Metre;
 use crate::motion::Style;
 
 /// Duple-metre songs slower than this (BPM) dance a rumba (25-27 bars a
@@ -32,9 +30,8 @@ pub const TANGO_FROM: f64 = 128.0;
 
 /// Picks a style for a song from its tempo and metre (see the module's
 /// table).
-pub fn choose(analysis: &Analysis) -> Choice {
-    let estimate = metre(&analysis.onset, &analysis.beats);
-    choose_from(analysis.tempo, estimate)
+pub fn choose(count: &Count) -> Choice {
+    choose_from(count.tempo, count.metre)
 }
 
 /// Picks a style for a song among those offered, each with its beats per
@@ -42,9 +39,8 @@ pub fn choose(analysis: &Analysis) -> Choice {
 /// dataset's four): the table's style when offered, else the first offered
 /// style with as many beats to the bar as the song, else the first offered.
 /// `offered` must not be empty.
-pub fn choose_among(analysis: &Analysis, offered: &[(Style, usize)]) -> Choice {
-    let estimate = metre(&analysis.onset, &analysis.beats);
-    choose_offered(choose_from(analysis.tempo, estimate), estimate, offered)
+pub fn choose_among(count: &Count, offered: &[(Style, usize)]) -> Choice {
+    choose_offered(choose_from(count.tempo, count.metre), count.metre, offered)
 }
 
 /// [`choose_among`] given the table's choice and the metre estimate.
@@ -52,7 +48,7 @@ fn choose_offered(rule: Choice, estimate: Option<Metre>, offered: &[(Style, usiz
     if offered.iter().any(|&(s, _)| s == rule.style) || offered.is_empty() {
         return rule;
     }
-    let per_bar = estimate.map_or(4, |m| m.beats_per_bar);
+    let per_bar = estimate.map_or(4, |m| m.beats_per_bar());
     let (style, metre_fits) = offered
         .iter()
         .find(|&&(_, beats)| beats == per_bar)
@@ -66,7 +62,7 @@ fn choose_offered(rule: Choice, estimate: Option<Metre>, offered: &[(Style, usiz
     Choice {
         style,
         guesses: Vec::new(),
-        sure: estimate.is_some(),
+        sure: estimate.is_some_and(|m| m.sure()),
         reason: format!(
             "{style} ({why}): the table would pick {}, which the model and library do not offer (they offer {})",
             rule.style,
@@ -75,17 +71,17 @@ fn choose_offered(rule: Choice, estimate: Option<Metre>, offered: &[(Style, usiz
     }
 }
 
-/// [`choose`] for a tempo (BPM, 0 if unknown) and a metre estimate.
-pub fn choose_from(tempo: f64, estimate: Option<Metre>) -> Choice {
-    let beat = counted_tempo(tempo);
+/// [`choose`] for a counted tempo (BPM, 0 if unknown) and a metre estimate.
+pub fn choose_from(beat: f64, estimate: Option<Metre>) -> Choice {
     let metre_text = match estimate {
         Some(m) => format!(
-            "{} beats a bar (accent contrast {:.2} in threes and sixes, {:.2} in fours and eights)",
-            m.beats_per_bar, m.triple, m.duple
+            "{} beats a bar ({:.2} sure)",
+            m.beats_per_bar(),
+            m.confidence
         ),
-        None => "too few beats to tell the metre, taken as 4 a bar".to_string(),
+        None => "too short to hear the metre, taken as 4 a bar".to_string(),
     };
-    let triple = estimate.is_some_and(|m| m.beats_per_bar == 3);
+    let triple = estimate.is_some_and(|m| m.beats_per_bar() == 3);
     let (style, rule) = if triple {
         (Style::WALTZ, "a triple metre".to_string())
     } else if beat < RUMBA_BELOW {
@@ -98,17 +94,12 @@ pub fn choose_from(tempo: f64, estimate: Option<Metre>) -> Choice {
     } else {
         (Style::TANGO, format!("duple and {TANGO_FROM} BPM or more"))
     };
-    let halved = if beat != tempo {
-        format!(" (counted as {beat:.1})")
-    } else {
-        String::new()
-    };
     Choice {
         style,
         guesses: Vec::new(),
-        sure: estimate.is_some(),
+        sure: estimate.is_some_and(|m| m.sure()),
         reason: format!(
-            "{} for {rule}: tempo {tempo:.1} BPM{halved}, {metre_text}",
+            "{} for {rule}: counted at {beat:.1} BPM, {metre_text}",
             style.name()
         ),
     }
@@ -119,10 +110,19 @@ mod tests {
     use super::*;
 
     fn metre_of(beats_per_bar: usize) -> Option<Metre> {
+        use super::super::metre::Kind;
         Some(Metre {
-            beats_per_bar,
+            kind: if beats_per_bar == 3 {
+                Kind::Triple
+            } else {
+                Kind::Duple
+            },
+            bar: 50.0,
+            confidence: 0.9,
             triple: 1.0,
             duple: 0.5,
+            quintuple: 0.0,
+            recurs: 5.0,
         })
     }
 
@@ -130,14 +130,14 @@ mod tests {
     fn the_table_of_rules() {
         assert_eq!(choose_from(88.0, metre_of(3)).style, Style::WALTZ);
         assert_eq!(choose_from(167.0, metre_of(3)).style, Style::WALTZ);
+        assert!(choose_from(88.0, metre_of(3)).sure);
+        assert!(!choose_from(88.0, None).sure);
         assert_eq!(choose_from(100.0, metre_of(4)).style, Style::RUMBA);
         assert_eq!(choose_from(122.0, metre_of(4)).style, Style::CHA_CHA);
         assert_eq!(choose_from(130.0, metre_of(4)).style, Style::TANGO);
         assert_eq!(choose_from(0.0, None).style, Style::RUMBA);
-        // Double time is halved: 200 BPM counted in eighths is a 100 BPM rumba.
-        let c = choose_from(200.0, metre_of(4));
-        assert_eq!(c.style, Style::RUMBA);
-        assert!(c.reason.contains("counted as 100.0"), "{}", c.reason);
+        let c = choose_from(100.0, metre_of(4));
+        assert!(c.reason.contains("counted at 100.0"), "{}", c.reason);
     }
 
     #[test]

@@ -28,6 +28,40 @@ pub struct Style(&'static str);
 )]
 pub struct StyleNameError(pub String);
 
+/// What ballroom teaches of a style: the beats in its bar and its
+/// competition tempo.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Facts {
+    /// Beats in a bar of its music.
+    pub beats_per_bar: usize,
+    /// The WDSF's competition tempo, bars a minute (lowest, highest).
+    pub bars_per_minute: (f64, f64),
+}
+
+/// The dataset's styles' facts: the one table every stage reads.
+pub const FACTS: [(Style, Facts); 4] = [
+    (Style::WALTZ, Facts::of(3, 28.0, 30.0)),
+    (Style::TANGO, Facts::of(4, 31.0, 33.0)),
+    (Style::CHA_CHA, Facts::of(4, 30.0, 32.0)),
+    (Style::RUMBA, Facts::of(4, 25.0, 27.0)),
+];
+
+impl Facts {
+    /// Facts of `beats_per_bar` beats a bar, danced at `lo` to `hi` bars a
+    /// minute.
+    const fn of(beats_per_bar: usize, lo: f64, hi: f64) -> Facts {
+        Facts {
+            beats_per_bar,
+            bars_per_minute: (lo, hi),
+        }
+    }
+}
+
+/// How far outside the competition tempo a song may be played and still be
+/// the style's (a fraction of the range's ends): dance music is played a
+/// little off the competition tempos (the dataset's rumbas at 88-107 BPM).
+pub const SLACK: f64 = 0.15;
+
 /// Names of the styles met so far beyond the dataset's four.
 static NAMES: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
 
@@ -94,10 +128,24 @@ impl Style {
             .find(|s| s.letter() == Some(letter.to_ascii_uppercase()))
     }
 
-    /// Beats in a bar of the style's music when its data does not say: 3
-    /// for a waltz, 4 otherwise.
+    /// What [`FACTS`] says of the style, if it is one of the dataset's.
+    pub fn facts(self) -> Option<Facts> {
+        FACTS.iter().find(|(s, _)| *s == self).map(|&(_, f)| f)
+    }
+
+    /// Beats in a bar of the style's music when its data does not say: its
+    /// [`FACTS`] (3 for a waltz), else 4.
     pub fn default_beats_per_bar(self) -> usize {
-        if self == Style::WALTZ { 3 } else { 4 }
+        self.facts().map_or(4, |f| f.beats_per_bar)
+    }
+
+    /// The beats a minute a dancer of the style counts, its competition
+    /// tempo widened by [`SLACK`]; `None` for a style of one's own.
+    pub fn beat_range(self) -> Option<(f64, f64)> {
+        let f = self.facts()?;
+        let (lo, hi) = f.bars_per_minute;
+        let per_bar = f.beats_per_bar as f64;
+        Some((lo * per_bar * (1.0 - SLACK), hi * per_bar * (1.0 + SLACK)))
     }
 
     /// Where the style sorts: the dataset's four first.
@@ -168,6 +216,12 @@ mod tests {
         assert_eq!(foxtrot.letter(), None);
         assert_eq!(foxtrot.default_beats_per_bar(), 4);
         assert_eq!(Style::WALTZ.default_beats_per_bar(), 3);
+        let (lo, hi) = Style::WALTZ.beat_range().unwrap();
+        assert!((lo - 71.4).abs() < 1e-9 && (hi - 103.5).abs() < 1e-9);
+        let (lo, hi) = Style::RUMBA.beat_range().unwrap();
+        assert!(lo < 88.0 && hi > 108.0);
+        assert!(foxtrot.beat_range().is_none());
+        assert!(Style::DATASET.iter().all(|s| s.facts().is_some()));
         let mut styles = [
             foxtrot,
             Style::RUMBA,

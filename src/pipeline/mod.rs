@@ -28,7 +28,6 @@ use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, SongError, analyze, analyze_file};
 use crate::hearing::bars::Bars;
-use crate::hearing::grid::dance_grid;
 use crate::hearing::{self, Choice, Guess};
 use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
@@ -150,12 +149,14 @@ pub struct Dance {
     pub duration: f64,
     /// The music's tempo by the beat tracker, BPM (0 when it has no beat).
     pub tempo: f64,
-    /// The tempo the dance keeps ([`crate::hearing::grid`]): the tracker's
-    /// (halved above 160 BPM), or the style's where the tracker's is not a
-    /// dancer's beat.
+    /// The tempo the dance keeps, the one a dancer counts
+    /// ([`crate::hearing::count`]): the tracker's, or half of it, or the
+    /// beat tracked again at the metre's tempo.
     pub dance_tempo: f64,
     /// Why the dance tempo differs from the tracker's, when it does.
     pub tempo_reason: Option<String>,
+    /// The metre heard in the music, if it is long enough for one.
+    pub metre: Option<crate::hearing::metre::Metre>,
     /// Beats found in the danced music.
     pub beats: usize,
     /// The bars the dance was danced to (frames of the danced music at
@@ -273,6 +274,7 @@ fn dance_in(
     if analysis.beats.is_empty() {
         return Err(DanceError::NoBeat(path.to_path_buf()));
     }
+    let heard = hearing::metre::metre(&analysis);
     let choice = match options.style {
         Some(style) => Choice::asked(style),
         None => {
@@ -297,15 +299,15 @@ fn dance_in(
                     Engine::Model => Ok((s, s.default_beats_per_bar())),
                 })
                 .collect::<Result<_, _>>()?;
-            hearing::choose_among(&analysis, &metres)
+            hearing::choose_among(&analysis, heard, &metres)
         }
     };
     let beats_per_bar = match options.engine {
         Engine::Choreo => session.library()?.beats_per_bar(choice.style),
         Engine::Model => choice.style.default_beats_per_bar(),
     };
-    let grid = dance_grid(&analysis, choice.style);
-    let bars = grid.bars(&analysis, beats_per_bar);
+    let count = hearing::count::count(&analysis, heard, Some(choice.style));
+    let bars = count.bars(&analysis, beats_per_bar);
     progress(Stage::Synthesise);
     let dancer = session.dancer(choice.style)?;
     let targets = match options.engine {
@@ -348,8 +350,9 @@ fn dance_in(
         song: path.to_path_buf(),
         duration: analysis.duration,
         tempo: analysis.tempo,
-        dance_tempo: grid.counted_tempo(),
-        tempo_reason: grid.reason,
+        dance_tempo: count.tempo,
+        tempo_reason: count.reason.clone(),
+        metre: count.metre,
         beats: analysis.beats.len(),
         bars,
         style: choice.style,

@@ -158,6 +158,10 @@ pub struct SummaryRow {
     #[pyo3(default)]
     dance_tempo: Option<f64>,
     #[pyo3(default)]
+    beats_per_bar: Option<usize>,
+    #[pyo3(default)]
+    metre_confidence: Option<f64>,
+    #[pyo3(default)]
     duration: Option<f64>,
     #[pyo3(default)]
     frames: Option<usize>,
@@ -189,6 +193,8 @@ impl SummaryRow {
             style_probability: self.style_probability.map(hundredths),
             tempo: self.tempo.map(hundredths),
             dance_tempo: self.dance_tempo.map(hundredths),
+            beats_per_bar: self.beats_per_bar,
+            metre_confidence: self.metre_confidence.map(hundredths),
             duration: self.duration.map(hundredths),
             frames: self.frames,
             seconds: self.seconds.map(hundredths),

@@ -218,11 +218,26 @@ impl PyDance {
         self.dance.tempo
     }
 
-    /// The tempo the dance keeps, BPM: the tracker's, or the style's where
-    /// the tracker counted another beat than a dancer would.
+    /// The tempo the dance keeps, BPM: the one a dancer counts, the
+    /// tracker's or, where it counted another beat, the beat heard in the
+    /// music's bars.
     #[getter]
     fn dance_tempo(&self) -> f64 {
         self.dance.dance_tempo
+    }
+
+    /// Beats a bar heard in the music (3 or 4), or ``None`` when it is too
+    /// short to hear.
+    #[getter]
+    fn beats_per_bar(&self) -> Option<usize> {
+        self.dance.metre.map(|m| m.beats_per_bar())
+    }
+
+    /// How sure the metre is, 0 to 1 (under 0.5 it is a guess), or ``None``
+    /// when the music is too short to hear one.
+    #[getter]
+    fn metre_confidence(&self) -> Option<f64> {
+        self.dance.metre.map(|m| m.confidence)
     }
 
     /// Why the dance tempo differs from ``tempo``, or ``None``.

@@ -195,6 +195,8 @@ def test_the_report_says_how_sure_the_style_is(d2g, song):
     asked = d2g.synthesize(str(song), style="waltz", seed=0)
     assert asked.style_guesses == [] and asked.style_sure is True
     assert core.dance_report("Dancer", asked).startswith("Dancer: waltz, ")
-    # The 125 BPM tune is no waltz tempo: a waltz is danced at one.
-    assert asked.tempo_reason and 71 < asked.dance_tempo < 104, asked.dance_tempo
-    assert f"danced at {asked.dance_tempo:.1f} BPM (tracked 125.0)" in core.dance_report("Dancer", asked)
+    # The beat is the music's, whichever style is asked: the 125 BPM tune
+    # is counted at 125, too short (8 s) to hear a metre in.
+    assert asked.tempo_reason is None and abs(asked.dance_tempo - asked.tempo) < 1e-9
+    assert asked.beats_per_bar is None and asked.metre_confidence is None
+    assert f", {asked.tempo:.1f} BPM, " in core.dance_report("Dancer", asked)
