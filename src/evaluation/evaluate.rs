@@ -2,12 +2,12 @@
 //! [`super`] for each way of dancing ([`Method`]: the model's own dance, or
 //! a choreography composed from the unit library) next to the real dance on
 //! the same songs, the distribution distances to the training dances, and
-//! the paper's matching experiment.
+//! the paper's matching experiment: the runner. The measures of one dance
+//! are [`super::quality`]'s, the types of what it finds
+//! [`super::results`]'.
 
 use std::collections::HashMap;
 use std::path::Path;
-
-use serde::Serialize;
 
 use crate::choreo::{self, Library, LibraryError, Settings, Song};
 use crate::features::{SongError, analyze_file};
@@ -16,25 +16,24 @@ use crate::model::ModelFile;
 use crate::model::config::CONTROL_DIMS;
 use crate::model::dataset_song::DatasetSong;
 use crate::model::infer::{code, dance};
-use crate::model::metric::{joint_speed, metric_per_frame};
+use crate::model::metric::metric_per_frame;
 use crate::model::song::{BEAT_ONSET, SongInput};
 use crate::motion::root::Start;
 use crate::motion::split::VALIDATION;
 use crate::motion::target::{Target, captured_joints, world_joints};
 use crate::motion::{DatasetError, Part, Sequence, Style, load_all};
 use crate::retarget::RetargetError;
-use crate::stats::median;
 
-use super::foot_lock::FootLockQuality;
-use crate::measure::beats::{
-    SMOOTH_FRAMES, bas_bailando, bas_fact, beat_profile, gaussian_smooth, kinematic_beats,
-    mean_joint_speed, speed_at_beats,
+use super::quality::{MotionQuality, beat_rate};
+use super::results::{
+    Composition, Curve, Distribution, Evaluation, MethodSong, SongQuality, Summary,
 };
-use crate::measure::body::{bone_variation, jerk};
-use crate::measure::feet::{floor, lodge_skating, pfc, skating};
+use crate::measure::beats::{
+    SMOOTH_FRAMES, bas_bailando, beat_profile, gaussian_smooth, mean_joint_speed,
+};
+use crate::measure::feet::floor;
 use crate::measure::fid::{Normaliser, clips, diversity, frechet_distance, kinetic_features};
 use crate::measure::geometric::{Scale, geometric_features};
-use crate::measure::timing::bar_lock;
 use crate::skeleton::Joints;
 
 /// Length of the clips the feature distributions are made of: 10 s.
@@ -42,9 +41,6 @@ pub const CLIP_FRAMES: usize = 250;
 
 /// Frames either side of a beat the beat profile spans.
 pub const PROFILE_RADIUS: usize = 6;
-
-/// PFC is reported × 10⁴, as EDGE does.
-pub const PFC_SCALE: f64 = 1e4;
 
 /// Why an evaluation could not run.
 #[derive(Debug, thiserror::Error)]
@@ -114,260 +110,6 @@ impl<'a> Method<'a> {
             name: name.into(),
             choreo: Some((library, settings)),
         }
-    }
-}
-
-/// The per-dance measures.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct MotionQuality {
-    /// Mean joint speed relative to the pelvis, facing-normalised (cm/s).
-    pub joint_speed_cm_s: f64,
-    /// Kinematic beats (Bailando's) per minute.
-    pub kinematic_beats_per_min: f64,
-    /// Bailando's beat alignment score (mean over music beats).
-    pub bas_bailando: f64,
-    /// FACT's beat alignment score (mean over kinematic beats).
-    pub bas_fact: f64,
-    /// Smoothed joint speed at the music beats over its mean (below 1: the
-    /// dance slows on the beats).
-    pub speed_at_beats: f64,
-    /// How the dance's bar events lie in the music's beat grid folded by
-    /// the style's bar: the phase-locking value ([`bar_lock`]).
-    pub bar_lock: f64,
-    /// EDGE's physical foot contact score × 10⁴ (lower is better).
-    pub pfc: f64,
-    /// Share of foot-frames with the foot planted.
-    pub planted_share: f64,
-    /// Share of planted foot-frames that slide.
-    pub skating_ratio: f64,
-    /// Lodge's foot-skating ratio ([`lodge_skating`]): by its own contact
-    /// and sliding thresholds, for setting beside Lodge's published figures.
-    pub lodge_skating_ratio: f64,
-    /// Mean standard deviation of the bone lengths (cm).
-    pub bone_std_cm: f64,
-    /// Mean coefficient of variation of the bone lengths (%).
-    pub bone_cv_percent: f64,
-    /// Mean jerk of the joints (m/s³).
-    pub jerk_m_s3: f64,
-    /// The dance retargeted onto the exported armature, its feet locked
-    /// against unlocked.
-    pub foot_lock: FootLockQuality,
-}
-
-impl MotionQuality {
-    /// The measures of a dance in `style`: its target frames (for the joint
-    /// speed), its world joints and the music beats as frames of the dance.
-    /// Fails when the dance cannot be retargeted (for the foot lock).
-    pub fn of(
-        targets: &[Target],
-        poses: &[Joints],
-        beats: &[usize],
-        style: Style,
-    ) -> Result<MotionQuality, RetargetError> {
-        let skate = skating(poses);
-        let bones = bone_variation(poses);
-        Ok(MotionQuality {
-            joint_speed_cm_s: joint_speed(targets),
-            kinematic_beats_per_min: beat_rate(poses),
-            bas_bailando: bas_bailando(poses, beats),
-            bas_fact: bas_fact(poses, beats),
-            speed_at_beats: speed_at_beats(poses, beats),
-            bar_lock: bar_lock(poses, beats, style).r,
-            pfc: pfc(poses) * PFC_SCALE,
-            planted_share: skate.planted_share,
-            skating_ratio: skate.skating_ratio,
-            lodge_skating_ratio: lodge_skating(poses),
-            bone_std_cm: bones.std_cm,
-            bone_cv_percent: bones.cv_percent,
-            jerk_m_s3: jerk(poses),
-            foot_lock: FootLockQuality::of_joints(poses)?,
-        })
-    }
-
-    /// The mean of each measure over several dances (zeros for none).
-    pub fn mean<'a>(all: impl IntoIterator<Item = &'a MotionQuality>) -> MotionQuality {
-        let all: Vec<&MotionQuality> = all.into_iter().collect();
-        let n = all.len().max(1) as f64;
-        let m = |f: fn(&MotionQuality) -> f64| all.iter().map(|q| f(q)).sum::<f64>() / n;
-        MotionQuality {
-            joint_speed_cm_s: m(|q| q.joint_speed_cm_s),
-            kinematic_beats_per_min: m(|q| q.kinematic_beats_per_min),
-            bas_bailando: m(|q| q.bas_bailando),
-            bas_fact: m(|q| q.bas_fact),
-            speed_at_beats: m(|q| q.speed_at_beats),
-            bar_lock: m(|q| q.bar_lock),
-            pfc: m(|q| q.pfc),
-            planted_share: m(|q| q.planted_share),
-            skating_ratio: m(|q| q.skating_ratio),
-            lodge_skating_ratio: m(|q| q.lodge_skating_ratio),
-            bone_std_cm: m(|q| q.bone_std_cm),
-            bone_cv_percent: m(|q| q.bone_cv_percent),
-            jerk_m_s3: m(|q| q.jerk_m_s3),
-            foot_lock: FootLockQuality::mean(all.iter().map(|q| &q.foot_lock)),
-        }
-    }
-}
-
-/// How a method danced one song.
-#[derive(Clone, Debug, Serialize)]
-pub struct MethodSong {
-    /// The paper's Eq. 10 per frame against the real dance (cm).
-    pub eq10_cm: f64,
-    /// Its measures.
-    pub quality: MotionQuality,
-    /// For a choreography, the runs of bars taken in their captured order
-    /// from one source dance ([`choreo::runs`]); empty for the model.
-    pub runs: Vec<usize>,
-    /// How many of the other songs' dances (by the same method) this one
-    /// beats in the matching experiment.
-    pub matching_wins: usize,
-}
-
-/// One validation song.
-#[derive(Clone, Debug, Serialize)]
-pub struct SongQuality {
-    /// Sequence name.
-    pub name: String,
-    /// Style name.
-    pub style: String,
-    /// Frames compared (the real dance's, 25 fps).
-    pub frames: usize,
-    /// Music beats per minute over those frames.
-    pub music_beats_per_min: f64,
-    /// Eq. 10 per frame of the training mean pose held still (cm).
-    pub mean_pose_cm: f64,
-    /// Eq. 10 per frame of the real dance half the song later (cm).
-    pub out_of_step_cm: f64,
-    /// The real dance's measures.
-    pub real: MotionQuality,
-    /// Other songs of its style in the matching experiment.
-    pub matching_others: usize,
-    /// How many of them the real dance beats.
-    pub real_matching_wins: usize,
-    /// Each method's dance, in the order of [`Evaluation::methods`].
-    pub methods: Vec<MethodSong>,
-}
-
-/// The lengths of the runs of bars of one source dance in their captured
-/// order, over all songs of a choreography.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct Composition {
-    /// The median run (bars).
-    pub median: f64,
-    /// The longest run (bars).
-    pub max: usize,
-    /// Bars danced.
-    pub bars: usize,
-}
-
-impl Composition {
-    /// The composition of runs (all zero for none).
-    pub fn of(runs: &[usize]) -> Composition {
-        let mut r: Vec<f64> = runs.iter().map(|&x| x as f64).collect();
-        Composition {
-            median: median(&mut r).unwrap_or(0.0),
-            max: runs.iter().copied().max().unwrap_or(0),
-            bars: runs.iter().sum(),
-        }
-    }
-}
-
-/// A set of dances to the validation songs, summarised: a method's, or the
-/// real ones.
-#[derive(Clone, Debug, Serialize)]
-pub struct Summary {
-    /// The method's name, or "real".
-    pub name: String,
-    /// Eq. 10 per frame over all songs' frames (cm; 0 for the real dances).
-    pub eq10_cm: f64,
-    /// Means over the songs.
-    pub quality: MotionQuality,
-    /// FID_k: Fréchet distance of the kinetic features to the training
-    /// dances (`None` with fewer than two clips).
-    pub fid_k: Option<f64>,
-    /// FID_g: the same for the geometric features.
-    pub fid_g: Option<f64>,
-    /// Div_k: mean pairwise distance of the normalised kinetic features.
-    pub div_k: Option<f64>,
-    /// Div_g: the same for the geometric features.
-    pub div_g: Option<f64>,
-    /// Share of the matching experiment's pairs the own dance wins.
-    pub matching_share: f64,
-    /// Kinematic beats per minute of the own dances over the matching
-    /// pairs' common lengths (BAS grows with the number of kinematic
-    /// beats).
-    pub matching_own_beats_per_min: f64,
-    /// The same for the other songs' dances.
-    pub matching_other_beats_per_min: f64,
-    /// Speed around the music beats ([`beat_profile`]), from
-    /// −[`PROFILE_RADIUS`] to +[`PROFILE_RADIUS`] frames, mean over songs.
-    pub beat_profile: Vec<f64>,
-    /// For a choreography, how it composes.
-    pub composition: Option<Composition>,
-}
-
-/// What the feature distributions were measured on.
-#[derive(Clone, Debug, Serialize)]
-pub struct Distribution {
-    /// Clip length (s).
-    pub clip_seconds: f64,
-    /// Clips of the reference set (the real training dances).
-    pub reference_clips: usize,
-    /// Clips of each set of validation dances.
-    pub clips: usize,
-    /// The body lengths the geometric thresholds scale with (cm), measured
-    /// on the reference set.
-    pub scale_cm: [f64; 3],
-    /// Div_k and Div_g of the reference set itself.
-    pub reference_div: [f64; 2],
-}
-
-/// The speed envelopes of one song for the plots (not in the JSON).
-#[derive(Clone, Debug)]
-pub struct Curve {
-    /// Sequence name.
-    pub name: String,
-    /// Bailando's smoothed mean joint speed of the real dance (cm/s).
-    pub real: Vec<f64>,
-    /// The same for each method's dance.
-    pub methods: Vec<Vec<f64>>,
-    /// Music beats (frames of the dance).
-    pub beats: Vec<usize>,
-}
-
-/// The whole evaluation.
-#[derive(Clone, Debug, Serialize)]
-pub struct Evaluation {
-    /// Which model danced (and guided the choreographies).
-    pub model: String,
-    /// The seed of every generated dance.
-    pub seed: u64,
-    /// Per validation song.
-    pub songs: Vec<SongQuality>,
-    /// Each method, summarised, in the order they were given.
-    pub methods: Vec<Summary>,
-    /// The real dances, summarised.
-    pub real: Summary,
-    /// The mean pose's Eq. 10 over all songs' frames (cm).
-    pub mean_pose_cm: f64,
-    /// The real dances' Eq. 10 half the song later, over all songs' frames
-    /// (cm).
-    pub out_of_step_cm: f64,
-    /// Frames from the beat of [`Summary::beat_profile`].
-    pub profile_offsets: Vec<isize>,
-    /// What FID and diversity were measured on.
-    pub distribution: Distribution,
-    /// Pairs in the matching experiment.
-    pub matching_pairs: usize,
-    /// Speed curves for the plots.
-    #[serde(skip)]
-    pub curves: Vec<Curve>,
-}
-
-impl Evaluation {
-    /// The summary of the method called `name`.
-    pub fn method(&self, name: &str) -> Option<&Summary> {
-        self.methods.iter().find(|m| m.name == name)
     }
 }
 
@@ -476,12 +218,6 @@ struct Danced {
     poses: Vec<Joints>,
     /// For a choreography, its runs ([`choreo::runs`]); empty otherwise.
     runs: Vec<usize>,
-}
-
-/// Kinematic beats per minute of a dance.
-fn beat_rate(poses: &[Joints]) -> f64 {
-    let minutes = poses.len() as f64 / crate::features::FPS / 60.0;
-    kinematic_beats(poses).len() as f64 / minutes.max(1e-9)
 }
 
 /// Evaluates ways of dancing on the validation songs of the dataset in

@@ -6,8 +6,10 @@
 use std::fmt::Write;
 
 use super::ablation::CHOREO;
-use super::evaluate::{CLIP_FRAMES, Evaluation, MotionQuality, PFC_SCALE, Summary};
+use super::evaluate::CLIP_FRAMES;
 use super::foot_lock::FootLockQuality;
+use super::quality::{MotionQuality, PFC_SCALE};
+use super::results::{Evaluation, Summary};
 use super::seeds::{AtSeeds, Seeds};
 use crate::measure::beats::{FACT_ORDER, SIGMA_SECONDS, SMOOTH_FRAMES};
 use crate::measure::feet::{
@@ -353,7 +355,7 @@ pub fn render(
             .iter()
             .filter(|m| !m.runs.is_empty())
             .map(|m| {
-                let c = super::evaluate::Composition::of(&m.runs);
+                let c = super::results::Composition::of(&m.runs);
                 format!("{:.0} / {}", c.median, c.max)
             })
             .collect::<Vec<_>>()
@@ -572,7 +574,7 @@ fn definitions(eval: &Evaluation) -> String {
 
 /// A song's skating on the exported armature, its feet free and locked, per
 /// method and for the real dance (`0.39→0.36 / ...`).
-fn armature_skating(s: &super::evaluate::SongQuality) -> String {
+fn armature_skating(s: &super::results::SongQuality) -> String {
     s.methods
         .iter()
         .map(|m| &m.quality)

@@ -17,7 +17,10 @@ pub mod evaluate;
 pub mod foot_lock;
 pub mod markdown;
 pub mod plot;
+pub mod quality;
 pub mod report;
+pub mod results;
 pub mod seeds;
 
-pub use evaluate::{EvalError, Evaluation, evaluate};
+pub use evaluate::{EvalError, evaluate};
+pub use results::Evaluation;

@@ -4,9 +4,10 @@
 
 use std::path::{Component, Path, PathBuf};
 
-use super::evaluate::{Evaluation, MotionQuality};
 use super::markdown;
 use super::plot::{self, PlotError};
+use super::quality::MotionQuality;
+use super::results::Evaluation;
 use super::seeds::Seeds;
 
 /// Seconds of each song the speed-over-time figures show.

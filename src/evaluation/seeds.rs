@@ -7,7 +7,8 @@
 
 use serde::Serialize;
 
-use super::evaluate::{Evaluation, MotionQuality};
+use super::quality::MotionQuality;
+use super::results::Evaluation;
 
 /// The measures of one dance, or of one method's dances over the songs, at
 /// each seed.

@@ -60,6 +60,15 @@ pub fn librosa_reference(song: &Path) -> PathBuf {
     if out.join("done").exists() {
         return out;
     }
+    // One run at a time: librosa's numba functions compile on first use into
+    // a cache beside its sources, and two processes compiling the same
+    // function at once can leave it corrupt, every later run crashing
+    // (tests/setup/librosa.sh warms it on a short clip, which does not
+    // reach every function a decoded MP3 does).
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _turn = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     let status = Command::new(python())
         .arg(&script)
         .arg(song)
