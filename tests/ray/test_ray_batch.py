@@ -209,7 +209,8 @@ def test_the_batch_pieces_of_the_module(d2g, binary, music, tmp_path):
             {"path": "b.wav", "output": "b.bvh", "status": "skipped"},
         ])
     assert pathlib.Path(path).read_text().splitlines() == [
-        ",".join(d2g.SUMMARY_COLUMNS), "a.wav,a.bvh,done,,,100.0,,,151,0.5,", "b.wav,b.bvh,skipped,,,,,,,,"]
+        ",".join(d2g.SUMMARY_COLUMNS), "a.wav,a.bvh,done,,,100.0,,,,,151,0.5,",
+        "b.wav,b.bvh,skipped,,,,,,,,,,"]
     with pytest.raises(ValueError, match="closed"):
         folder.write(files)
     # Let go of: another batch may write there now.
