@@ -9,7 +9,7 @@
 //! value per lag from 1 to [`MAX_LAG`] frames, each with its slow trend
 //! removed (less the mean of [`DETREND`] lags either side) and scaled to
 //! unit spread over the lags, are summed: the autocorrelation of the
-//! *harmonic change* (the cosine distance between the chroma of the
+//! *chroma novelty* (the cosine distance between the chroma of the
 //! quarter second before and after each frame; weighted twice, as chord
 //! changes mark the bar most plainly) and the self-similarity of the chroma
 //! and of the timbre (MFCC 1 to 12), each a mean cosine between frames a lag
@@ -50,7 +50,7 @@ pub const DETREND: usize = 9;
 /// was two bars.
 pub const SLOWEST_BEAT: f64 = 70.0;
 
-/// Frames either side of each frame whose chroma the harmonic change
+/// Frames either side of each frame whose chroma [`chroma_novelty`]
 /// compares (a quarter second).
 pub const CHANGE_HALF_WINDOW: usize = 6;
 
@@ -145,7 +145,7 @@ pub fn metre(analysis: &Analysis) -> Option<Metre> {
     if frames < MIN_FRAMES || analysis.mfcc.rows() < frames {
         return None;
     }
-    let change = unit_spread(&detrended(&autocorrelation(&harmonic_change(
+    let change = unit_spread(&detrended(&autocorrelation(&chroma_novelty(
         &analysis.chroma,
     ))));
     let chroma = unit_spread(&detrended(&self_similarity(&analysis.chroma, 0..N_CHROMA)));
@@ -195,7 +195,7 @@ pub fn metre(analysis: &Analysis) -> Option<Metre> {
 /// Per frame, the cosine distance between the summed chroma of the
 /// [`CHANGE_HALF_WINDOW`] frames before it and of those from it on (0 at
 /// the song's ends and where either side is silent).
-pub fn harmonic_change(chroma: &Matrix) -> Vec<f64> {
+pub fn chroma_novelty(chroma: &Matrix) -> Vec<f64> {
     let n = chroma.rows();
     let w = CHANGE_HALF_WINDOW;
     let mut sums = vec![[0.0f64; N_CHROMA]; n + 1];
@@ -372,12 +372,12 @@ mod tests {
     }
 
     #[test]
-    fn a_chord_change_every_bar_is_its_harmonic_change() {
+    fn a_chord_change_is_a_peak_of_chroma_novelty() {
         let mut chroma = Matrix::zeros(100, N_CHROMA);
         for t in 0..100 {
             chroma.row_mut(t)[(t / 25) * 3] = 1.0;
         }
-        let change = harmonic_change(&chroma);
+        let change = chroma_novelty(&chroma);
         assert_eq!(change[50], 1.0);
         assert_eq!(change[40], 0.0);
         assert_eq!(change[2], 0.0);
