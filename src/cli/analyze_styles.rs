@@ -120,7 +120,7 @@ struct Tempos {
     beats_per_bar: usize,
     /// The dancers' bar, s.
     dancers_bar: Option<f64>,
-    /// The dancers' events in the dance grid's bars.
+    /// The dancers' events in the bars of the count.
     bar_lock: Circular,
     /// The same, the capture spread over its span.
     bar_lock_over_span: Circular,
