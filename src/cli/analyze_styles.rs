@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use crate::features::{Analysis, analyze_file};
 use crate::hearing::check::Confusion;
-use crate::hearing::count::{Count, HALVE_ABOVE, count};
+use crate::hearing::count::{Count, count, tracked};
 use crate::hearing::metre::{Metre, metre};
 use crate::hearing::songs::{self, LeftOut};
 use crate::hearing::{Guess, metre_weighted, rhythm, rules};
@@ -112,6 +112,8 @@ struct RightAt {
 struct Tempos {
     /// The beat tracker's, BPM.
     tracker: f64,
+    /// The tracker's as counted without a metre (halved above 160 BPM).
+    tracked: f64,
     /// The counted one, BPM.
     dance: f64,
     /// The metre heard.
@@ -217,6 +219,7 @@ fn tempos_of(seq: &motion::Sequence, analysis: &Analysis, count: &Count) -> Temp
     let over_span: Vec<f64> = bars.beats.iter().map(|&b| span.capture_frame(b)).collect();
     Tempos {
         tracker: analysis.tempo,
+        tracked: tracked(analysis).tempo,
         dance: count.tempo,
         metre: count.metre,
         beats_per_bar: seq.beats_per_bar,
@@ -243,13 +246,6 @@ fn line(song: &LeftOut, rules: Style, t: &Tempos, others: &[f64]) -> Line {
         let guesses = song.at(rate)?.to_vec();
         metre_weighted(guesses, &offered, t.metre).first().copied()
     };
-    let halved = |tempo: f64| {
-        if tempo > HALVE_ABOVE {
-            tempo / 2.0
-        } else {
-            tempo
-        }
-    };
     Line {
         song: song.name.clone(),
         style: song.style,
@@ -270,9 +266,7 @@ fn line(song: &LeftOut, rules: Style, t: &Tempos, others: &[f64]) -> Line {
         beats_per_bar: t.beats_per_bar,
         dancers_bar: t.dancers_bar,
         dance_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.dance)),
-        tracker_beats_a_bar: t
-            .dancers_bar
-            .and_then(|p| beats_a_repeat(p, halved(t.tracker))),
+        tracker_beats_a_bar: t.dancers_bar.and_then(|p| beats_a_repeat(p, t.tracked)),
         bar_lock: t.bar_lock,
         bar_lock_over_span: t.bar_lock_over_span,
     }

@@ -301,23 +301,6 @@ pub(super) fn draw_target(quiet: bool) -> ProgressDrawTarget {
     }
 }
 
-/// The summary's metre line: its beats a bar and how sure, or why none.
-fn metre_line(metre: Option<crate::hearing::metre::Metre>) -> String {
-    match metre {
-        Some(m) if m.sure() => format!(
-            "{} beats a bar ({:.2} sure)",
-            m.beats_per_bar(),
-            m.confidence
-        ),
-        Some(m) => format!(
-            "{} beats a bar, a guess ({:.2} sure)",
-            m.beats_per_bar(),
-            m.confidence
-        ),
-        None => "a guess: 4 beats a bar (the music is too short to hear its metre)".to_string(),
-    }
-}
-
 /// Prints what was written: a summary, JSON, or nothing with `--quiet`.
 fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
     let names: Vec<String> = files.iter().map(|f| f.path.display().to_string()).collect();
@@ -352,7 +335,7 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             dance.frames(),
             args.choices.fps
         );
-        println!("metre: {}", metre_line(dance.metre));
+        println!("metre: {}", crate::hearing::metre::describe(dance.metre));
         println!("style: {}", dance.style_reason);
         println!("tempo: {:.1} BPM, {} beats", dance.tempo, dance.beats);
         if let Some(why) = &dance.tempo_reason {

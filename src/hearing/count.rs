@@ -174,16 +174,6 @@ fn on_beats(analysis: &Analysis) -> Vec<usize> {
 }
 
 impl Count {
-    /// Beats a bar as heard: the metre's, or 4 without one.
-    pub fn beats_per_bar(&self) -> usize {
-        self.metre.map_or(4, |m| m.beats_per_bar())
-    }
-
-    /// Whether the metre was heard with confidence.
-    pub fn sure(&self) -> bool {
-        self.metre.is_some_and(|m| m.sure())
-    }
-
     /// The song's bars on the counted beats, `beats_per_bar` beats a bar
     /// (the style's, which is the heard metre's unless a style of another
     /// metre was asked for).
@@ -259,7 +249,7 @@ mod tests {
             .collect();
         let c = count_of(&song, Some(Style::WALTZ));
         assert_eq!(c.counting, Counting::Halved, "{c:?}");
-        assert_eq!(c.beats_per_bar(), 3);
+        assert_eq!(c.metre.map(|m| m.beats_per_bar()), Some(3));
         assert!(c.beats.len() * 2 <= song.beats.len() + 1);
     }
 }

@@ -127,15 +127,23 @@ impl Metre {
     }
 }
 
-/// A metre heard, in words: "4 beats a bar (0.93 sure)".
+/// A metre heard, in words for the user: "4 beats a bar (0.93 sure)",
+/// with ", a guess" under [`SURE`], or why there is none.
 pub fn describe(heard: Option<Metre>) -> String {
     match heard {
+        Some(m) if m.sure() => {
+            format!(
+                "{} beats a bar ({:.2} sure)",
+                m.beats_per_bar(),
+                m.confidence
+            )
+        }
         Some(m) => format!(
-            "{} beats a bar ({:.2} sure)",
+            "{} beats a bar, a guess ({:.2} sure)",
             m.beats_per_bar(),
             m.confidence
         ),
-        None => "unknown metre (too short to hear; taken as 4 beats a bar)".to_string(),
+        None => "4 beats a bar, a guess (too short to hear a metre)".to_string(),
     }
 }
 

@@ -73,14 +73,7 @@ fn choose_offered(rule: Choice, estimate: Option<Metre>, offered: &[(Style, usiz
 
 /// [`choose`] for a counted tempo (BPM, 0 if unknown) and a metre estimate.
 pub fn choose_from(beat: f64, estimate: Option<Metre>) -> Choice {
-    let metre_text = match estimate {
-        Some(m) => format!(
-            "{} beats a bar ({:.2} sure)",
-            m.beats_per_bar(),
-            m.confidence
-        ),
-        None => "too short to hear the metre, taken as 4 a bar".to_string(),
-    };
+    let metre_text = super::metre::describe(estimate);
     let triple = estimate.is_some_and(|m| m.beats_per_bar() == 3);
     let (style, rule) = if triple {
         (Style::WALTZ, "a triple metre".to_string())
