@@ -27,6 +27,7 @@ fn meta() -> Metadata {
         style: Some("rumba".into()),
         audio_offset: 2.25,
         contacts: None,
+        root: None,
     }
 }
 

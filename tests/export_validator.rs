@@ -33,6 +33,7 @@ fn validator_reports_no_errors_and_no_warnings() {
                 style: Some("waltz".into()),
                 audio_offset: 1.5,
                 contacts: Some(contacts),
+                root: None,
             };
             for ext in ["glb", "gltf"] {
                 let path = tmp.path().join(format!("{label}-{fps}.{ext}"));
@@ -85,6 +86,7 @@ fn validator_accepts_dataset_exports() {
         style: Some("waltz".into()),
         audio_offset: 0.0,
         contacts: Some(contacts),
+        root: None,
     };
     for ext in ["glb", "gltf"] {
         let path = tmp.path().join(format!("w1.{ext}"));

@@ -16,9 +16,11 @@
 //! - [`slots`]: the song's bars at the dance's beat;
 //! - [`search`]: the cost terms and the beam search;
 //! - [`warp`]: units in the song's time, rendered frame by frame;
-//! - [`blend`]: inertialization at the joins.
+//! - [`blend`]: inertialization at the joins;
+//! - [`cycle`]: a loop of whole bars that ends where it began.
 
 pub mod blend;
+pub mod cycle;
 pub mod file;
 pub mod graph;
 pub mod library;
@@ -41,6 +43,7 @@ use crate::motion::target::Target;
 use graph::Graph;
 use search::SongMusic;
 use slots::{Time, cut};
+
 
 /// How a choreography is searched for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -140,6 +143,106 @@ pub struct Song<'a> {
     pub code: &'a [f32],
 }
 
+/// What the search needs of a style and a song: the style's transition
+/// graph, each graph unit's times that land on the beats, and the song's
+/// slots.
+struct Ground {
+    graph: Graph,
+    anchors: Vec<Vec<f32>>,
+    grid: slots::DanceGrid,
+}
+
+impl Ground {
+    /// The graph of `style`'s units and the song's slots at their beat.
+    fn new(
+        library: &Library,
+        style: Style,
+        song: &Song<'_>,
+        settings: &Settings,
+    ) -> Result<Ground, LibraryError> {
+        let graph = match settings.max_cost {
+            Some(max_cost) => Graph::build(library, style, max_cost),
+            None => Graph::for_style(library, style),
+        };
+        if graph.is_empty() {
+            return Err(library.no_style(style));
+        }
+        let per_bar = library.beats_per_bar(style);
+        let unit_beat = median_unit_beat(library, &graph);
+        let grid = cut(song.bars, unit_beat, per_bar);
+        let anchors = graph
+            .units
+            .iter()
+            .map(|&u| library.units[u].anchors(settings.snap))
+            .collect();
+        Ok(Ground {
+            graph,
+            anchors,
+            grid,
+        })
+    }
+
+    /// The search's terms over `slots`.
+    fn terms(
+        &self,
+        library: &Library,
+        song: &Song<'_>,
+        slots: &[slots::Slot],
+        settings: &Settings,
+    ) -> search::Terms {
+        let music = SongMusic {
+            acoustic: &song.input.acoustic,
+            code: song.code,
+            code_dims: library.code_dims,
+        };
+        search::terms(
+            library,
+            &self.graph,
+            &self.anchors,
+            settings.snap,
+            slots,
+            song.guide,
+            &music,
+        )
+    }
+
+    /// The graph units of `path` laid onto `slots` (the path repeated when
+    /// there are more slots than its units).
+    fn placements<'a>(
+        &'a self,
+        library: &'a Library,
+        path: &[usize],
+        slots: &'a [slots::Slot],
+    ) -> Vec<warp::Placement<'a>> {
+        path.iter()
+            .cycle()
+            .zip(slots)
+            .map(|(&g, slot)| warp::Placement {
+                unit: &library.units[self.graph.units[g]],
+                anchors: &self.anchors[g],
+                slot,
+            })
+            .collect()
+    }
+
+    /// What the choreography used of each graph unit of `path` on `slots`.
+    fn placed(&self, library: &Library, path: &[usize], slots: &[slots::Slot]) -> Vec<Placed> {
+        path.iter()
+            .zip(slots)
+            .map(|(&g, slot)| {
+                let unit = self.graph.units[g];
+                let u = &library.units[unit];
+                Placed {
+                    unit,
+                    source: library.sources[u.source].name.clone(),
+                    bar: u.bar,
+                    start: slot.start(),
+                }
+            })
+            .collect()
+    }
+}
+
 /// Composes a dance in `style` for a song; `seed` picks among near-best
 /// compositions.
 pub fn choreograph(
@@ -149,66 +252,19 @@ pub fn choreograph(
     seed: u64,
     settings: &Settings,
 ) -> Result<Choreography, LibraryError> {
-    let graph = match settings.max_cost {
-        Some(max_cost) => Graph::build(library, style, max_cost),
-        None => Graph::for_style(library, style),
-    };
-    if graph.is_empty() {
-        return Err(library.no_style(style));
-    }
-    let per_bar = library.beats_per_bar(style);
-    let unit_beat = median_unit_beat(library, &graph);
-    let grid = cut(song.bars, unit_beat, per_bar);
-    let (input, guide, code) = (song.input, song.guide, song.code);
-    let music = SongMusic {
-        acoustic: &input.acoustic,
-        code,
-        code_dims: library.code_dims,
-    };
-    let anchors: Vec<Vec<f32>> = graph
-        .units
-        .iter()
-        .map(|&u| library.units[u].anchors(settings.snap))
-        .collect();
-    let terms = search::terms(
-        library,
-        &graph,
-        &anchors,
-        settings.snap,
-        &grid.slots,
-        guide,
-        &music,
+    let ground = Ground::new(library, style, song, settings)?;
+    let slots = &ground.grid.slots;
+    let terms = ground.terms(library, song, slots, settings);
+    let path = search::search(&ground.graph, &terms, &settings.weights, seed);
+    let targets = warp::render(
+        &ground.placements(library, &path, slots),
+        song.input.frames,
     );
-    let path = search::search(&graph, &terms, &settings.weights, seed);
-    let placements: Vec<warp::Placement> = path
-        .iter()
-        .zip(&grid.slots)
-        .map(|(&g, slot)| warp::Placement {
-            unit: &library.units[graph.units[g]],
-            anchors: &anchors[g],
-            slot,
-        })
-        .collect();
-    let targets = warp::render(&placements, input.frames);
-    let placed = path
-        .iter()
-        .zip(&grid.slots)
-        .map(|(&g, slot)| {
-            let unit = graph.units[g];
-            let u = &library.units[unit];
-            Placed {
-                unit,
-                source: library.sources[u.source].name.clone(),
-                bar: u.bar,
-                start: slot.start(),
-            }
-        })
-        .collect();
     Ok(Choreography {
         targets,
-        placed,
-        time: grid.time,
-        graph_units: (graph.len(), graph.pruned),
+        placed: ground.placed(library, &path, slots),
+        time: ground.grid.time,
+        graph_units: (ground.graph.len(), ground.graph.pruned),
     })
 }
 
@@ -225,8 +281,22 @@ pub fn for_song(
     seed: u64,
     settings: &Settings,
 ) -> Result<Choreography, LibraryError> {
+    guided(library, dancer, analysis, bars, seed, |song| {
+        choreograph(library, dancer.style(), song, seed, settings)
+    })?
+}
+
+/// What `compose` makes of the song as [`for_song`] reads it: the model's
+/// dance with `seed` and its code of the music along `bars`.
+fn guided<T>(
+    library: &Library,
+    dancer: &Dancer,
+    analysis: &Analysis,
+    bars: &Bars,
+    seed: u64,
+    compose: impl FnOnce(&Song<'_>) -> T,
+) -> Result<T, LibraryError> {
     library.check_model(dancer.model())?;
-    let style = dancer.style();
     let guide = dancer.dance(analysis, seed);
     let code = dancer.code(analysis).unwrap_or_default();
     let input = dancer.input(analysis);
@@ -236,7 +306,7 @@ pub fn for_song(
         guide: &guide,
         code: &code,
     };
-    choreograph(library, style, &song, seed, settings)
+    Ok(compose(&song))
 }
 
 /// The median beat (frames) of the graph's units.

@@ -320,6 +320,76 @@ struct State {
     back: usize,
 }
 
+/// Each (slot, graph unit)'s cost under the weights, with the seed's
+/// noise: row-major slots × units, the noise drawn in that order.
+fn unit_costs(terms: &Terms, weights: &CostWeights, seed: u64) -> Vec<f64> {
+    let n = terms.units;
+    let mut rng = StdRng::seed_from_u64(seed);
+    // A positive finite deviation always makes a distribution.
+    let normal = Normal::new(0.0, weights.noise.max(0.0)).unwrap_or_else(|_| unreachable!());
+    (0..terms.model.len())
+        .map(|k| {
+            let g = k % n.max(1);
+            weights.model * terms.model[k]
+                + weights.music * terms.music[k]
+                + weights.stretch * terms.stretch[k]
+                + weights.feet * terms.feet[g]
+                + weights.rhythm * terms.rhythm[g]
+                + if weights.noise > 0.0 {
+                    normal.sample(&mut rng)
+                } else {
+                    0.0
+                }
+        })
+        .collect()
+}
+
+/// The beam's layers from slot 1 on, after `first` in slot 0.
+fn layers(
+    graph: &Graph,
+    costs: &[f64],
+    weights: &CostWeights,
+    slots: usize,
+    first: Vec<State>,
+) -> Vec<Vec<State>> {
+    let n = graph.len();
+    let mut layers: Vec<Vec<State>> = Vec::with_capacity(slots);
+    layers.push(keep_best(first));
+    for i in 1..slots {
+        let row = &costs[i * n..(i + 1) * n];
+        let mut next = advance(graph, &layers[i - 1], row, weights, MAX_RUN);
+        if next.is_empty() {
+            // Every path ended a run at the limit in a unit with no other
+            // way on: let the run go on rather than end the dance.
+            next = advance(graph, &layers[i - 1], row, weights, usize::MAX);
+        }
+        layers.push(keep_best(next));
+    }
+    layers
+}
+
+/// The graph units of the path that ends in state `at` of the last layer.
+fn back_track(layers: &[Vec<State>], mut at: usize) -> Vec<usize> {
+    let mut path = vec![0; layers.len()];
+    for (i, layer) in layers.iter().enumerate().rev() {
+        let state = &layer[at];
+        path[i] = state.unit;
+        at = state.back;
+    }
+    path
+}
+
+/// The path starting in graph unit `g`.
+fn starting(g: usize, cost: f64) -> State {
+    State {
+        cost,
+        unit: g,
+        run: 1,
+        recent: vec![g],
+        back: 0,
+    }
+}
+
 /// The cheapest path through the slots (one graph unit a slot) under the
 /// weights, with the seed's noise; empty for no slots or an empty graph.
 pub fn search(graph: &Graph, terms: &Terms, weights: &CostWeights, seed: u64) -> Vec<usize> {
@@ -328,45 +398,10 @@ pub fn search(graph: &Graph, terms: &Terms, weights: &CostWeights, seed: u64) ->
     if n == 0 || slots == 0 {
         return Vec::new();
     }
-    let mut rng = StdRng::seed_from_u64(seed);
-    // A positive finite deviation always makes a distribution.
-    let normal = Normal::new(0.0, weights.noise.max(0.0)).unwrap_or_else(|_| unreachable!());
-    let mut unit_cost = |i: usize, g: usize| {
-        let k = i * n + g;
-        weights.model * terms.model[k]
-            + weights.music * terms.music[k]
-            + weights.stretch * terms.stretch[k]
-            + weights.feet * terms.feet[g]
-            + weights.rhythm * terms.rhythm[g]
-            + if weights.noise > 0.0 {
-                normal.sample(&mut rng)
-            } else {
-                0.0
-            }
-    };
-    let mut layers: Vec<Vec<State>> = Vec::with_capacity(slots);
-    let first: Vec<State> = (0..n)
-        .map(|g| State {
-            cost: unit_cost(0, g),
-            unit: g,
-            run: 1,
-            recent: vec![g],
-            back: 0,
-        })
-        .collect();
-    layers.push(keep_best(first));
-    for i in 1..slots {
-        let costs: Vec<f64> = (0..n).map(|g| unit_cost(i, g)).collect();
-        let mut next = advance(graph, &layers[i - 1], &costs, weights, MAX_RUN);
-        if next.is_empty() {
-            // Every path ended a run at the limit in a unit with no other
-            // way on: let the run go on rather than end the dance.
-            next = advance(graph, &layers[i - 1], &costs, weights, usize::MAX);
-        }
-        layers.push(keep_best(next));
-    }
-    let mut path = vec![0; slots];
-    let Some(mut at) = layers[slots - 1]
+    let costs = unit_costs(terms, weights, seed);
+    let first = (0..n).map(|g| starting(g, costs[g])).collect();
+    let layers = layers(graph, &costs, weights, slots, first);
+    let Some(at) = layers[slots - 1]
         .iter()
         .enumerate()
         .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
@@ -374,12 +409,36 @@ pub fn search(graph: &Graph, terms: &Terms, weights: &CostWeights, seed: u64) ->
     else {
         return Vec::new();
     };
-    for i in (0..slots).rev() {
-        let state = &layers[i][at];
-        path[i] = state.unit;
-        at = state.back;
+    back_track(&layers, at)
+}
+
+/// The cheapest cycle through the slots: a path as [`search`] finds one
+/// whose last unit may be followed by its first, so that the slots can be
+/// danced round and round. The join from the last slot back to the first
+/// costs its transition; every graph unit is tried as the first. Empty when
+/// no unit starts a cycle.
+pub fn search_cycle(graph: &Graph, terms: &Terms, weights: &CostWeights, seed: u64) -> Vec<usize> {
+    let n = graph.len();
+    let slots = terms.model.len() / n.max(1);
+    if n == 0 || slots == 0 {
+        return Vec::new();
     }
-    path
+    let costs = unit_costs(terms, weights, seed);
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    for g in 0..n {
+        let layers = layers(graph, &costs, weights, slots, vec![starting(g, costs[g])]);
+        let closing = layers[slots - 1].iter().enumerate().filter_map(|(i, state)| {
+            let edge = graph.edges[state.unit].iter().find(|e| e.to == g)?;
+            let join = weights.transition * f64::from(edge.cost / graph.max_cost.max(1.0));
+            Some((state.cost + join, i))
+        });
+        if let Some((cost, at)) = closing.min_by(|a, b| a.0.total_cmp(&b.0))
+            && best.as_ref().is_none_or(|b| cost < b.0)
+        {
+            best = Some((cost, back_track(&layers, at)));
+        }
+    }
+    best.map(|b| b.1).unwrap_or_default()
 }
 
 /// The states one slot on from `layer`, at most one per graph unit (the

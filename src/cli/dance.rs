@@ -48,8 +48,23 @@ pub struct Args {
     #[arg(long, default_value_t = 0.0, value_name = "S")]
     pub start: f64,
     /// How many seconds to dance (default: to the end of the song).
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", conflicts_with = "loop_bars")]
     pub duration: Option<f64>,
+    /// Make a loop for games: BARS whole bars (2, 4, 8, 16 or 32; 8 when
+    /// not given) from the downbeat nearest --start, ending where it began;
+    /// the music of the same bars is written beside it (.wav).
+    #[arg(long = "loop", value_name = "BARS", num_args = 0..=1, default_missing_value = "8")]
+    pub loop_bars: Option<usize>,
+    /// Where the travel goes: hips (as danced), root (a root bone at the
+    /// floor under the hips carries the travel and the heading, for game
+    /// engines' root motion) or in-place (the dance on the spot).
+    #[arg(long, value_name = "WHERE", default_value = "hips")]
+    pub root_motion: String,
+    /// The animation's name in the file (default: the song's title, or its
+    /// file name, and the style, as "Moon River (waltz)"; a loop's ends in
+    /// "-loop").
+    #[arg(long, value_name = "NAME")]
+    pub clip_name: Option<String>,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     pub json: bool,
@@ -119,6 +134,20 @@ struct Summary<'a> {
     seed: u64,
     engine: &'a str,
     start: f64,
+    /// The loop, when the dance is one.
+    #[serde(rename = "loop")]
+    looped: Option<LoopSummary>,
+}
+
+/// What `--json` says of a loop.
+#[derive(Debug, Serialize)]
+struct LoopSummary {
+    bars: usize,
+    /// Its first bar among the song's, from 1.
+    first_bar: usize,
+    /// Where its music starts in the song (s).
+    start: f64,
+    seconds: f64,
 }
 
 /// Runs the main job.
@@ -127,6 +156,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = Options {
         start: args.start,
         duration: args.duration,
+        loop_bars: args.loop_bars,
+        clip_name: args.clip_name.clone(),
+        travel: parse_travel(&args.root_motion)?,
         ..args.choices.options()?
     };
     let character = match &args.character {
@@ -134,7 +166,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => None,
     };
     let targets = output_paths(&args, &song, character.as_ref())?;
-    for path in &targets {
+    let music = args
+        .loop_bars
+        .and_then(|_| loop_music_path(&targets[0]));
+    for path in targets.iter().chain(&music) {
         if let Some(c) = &character {
             refuse_overwriting(path, &c.path)?;
         }
@@ -156,6 +191,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 None => files.extend(dance.render(path)?),
             }
         }
+    }
+    if let Some(music) = &music {
+        files.extend(dance.loop_music(music)?);
     }
     for file in &files {
         check_target(&file.path, &song, args.force)?;
@@ -242,6 +280,23 @@ fn output_paths(
     Ok(paths)
 }
 
+/// The travel a `--root-motion` value names.
+pub(super) fn parse_travel(name: &str) -> anyhow::Result<crate::retarget::travel::Travel> {
+    use crate::retarget::travel::Travel;
+    name.parse().map_err(|_| {
+        anyhow::anyhow!(
+            "unknown --root-motion {name:?}: use {}",
+            Travel::names().join(", ")
+        )
+    })
+}
+
+/// Where a loop's music goes beside the dance `main`: the same name with
+/// `.wav` (none for a page, which holds it).
+fn loop_music_path(main: &Path) -> Option<PathBuf> {
+    (Format::from_path(main).ok() != Some(Format::Html)).then(|| main.with_extension("wav"))
+}
+
 /// Refuses an output that is the song itself, sits in a folder that does
 /// not exist, or exists already (unless `force`).
 pub(super) fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
@@ -325,6 +380,12 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             seed: dance.seed,
             engine: dance.engine.name(),
             start: args.start,
+            looped: dance.looped.as_ref().map(|l| LoopSummary {
+                bars: l.bars,
+                first_bar: l.first_bar,
+                start: l.start,
+                seconds: l.seconds,
+            }),
         };
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else if !args.quiet {
@@ -340,6 +401,12 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
         println!("tempo: {:.1} BPM, {} beats", dance.tempo, dance.beats);
         if let Some(why) = &dance.tempo_reason {
             println!("danced at: {:.1} BPM ({why})", dance.dance_tempo);
+        }
+        if let Some(l) = &dance.looped {
+            println!(
+                "loop: {} bars from bar {} (its downbeat at {:.2} s in the song), {:.2} s",
+                l.bars, l.first_bar, l.start, l.seconds
+            );
         }
         println!("engine: {}", dance.engine.name());
     }

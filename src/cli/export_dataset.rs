@@ -90,6 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         style: Some(seq.style.name().to_string()),
         audio_offset: seq.start_position as f64 / motion::dataset::FPS,
         contacts,
+        root: None,
     };
     export::write(&args.out, &armature, &clip, &meta)?;
     if let Some(path) = &args.joints_json {

@@ -5,6 +5,9 @@
 //! Layout: nodes 0..22 are the bones in [`Bone::ALL`] order (node 0, `Hips`,
 //! is the root of the skeleton); the last node holds the mesh and the skin and
 //! sits at the scene's root beside `Hips`, as the spec asks of skinned meshes.
+//! With root motion ([`Metadata::root`]) a `Root` node follows the mesh's:
+//! the skin's last joint and the skeleton's root, at the floor, with `Hips`
+//! its child, carrying the travel.
 //! The scene's `extras` carry the dance's name, song file, style, frame rate
 //! and audio offset; with locked feet, each foot node's `extras` carry that
 //! foot's contacts as frame ranges ([`contact_extras`]).
@@ -26,6 +29,9 @@ pub const MESH_NODE: &str = "Mannequin";
 
 /// The mannequin's base colour (linear RGBA): a light neutral grey.
 pub const MANNEQUIN_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
+
+/// Name of the root bone that carries the travel, with root motion.
+pub const ROOT_NODE: &str = "Root";
 
 /// Name of the skin (Blender names the imported armature after it).
 pub const SKIN_NAME: &str = "Armature";
@@ -224,7 +230,8 @@ pub fn document(
         let node = gather_bone(armature, meta, bone)?;
         b.root.push(node);
     }
-    let skin = gather_skin(&mut b, armature);
+    let root_node = json::Index::<json::Node>::new(BONE_COUNT as u32 + 1);
+    let skin = gather_skin(&mut b, armature, meta.root.is_some().then_some(root_node));
     let mesh = gather_mesh(&mut b, armature);
     let mesh_node = b.root.push(json::Node {
         name: Some(MESH_NODE.to_string()),
@@ -232,9 +239,13 @@ pub fn document(
         skin: Some(skin),
         ..Default::default()
     });
-    let animation = gather_animation(&mut b, clip, meta);
+    let top = match &meta.root {
+        Some(_) => b.root.push(gather_root()),
+        None => json::Index::new(0),
+    };
+    let animation = gather_animation(&mut b, clip, meta, top);
     b.root.push(animation);
-    let scene = gather_scene(clip, meta, vec![json::Index::new(0), mesh_node])?;
+    let scene = gather_scene(clip, meta, vec![top, mesh_node])?;
     let scene = b.root.push(scene);
     b.root.scene = Some(scene);
     let buffer = gather_buffer(&mut b, bin_uri);
@@ -278,10 +289,24 @@ fn gather_bone(
     })
 }
 
-/// The skin over every bone: its inverse bind matrices are the inverses of
-/// the rest world transforms.
-fn gather_skin(b: &mut Builder, armature: &Armature) -> json::Index<json::Skin> {
-    let ibm: Vec<f32> = armature
+/// The root bone above `Hips` that carries the travel: at rest at the
+/// origin.
+fn gather_root() -> json::Node {
+    json::Node {
+        name: Some(ROOT_NODE.to_string()),
+        children: Some(vec![json::Index::new(0)]),
+        ..Default::default()
+    }
+}
+
+/// The skin over every bone (and the root bone, `root`, last): its inverse
+/// bind matrices are the inverses of the rest world transforms.
+fn gather_skin(
+    b: &mut Builder,
+    armature: &Armature,
+    root: Option<json::Index<json::Node>>,
+) -> json::Index<json::Skin> {
+    let mut ibm: Vec<f32> = armature
         .rest_globals()
         .iter()
         .flat_map(|g| {
@@ -290,14 +315,20 @@ fn gather_skin(b: &mut Builder, armature: &Armature) -> json::Index<json::Skin> 
                 .to_cols_array()
         })
         .collect();
+    if root.is_some() {
+        ibm.extend(Mat4::IDENTITY.to_cols_array());
+    }
     let ibm = b.accessor(Data::F32(&ibm), json::accessor::Type::Mat4, None, false);
     b.root.push(json::Skin {
         extensions: None,
         extras: Default::default(),
         inverse_bind_matrices: Some(ibm),
-        joints: (0..BONE_COUNT as u32).map(json::Index::new).collect(),
+        joints: (0..BONE_COUNT as u32)
+            .map(json::Index::new)
+            .chain(root)
+            .collect(),
         name: Some(SKIN_NAME.to_string()),
-        skeleton: Some(json::Index::new(0)),
+        skeleton: Some(root.unwrap_or(json::Index::new(0))),
     })
 }
 
@@ -343,9 +374,15 @@ fn gather_mesh(b: &mut Builder, armature: &Armature) -> json::Index<json::Mesh> 
     })
 }
 
-/// The dance as one animation: one shared time input, then the root's
-/// translation and every bone's rotation, LINEAR.
-fn gather_animation(b: &mut Builder, clip: &Clip, meta: &Metadata) -> json::Animation {
+/// The dance as one animation: one shared time input, then the hips'
+/// translation and every bone's rotation, and with root motion the root
+/// node's (`top`) translation and rotation; LINEAR.
+fn gather_animation(
+    b: &mut Builder,
+    clip: &Clip,
+    meta: &Metadata,
+    top: json::Index<json::Node>,
+) -> json::Animation {
     let times: Vec<f32> = (0..clip.poses.len())
         .map(|k| (k as f64 / clip.fps as f64) as f32)
         .collect();
@@ -390,6 +427,20 @@ fn gather_animation(b: &mut Builder, clip: &Clip, meta: &Metadata) -> json::Anim
             json::animation::Property::Rotation,
             out,
         );
+    }
+    if let Some(track) = &meta.root {
+        let at: Vec<f32> = track.positions.iter().flat_map(|p| p.to_array()).collect();
+        let out = b.accessor(Data::F32(&at), json::accessor::Type::Vec3, None, false);
+        channel(top.value() as u32, json::animation::Property::Translation, out);
+        let mut turns: Vec<glam::Quat> = (0..track.headings.len()).map(|i| track.rotation(i)).collect();
+        for i in 1..turns.len() {
+            if turns[i].dot(turns[i - 1]) < 0.0 {
+                turns[i] = -turns[i];
+            }
+        }
+        let q: Vec<f32> = turns.iter().flat_map(|q| q.to_array()).collect();
+        let out = b.accessor(Data::F32(&q), json::accessor::Type::Vec4, None, false);
+        channel(top.value() as u32, json::animation::Property::Rotation, out);
     }
     json::Animation {
         extensions: None,

@@ -131,6 +131,9 @@ pub struct Info {
     /// The glTF node the camera follows (default: the skeleton's root
     /// bone): a character's hips, which its root may not carry.
     pub hips: Option<usize>,
+    /// The dance is a loop and the song its music: the page plays the two
+    /// round and round.
+    pub looped: bool,
 }
 
 /// The page's parts.

@@ -21,6 +21,7 @@ pub mod vrma;
 
 use std::path::{Path, PathBuf};
 
+use crate::retarget::travel::Track;
 use crate::retarget::{Armature, Contacts};
 use crate::skeleton::Clip;
 
@@ -39,6 +40,10 @@ pub struct Metadata {
     /// feet were locked to them (glTF writes them into the foot nodes'
     /// extras).
     pub contacts: Option<Contacts>,
+    /// The travel, when a root bone under the hips carries it (glTF writes
+    /// a `Root` node above `Hips`; the clip then holds the hips relative to
+    /// it).
+    pub root: Option<Track>,
 }
 
 /// File formats the exporter writes.
@@ -90,6 +95,9 @@ impl Format {
 /// What can go wrong while exporting.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
+    /// A root bone was asked of a format that has none.
+    #[error("{0}: a {1} file has no root bone (use --root-motion hips or in-place)")]
+    NoRoot(PathBuf, &'static str),
     /// The output's extension names no format we write.
     #[error("{0}: unknown output format (use .glb, .gltf, .bvh, .html or .vrma)")]
     UnknownFormat(PathBuf),
@@ -162,7 +170,12 @@ pub fn render(
             bytes,
         }]
     };
-    Ok(match Format::from_path(path)? {
+    let format = Format::from_path(path)?;
+    if meta.root.is_some() && matches!(format, Format::Bvh | Format::Vrma) {
+        let name = if format == Format::Bvh { "BVH" } else { "VRM Animation" };
+        return Err(ExportError::NoRoot(path.to_path_buf(), name));
+    }
+    Ok(match format {
         Format::Glb => file(gltf::glb(armature, clip, meta)?),
         Format::Gltf => gltf::gltf_files(path, armature, clip, meta)?,
         Format::Bvh => file(bvh::to_string(armature, clip)?.into_bytes()),

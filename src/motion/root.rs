@@ -125,6 +125,58 @@ pub fn integrate(channels: &[RootMotion], start: Start) -> Trajectory {
     out
 }
 
+/// The turn (rad) every frame takes a share of when [`close`] takes the
+/// turns out: a frame that does not turn takes a little.
+const CLOSE_TURN: f64 = 1e-3;
+
+/// The step (cm) every frame takes a share of when [`close`] takes the
+/// travel out.
+const CLOSE_STEP: f64 = 0.05;
+
+/// Closes a round of root-motion channels danced again and again (frame 0's
+/// step and turn are those from the round's last frame): its turns add up to
+/// none and its steps to no travel, so that each round starts where and
+/// facing as the last did. Each frame takes a share of the correction in
+/// proportion to how far it turns or steps (and a little, [`CLOSE_TURN`] and
+/// [`CLOSE_STEP`], for all), so the dancer's own pauses stay still and the
+/// travel is bent and shortened where the dancer moves anyway.
+pub fn close(round: &mut [RootMotion]) {
+    let share = |values: &[f64], least: f64| -> Vec<f64> {
+        let total: f64 = values.iter().map(|v| v + least).sum();
+        values.iter().map(|v| (v + least) / total).collect()
+    };
+    let turns: Vec<f64> = round.iter().map(|c| f64::from(c.yaw_rate)).collect();
+    let turned: f64 = turns.iter().sum();
+    let sizes: Vec<f64> = turns.iter().map(|t| t.abs()).collect();
+    for (c, w) in round.iter_mut().zip(share(&sizes, CLOSE_TURN)) {
+        c.yaw_rate = (f64::from(c.yaw_rate) - turned * w) as f32;
+    }
+    // The steps in the room, facing 0 before frame 0.
+    let mut yaw = 0.0;
+    let mut facing = Vec::with_capacity(round.len());
+    let steps: Vec<DVec3> = round
+        .iter()
+        .map(|c| {
+            yaw += f64::from(c.yaw_rate);
+            facing.push(yaw);
+            DMat3::from_rotation_y(yaw)
+                * (DVec3::X * f64::from(c.sideways) + forward() * f64::from(c.forward))
+        })
+        .collect();
+    let travel: DVec3 = steps.iter().sum();
+    let sizes: Vec<f64> = steps.iter().map(|s| s.length()).collect();
+    for (((c, step), w), yaw) in round
+        .iter_mut()
+        .zip(&steps)
+        .zip(share(&sizes, CLOSE_STEP))
+        .zip(facing)
+    {
+        let local = DMat3::from_rotation_y(-yaw) * (*step - travel * w);
+        c.forward = local.dot(forward()) as f32;
+        c.sideways = local.x as f32;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,5 +221,29 @@ mod tests {
             }
         }
         assert!((path.yaw[199] - (3.0 + 199.0 * 0.05)).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_closed_round_ends_where_and_facing_as_it_began() {
+        // Walking a quarter circle and some: it neither closes nor turns back.
+        let mut round: Vec<RootMotion> = (0..200)
+            .map(|t| RootMotion {
+                forward: if t % 25 < 15 { 2.0 } else { 0.0 },
+                sideways: 0.3,
+                height: 90.0,
+                yaw_rate: if t % 25 < 15 { 0.02 } else { 0.0 },
+            })
+            .collect();
+        close(&mut round);
+        let three: Vec<RootMotion> = round.iter().chain(&round).chain(&round).copied().collect();
+        let path = integrate(&three, Start::default());
+        for k in [0, 37, 199] {
+            let (a, b) = (path.center[200 + k], path.center[400 + k]);
+            assert!((a[0] - b[0]).hypot(a[2] - b[2]) < 1e-3, "{a:?} {b:?}");
+            assert!((path.yaw[200 + k] - path.yaw[400 + k]).abs() < 1e-6);
+        }
+        // A pause stays a pause (nearly: it takes the small share).
+        assert!(round[20].forward.abs() < 0.05, "{:?}", round[20]);
+        assert!(round[20].yaw_rate.abs() < 1e-3);
     }
 }

@@ -12,12 +12,15 @@
 //! [`Dance`], renders to glTF or BVH with [`Dance::render`].
 
 pub mod engine;
+pub mod looped;
 mod page;
 pub mod session;
 
 pub use engine::Engine;
+pub use looped::Loop;
 pub use session::Session;
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
@@ -26,11 +29,12 @@ use crate::audio::{self, Audio, SAMPLE_RATE};
 use crate::character::Character;
 use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
-use crate::features::{Analysis, SongError, analyze, analyze_file};
+use crate::features::{Analysis, FPS, SongError, analyze, analyze_file};
 use crate::hearing::bars::Bars;
 use crate::hearing::{self, Choice, Guess};
 use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
+use crate::retarget::travel::{self, Travel};
 use crate::retarget::{
     Armature, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
 };
@@ -56,6 +60,14 @@ pub struct Options {
     /// Hold the feet in place while they stand on the floor
     /// ([`crate::retarget::plant_feet`]).
     pub foot_lock: bool,
+    /// Make a loop of this many bars ([`crate::choreo::cycle`]) starting at
+    /// the downbeat nearest [`Options::start`], rather than dance the song.
+    pub loop_bars: Option<usize>,
+    /// The animation's name in the files, or `None` for the song's title
+    /// and the style ([`clip_name`]).
+    pub clip_name: Option<String>,
+    /// Where the travel goes: on the hips, a root bone or nowhere.
+    pub travel: Travel,
 }
 
 impl Default for Options {
@@ -70,6 +82,9 @@ impl Default for Options {
             duration: None,
             engine: Engine::default(),
             foot_lock: true,
+            loop_bars: None,
+            clip_name: None,
+            travel: Travel::Hips,
         }
     }
 }
@@ -128,6 +143,9 @@ pub enum DanceError {
     /// The dance could not be retargeted.
     #[error(transparent)]
     Retarget(#[from] RetargetError),
+    /// The loop could not be made.
+    #[error(transparent)]
+    Loop(#[from] choreo::cycle::CycleError),
     /// The model and the unit library share no style to dance.
     #[error(
         "the model ({model}) and the unit library ({library}) have no style in common: build the library with this model"
@@ -183,6 +201,11 @@ pub struct Dance {
     pub clip: Clip,
     /// What the exported files say about the dance.
     pub meta: Metadata,
+    /// The loop, when the dance is one.
+    pub looped: Option<Loop>,
+    /// Where the files put the travel ([`Dance::clip`] keeps it on the
+    /// hips).
+    pub travel: Travel,
 }
 
 impl Dance {
@@ -197,7 +220,23 @@ impl Dance {
         if export::Format::from_path(path)? == export::Format::Html {
             return Ok(vec![self.page(path)?]);
         }
-        export::render(path, &self.armature, &self.clip, &self.meta)
+        let (clip, meta) = self.exported();
+        export::render(path, &self.armature, &clip, &meta)
+    }
+
+    /// The clip and metadata the files hold: with the travel taken off the
+    /// hips for a root bone or for none ([`crate::retarget::travel`]).
+    pub(crate) fn exported(&self) -> (Cow<'_, Clip>, Cow<'_, Metadata>) {
+        if self.travel == Travel::Hips {
+            return (Cow::Borrowed(&self.clip), Cow::Borrowed(&self.meta));
+        }
+        let track = travel::track(&self.armature, &self.clip, self.looped.is_some());
+        let clip = travel::without(&self.clip, &track);
+        let meta = Metadata {
+            root: (self.travel == Travel::Root).then_some(track),
+            ..self.meta.clone()
+        };
+        (Cow::Owned(clip), Cow::Owned(meta))
     }
 
     /// The file `path` that holds `character`'s own file with this dance
@@ -223,14 +262,38 @@ impl Dance {
     /// `character`'s file with this dance added as an animation, as binary
     /// glTF.
     fn on_character(&self, character: &Character) -> Result<Vec<u8>, ExportError> {
-        let clip = crate::retarget::onto::retarget(
-            &self.armature,
-            &self.clip,
-            self.meta.contacts.as_ref(),
-            &character.rig,
-            &character.humanoid,
-        );
+        let onto = |clip, contacts| {
+            crate::retarget::onto::retarget(
+                &self.armature,
+                clip,
+                contacts,
+                &character.rig,
+                &character.humanoid,
+            )
+        };
+        let clip = match &self.looped {
+            None => onto(&self.clip, self.meta.contacts.as_ref()),
+            Some(looped) => {
+                let (rounds, contacts) = looped.rounds();
+                looped.node_clip(&onto(rounds, contacts))
+            }
+        };
         export::character::glb(&character.document, &clip, self.animation_name())
+    }
+
+    /// The loop's music as the file `path` (a `.wav`), when the dance is a
+    /// loop.
+    pub fn loop_music(&self, path: &Path) -> Result<Option<File>, ExportError> {
+        let Some(looped) = &self.looped else {
+            return Ok(None);
+        };
+        let bytes = looped
+            .wav()
+            .map_err(|e| ExportError::Gltf(format!("the loop's music: {e}")))?;
+        Ok(Some(File {
+            path: path.to_path_buf(),
+            bytes,
+        }))
     }
 
     /// The name of the dance's animation in the files we write.
@@ -270,7 +333,7 @@ fn dance_in(
 ) -> Result<Dance, DanceError> {
     check(options)?;
     progress(Stage::Listen);
-    let analysis = listen(path, options)?;
+    let (audio, analysis) = listen(path, options)?;
     if analysis.beats.is_empty() {
         return Err(DanceError::NoBeat(path.to_path_buf()));
     }
@@ -310,45 +373,88 @@ fn dance_in(
     let bars = count.bars(&analysis, beats_per_bar);
     progress(Stage::Synthesise);
     let dancer = session.dancer(choice.style)?;
-    let targets = match options.engine {
-        Engine::Model => dancer.dance(&analysis, options.seed),
-        Engine::Choreo => {
+    let (targets, cycle) = match (options.engine, options.loop_bars) {
+        (Engine::Model, None) => (dancer.dance(&analysis, options.seed), None),
+        (Engine::Model, Some(_)) => {
+            return Err(DanceError::Options(
+                "a loop is composed from captured bars: use the choreo engine".into(),
+            ));
+        }
+        (Engine::Choreo, None) => {
             progress(Stage::Choreograph);
             let library = session.library()?;
-            choreo::for_song(
-                library,
-                dancer,
-                &analysis,
-                &bars,
-                options.seed,
-                &Settings::default(),
-            )?
-            .targets
+            let settings = Settings::default();
+            let dance = choreo::for_song(library, dancer, &analysis, &bars, options.seed, &settings)?;
+            (dance.targets, None)
+        }
+        (Engine::Choreo, Some(loop_bars)) => {
+            progress(Stage::Choreograph);
+            let library = session.library()?;
+            let near = options.start * FPS;
+            let settings = Settings::default();
+            let cycle = choreo::cycle::for_song(
+                library, dancer, &analysis, &bars, options.seed, &settings, loop_bars, near,
+            )?;
+            (choreo::cycle::played(&cycle.targets, choreo::cycle::ROUNDS), Some(cycle))
         }
     };
     progress(Stage::Retarget);
     let joints = world_joints(&targets, Default::default());
-    let motion = Motion::from_body_joints(&joints, crate::features::FPS as f32).facing_plus_z();
+    let motion = Motion::from_body_joints(&joints, FPS as f32).facing_plus_z();
     let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
     let clip = solve(&armature, &motion)?;
-    let clip = export::resample::resample(&clip, options.fps as f32)
-        .map_err(|e| DanceError::Options(e.to_string()))?;
+    // A loop's round becomes a whole number of frames at the rate asked.
+    let round = cycle
+        .as_ref()
+        .map(|c| ((c.length / FPS * f64::from(options.fps)).round() as usize).max(1));
+    let fps = match (&cycle, round) {
+        (Some(c), Some(n)) => (FPS * n as f64 / c.targets.len() as f64) as f32,
+        _ => options.fps as f32,
+    };
+    let clip = export::resample::resample(&clip, fps).map_err(|e| DanceError::Options(e.to_string()))?;
     let (clip, contacts) = if options.foot_lock {
         let (locked, contacts) = plant_feet(&armature, &clip);
         (locked, Some(contacts))
     } else {
         (clip, None)
     };
+    let looped = match (&cycle, round) {
+        (Some(c), Some(frames)) => Some(Loop {
+            bars: c.placed.len(),
+            first_bar: c.first_bar + 1,
+            downbeats: c
+                .placed
+                .iter()
+                .map(|p| (p.start - c.start) / FPS)
+                .collect(),
+            start: c.start / FPS,
+            seconds: c.length / FPS,
+            music: music_of(audio.as_ref(), c.start / FPS, c.length / FPS),
+            rounds: clip.clone(),
+            contacts: contacts.clone(),
+            frames,
+        }),
+        _ => None,
+    };
+    let (clip, contacts) = match &looped {
+        Some(l) => (l.clip(&clip), l.contacts()),
+        None => (clip, contacts),
+    };
+    let name = match &options.clip_name {
+        Some(name) => name.clone(),
+        None => clip_name(path, choice.style, looped.is_some()),
+    };
     let meta = Metadata {
-        name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
+        name: Some(name),
         song: path.file_name().map(|s| s.to_string_lossy().into_owned()),
         style: Some(choice.style.name().to_string()),
-        audio_offset: options.start,
+        audio_offset: looped.as_ref().map_or(options.start, |l| l.start),
         contacts,
+        root: None,
     };
     Ok(Dance {
         song: path.to_path_buf(),
-        duration: analysis.duration,
+        duration: looped.as_ref().map_or(analysis.duration, |l| l.seconds),
         tempo: analysis.tempo,
         dance_tempo: count.tempo,
         tempo_reason: count.reason.clone(),
@@ -364,7 +470,35 @@ fn dance_in(
         armature,
         clip,
         meta,
+        looped,
+        travel: options.travel,
     })
+}
+
+/// The animation's name for a dance of the song at `path` in `style`: the
+/// song's title tag (else its file name) and the style, as in "Moon River
+/// (waltz)", with `-loop` at the end of a loop's (game engines such as
+/// Godot loop an animation so named).
+pub fn clip_name(path: &Path, style: Style, looped: bool) -> String {
+    let title = crate::audio::tags::read(path).title.filter(|t| !t.trim().is_empty());
+    let title = title.unwrap_or_else(|| {
+        path.file_stem()
+            .map_or_else(|| "dance".into(), |s| s.to_string_lossy().into_owned())
+    });
+    let suffix = if looped { "-loop" } else { "" };
+    format!("{} ({}){suffix}", title.trim(), style.name())
+}
+
+/// The samples of `audio` over `seconds` from `start` (the song's, at
+/// [`SAMPLE_RATE`]).
+fn music_of(audio: Option<&Audio>, start: f64, seconds: f64) -> Vec<f32> {
+    let Some(audio) = audio else {
+        return Vec::new();
+    };
+    let rate = f64::from(SAMPLE_RATE);
+    let from = ((start * rate).round() as usize).min(audio.samples.len());
+    let to = (from + (seconds * rate).round() as usize).min(audio.samples.len());
+    audio.samples[from..to].to_vec()
 }
 
 /// Checks the options that do not depend on the song.
@@ -388,14 +522,31 @@ fn check(options: &Options) -> Result<(), DanceError> {
             "the duration ({d} s) must be a positive number of seconds"
         )));
     }
+    if options.clip_name.as_ref().is_some_and(|n| n.trim().is_empty()) {
+        return Err(DanceError::Options("the animation's name (--clip-name) is empty".into()));
+    }
+    if let Some(bars) = options.loop_bars {
+        choreo::cycle::check_bars(bars)?;
+        if options.duration.is_some() {
+            return Err(DanceError::Options(
+                "a loop lasts its bars: give a loop or a duration, not both".into(),
+            ));
+        }
+    }
     Ok(())
 }
 
-/// Decodes and analyses the part of the song the options ask for.
-fn listen(path: &Path, options: &Options) -> Result<Analysis, DanceError> {
+/// Decodes and analyses the part of the song the options ask for (the
+/// whole song for a loop, with its samples, which the loop's music comes
+/// from).
+fn listen(path: &Path, options: &Options) -> Result<(Option<Audio>, Analysis), DanceError> {
+    if options.loop_bars.is_some() {
+        let (audio, analysis) = analyze_file(path)?;
+        return Ok((Some(audio), analysis));
+    }
     if options.start == 0.0 && options.duration.is_none() {
         // The whole song: analysis runs while it decodes.
-        return Ok(analyze_file(path)?.1);
+        return Ok((None, analyze_file(path)?.1));
     }
     let song = audio::load(path).map_err(SongError::from)?;
     let rate = f64::from(SAMPLE_RATE);
@@ -413,10 +564,11 @@ fn listen(path: &Path, options: &Options) -> Result<Analysis, DanceError> {
     });
     let excerpt = Audio::from_samples(song.samples[from..to].to_vec());
     drop(song);
-    analyze(&excerpt).map_err(|source| {
+    let analysis = analyze(&excerpt).map_err(|source| {
         DanceError::Song(SongError::Features {
             path: path.to_path_buf(),
             source,
         })
-    })
+    })?;
+    Ok((None, analysis))
 }

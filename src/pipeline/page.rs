@@ -19,7 +19,8 @@ impl Dance {
     /// song. Reads the song again (it is embedded whole; the dance may be
     /// an excerpt of it, which the page starts at).
     pub(super) fn page(&self, path: &Path) -> Result<File, ExportError> {
-        let glb = gltf::glb(&self.armature, &self.clip, &self.meta)?;
+        let (clip, meta) = self.exported();
+        let glb = gltf::glb(&self.armature, &clip, &meta)?;
         let stem = stem(path);
         let bvh = BvhDownload {
             name: format!("{stem}.bvh"),
@@ -47,7 +48,7 @@ impl Dance {
             Model {
                 glb: read_file(&character.path)?,
                 name: format!("{stem}.vrm"),
-                animation: Some(vrma::vrma(&self.armature, &self.clip, &self.meta)?),
+                animation: Some(self.vrma_for_avatar()?),
             }
         } else {
             Model {
@@ -61,6 +62,18 @@ impl Dance {
         self.page_of(path, &model, None, Some(clip), hips)
     }
 
+    /// The dance as a VRM Animation for an avatar on the page: a VRM
+    /// humanoid has no root bone, so root motion plays as the dance in
+    /// place.
+    fn vrma_for_avatar(&self) -> Result<Vec<u8>, ExportError> {
+        let (clip, meta) = self.exported();
+        let meta = crate::export::Metadata {
+            root: None,
+            ..meta.into_owned()
+        };
+        vrma::vrma(&self.armature, &clip, &meta)
+    }
+
     /// The page for `path` of a model.
     fn page_of(
         &self,
@@ -70,10 +83,28 @@ impl Dance {
         clip: Option<String>,
         hips: Option<usize>,
     ) -> Result<File, ExportError> {
-        let song = read_file(&self.song)?;
         let stem = stem(path);
         let tags = tags::read(&self.song);
-        let start = self.meta.audio_offset;
+        // A loop plays with its own music, from its start.
+        let (song, song_name, media_type, start, shift) = match &self.looped {
+            Some(looped) => (
+                looped
+                    .wav()
+                    .map_err(|e| ExportError::Gltf(format!("the loop's music: {e}")))?,
+                format!("{stem}.wav"),
+                "audio/wav",
+                0.0,
+                -looped.start,
+            ),
+            None => (
+                read_file(&self.song)?,
+                self.meta.song.clone().unwrap_or_else(|| "song".into()),
+                audio::media_type(&self.song).unwrap_or("application/octet-stream"),
+                self.meta.audio_offset,
+                self.meta.audio_offset,
+            ),
+        };
+        let within = |t: &f64| self.looped.as_ref().is_none_or(|l| (-1e-6..=l.seconds + 1e-6).contains(t));
         let info = Info {
             title: tags.title,
             artist: tags.artist,
@@ -85,15 +116,21 @@ impl Dance {
             fps: self.clip.fps,
             audio_offset: start,
             bars: Some(BarGrid {
-                beats: self.bars.beats.iter().map(|f| start + f / FPS).collect(),
+                beats: self
+                    .bars
+                    .beats
+                    .iter()
+                    .map(|f| shift + f / FPS)
+                    .filter(within)
+                    .collect(),
                 beats_per_bar: self.bars.beats_per_bar,
             }),
             bvh,
             clip,
             hips,
+            looped: self.looped.is_some(),
         };
         let animation_name = format!("{stem}.vrma");
-        let song_name = self.meta.song.clone().unwrap_or_else(|| "song".into());
         let bytes = html::page(&html::Page {
             info: &info,
             model: Embed {
@@ -108,7 +145,7 @@ impl Dance {
             }),
             song: Some(Embed {
                 name: &song_name,
-                media_type: audio::media_type(&self.song).unwrap_or("application/octet-stream"),
+                media_type,
                 bytes: &song,
             }),
         })?;

@@ -23,6 +23,7 @@ pub mod mannequin;
 pub mod onto;
 pub mod played;
 pub mod solver;
+pub mod travel;
 
 use glam::Vec3;
 

@@ -171,6 +171,8 @@
     }
     const audio = new Audio();
     audio.preload = 'auto';
+    // A loop's music plays round and round with it.
+    audio.loop = Boolean(info.looped);
     audio.src = URL.createObjectURL(new Blob([file.bytes], { type: file.type }));
     const seeked = () =>
       new Promise((resolve) => {
@@ -296,7 +298,9 @@
 
   /** Seconds into the animation at song time `t`. */
   function animationTime(t) {
-    return Math.min(Math.max(t - state.start, 0), state.clip.duration);
+    const d = state.clip.duration;
+    if (info.looped && d > 0) return (((t - state.start) % d) + d) % d;
+    return Math.min(Math.max(t - state.start, 0), d);
   }
 
   /** Poses the character at song time `t`. */
@@ -528,7 +532,7 @@
     const dt = state.lastFrame ? Math.min((now - state.lastFrame) / 1000, 0.1) : 0;
     state.lastFrame = now;
     let t = state.clock.time();
-    if (state.clock.playing() && t >= state.end) {
+    if (state.clock.playing() && t >= state.end && !info.looped) {
       state.clock.pause();
       t = state.end;
     }
