@@ -156,3 +156,79 @@ fn loops_have_no_seam_and_close_their_travel() {
     // downbeats: at most one of the twenty a little over its p95.
     assert!(over_p95 <= 1, "{over_p95} seams step more than their dance's p95");
 }
+
+#[test]
+fn a_loop_on_the_command_line_writes_its_bars_of_music_and_says_which() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = common::dataset_song("DANCE_W_10");
+    let args = [song.to_str().unwrap(), "-o", "w.glb", "--loop", "4", "--start", "30", "--json"];
+    let (code, stdout, stderr) = common::run_cli(dir.path(), &args);
+    assert_eq!(code, 0, "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let l = &summary["loop"];
+    assert_eq!(l["bars"], 4, "{summary}");
+    let (start, seconds) = (l["start"].as_f64().unwrap(), l["seconds"].as_f64().unwrap());
+    assert!((start - 30.0).abs() < 2.5, "the loop starts at {start} s, not near 30 s");
+    // Four bars of the metre heard, at the tempo danced.
+    let beats = summary["beats_per_bar"].as_f64().unwrap();
+    let bar = beats * 60.0 / summary["dance_tempo"].as_f64().unwrap();
+    assert!((seconds / bar - 4.0).abs() < 0.2, "{seconds} s for 4 bars of {bar} s");
+    assert!(l["first_bar"].as_u64().unwrap() >= 1);
+
+    // The music beside it: the song's samples from the loop's downbeat.
+    let wav = dir.path().join("w.wav");
+    let mut reader = hound::WavReader::open(&wav).unwrap();
+    assert_eq!(reader.spec().sample_rate, SAMPLE_RATE);
+    assert_eq!(reader.spec().channels, 1);
+    let music: Vec<f32> = reader.samples::<i16>().map(|s| f32::from(s.unwrap()) / 32768.0).collect();
+    let expected = (seconds * f64::from(SAMPLE_RATE)).round() as usize;
+    assert!(music.len().abs_diff(expected) <= 1, "{} samples, not {expected}", music.len());
+    let whole = dance2gltf::audio::load(&song).unwrap().samples;
+    let from = (start * f64::from(SAMPLE_RATE)).round() as usize;
+    let same = music
+        .iter()
+        .zip(&whole[from..])
+        .all(|(a, b)| (a - b.clamp(-1.0, 1.0)).abs() < 1e-3);
+    assert!(same, "the loop's music is not the song's from {start} s");
+
+    // The clip is named for a loop, and lasts the loop.
+    let read = common::read_gltf(&dir.path().join("w.glb"));
+    let last = *read.times.last().unwrap();
+    assert!((f64::from(last) - seconds).abs() < 1e-3, "the clip lasts {last} s");
+    let bytes = std::fs::read(dir.path().join("w.glb")).unwrap();
+    let doc = gltf::Gltf::from_slice(&bytes).unwrap();
+    let name = doc.animations().next().unwrap().name().unwrap().to_string();
+    assert!(name.ends_with("-loop"), "{name}");
+    assert!(name.contains("waltz"), "{name}");
+
+    // The summary a person reads says it too.
+    let args = [song.to_str().unwrap(), "-o", "x.glb", "--loop", "4", "--start", "30"];
+    let (code, stdout, stderr) = common::run_cli(dir.path(), &args);
+    assert_eq!(code, 0, "{stderr}");
+    let said = format!("loop: 4 bars from bar {} (its downbeat at {start:.2} s in the song)", l["first_bar"]);
+    assert!(stdout.contains(&said), "{stdout}");
+}
+
+#[test]
+fn a_loop_that_cannot_be_made_is_one_line_and_writes_nothing() {
+    let waltz = common::dataset_song("DANCE_W_10");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo.ogg");
+    let (waltz, demo) = (waltz.to_str().unwrap(), demo.to_str().unwrap());
+    let cases: [(&[&str], &str); 6] = [
+        (&[waltz, "--loop", "0"], "a loop is 2, 4, 8, 16 or 32 bars"),
+        (&[waltz, "--loop", "3"], "a loop is 2, 4, 8, 16 or 32 bars"),
+        (&[demo, "--loop", "32"], "longer than the song"),
+        (&[demo, "--loop", "--engine", "model"], "choreo engine"),
+        (&[demo, "--loop", "--clip-name", ""], "empty"),
+        (&[demo, "--loop", "-o", "x.bvh", "--root-motion", "root"], "root bone"),
+    ];
+    for (args, says) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let (code, _, stderr) = common::run_cli(dir.path(), args);
+        assert_eq!(code, 1, "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        let listed: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert!(listed.is_empty(), "{args:?} wrote {listed:?}");
+    }
+}

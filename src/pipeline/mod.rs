@@ -227,10 +227,10 @@ impl Dance {
     /// The clip and metadata the files hold: with the travel taken off the
     /// hips for a root bone or for none ([`crate::retarget::travel`]).
     pub(crate) fn exported(&self) -> (Cow<'_, Clip>, Cow<'_, Metadata>) {
-        if self.travel == Travel::Hips {
+        let Some(smoothing) = self.travel.smoothing() else {
             return (Cow::Borrowed(&self.clip), Cow::Borrowed(&self.meta));
-        }
-        let track = travel::track(&self.armature, &self.clip, self.looped.is_some());
+        };
+        let track = travel::track(&self.armature, &self.clip, smoothing, self.looped.is_some());
         let clip = travel::without(&self.clip, &track);
         let meta = Metadata {
             root: (self.travel == Travel::Root).then_some(track),

@@ -3,9 +3,9 @@
 //! character by it), or nowhere (the dance in place).
 //!
 //! The travel is the hips' path on the floor and their heading, smoothed
-//! over [`SMOOTH_S`] (a centred moving average; round the loop for a loop,
-//! whose last frame is its first): what a dancer covers and where they face
-//! over a few steps. What the smoothing leaves, the hips' sway about it and
+//! ([`Travel::smoothing`]: a centred moving average, round the loop for a
+//! loop, whose last frame is its first): what a dancer covers and where
+//! they face over a few steps. What the smoothing leaves, the hips' sway about it and
 //! their turning to and fro, stays on the hips. Taking the travel out turns
 //! and moves each frame's whole body by the same rigid motion, so the feet
 //! keep their place against the hips.
@@ -15,9 +15,29 @@ use glam::{Quat, Vec3};
 use super::Armature;
 use crate::skeleton::{Bone, Clip, Pose};
 
-/// Seconds over which the travel is smoothed: two bars of a waltz, about
-/// one figure.
-pub const SMOOTH_S: f32 = 2.0;
+/// Seconds over which the travel is smoothed, its floor path and its
+/// heading apart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Smoothing {
+    pub floor: f32,
+    pub heading: f32,
+}
+
+/// A root bone's: two bars of a waltz, about one figure, for both, so the
+/// root glides as a game moves a character and the hips keep the sway.
+pub const ROOT_SMOOTHING: Smoothing = Smoothing {
+    floor: 2.0,
+    heading: 2.0,
+};
+
+/// A dance in place: the floor path over half a beat at 120 BPM, so that
+/// the steps' travel goes too and only the body's quickest sway stays (the
+/// hips then range over a few centimetres), and the heading over a figure,
+/// so that the turns within it stay and only their drift goes.
+pub const IN_PLACE_SMOOTHING: Smoothing = Smoothing {
+    floor: 0.25,
+    heading: 2.0,
+};
 
 /// Where the dance's travel goes.
 #[derive(
@@ -47,6 +67,16 @@ impl Travel {
     /// Its name: `hips`, `root` or `in-place`.
     pub fn name(self) -> &'static str {
         self.into()
+    }
+
+    /// How the travel it takes off the hips is smoothed (none for
+    /// [`Travel::Hips`], which takes none).
+    pub fn smoothing(self) -> Option<Smoothing> {
+        match self {
+            Travel::Hips => None,
+            Travel::Root => Some(ROOT_SMOOTHING),
+            Travel::InPlace => Some(IN_PLACE_SMOOTHING),
+        }
     }
 
     /// Every name, for messages.
@@ -79,9 +109,10 @@ fn heading(armature: &Armature, pose: &Pose) -> f32 {
     forward.x.atan2(forward.z)
 }
 
-/// The travel of `clip` (see the module's introduction); `looped` when its
+/// The travel of `clip` (see the module's introduction), smoothed as
+/// `smoothing` says; `looped` when its
 /// last frame is its first and it plays round and round.
-pub fn track(armature: &Armature, clip: &Clip, looped: bool) -> Track {
+pub fn track(armature: &Armature, clip: &Clip, smoothing: Smoothing, looped: bool) -> Track {
     let n = clip.poses.len();
     // Headings unwrapped, so that the average does not jump at ±π.
     let mut headings: Vec<f32> = Vec::with_capacity(n);
@@ -94,10 +125,10 @@ pub fn track(armature: &Armature, clip: &Clip, looped: bool) -> Track {
         headings.push(h);
     }
     let floor: Vec<Vec3> = clip.poses.iter().map(|p| p.root.with_y(0.0)).collect();
-    let half = ((SMOOTH_S * clip.fps) / 2.0).round() as usize;
+    let half = |seconds: f32| ((seconds * clip.fps) / 2.0).round() as usize;
     Track {
-        positions: smooth(&floor, half, looped),
-        headings: smooth(&headings, half, looped),
+        positions: smooth(&floor, half(smoothing.floor), looped),
+        headings: smooth(&headings, half(smoothing.heading), looped),
     }
 }
 
