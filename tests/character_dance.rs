@@ -18,82 +18,11 @@ mod common;
 
 use std::path::Path;
 
-use common::rigs::{self, VrmVersion};
+use common::rigs::{self, VrmVersion, posed};
 use dance2gltf::character::{self, Character};
 use dance2gltf::pipeline::{Dance, Options, Session};
 use dance2gltf::skeleton::{Bone, Side};
 use glam::{Mat4, Quat, Vec3};
-
-/// Each node's world matrix at every key of the animation named `name`,
-/// read with the `gltf` crate (rest transforms where a node has no
-/// channel).
-fn posed(path: &Path, name: &str) -> Vec<Vec<Mat4>> {
-    let bytes = std::fs::read(path).unwrap();
-    let doc = gltf::Gltf::from_slice(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let blob = doc.blob.clone().expect("a binary chunk");
-    let n = doc.nodes().count();
-    let mut parent = vec![None; n];
-    for node in doc.nodes() {
-        for c in node.children() {
-            parent[c.index()] = Some(node.index());
-        }
-    }
-    let rest: Vec<(Vec3, Quat, Vec3)> = doc
-        .nodes()
-        .map(|node| {
-            let (t, r, s) = node.transform().decomposed();
-            (
-                Vec3::from_array(t),
-                Quat::from_array(r),
-                Vec3::from_array(s),
-            )
-        })
-        .collect();
-    let anim = doc
-        .animations()
-        .find(|a| a.name() == Some(name))
-        .unwrap_or_else(|| panic!("no animation {name}"));
-    let mut t_keys: Vec<Option<Vec<Vec3>>> = vec![None; n];
-    let mut r_keys: Vec<Option<Vec<Quat>>> = vec![None; n];
-    let mut frames = 0;
-    for ch in anim.channels() {
-        let reader = ch.reader(|_| Some(&blob[..]));
-        frames = reader.read_inputs().unwrap().count();
-        let node = ch.target().node().index();
-        match reader.read_outputs().unwrap() {
-            gltf::animation::util::ReadOutputs::Translations(it) => {
-                t_keys[node] = Some(it.map(Vec3::from_array).collect());
-            }
-            gltf::animation::util::ReadOutputs::Rotations(it) => {
-                r_keys[node] = Some(it.into_f32().map(Quat::from_array).collect());
-            }
-            _ => panic!("unexpected channel"),
-        }
-    }
-    let order: Vec<usize> = {
-        let mut order: Vec<usize> = (0..n).filter(|&i| parent[i].is_none()).collect();
-        let mut k = 0;
-        while k < order.len() {
-            let i = order[k];
-            order.extend(doc.nodes().nth(i).unwrap().children().map(|c| c.index()));
-            k += 1;
-        }
-        order
-    };
-    (0..frames)
-        .map(|f| {
-            let mut world = vec![Mat4::IDENTITY; n];
-            for &i in &order {
-                let (t, r, s) = rest[i];
-                let t = t_keys[i].as_ref().map_or(t, |k| k[f]);
-                let r = r_keys[i].as_ref().map_or(r, |k| k[f]);
-                let local = Mat4::from_scale_rotation_translation(s, r, t);
-                world[i] = parent[i].map_or(local, |p| world[p] * local);
-            }
-            world
-        })
-        .collect()
-}
 
 /// The segments measured: a bone and the bone its segment ends at.
 const SEGMENTS: [(Bone, Bone); 14] = [
@@ -532,7 +461,7 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
         rigs::make_vrm(&robot, rigs::ROBOT_VRM, version, &vrm);
         characters.push(vrm);
     }
-    let seed = ["--seed", "4", "-q"];
+    let seed = ["--seed", "4", "-q", "--clip-name", "tune"];
     let (code, _, stderr) = common::run_cli(
         dir,
         &[&["tune.wav", "-o", "dance.vrma"][..], &seed].concat(),

@@ -107,6 +107,7 @@ fn a_root_bone_carries_the_travel_and_every_bone_stays_where_it_was() {
         travel = travel.max(horizontal(at[0] - paths[0][0]).length());
     }
     let mean = offset / paths.len() as f32;
+    eprintln!("the hips sit {mean} m off the root on average, {sway} m at most");
     assert!(mean.length() < 0.02, "the hips sit {mean} m off the root on average");
     assert!(sway < 0.5, "the hips stray {sway} m from the root");
     assert!(travel > 0.1, "the root never travels ({travel} m): the travel stayed on the hips");
@@ -225,4 +226,108 @@ fn a_bvh_cannot_hold_a_root_and_nothing_is_written() {
         let listed: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert!(listed.is_empty(), "{args:?} wrote {listed:?}");
     }
+}
+
+#[test]
+fn on_characters_the_root_bone_carries_the_travel_or_the_dance_stays_in_place() {
+    use dance2gltf::character;
+    use dance2gltf::pipeline::{Options, Session};
+    use dance2gltf::retarget::travel::Travel;
+
+    let dir = tempfile::tempdir().unwrap();
+    let rigs = common::rigs::rigs_dir();
+    let mut session = Session::new();
+    let dance = |session: &mut Session, travel| {
+        let options = Options {
+            travel,
+            clip_name: Some("dance".into()),
+            ..Options::default()
+        };
+        session.dance(&demo(), &options, &mut |_| {}).unwrap()
+    };
+    let dances: Vec<_> = [Travel::Hips, Travel::Root, Travel::InPlace]
+        .into_iter()
+        .map(|t| (t, dance(&mut session, t)))
+        .collect();
+    let validator = common::validator_dir();
+    for rig in ["RobotExpressive.glb", "godot-platformer-robot.glb"] {
+        let c = character::load(&rigs.join(rig)).unwrap();
+        let hips_node = c.humanoid.bones[dance2gltf::skeleton::Bone::Hips.index()].unwrap();
+        let mut worlds = Vec::new();
+        for (travel, d) in &dances {
+            let out = dir.path().join(format!("{travel}-{rig}"));
+            dance2gltf::export::write_files(&d.render_on(&c, &out).unwrap()).unwrap();
+            let report = common::validate(&validator, &out);
+            let before = common::validate(&validator, &rigs.join(rig));
+            for count in ["numErrors", "numWarnings"] {
+                assert!(
+                    report["issues"][count].as_u64() <= before["issues"][count].as_u64(),
+                    "{rig} {travel}: {report}"
+                );
+            }
+            worlds.push(common::rigs::posed(&out, "dance"));
+        }
+        let at = |m: &glam::Mat4| m.w_axis.truncate();
+        // With a root bone: a joint above the hips moves against `hips`,
+        // along the floor, and what hangs from it and is not the body (IK
+        // targets) with it; every bone of the body stays within 1 mm.
+        let (hips, root, still) = (&worlds[0], &worlds[1], &worlds[2]);
+        let nodes = hips[0].len();
+        let moved: Vec<usize> = (0..nodes)
+            .filter(|&n| hips.iter().zip(root).any(|(a, b)| at(&a[n]).distance(at(&b[n])) > 1e-3))
+            .collect();
+        let r = *moved
+            .iter()
+            .find(|&&n| !moved.iter().any(|&m| m != n && c.rig.is_ancestor(m, n)))
+            .unwrap_or_else(|| panic!("{rig}: no root moved"));
+        for &n in &moved {
+            assert!(c.rig.is_ancestor(r, n), "{rig}: node {n}, beside the root {r}, moved");
+            assert!(!c.humanoid.bones.contains(&Some(n)), "{rig}: the body's node {n} moved");
+        }
+        assert!(c.rig.joints.contains(&r), "{rig}: node {r} is no joint");
+        assert!(c.rig.is_ancestor(r, hips_node) && r != hips_node, "{rig}: node {r} is not above the hips");
+        let up = c.humanoid.axes.y_axis;
+        let floor = |v: Vec3| v - up * v.dot(up);
+        // The hips against the root, in the root's frame, less where they
+        // are at rest: the sway, as a share of the character's height,
+        // under 2 cm on a dancer of 1.8 m.
+        let rest_world = c.rig.world[r];
+        let rest_at = rest_world.inverse().transform_point3(c.rig.position(hips_node));
+        let (mut offset, mut travelled) = (Vec3::ZERO, 0.0f32);
+        for frame in root {
+            let against = frame[r].inverse().transform_point3(at(&frame[hips_node])) - rest_at;
+            offset += floor(rest_world.transform_vector3(against));
+            travelled = travelled.max(floor(at(&frame[r]) - at(&root[0][r])).length());
+        }
+        let mean = (offset / root.len() as f32).length() / c.humanoid.height;
+        assert!(mean < 0.02 / 1.8, "{rig}: the hips sit {mean} heights off the root on average");
+        assert!(travelled > 0.01, "{rig}: the root never travels");
+        // In place: the hips range over less than 15 cm on a dancer of
+        // 1.8 m, and the feet are where they were against the hips.
+        let path: Vec<Vec3> = still.iter().map(|f| floor(at(&f[hips_node]))).collect();
+        let range = path.iter().map(|p| p.distance(path[0])).fold(0.0f32, f32::max) / c.humanoid.height;
+        assert!(range < 0.15 / 1.8, "{rig}: in place, the hips range over {range} heights");
+        for side in [dance2gltf::skeleton::Bone::LeftFoot, dance2gltf::skeleton::Bone::RightFoot] {
+            let foot = c.humanoid.bones[side.index()].unwrap();
+            let worst = hips
+                .iter()
+                .zip(still)
+                .map(|(a, b)| {
+                    let against = |f: &[glam::Mat4]| f[hips_node].inverse().transform_point3(at(&f[foot]));
+                    against(a).distance(against(b))
+                })
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-3, "{rig}: the {side:?} moved {worst} against the hips in place");
+        }
+        println!("{rig}: root node {r}, hips off it {mean:.4} heights on average, in place they range {range:.4} heights");
+    }
+    // Our mannequin's skeleton begins at its hips: no root to carry the
+    // travel, which is said, and nothing written.
+    let mannequin = dir.path().join("mannequin.glb");
+    common::rigs::write_mannequin(&mannequin);
+    let c = character::load(&mannequin).unwrap();
+    let out = dir.path().join("danced-mannequin.glb");
+    let error = dances[1].1.render_on(&c, &out).unwrap_err().to_string();
+    assert!(error.contains("no root bone above its hips"), "{error}");
+    assert!(!out.exists());
 }

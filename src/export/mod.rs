@@ -98,6 +98,13 @@ pub enum ExportError {
     /// A root bone was asked of a format that has none.
     #[error("{0}: a {1} file has no root bone (use --root-motion hips or in-place)")]
     NoRoot(PathBuf, &'static str),
+    /// A root bone was asked of a character whose skeleton has none above
+    /// its hips.
+    #[error(
+        "{0}: the character has no root bone above its hips to carry the travel \
+         (use --root-motion hips or in-place)"
+    )]
+    CharacterNoRoot(PathBuf),
     /// The output's extension names no format we write.
     #[error("{0}: unknown output format (use .glb, .gltf, .bvh, .html or .vrma)")]
     UnknownFormat(PathBuf),

@@ -262,14 +262,25 @@ impl Dance {
     /// `character`'s file with this dance added as an animation, as binary
     /// glTF.
     fn on_character(&self, character: &Character) -> Result<Vec<u8>, ExportError> {
-        let onto = |clip, contacts| {
-            crate::retarget::onto::retarget(
-                &self.armature,
-                clip,
-                contacts,
-                &character.rig,
-                &character.humanoid,
-            )
+        let (rig, humanoid) = (&character.rig, &character.humanoid);
+        let root = match self.travel {
+            Travel::Root => Some(
+                travel::character_root(rig, humanoid)
+                    .ok_or_else(|| ExportError::CharacterNoRoot(character.path.clone()))?,
+            ),
+            _ => None,
+        };
+        // Onto the character as danced; then the travel taken off the body
+        // as a whole, so that the feet held on its legs stay held.
+        let onto = |clip: &Clip, contacts| {
+            let danced = crate::retarget::onto::retarget(&self.armature, clip, contacts, rig, humanoid);
+            match self.travel.smoothing() {
+                None => danced,
+                Some(smoothing) => {
+                    let track = travel::track(&self.armature, clip, smoothing, false);
+                    travel::without_on(&danced, &track, &self.armature, rig, humanoid, root)
+                }
+            }
         };
         let clip = match &self.looped {
             None => onto(&self.clip, self.meta.contacts.as_ref()),

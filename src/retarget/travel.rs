@@ -10,16 +10,20 @@
 //! and moves each frame's whole body by the same rigid motion, so the feet
 //! keep their place against the hips.
 
-use glam::{Quat, Vec3};
+use glam::{Mat4, Quat, Vec3};
 
 use super::Armature;
+use super::onto::NodeClip;
+use crate::character::{Humanoid, Rig};
 use crate::skeleton::{Bone, Clip, Pose};
 
 /// Seconds over which the travel is smoothed, its floor path and its
 /// heading apart.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Smoothing {
+    /// The floor path's window.
     pub floor: f32,
+    /// The heading's window.
     pub heading: f32,
 }
 
@@ -201,6 +205,112 @@ pub fn without(clip: &Clip, track: &Track) -> Clip {
     };
     out.make_continuous();
     out
+}
+
+/// The character's own root bone: the topmost joint of its skin above the
+/// node that carries its hips and legs, if there is one (Mixamo's rigs
+/// have none; a rig with a `Root` or `MASTER` bone does).
+pub fn character_root(rig: &Rig, humanoid: &Humanoid) -> Option<usize> {
+    let mut root = None;
+    let mut at = rig.nodes[humanoid.mover].parent;
+    while let Some(node) = at {
+        if rig.joints.binary_search(&node).is_ok() {
+            root = Some(node);
+        }
+        at = rig.nodes[node].parent;
+    }
+    root
+}
+
+/// A character's clip, retargeted from `ours` (whose travel is `track`),
+/// with the travel taken off the node that carries its hips: onto its
+/// `root` bone (see [`character_root`]) when given, else nowhere. Each
+/// frame's body is moved as one, as [`without`] moves ours.
+pub fn without_on(
+    clip: &NodeClip,
+    track: &Track,
+    armature: &Armature,
+    rig: &Rig,
+    humanoid: &Humanoid,
+    root: Option<usize>,
+) -> NodeClip {
+    let mover = humanoid.mover;
+    // The body's move per frame in the character's world: ours, seen
+    // through the retargeting's map from our world to theirs (their axes,
+    // scaled by the leg ratio about their hips' rest point).
+    let axes = Quat::from_mat3(&humanoid.axes).normalize();
+    let centre = rig.position(mover);
+    let hips_rest = armature.rest_globals()[Bone::Hips.index()].position;
+    let moves: Vec<Mat4> = (0..clip.frames)
+        .map(|i| {
+            let undo = track.rotation(i).inverse();
+            let turn = axes * undo * axes.inverse();
+            let shift = axes * ((undo * (hips_rest - track.positions[i]) - hips_rest) * clip.leg_ratio);
+            Mat4::from_rotation_translation(turn, centre - turn * centre + shift)
+        })
+        .collect();
+    let parent_world = |node: usize| rig.nodes[node].parent.map_or(Mat4::IDENTITY, |p| rig.world[p]);
+    let mut out = clip.clone();
+    // The mover, and the detached nodes that hang outside it (an IK rig's
+    // feet): moved with the body, and by as much again against a root
+    // bone above them that now carries the travel. A detached node outside
+    // the root keeps its keys: the root's move does not reach it.
+    let mut moved = vec![mover];
+    for bone in &humanoid.detached {
+        let Some(node) = humanoid.bones[bone.index()] else { continue };
+        let outside = !rig.is_ancestor(mover, node);
+        let beside_root = root.is_some_and(|r| !rig.is_ancestor(r, node));
+        if outside && !beside_root && !moved.contains(&node) {
+            moved.push(node);
+        }
+    }
+    for node in moved {
+        let parent = parent_world(node);
+        let local: Vec<Mat4> = moves
+            .iter()
+            .map(|m| parent.inverse() * *m * parent)
+            .collect();
+        transform_keys(&mut out, rig, node, |i, key| local[i] * key);
+    }
+    if let Some(r) = root {
+        let parent = parent_world(r);
+        let rest = rig.world[r];
+        transform_keys(&mut out, rig, r, |i, _| parent.inverse() * moves[i].inverse() * rest);
+    }
+    out
+}
+
+/// Sets `node`'s keys in `clip` to `f(frame, its local matrix)` (from its
+/// keys, or its rest where it has none), adding the channels it lacks.
+fn transform_keys(clip: &mut NodeClip, rig: &Rig, node: usize, f: impl Fn(usize, Mat4) -> Mat4) {
+    let rest = rig.nodes[node].rest;
+    let frames = clip.frames;
+    let rotations = match clip.rotations.iter().position(|(n, _)| *n == node) {
+        Some(k) => k,
+        None => {
+            clip.rotations.push((node, vec![rest.rotation; frames]));
+            clip.rotations.len() - 1
+        }
+    };
+    let translations = match clip.translations.iter().position(|(n, _)| *n == node) {
+        Some(k) => k,
+        None => {
+            clip.translations.push((node, vec![rest.translation; frames]));
+            clip.translations.len() - 1
+        }
+    };
+    for i in 0..frames {
+        let key = Mat4::from_scale_rotation_translation(
+            rest.scale,
+            clip.rotations[rotations].1[i],
+            clip.translations[translations].1[i],
+        );
+        let (_, rotation, translation) = f(i, key).to_scale_rotation_translation();
+        let previous = clip.rotations[rotations].1[i.saturating_sub(1)];
+        // Each key the short way round from the one before.
+        clip.rotations[rotations].1[i] = if i > 0 && rotation.dot(previous) < 0.0 { -rotation } else { rotation };
+        clip.translations[translations].1[i] = translation;
+    }
 }
 
 #[cfg(test)]

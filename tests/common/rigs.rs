@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use glam::{Mat4, Quat, Vec3};
 use serde_json::{Value, json};
 
 /// The folder of shared rigs: $DANCE2GLTF_RIGS, else `rigs` beside the
@@ -143,4 +144,75 @@ pub fn write_mannequin(out: &Path) {
     let armature = Armature::fit(&motion, DANCER_HEIGHT).unwrap();
     let clip = solve(&armature, &motion).unwrap();
     export::write(out, &armature, &clip, &Metadata::default()).unwrap();
+}
+
+/// Each node's world matrix at every key of the animation named `name`,
+/// read with the `gltf` crate (rest transforms where a node has no
+/// channel).
+pub fn posed(path: &Path, name: &str) -> Vec<Vec<Mat4>> {
+    let bytes = std::fs::read(path).unwrap();
+    let doc = gltf::Gltf::from_slice(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let blob = doc.blob.clone().expect("a binary chunk");
+    let n = doc.nodes().count();
+    let mut parent = vec![None; n];
+    for node in doc.nodes() {
+        for c in node.children() {
+            parent[c.index()] = Some(node.index());
+        }
+    }
+    let rest: Vec<(Vec3, Quat, Vec3)> = doc
+        .nodes()
+        .map(|node| {
+            let (t, r, s) = node.transform().decomposed();
+            (
+                Vec3::from_array(t),
+                Quat::from_array(r),
+                Vec3::from_array(s),
+            )
+        })
+        .collect();
+    let anim = doc
+        .animations()
+        .find(|a| a.name() == Some(name))
+        .unwrap_or_else(|| panic!("no animation {name}"));
+    let mut t_keys: Vec<Option<Vec<Vec3>>> = vec![None; n];
+    let mut r_keys: Vec<Option<Vec<Quat>>> = vec![None; n];
+    let mut frames = 0;
+    for ch in anim.channels() {
+        let reader = ch.reader(|_| Some(&blob[..]));
+        frames = reader.read_inputs().unwrap().count();
+        let node = ch.target().node().index();
+        match reader.read_outputs().unwrap() {
+            gltf::animation::util::ReadOutputs::Translations(it) => {
+                t_keys[node] = Some(it.map(Vec3::from_array).collect());
+            }
+            gltf::animation::util::ReadOutputs::Rotations(it) => {
+                r_keys[node] = Some(it.into_f32().map(Quat::from_array).collect());
+            }
+            _ => panic!("unexpected channel"),
+        }
+    }
+    let order: Vec<usize> = {
+        let mut order: Vec<usize> = (0..n).filter(|&i| parent[i].is_none()).collect();
+        let mut k = 0;
+        while k < order.len() {
+            let i = order[k];
+            order.extend(doc.nodes().nth(i).unwrap().children().map(|c| c.index()));
+            k += 1;
+        }
+        order
+    };
+    (0..frames)
+        .map(|f| {
+            let mut world = vec![Mat4::IDENTITY; n];
+            for &i in &order {
+                let (t, r, s) = rest[i];
+                let t = t_keys[i].as_ref().map_or(t, |k| k[f]);
+                let r = r_keys[i].as_ref().map_or(r, |k| k[f]);
+                let local = Mat4::from_scale_rotation_translation(s, r, t);
+                world[i] = parent[i].map_or(local, |p| world[p] * local);
+            }
+            world
+        })
+        .collect()
 }
