@@ -14,7 +14,9 @@
 #     which the release's dance2gltf wheel is installed: the Ray example
 #     (examples/ray_batch.py) on a local Ray instance;
 #   - Debian's chromium (apt) and the npm package playwright-core 1.66.1:
-#     the web page's tests (tests/export_web_page.rs) in a real browser.
+#     the web page's tests (tests/export_web_page.rs) in a real browser;
+#   - Debian's godot3 and xvfb (apt): Godot's importer opens our files
+#     (tests/game_godot.rs).
 # The dataset is read from $DANCE2GLTF_DATA (default ../shared/dataset beside
 # the repository).
 set -euo pipefail
@@ -56,6 +58,7 @@ CARGO_TARGET_DIR="$target/wheel" nice -n 10 \
 wheel=$!
 eval "$(bash tests/setup/ray.sh)"
 eval "$(bash tests/setup/chromium.sh)"
+eval "$(bash tests/setup/godot.sh)"
 stage "tools installed"
 built=0
 wait "$build" || built=$?

@@ -61,7 +61,7 @@ pub struct Args {
     #[arg(long, value_name = "WHERE", default_value = "hips")]
     pub root_motion: String,
     /// The animation's name in the file (default: the song's title, or its
-    /// file name, and the style, as "Moon River (waltz)"; a loop's ends in
+    /// file name, and the style, as "Moon River - waltz"; a loop's ends in
     /// "-loop").
     #[arg(long, value_name = "NAME")]
     pub clip_name: Option<String>,

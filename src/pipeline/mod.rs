@@ -487,9 +487,9 @@ fn dance_in(
 }
 
 /// The animation's name for a dance of the song at `path` in `style`: the
-/// song's title tag (else its file name) and the style, as in "Moon River
-/// (waltz)", with `-loop` at the end of a loop's (game engines such as
-/// Godot loop an animation so named).
+/// song's title tag (else its file name) and the style, as in "Moon River -
+/// waltz", with `-loop` at the end of a loop's (game engines such as Godot
+/// loop an animation so named). No brackets: Godot's importer drops them.
 pub fn clip_name(path: &Path, style: Style, looped: bool) -> String {
     let title = crate::audio::tags::read(path).title.filter(|t| !t.trim().is_empty());
     let title = title.unwrap_or_else(|| {
@@ -497,7 +497,7 @@ pub fn clip_name(path: &Path, style: Style, looped: bool) -> String {
             .map_or_else(|| "dance".into(), |s| s.to_string_lossy().into_owned())
     });
     let suffix = if looped { "-loop" } else { "" };
-    format!("{} ({}){suffix}", title.trim(), style.name())
+    format!("{} - {}{suffix}", title.trim(), style.name())
 }
 
 /// The samples of `audio` over `seconds` from `start` (the song's, at
