@@ -440,6 +440,23 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
         json!({"name": "our .gltf with its .bin", "main": "dance.gltf",
          "files": {"dance.gltf": dir.join("dance.gltf"), "dance.bin": dir.join("dance.bin")}}),
     ];
+    // For games: a loop, with a root bone and in place.
+    for (name, options) in [
+        ("a loop with a root bone", Options {
+            loop_bars: Some(4),
+            travel: dance2gltf::retarget::travel::Travel::Root,
+            ..Options::default()
+        }),
+        ("a dance in place", Options {
+            travel: dance2gltf::retarget::travel::Travel::InPlace,
+            ..options.clone()
+        }),
+    ] {
+        let game = dance_song(&song, &options, &mut |_| {}).unwrap();
+        let path = dir.join(format!("{}.glb", name.replace(' ', "-")));
+        export::write_files(&game.render(&path).unwrap()).unwrap();
+        loads.push(json!({"name": name, "main": "game.glb", "files": {"game.glb": path}}));
+    }
     // Characters of others with the dance added: their own animations and
     // ours.
     let mut own_clips = std::collections::BTreeMap::new();
@@ -477,6 +494,11 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
         if let Some(&own) = own_clips.get(name) {
             let clips = result["clips"].as_array().unwrap();
             assert_eq!(clips.len(), own + 1, "{name}: {result}");
+        }
+        if name == "a loop with a root bone" {
+            assert_eq!(result["bones"], BONE_COUNT + 1, "{name}: the root is a bone");
+            assert_eq!(result["clips"][0]["tracks"], BONE_COUNT + 3, "{name}: {result}");
+            assert!(result["clips"][0]["name"].as_str().unwrap().ends_with("-loop"));
         }
     }
 }
@@ -545,4 +567,89 @@ fn a_character_dances_on_its_page() {
             "{rig}: the character does not dance ({moved})"
         );
     }
+}
+
+/// The dance's pose at animation time `t` (s), between its keys as the
+/// page's glTF player interpolates them: the root's position linearly,
+/// each bone's rotation by slerp.
+fn pose_at(dance: &Dance, t: f64) -> dance2gltf::skeleton::Pose {
+    let clip = &dance.clip;
+    let x = (t * f64::from(clip.fps)).clamp(0.0, (clip.poses.len() - 1) as f64);
+    let (i, f) = (x.floor() as usize, (x - x.floor()) as f32);
+    let (a, b) = (clip.poses[i], clip.poses[(i + 1).min(clip.poses.len() - 1)]);
+    dance2gltf::skeleton::Pose {
+        root: a.root.lerp(b.root, f),
+        rotations: std::array::from_fn(|k| a.rotations[k].slerp(b.rotations[k], f)),
+    }
+}
+
+/// The largest distance (m) between the page's bones and the dance's pose.
+fn bones_off(dance: &Dance, bones: &Value, pose: &dance2gltf::skeleton::Pose) -> f32 {
+    let ours = dance.armature.pose_globals(pose);
+    Bone::ALL
+        .into_iter()
+        .map(|b| bone(bones, b.name()).0.distance(ours[b.index()].position))
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn a_loops_page_plays_it_round_and_round_with_its_music() {
+    let dir = common::scratch("web-loop");
+    let song = support::repo().join("assets/demo.ogg");
+    let options = Options {
+        loop_bars: Some(2),
+        ..Options::default()
+    };
+    let (dance, page) = page_of(&song, &options, &dir, "loop");
+    let seconds = dance.looped.as_ref().unwrap().seconds;
+    let frame = 1.0 / f64::from(dance.clip.fps);
+    let report = run_plan(
+        &dir,
+        json!({"pages": [{
+            "name": "loop",
+            "file": page,
+            "seek": [0.0, seconds / 2.0, seconds],
+            "rounds": 3.0 * seconds + 0.5,
+        }]}),
+    );
+    let result = &report["pages"][0];
+    assert_quiet("the loop's page", &result["log"]);
+    assert_eq!(result["info"]["looped"], true);
+    // The end of the loop is its first frame again.
+    let seeks = result["seeks"].as_array().unwrap();
+    let first = pose_at(&dance, 0.0);
+    for seek in [&seeks[0], &seeks[2]] {
+        let off = bones_off(&dance, &seek["bones"], &first);
+        println!("at {} s the bones are within {:.4} mm of the first frame's", seek["t"], off * 1000.0);
+        assert!(off < 1e-3, "at {} s: {off} m from the first frame", seek["t"]);
+    }
+    // Played for three rounds and a bit: the music and the animation wrap
+    // together, the pose at each wrap is the file's, and at every frame
+    // the two clocks are within a frame of each other.
+    let rounds = &result["rounds"];
+    let wraps = rounds["wraps"].as_array().unwrap();
+    assert!(wraps.len() >= 3, "{} wraps in {} s", wraps.len(), 3.0 * seconds + 0.5);
+    for wrap in wraps {
+        let t = wrap["animation"].as_f64().unwrap();
+        assert!(t < 3.0 * frame, "the animation wrapped to {t} s");
+        let off = bones_off(&dance, &wrap["bones"], &pose_at(&dance, t));
+        println!("wrapped to {t:.4} s (the song at {:.4} s): the bones within {:.4} mm", wrap["song"], off * 1000.0);
+        assert!(off < 1e-3, "at the wrap to {t} s: {off} m off the file's pose");
+    }
+    let mut song_wraps = 0;
+    let mut worst = 0.0f64;
+    let mut previous = 0.0;
+    for f in rounds["frames"].as_array().unwrap() {
+        let (song, animation) = (f["song"].as_f64().unwrap(), f["animation"].as_f64().unwrap());
+        if song < previous {
+            song_wraps += 1;
+        }
+        previous = song;
+        // Round the loop: 0.01 s before the end is 0.01 s before 0.
+        let d = (song - animation).rem_euclid(seconds);
+        worst = worst.max(d.min(seconds - d));
+    }
+    println!("the music wrapped {song_wraps} times; the clocks at most {:.1} ms apart", worst * 1000.0);
+    assert!(song_wraps >= 3, "the music wrapped {song_wraps} times");
+    assert!(worst <= frame, "the music and the animation {worst} s apart");
 }

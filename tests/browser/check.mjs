@@ -7,6 +7,9 @@
 //   "pages": [{ "name", "file",            a page the HTML writer made
 //               "seek": [t, ...],          song times to read the bones at
 //               "play": { "from", "seconds" },   real playing, then the clocks
+//               "rounds": seconds,         real playing from the start, the
+//                                          clocks at every frame, the bones
+//                                          where a loop wraps round
 //               "screenshots": [{ "t", "file" }],
 //               "downloads": [{ "ext", "file" }],  click, save
 //               "bvh": true,               the BVH text the page makes
@@ -19,7 +22,7 @@
 // One browser for the whole plan; every page in a fresh offline context.
 import fs from 'node:fs';
 import path from 'node:path';
-import { launch, openPage, bonesAt, playFor, screenshot, download, useControls } from './harness.mjs';
+import { launch, openPage, bonesAt, playFor, playRounds, screenshot, download, useControls } from './harness.mjs';
 
 const plan = JSON.parse(fs.readFileSync(process.argv[2], 'utf8'));
 const browser = await launch();
@@ -31,6 +34,7 @@ try {
     const result = { name: p.name, firstFrame, openWallMs: Date.now() - started, seeks: [] };
     for (const t of p.seek || []) result.seeks.push({ t, ...(await bonesAt(page, t)) });
     if (p.play) result.play = await playFor(page, p.play.from, p.play.seconds);
+    if (p.rounds) result.rounds = await playRounds(page, p.rounds);
     result.texts = {};
     for (const selector of p.texts || []) {
       result.texts[selector] = await page.locator(selector).textContent();

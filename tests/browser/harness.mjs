@@ -123,6 +123,33 @@ export async function playFor(page, from, seconds) {
   );
 }
 
+/**
+ * Plays from the start for `seconds` of real time, reading both clocks at
+ * every frame drawn, and the bones at the first frame after each time the
+ * animation wrapped round (a loop's page plays round and round): returns
+ * { frames: [{ song, animation }], wraps: [{ song, animation, bones }] }.
+ */
+export async function playRounds(page, seconds) {
+  return page.evaluate(async (seconds) => {
+    const hook = window.dance2gltf;
+    await hook.seek(hook.time().start);
+    const frames = [];
+    const wraps = [];
+    await hook.play();
+    const until = performance.now() + seconds * 1000;
+    let last = null;
+    while (performance.now() < until) {
+      await new Promise((r) => requestAnimationFrame(() => r()));
+      const { song, animation } = hook.time();
+      frames.push({ song, animation });
+      if (last !== null && animation < last) wraps.push({ song, animation, bones: hook.bones() });
+      last = animation;
+    }
+    hook.pause();
+    return { frames, wraps };
+  }, seconds);
+}
+
 /** A PNG of the page at song time `t`, written to `file`. */
 export async function screenshot(page, t, file) {
   await page.evaluate((t) => window.dance2gltf.seek(t), t);
