@@ -285,6 +285,26 @@ fn a_dance_of_a_batch_is_the_dance_of_the_song_alone() {
 }
 
 #[test]
+fn a_batch_of_loops_is_the_loops_of_the_songs_alone_with_their_music() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    song(&root.join("music/tune.wav"), 118.0, 20.0, false);
+    let options = ["--loop", "4", "--root-motion", "root"];
+    let mut batch = vec!["batch", "music", "-o", "out"];
+    batch.extend(options);
+    let (code, _, stderr) = run(root, &batch);
+    assert_eq!(code, 0, "{stderr}");
+    let mut single = vec!["music/tune.wav", "-o", "tune.glb"];
+    single.extend(options);
+    assert_eq!(run(root, &single).0, 0);
+    for ext in ["glb", "wav"] {
+        let a = std::fs::read(root.join("out/tune").with_extension(ext)).unwrap();
+        let b = std::fs::read(root.join("tune").with_extension(ext)).unwrap();
+        assert!(a == b, ".{ext} of the batch differs from the song's alone");
+    }
+}
+
+#[test]
 fn a_batch_on_a_character_is_each_songs_dance_on_it() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();

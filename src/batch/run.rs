@@ -79,11 +79,15 @@ pub fn dance_job(
             std::fs::create_dir_all(folder)
                 .map_err(|e| format!("cannot make folder {}: {e}", folder.display()))?;
         }
-        let files = match character {
+        let mut files = match character {
             Some(c) => dance.render_on(c, &job.out),
             None => dance.render(&job.out),
         }
         .map_err(|e| e.to_string())?;
+        // A loop's music beside it.
+        if let Some(path) = crate::pipeline::loop_music_path(&job.out) {
+            files.extend(dance.loop_music(&path).map_err(|e| e.to_string())?);
+        }
         export::write_files(&files).map_err(|e| e.to_string())?;
         Ok(Row::done(job, &dance, start.elapsed().as_secs_f64()))
     };

@@ -1,6 +1,6 @@
 //! What `dance2gltf SONG` and `dance2gltf batch` both ask of each dance:
-//! style, seed, engine, frame rate, the feet, and the model and unit library
-//! to dance with.
+//! style, seed, engine, frame rate, the feet, the model and unit library
+//! to dance with, and for games a loop and where the travel goes.
 
 use std::path::PathBuf;
 
@@ -44,6 +44,16 @@ pub struct DanceChoices {
     /// the model that dances.
     #[arg(long, value_name = "FILE")]
     pub library: Option<PathBuf>,
+    /// Make a loop for games: BARS whole bars (2, 4, 8, 16 or 32; 8 when
+    /// not given) from the downbeat nearest --start, ending where it began;
+    /// the music of the same bars is written beside it (.wav).
+    #[arg(long = "loop", value_name = "BARS", num_args = 0..=1, default_missing_value = "8")]
+    pub loop_bars: Option<usize>,
+    /// Where the travel goes: hips (as danced), root (a root bone at the
+    /// floor under the hips carries the travel and the heading, for game
+    /// engines' root motion) or in-place (the dance on the spot).
+    #[arg(long, value_name = "WHERE", default_value = "hips")]
+    pub root_motion: String,
 }
 
 impl DanceChoices {
@@ -55,6 +65,8 @@ impl DanceChoices {
             fps: self.fps,
             engine: parse_engine(&self.engine)?,
             foot_lock: !self.no_foot_lock,
+            loop_bars: self.loop_bars,
+            travel: parse_travel(&self.root_motion)?,
             ..Options::default()
         })
     }
@@ -88,4 +100,15 @@ fn parse_style(name: &str) -> anyhow::Result<Option<Style>> {
         "auto" => Ok(None),
         name => Ok(Some(Style::new(name)?)),
     }
+}
+
+/// The travel a `--root-motion` value names.
+fn parse_travel(name: &str) -> anyhow::Result<crate::retarget::travel::Travel> {
+    use crate::retarget::travel::Travel;
+    name.parse().map_err(|_| {
+        anyhow::anyhow!(
+            "unknown --root-motion {name:?}: use {}",
+            Travel::names().join(", ")
+        )
+    })
 }

@@ -50,16 +50,6 @@ pub struct Args {
     /// How many seconds to dance (default: to the end of the song).
     #[arg(long, value_name = "D", conflicts_with = "loop_bars")]
     pub duration: Option<f64>,
-    /// Make a loop for games: BARS whole bars (2, 4, 8, 16 or 32; 8 when
-    /// not given) from the downbeat nearest --start, ending where it began;
-    /// the music of the same bars is written beside it (.wav).
-    #[arg(long = "loop", value_name = "BARS", num_args = 0..=1, default_missing_value = "8")]
-    pub loop_bars: Option<usize>,
-    /// Where the travel goes: hips (as danced), root (a root bone at the
-    /// floor under the hips carries the travel and the heading, for game
-    /// engines' root motion) or in-place (the dance on the spot).
-    #[arg(long, value_name = "WHERE", default_value = "hips")]
-    pub root_motion: String,
     /// The animation's name in the file (default: the song's title, or its
     /// file name, and the style, as "Moon River - waltz"; a loop's ends in
     /// "-loop").
@@ -156,9 +146,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = Options {
         start: args.start,
         duration: args.duration,
-        loop_bars: args.loop_bars,
         clip_name: args.clip_name.clone(),
-        travel: parse_travel(&args.root_motion)?,
         ..args.choices.options()?
     };
     let character = match &args.character {
@@ -167,8 +155,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let targets = output_paths(&args, &song, character.as_ref())?;
     let music = args
+        .choices
         .loop_bars
-        .and_then(|_| loop_music_path(&targets[0]));
+        .and_then(|_| crate::pipeline::loop_music_path(&targets[0]));
     for path in targets.iter().chain(&music) {
         if let Some(c) = &character {
             refuse_overwriting(path, &c.path)?;
@@ -280,22 +269,6 @@ fn output_paths(
     Ok(paths)
 }
 
-/// The travel a `--root-motion` value names.
-pub(super) fn parse_travel(name: &str) -> anyhow::Result<crate::retarget::travel::Travel> {
-    use crate::retarget::travel::Travel;
-    name.parse().map_err(|_| {
-        anyhow::anyhow!(
-            "unknown --root-motion {name:?}: use {}",
-            Travel::names().join(", ")
-        )
-    })
-}
-
-/// Where a loop's music goes beside the dance `main`: the same name with
-/// `.wav` (none for a page, which holds it).
-fn loop_music_path(main: &Path) -> Option<PathBuf> {
-    (Format::from_path(main).ok() != Some(Format::Html)).then(|| main.with_extension("wav"))
-}
 
 /// Refuses an output that is the song itself, sits in a folder that does
 /// not exist, or exists already (unless `force`).

@@ -500,6 +500,12 @@ pub fn clip_name(path: &Path, style: Style, looped: bool) -> String {
     format!("{} - {}{suffix}", title.trim(), style.name())
 }
 
+/// Where a loop's music goes beside the dance written to `main`: the same
+/// name with `.wav` (none for a page, which holds it).
+pub fn loop_music_path(main: &Path) -> Option<PathBuf> {
+    (export::Format::from_path(main).ok() != Some(export::Format::Html)).then(|| main.with_extension("wav"))
+}
+
 /// The samples of `audio` over `seconds` from `start` (the song's, at
 /// [`SAMPLE_RATE`]).
 fn music_of(audio: Option<&Audio>, start: f64, seconds: f64) -> Vec<f32> {

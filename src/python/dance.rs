@@ -276,6 +276,43 @@ impl PyDance {
         self.dance.song.clone()
     }
 
+    /// The animation's name in the files written.
+    #[getter]
+    fn clip_name(&self) -> Option<&str> {
+        self.dance.meta.name.as_deref()
+    }
+
+    /// For a loop (``synthesize(..., loop=BARS)``), a dict: ``bars``,
+    /// ``first_bar`` (the song's bar it starts on, from 1), ``start`` (its
+    /// downbeat in the song, seconds) and ``seconds``; None otherwise.
+    #[getter]
+    fn r#loop<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(l) = &self.dance.looped else {
+            return Ok(None);
+        };
+        let out = PyDict::new(py);
+        out.set_item("bars", l.bars)?;
+        out.set_item("first_bar", l.first_bar)?;
+        out.set_item("start", l.start)?;
+        out.set_item("seconds", l.seconds)?;
+        Ok(Some(out))
+    }
+
+    /// Writes a loop's music, the same bars as the loop, as a ``.wav``.
+    ///
+    /// Raises ValueError when the dance is no loop or the path does not end
+    /// in ``.wav``, OSError when the file cannot be written.
+    fn save_loop_music(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")) {
+            return Err(PyValueError::new_err(format!("{}: a loop's music is a .wav", path.display())));
+        }
+        run_detached(py, || {
+            let file = self.dance.loop_music(&path).map_err(from_export)?;
+            let file = file.ok_or_else(|| PyValueError::new_err("the dance is no loop (synthesize(..., loop=BARS))"))?;
+            export::write_files(&[file]).map_err(from_export)
+        })
+    }
+
     /// Writes the dance with a skinned mannequin as glTF 2.0: binary for a
     /// ``.glb`` path, JSON with a ``.bin`` beside it for ``.gltf``.
     ///

@@ -58,7 +58,10 @@ pub fn internal(e: impl std::fmt::Display) -> PyErr {
 pub fn from_dance(e: DanceError) -> PyErr {
     match e {
         DanceError::Song(e) => from_song(e),
-        e @ (DanceError::Options(_) | DanceError::NoBeat(_) | DanceError::NoStyle { .. }) => {
+        e @ (DanceError::Options(_)
+        | DanceError::NoBeat(_)
+        | DanceError::NoStyle { .. }
+        | DanceError::Loop(_)) => {
             PyValueError::new_err(e.to_string())
         }
         DanceError::Model(e) => from_model(e),
@@ -124,7 +127,9 @@ pub fn from_export(e: ExportError) -> PyErr {
         | ExportError::PageNeedsSong(_)
         | ExportError::TooLarge { .. }
         | ExportError::Empty
-        | ExportError::FrameRate(_)) => PyValueError::new_err(e.to_string()),
+        | ExportError::FrameRate(_)
+        | ExportError::NoRoot(..)
+        | ExportError::CharacterNoRoot(_)) => PyValueError::new_err(e.to_string()),
         e @ ExportError::Gltf(_) => internal(e),
     }
 }

@@ -122,11 +122,19 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// unit library (``dance2gltf build-library``) to dance with in place of
 /// the built-in ones; the library must have been built with the model.
 ///
+/// For games: ``loop`` (2, 4, 8, 16 or 32) makes a loop of that many whole
+/// bars from the downbeat nearest ``start``, ending where it began (see
+/// ``Dance.loop`` and ``Dance.save_loop_music``); ``root_motion`` is
+/// ``"hips"`` (the travel on the hips, as danced), ``"root"`` (a root bone
+/// at the floor carries it in the files written) or ``"in-place"``;
+/// ``clip_name`` names the animation (default: the song's title and style,
+/// ``-loop`` at the end of a loop's).
+///
 /// Raises FileNotFoundError for a missing file, OSError for an unreadable
 /// one, ValueError for audio that cannot be danced, a model or library
 /// that cannot be used, or bad options.
 #[pyfunction]
-#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true, model = None, library = None))]
+#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true, model = None, library = None, r#loop = None, root_motion = "hips", clip_name = None))]
 #[allow(clippy::too_many_arguments)]
 fn synthesize(
     py: Python<'_>,
@@ -141,6 +149,9 @@ fn synthesize(
     foot_lock: bool,
     model: Option<PathBuf>,
     library: Option<PathBuf>,
+    r#loop: Option<usize>,
+    root_motion: &str,
+    clip_name: Option<String>,
 ) -> PyResult<PyDance> {
     let options = Options {
         style: parse_style(style)?,
@@ -157,6 +168,14 @@ fn synthesize(
             ))
         })?,
         foot_lock,
+        loop_bars: r#loop,
+        travel: root_motion.parse().map_err(|_| {
+            PyValueError::new_err(format!(
+                "unknown root_motion {root_motion:?}: use {}",
+                crate::retarget::travel::Travel::names().join(", ")
+            ))
+        })?,
+        clip_name,
     };
     let dance = run_detached(py, || {
         with_session(model.as_deref(), library.as_deref(), |session| {
