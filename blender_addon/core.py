@@ -81,10 +81,13 @@ def dance_report(armature_name, dance):
     return f"{armature_name}: {style}, {tempo}, {dance.frames} frames"
 
 
-def frame_range(frames, dance_fps, scene_fps):
+def frame_range(frames, dance_fps, scene_fps, looped=False):
     """First and last scene frame of a dance of ``frames`` frames at
-    ``dance_fps`` played in a scene at ``scene_fps`` (frame 0 is t = 0)."""
-    return 0, round((frames - 1) / dance_fps * scene_fps)
+    ``dance_fps`` played in a scene at ``scene_fps`` (frame 0 is t = 0). A
+    loop's last frame is its first again, so its range ends the frame
+    before, and Blender's playback goes round it without a held frame."""
+    last = round((frames - 1) / dance_fps * scene_fps)
+    return 0, last - 1 if looped else last
 
 
 def sound_start_frame(start_seconds, scene_fps):
@@ -103,6 +106,33 @@ def song_filter(module):
 def engine_items(module):
     """The engines as Blender enum items: (name, label, description)."""
     return [(e, e.capitalize(), module.ENGINE_DESCRIPTIONS[e]) for e in module.ENGINES]
+
+
+def loop_items(module):
+    """The loop lengths as Blender enum items, no loop (``"0"``) first."""
+    items = [("0", "No Loop", "Dance the whole song")]
+    return items + [
+        (str(n), f"{n} Bars", f"A loop of {n} whole bars for games, ending where it began")
+        for n in module.LOOP_BARS
+    ]
+
+
+def root_motion_items(module):
+    """Where the travel goes, as Blender enum items."""
+    return [
+        (name, name.replace("-", " ").title(), module.ROOT_MOTION_DESCRIPTIONS[name])
+        for name in module.ROOT_MOTIONS
+    ]
+
+
+def game_options(loop_bars, loop_start, root_motion):
+    """The ``synthesize`` options of the add-on's game settings: a loop of
+    ``loop_bars`` (an enum item of ``loop_items``) from the downbeat nearest
+    ``loop_start`` seconds, and where the travel goes."""
+    options = {"root_motion": root_motion}
+    if int(loop_bars):
+        options.update({"loop": int(loop_bars), "start": float(loop_start)})
+    return options
 
 
 def preset_items(module):

@@ -3,7 +3,7 @@ onto another armature."""
 
 import bpy
 import dance2gltf
-from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
 from . import core, scene
@@ -22,6 +22,12 @@ def style_search(props, context, edit_text):
     return [s for s in offered if edit_text.lower() in s]
 
 ENGINE_ITEMS = core.engine_items(dance2gltf)
+
+LOOP_ITEMS = core.loop_items(dance2gltf)
+
+ROOT_MOTION_ITEMS = core.root_motion_items(dance2gltf)
+
+LOOP_START_DESCRIPTION = "Where in the song the loop starts (moved to the nearest downbeat)"
 
 PRESET_ITEMS = core.preset_items(dance2gltf)
 
@@ -71,6 +77,11 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
         "(dance2gltf build-library); empty: the built-in library",
         subtype="FILE_PATH",
     )
+    loop_bars: EnumProperty(name="Loop", items=LOOP_ITEMS, default="0")
+    loop_start: FloatProperty(
+        name="Loop Start", description=LOOP_START_DESCRIPTION, min=0.0, unit="TIME_ABSOLUTE"
+    )
+    root_motion: EnumProperty(name="Root Motion", items=ROOT_MOTION_ITEMS, default="hips")
 
     def invoke(self, context, event):
         if self.filepath:
@@ -86,6 +97,7 @@ class DANCE_OT_import_song(bpy.types.Operator, ImportHelper):
             "engine": self.engine,
             "foot_lock": self.foot_lock,
             **core.own_files(_path(self.model_file), _path(self.library_file)),
+            **core.game_options(self.loop_bars, self.loop_start, self.root_motion),
         }
         self._recipe = core.recipe(self.filepath, options)
         if bpy.app.background or context.window is None:

@@ -3,9 +3,24 @@ on the scene."""
 
 import bpy
 import dance2gltf
-from bpy.props import BoolProperty, EnumProperty, IntProperty, PointerProperty, StringProperty
+from bpy.props import (
+    BoolProperty,
+    EnumProperty,
+    FloatProperty,
+    IntProperty,
+    PointerProperty,
+    StringProperty,
+)
 
-from .operators import ENGINE_ITEMS, PRESET_ITEMS, STYLE_DESCRIPTION, style_search
+from .operators import (
+    ENGINE_ITEMS,
+    LOOP_ITEMS,
+    LOOP_START_DESCRIPTION,
+    PRESET_ITEMS,
+    ROOT_MOTION_ITEMS,
+    STYLE_DESCRIPTION,
+    style_search,
+)
 
 
 class DanceSettings(bpy.types.PropertyGroup):
@@ -22,6 +37,11 @@ class DanceSettings(bpy.types.PropertyGroup):
     foot_lock: BoolProperty(name="Lock Feet", default=True)
     model_file: StringProperty(name="Model File", subtype="FILE_PATH")
     library_file: StringProperty(name="Unit Library", subtype="FILE_PATH")
+    loop_bars: EnumProperty(name="Loop", items=LOOP_ITEMS, default="0")
+    loop_start: FloatProperty(
+        name="Loop Start", description=LOOP_START_DESCRIPTION, min=0.0, unit="TIME_ABSOLUTE"
+    )
+    root_motion: EnumProperty(name="Root Motion", items=ROOT_MOTION_ITEMS, default="hips")
     source: PointerProperty(
         name="Dance", type=bpy.types.Object, poll=lambda self, obj: obj.type == "ARMATURE"
     )
@@ -48,6 +68,11 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         layout.prop(settings, "foot_lock")
         layout.prop(settings, "model_file")
         layout.prop(settings, "library_file")
+        layout.prop(settings, "loop_bars")
+        row = layout.row()
+        row.enabled = settings.loop_bars != "0"
+        row.prop(settings, "loop_start")
+        layout.prop(settings, "root_motion")
         row = layout.row()
         row.enabled = bool(settings.song)
         op = row.operator("import_scene.dance_from_music", text="Dance", icon="SOUND")
@@ -60,6 +85,9 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         op.foot_lock = settings.foot_lock
         op.model_file = settings.model_file
         op.library_file = settings.library_file
+        op.loop_bars = settings.loop_bars
+        op.loop_start = settings.loop_start
+        op.root_motion = settings.root_motion
         layout.separator()
         layout.label(text="Transfer to the active armature")
         layout.prop(settings, "source")

@@ -57,7 +57,9 @@ def add_dance(context, dance, add_mesh=True, recipe=None):
             if obj.type == "MESH":
                 bpy.data.objects.remove(obj)
     fps = scene_fps(scene)
-    scene.frame_start, scene.frame_end = core.frame_range(dance.frames, dance.fps, fps)
+    scene.frame_start, scene.frame_end = core.frame_range(
+        dance.frames, dance.fps, fps, looped=dance.loop is not None
+    )
     scene.frame_set(scene.frame_start)
     add_sound(scene, str(dance.song), core.sound_start_frame(dance.start, fps), name)
     return armature

@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 use crate::audio::{self, Audio, SAMPLE_RATE};
-use crate::character::Character;
+use crate::character::{Character, Humanoid, Rig};
 use crate::choreo::{self, LibraryError, Settings};
 use crate::export::{self, ExportError, File, Metadata, resample::FRAME_RATES};
 use crate::features::{Analysis, FPS, SongError, analyze, analyze_file};
@@ -36,7 +36,7 @@ use crate::model::ModelError;
 use crate::motion::{Style, target::world_joints};
 use crate::retarget::travel::{self, Travel};
 use crate::retarget::{
-    Armature, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
+    Armature, Motion, RetargetError, armature::DANCER_HEIGHT, onto::NodeClip, plant_feet, solve,
 };
 use crate::skeleton::{Clip, JOINTS};
 
@@ -262,12 +262,19 @@ impl Dance {
     /// `character`'s file with this dance added as an animation, as binary
     /// glTF.
     fn on_character(&self, character: &Character) -> Result<Vec<u8>, ExportError> {
-        let (rig, humanoid) = (&character.rig, &character.humanoid);
+        let clip = self
+            .onto(&character.rig, &character.humanoid)
+            .ok_or_else(|| ExportError::CharacterNoRoot(character.path.clone()))?;
+        export::character::glb(&character.document, &clip, self.animation_name())
+    }
+
+    /// The dance on a character's rig, its humanoid found: the loop's round
+    /// for a loop, the travel where [`Options::travel`] puts it. None when
+    /// the travel goes on a root bone and the rig has none above its hips
+    /// ([`travel::character_root`]).
+    pub fn onto(&self, rig: &Rig, humanoid: &Humanoid) -> Option<NodeClip> {
         let root = match self.travel {
-            Travel::Root => Some(
-                travel::character_root(rig, humanoid)
-                    .ok_or_else(|| ExportError::CharacterNoRoot(character.path.clone()))?,
-            ),
+            Travel::Root => Some(travel::character_root(rig, humanoid)?),
             _ => None,
         };
         // Onto the character as danced; then the travel taken off the body
@@ -282,14 +289,13 @@ impl Dance {
                 }
             }
         };
-        let clip = match &self.looped {
+        Some(match &self.looped {
             None => onto(&self.clip, self.meta.contacts.as_ref()),
             Some(looped) => {
                 let (rounds, contacts) = looped.rounds();
                 looped.node_clip(&onto(rounds, contacts))
             }
-        };
-        export::character::glb(&character.document, &clip, self.animation_name())
+        })
     }
 
     /// The loop's music as the file `path` (a `.wav`), when the dance is a

@@ -17,7 +17,7 @@ use super::errors::from_export;
 use crate::character::rig::{Bounds, RigNode, Trs};
 use crate::character::{CharacterError, CharacterErrorKind, Rig, humanoid};
 use crate::pipeline::Dance;
-use crate::retarget::onto::{self, NodeClip};
+use crate::retarget::onto::NodeClip;
 use crate::skeleton::{Bone, Preset};
 
 /// A character file that cannot be used as the Python exception it stands
@@ -166,12 +166,11 @@ pub fn retarget(
     };
     let humanoid = found
         .map_err(|why| PyValueError::new_err(format!("the skeleton is not a humanoid: {why}")))?;
-    let clip = onto::retarget(
-        &dance.armature,
-        &dance.clip,
-        dance.meta.contacts.as_ref(),
-        rig,
-        &humanoid,
-    );
+    let clip = dance.onto(rig, &humanoid).ok_or_else(|| {
+        PyValueError::new_err(
+            "the rig has no root bone above its hips to carry the travel \
+             (use root_motion=\"hips\" or \"in-place\")",
+        )
+    })?;
     Ok((humanoid, clip))
 }

@@ -14,7 +14,8 @@
 //!   our bones by the core's presets ([`rig`]);
 //! - the tables front ends offer: `STYLES`, `FRAME_RATES`, `ENGINES` (with
 //!   `ENGINE_DESCRIPTIONS`), `SONG_EXTENSIONS` (every format the audio stage
-//!   decodes), `BONES`, `BONE_PRESETS`;
+//!   decodes), `BONES`, `BONE_PRESETS`, `LOOP_BARS`, `ROOT_MOTIONS` (with
+//!   `ROOT_MOTION_DESCRIPTIONS`);
 //! - `BatchFolder(out_dir)`: a batch's output folder, locked, with the
 //!   dances written into it and its summary table ([`batch_folder`]).
 //!
@@ -45,6 +46,7 @@ use crate::features::{FPS, Matrix, analyze_file};
 use crate::model::ModelFile;
 use crate::motion::Style;
 use crate::pipeline::{Engine, Options, Session, Stage};
+use crate::retarget::travel::Travel;
 use dance::PyDance;
 use errors::{from_dance, from_library, from_model, from_song, run_detached};
 
@@ -61,6 +63,14 @@ fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "ENGINE_DESCRIPTIONS",
         <Engine as strum::IntoEnumIterator>::iter()
             .map(|e| (e.name(), e.description()))
+            .collect::<std::collections::BTreeMap<_, _>>(),
+    )?;
+    m.add("LOOP_BARS", crate::choreo::cycle::BARS.to_vec())?;
+    m.add("ROOT_MOTIONS", Travel::names())?;
+    m.add(
+        "ROOT_MOTION_DESCRIPTIONS",
+        <Travel as strum::IntoEnumIterator>::iter()
+            .map(|t| (t.name(), t.description()))
             .collect::<std::collections::BTreeMap<_, _>>(),
     )?;
     rig::register(m)?;
@@ -172,7 +182,7 @@ fn synthesize(
         travel: root_motion.parse().map_err(|_| {
             PyValueError::new_err(format!(
                 "unknown root_motion {root_motion:?}: use {}",
-                crate::retarget::travel::Travel::names().join(", ")
+                Travel::names().join(", ")
             ))
         })?,
         clip_name,

@@ -73,6 +73,15 @@ impl Travel {
         self.into()
     }
 
+    /// What it does, in a line (for menus).
+    pub fn description(self) -> &'static str {
+        match self {
+            Travel::Hips => "The travel on the hips, as danced",
+            Travel::Root => "A root bone at the floor carries the travel and the heading (root motion)",
+            Travel::InPlace => "The dance on the spot: the travel and the heading's drift taken out",
+        }
+    }
+
     /// How the travel it takes off the hips is smoothed (none for
     /// [`Travel::Hips`], which takes none).
     pub fn smoothing(self) -> Option<Smoothing> {

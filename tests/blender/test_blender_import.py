@@ -114,3 +114,31 @@ def test_locked_feet_stay_within_a_centimetre_over_every_contact(export, fps):
                 held += len(heads)
     assert held > 100, f"only {held} foot-frames in contacts"
     print(f"glTF at {fps} fps: {held} foot-frames held, largest drift {worst * 1000:.2f} mm")
+
+
+@pytest.mark.parametrize(
+    "args",
+    [[], ["--loop", "2", "--root-motion", "root"], ["--root-motion", "in-place"]],
+    ids=["plain", "loop-root", "in-place"],
+)
+def test_game_files_import_without_a_warning(binary, song, tmp_path, capfd, args):
+    """The files for games (a loop with a root bone, a dance in place)
+    import as the plain dance does: one armature, nothing said but what
+    the importer always says."""
+    import subprocess
+
+    path = tmp_path / "game.glb"
+    subprocess.run([str(binary), str(song), "-q", "-o", str(path), *args], check=True)
+    reset(25)
+    capfd.readouterr()
+    assert bpy.ops.import_scene.gltf(filepath=str(path), bone_heuristic="BLENDER") == {"FINISHED"}
+    said = capfd.readouterr()
+    told = [
+        line
+        for line in (said.out + said.err).splitlines()
+        if "warning" in line.lower() or "error" in line.lower()
+    ]
+    assert not told, told
+    arm = armature_object()
+    assert ("Root" in arm.data.bones) == ("root" in args)
+    assert len(arm.data.bones) == 22 + ("root" in args)

@@ -121,6 +121,50 @@ def test_invoke_with_a_song_runs_at_once_in_background_mode(extension, song):
     assert [o.type for o in scene.objects].count("ARMATURE") == 1
 
 
+def bone_heads(arm):
+    return {b.name: (arm.matrix_world @ b.head).copy() for b in arm.pose.bones}
+
+
+def test_a_loop_for_games_on_a_root_bone(extension, song, d2g):
+    """A 2-bar loop with its travel on a root bone: the armature has the
+    root with the hips under it, the frame range is the loop (its last key,
+    the first again, left out, so that playback goes round), the song plays
+    from the loop's downbeat, and every bone is where the plain dance puts
+    it."""
+    scene = reset(25)
+    arm = import_song(song, loop_bars="2", root_motion="root")
+    assert arm.data.bones["Hips"].parent.name == "Root"
+    assert len(arm.data.bones) == 23
+    dance = d2g.synthesize(str(song), loop=2, root_motion="root")
+    loop = dance.loop
+    last = round(loop["seconds"] * 25)
+    assert (scene.frame_start, scene.frame_end) == (0, last - 1)
+    (strip,) = scene.sequence_editor.strips
+    assert strip.frame_start == -round(loop["start"] * 25)
+    assert arm.animation_data.action.name.startswith(dance.clip_name)
+    scene.frame_set(0)
+    first = bone_heads(arm)
+    scene.frame_set(last)
+    end = bone_heads(arm)
+    worst = max((first[n] - end[n]).length for n in first)
+    assert worst < 1e-4, f"the loop's end is {worst} m from its start"
+    # The same loop with the travel on the hips: every bone but the root
+    # where the root's loop puts it, at a few frames.
+    frames = (0, last // 3, (2 * last) // 3)
+    with_root = {}
+    for frame in frames:
+        scene.frame_set(frame)
+        with_root[frame] = bone_heads(arm)
+    scene = reset(25)
+    hips = import_song(song, loop_bars="2", root_motion="hips")
+    assert "Root" not in hips.data.bones
+    for frame in frames:
+        scene.frame_set(frame)
+        on_hips = bone_heads(hips)
+        worst = max((on_hips[n] - with_root[frame][n]).length for n in on_hips)
+        assert worst < 1e-3, f"frame {frame}: a bone {worst} m from where the root's loop has it"
+
+
 def test_bones_match_the_modules_joints(extension, song, dance):
     reset(25)
     arm = import_song(song)

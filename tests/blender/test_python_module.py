@@ -3,6 +3,7 @@ dances, file writers, the GIL released while it works, and every error an
 ordinary Python exception."""
 
 import threading
+import wave
 import time
 
 import numpy as np
@@ -210,3 +211,35 @@ def test_a_changed_model_file_is_read_again(d2g, own_dances, tmp_path):
     model.unlink()
     with pytest.raises(FileNotFoundError):
         d2g.styles(model=str(model), engine="model")
+
+
+def test_a_loop_for_games_and_where_its_travel_goes(d2g, song, tmp_path):
+    assert list(d2g.LOOP_BARS) == [2, 4, 8, 16, 32]
+    assert list(d2g.ROOT_MOTIONS) == ["hips", "root", "in-place"]
+    assert set(d2g.ROOT_MOTION_DESCRIPTIONS) == set(d2g.ROOT_MOTIONS)
+    looped = d2g.synthesize(str(song), loop=2, root_motion="root", clip_name="Club Idle-loop")
+    loop = looped.loop
+    assert loop["bars"] == 2 and loop["first_bar"] >= 1
+    # Two bars of four beats at the song's tempo.
+    assert loop["seconds"] == pytest.approx(2 * 4 * 60 / looped.dance_tempo, rel=0.05)
+    assert looped.clip_name == "Club Idle-loop"
+    # The loop ends on its first frame.
+    assert np.allclose(looped.joints[0], looped.joints[-1], atol=1e-5)
+    looped.save_loop_music(str(tmp_path / "loop.wav"))
+    with wave.open(str(tmp_path / "loop.wav")) as w:
+        assert w.getframerate() == 22050 and w.getnchannels() == 1
+        assert w.getnframes() == pytest.approx(loop["seconds"] * 22050, abs=1)
+    looped.save_gltf(str(tmp_path / "loop.glb"))
+    # A root bone cannot go in a BVH file; a dance that is no loop has no
+    # loop's music.
+    with pytest.raises(ValueError, match="root bone"):
+        looped.save_bvh(str(tmp_path / "loop.bvh"))
+    assert not (tmp_path / "loop.bvh").exists()
+    plain = d2g.synthesize(str(song))
+    assert plain.loop is None and plain.clip_name.startswith("tune - ")
+    with pytest.raises(ValueError, match="no loop"):
+        plain.save_loop_music(str(tmp_path / "plain.wav"))
+    with pytest.raises(ValueError, match="2, 4, 8, 16 or 32"):
+        d2g.synthesize(str(song), loop=3)
+    with pytest.raises(ValueError, match="root_motion"):
+        d2g.synthesize(str(song), root_motion="feet")
