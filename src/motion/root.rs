@@ -225,11 +225,12 @@ mod tests {
 
     #[test]
     fn a_closed_round_ends_where_and_facing_as_it_began() {
-        // Walking a quarter circle and some: it neither closes nor turns back.
+        // Walking a quarter circle and some, with pauses: it neither closes
+        // nor turns back.
         let mut round: Vec<RootMotion> = (0..200)
             .map(|t| RootMotion {
                 forward: if t % 25 < 15 { 2.0 } else { 0.0 },
-                sideways: 0.3,
+                sideways: if t % 25 < 15 { 0.3 } else { 0.0 },
                 height: 90.0,
                 yaw_rate: if t % 25 < 15 { 0.02 } else { 0.0 },
             })
