@@ -26,8 +26,10 @@ fn godot() -> PathBuf {
 }
 
 /// Runs Godot in the project `dir` with `args` under a virtual display,
-/// for at most five minutes; its output.
-fn run_godot(dir: &Path, args: &[&str]) -> String {
+/// for at most five minutes: whether it exited cleanly, and its output.
+/// Godot 3.2.3 sometimes crashes on its way out (after its "free_static"
+/// errors), once its work is done: the callers judge by that work.
+fn run_godot(dir: &Path, args: &[&str]) -> (bool, String) {
     let out = Command::new("timeout")
         .arg("300")
         .arg("xvfb-run")
@@ -41,8 +43,7 @@ fn run_godot(dir: &Path, args: &[&str]) -> String {
         .output()
         .expect("run xvfb-run (is xvfb installed?)");
     let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "godot {args:?} failed: {text}");
-    text
+    (out.status.success(), text)
 }
 
 /// Copies the probe project (tests/godot) into `dir`.
@@ -102,14 +103,23 @@ fn godot_imports_each_dance_and_plays_it_where_the_file_says() {
         .collect();
     std::fs::write(dir.join("cases.json"), serde_json::to_string(&asked).unwrap()).unwrap();
 
-    run_godot(dir, &["--editor"]);
-    let log = run_godot(dir, &["-s", "probe.gd"]);
+    let (_, import_log) = run_godot(dir, &["--editor"]);
+    let imported: Vec<String> = std::fs::read_dir(dir.join(".import"))
+        .map(|d| d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect())
+        .unwrap_or_default();
+    for (file, ..) in &probes {
+        assert!(
+            imported.iter().any(|n| n.starts_with(&format!("{file}-")) && n.ends_with(".scn")),
+            "Godot did not import {file}: {import_log}"
+        );
+    }
+    let (_, log) = run_godot(dir, &["-s", "probe.gd"]);
     let read: Vec<Value> = log
         .lines()
         .filter_map(|l| l.strip_prefix("probe: "))
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(read.len(), probes.len(), "{log}");
+    assert_eq!(read.len(), probes.len(), "{import_log}\n{log}");
 
     for ((file, name, keys, _, looped, seconds), got) in probes.iter().zip(&read) {
         assert!(got.get("error").is_none(), "{file}: {got}");
