@@ -214,7 +214,8 @@ fn a_loop_that_cannot_be_made_is_one_line_and_writes_nothing() {
     let waltz = common::dataset_song("DANCE_W_10");
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo.ogg");
     let (waltz, demo) = (waltz.to_str().unwrap(), demo.to_str().unwrap());
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
+        (&[demo, "--loop", "--duration", "10"], "not both"),
         (&[waltz, "--loop", "0"], "a loop is 2, 4, 8, 16 or 32 bars"),
         (&[waltz, "--loop", "3"], "a loop is 2, 4, 8, 16 or 32 bars"),
         (&[demo, "--loop", "32"], "longer than the song"),

@@ -48,7 +48,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0.0, value_name = "S")]
     pub start: f64,
     /// How many seconds to dance (default: to the end of the song).
-    #[arg(long, value_name = "D", conflicts_with = "loop_bars")]
+    #[arg(long, value_name = "D")]
     pub duration: Option<f64>,
     /// The animation's name in the file (default: the song's title, or its
     /// file name, and the style, as "Moon River - waltz"; a loop's ends in

@@ -552,7 +552,7 @@ fn check(options: &Options) -> Result<(), DanceError> {
         choreo::cycle::check_bars(bars)?;
         if options.duration.is_some() {
             return Err(DanceError::Options(
-                "a loop lasts its bars: give a loop or a duration, not both".into(),
+                "a loop lasts its bars: give --loop or --duration, not both".into(),
             ));
         }
     }
