@@ -243,6 +243,7 @@ pub fn document(
         Some(_) => b.root.push(gather_root()),
         None => json::Index::new(0),
     };
+    debug_assert!(meta.root.is_none() || top == root_node, "the root node is where the skin says");
     let animation = gather_animation(&mut b, clip, meta, top);
     b.root.push(animation);
     let scene = gather_scene(clip, meta, vec![top, mesh_node])?;
@@ -433,11 +434,7 @@ fn gather_animation(
         let out = b.accessor(Data::F32(&at), json::accessor::Type::Vec3, None, false);
         channel(top.value() as u32, json::animation::Property::Translation, out);
         let mut turns: Vec<glam::Quat> = (0..track.headings.len()).map(|i| track.rotation(i)).collect();
-        for i in 1..turns.len() {
-            if turns[i].dot(turns[i - 1]) < 0.0 {
-                turns[i] = -turns[i];
-            }
-        }
+        crate::skeleton::short_way(&mut turns);
         let q: Vec<f32> = turns.iter().flat_map(|q| q.to_array()).collect();
         let out = b.accessor(Data::F32(&q), json::accessor::Type::Vec4, None, false);
         channel(top.value() as u32, json::animation::Property::Rotation, out);

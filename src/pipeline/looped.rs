@@ -9,9 +9,10 @@ use std::io::Cursor;
 use std::ops::Range;
 
 use crate::audio::SAMPLE_RATE;
+use crate::export::ExportError;
 use crate::retarget::Contacts;
 use crate::retarget::onto::NodeClip;
-use crate::skeleton::Clip;
+use crate::skeleton::{Clip, short_way};
 
 /// A dance's loop: which bars of the song it dances, its music, and the
 /// dance three times round that characters are retargeted from.
@@ -70,7 +71,11 @@ impl Loop {
             rotations: rounds
                 .rotations
                 .iter()
-                .map(|(node, keys)| (*node, continuous(closed(keys, &range))))
+                .map(|(node, keys)| {
+                    let mut keys = closed(keys, &range);
+                    short_way(&mut keys);
+                    (*node, keys)
+                })
                 .collect(),
             translations: rounds
                 .translations
@@ -92,7 +97,11 @@ impl Loop {
     }
 
     /// The loop's music as a 16-bit mono WAV file.
-    pub fn wav(&self) -> Result<Vec<u8>, hound::Error> {
+    pub fn wav(&self) -> Result<Vec<u8>, ExportError> {
+        self.encode_wav().map_err(|e| ExportError::Gltf(format!("the loop's music: {e}")))
+    }
+
+    fn encode_wav(&self) -> Result<Vec<u8>, hound::Error> {
         let spec = hound::WavSpec {
             channels: 1,
             sample_rate: SAMPLE_RATE,
@@ -115,16 +124,6 @@ fn closed<T: Clone>(keys: &[T], range: &Range<usize>) -> Vec<T> {
     if let Some(first) = keys.first().cloned() {
         let last = keys.len() - 1;
         keys[last] = first;
-    }
-    keys
-}
-
-/// Quaternion keys with each the short way round from the one before.
-fn continuous(mut keys: Vec<glam::Quat>) -> Vec<glam::Quat> {
-    for i in 1..keys.len() {
-        if keys[i].dot(keys[i - 1]) < 0.0 {
-            keys[i] = -keys[i];
-        }
     }
     keys
 }

@@ -304,12 +304,9 @@ impl Dance {
         let Some(looped) = &self.looped else {
             return Ok(None);
         };
-        let bytes = looped
-            .wav()
-            .map_err(|e| ExportError::Gltf(format!("the loop's music: {e}")))?;
         Ok(Some(File {
             path: path.to_path_buf(),
-            bytes,
+            bytes: looped.wav()?,
         }))
     }
 
@@ -391,12 +388,8 @@ fn dance_in(
     progress(Stage::Synthesise);
     let dancer = session.dancer(choice.style)?;
     let (targets, cycle) = match (options.engine, options.loop_bars) {
-        (Engine::Model, None) => (dancer.dance(&analysis, options.seed), None),
-        (Engine::Model, Some(_)) => {
-            return Err(DanceError::Options(
-                "a loop is composed from captured bars: use the choreo engine".into(),
-            ));
-        }
+        // check() refuses a loop of the model's own dance.
+        (Engine::Model, _) => (dancer.dance(&analysis, options.seed), None),
         (Engine::Choreo, None) => {
             progress(Stage::Choreograph);
             let library = session.library()?;
@@ -553,6 +546,11 @@ fn check(options: &Options) -> Result<(), DanceError> {
         if options.duration.is_some() {
             return Err(DanceError::Options(
                 "a loop lasts its bars: give --loop or --duration, not both".into(),
+            ));
+        }
+        if options.engine == Engine::Model {
+            return Err(DanceError::Options(
+                "a loop is composed from captured bars: use the choreo engine".into(),
             ));
         }
     }

@@ -88,9 +88,7 @@ impl Dance {
         // A loop plays with its own music, from its start.
         let (song, song_name, media_type, start, shift) = match &self.looped {
             Some(looped) => (
-                looped
-                    .wav()
-                    .map_err(|e| ExportError::Gltf(format!("the loop's music: {e}")))?,
+                looped.wav()?,
                 format!("{stem}.wav"),
                 "audio/wav",
                 0.0,

@@ -554,11 +554,7 @@ pub fn retarget(
         (rotations, translations, _) = dance(Some(&points));
     }
     for (_, keys) in &mut rotations {
-        for k in 1..keys.len() {
-            if keys[k].dot(keys[k - 1]) < 0.0 {
-                keys[k] = -keys[k];
-            }
-        }
+        crate::skeleton::short_way(keys);
     }
     NodeClip {
         fps: clip.fps,

@@ -315,11 +315,10 @@ fn transform_keys(clip: &mut NodeClip, rig: &Rig, node: usize, f: impl Fn(usize,
             clip.translations[translations].1[i],
         );
         let (_, rotation, translation) = f(i, key).to_scale_rotation_translation();
-        let previous = clip.rotations[rotations].1[i.saturating_sub(1)];
-        // Each key the short way round from the one before.
-        clip.rotations[rotations].1[i] = if i > 0 && rotation.dot(previous) < 0.0 { -rotation } else { rotation };
+        clip.rotations[rotations].1[i] = rotation;
         clip.translations[translations].1[i] = translation;
     }
+    crate::skeleton::short_way(&mut clip.rotations[rotations].1);
 }
 
 #[cfg(test)]

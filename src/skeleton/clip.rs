@@ -26,6 +26,17 @@ pub struct Clip {
     pub poses: Vec<Pose>,
 }
 
+/// Makes each quaternion key the short way round from the one before (q and
+/// -q are the same rotation; LINEAR interpolation between keys needs the
+/// short way).
+pub fn short_way(keys: &mut [Quat]) {
+    for k in 1..keys.len() {
+        if keys[k].dot(keys[k - 1]) < 0.0 {
+            keys[k] = -keys[k];
+        }
+    }
+}
+
 impl Clip {
     /// Duration in seconds from the first frame to the last.
     pub fn duration(&self) -> f32 {

@@ -24,7 +24,7 @@ pub mod names;
 pub mod side;
 
 pub use bone::{BONE_COUNT, Bone};
-pub use clip::{Clip, Pose};
+pub use clip::{Clip, Pose, short_way};
 pub use joint::{JOINTS, Joints, POINTS, Points};
 pub use names::Preset;
 pub use side::{FootPart, Side};

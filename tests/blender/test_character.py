@@ -17,7 +17,6 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import REPO
 
 RIGS = ("RobotExpressive.glb", "godot-platformer-robot.glb")
 #: The characters: the shared rigs and our own mannequin.
@@ -26,8 +25,10 @@ SEED = 4
 
 
 @pytest.fixture(scope="session")
-def rigs() -> pathlib.Path:
-    path = pathlib.Path(os.environ.get("DANCE2GLTF_RIGS") or REPO.parent / "shared" / "rigs")
+def rigs(dataset) -> pathlib.Path:
+    """The shared rigs: $DANCE2GLTF_RIGS, else `rigs` beside the dataset (as
+    the Rust tests find them)."""
+    path = pathlib.Path(os.environ.get("DANCE2GLTF_RIGS") or dataset.parent / "rigs")
     assert all((path / r).is_file() for r in RIGS), f"shared rigs not in {path}: set DANCE2GLTF_RIGS"
     return path
 
