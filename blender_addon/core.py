@@ -182,6 +182,82 @@ def dance_of(module, text):
     return module.synthesize(options.pop("song"), **options)
 
 
+#: The prefix of the timeline markers on the bars' downbeats ("Bar 9").
+BAR_MARKER = "Bar "
+
+
+def plan_bars(module, plan_text):
+    """The bars of a dance's plan (``Dance.plan``), each a dict: ``bar`` (its
+    number from 1), ``downbeat`` (seconds from the dance's first frame),
+    ``unit``, ``source`` and ``source_bar`` (the captured bar danced) and
+    ``mirrored``."""
+    bars = json.loads(plan_text)["bars"]
+    return [
+        {
+            "bar": b["bar"],
+            "downbeat": b["beats"][0] / module.PLAN_FPS,
+            "unit": b["unit"],
+            "source": b["source"],
+            "source_bar": b["source_bar"],
+            "mirrored": b.get("mirrored", False),
+        }
+        for b in bars
+    ]
+
+
+def bar_markers(module, plan_text, scene_fps):
+    """The timeline markers of a plan's bars: (name, scene frame) for each
+    bar's downbeat, frame 0 the dance's first frame (a downbeat before it,
+    the music's first bar starting early, on frame 0)."""
+    return [
+        (f"{BAR_MARKER}{b['bar']}", max(0, round(b["downbeat"] * scene_fps)))
+        for b in plan_bars(module, plan_text)
+    ]
+
+
+def marker_bar(name):
+    """The bar a marker named by ``bar_markers`` stands for, or None."""
+    if not name.startswith(BAR_MARKER):
+        return None
+    number = name[len(BAR_MARKER):]
+    return int(number) if number.isdigit() else None
+
+
+def bars_to_dance(markers, current_frame):
+    """The bars to dance again, as ``synthesize(again=)`` takes them: from
+    the first to the last of the selected bar markers (``markers``: (name,
+    frame, selected)), or the bar the current frame is in when none is
+    selected; None when there are no bar markers."""
+    bars = [(marker_bar(n), f, s) for n, f, s in markers if marker_bar(n) is not None]
+    if not bars:
+        return None
+    chosen = [b for b, _, selected in bars if selected]
+    if chosen:
+        return f"{min(chosen)}-{max(chosen)}"
+    before = [(f, b) for b, f, _ in bars if f <= current_frame]
+    return str(max(before)[1] if before else min(b for b, _, _ in bars))
+
+
+def mirrored_plan(plan_text, bar):
+    """The plan with bar ``bar`` (from 1) mirrored, or mirrored back."""
+    plan = json.loads(plan_text)
+    entry = plan["bars"][bar - 1]
+    entry["mirrored"] = not entry.get("mirrored", False)
+    return json.dumps(plan)
+
+
+def dance_again(module, recipe_text, plan_text, again=None):
+    """The dance of ``recipe_text`` (``recipe``) made from ``plan_text``,
+    the bars ``again`` names danced anew with the next seed (the other
+    options as the recipe has them), and its recipe: ``(dance, recipe)``."""
+    options = json.loads(recipe_text)
+    song = options.pop("song")
+    options.pop("plan", None)
+    options.pop("seed", None)
+    dance = module.synthesize(song, plan=plan_text, again=again, **options)
+    return dance, recipe(song, {**options, "plan": dance.plan})
+
+
 def preset_name(preset):
     """The ``retarget_rig`` preset of an enum item: None for ``AUTO``."""
     return None if preset == "AUTO" else preset.lower()

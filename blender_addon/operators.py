@@ -1,5 +1,5 @@
-"""The add-on's operators: import a dance from a song, and transfer a dance
-onto another armature."""
+"""The add-on's operators: import a dance from a song, transfer a dance
+onto another armature, and dance some of its bars again or mirrored."""
 
 import bpy
 import dance2gltf
@@ -196,4 +196,70 @@ class DANCE_OT_transfer(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (DANCE_OT_import_song, DANCE_OT_transfer)
+def _bars_dance(context):
+    """The dance armature behind the active object that has a plan, or
+    None."""
+    source = scene.dance_source(context.active_object)
+    return source if source is not None and scene.PLAN_PROPERTY in source else None
+
+
+def _markers(context):
+    """The scene's markers as (name, frame, selected)."""
+    return [(m.name, m.frame, m.select) for m in context.scene.timeline_markers]
+
+
+class _BarsOperator:
+    """What Dance Bars Again and Mirror Bar share: the dance behind the
+    active armature, the bars the markers choose, and the core's errors as
+    reports."""
+
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return _bars_dance(context) is not None
+
+    def execute(self, context):
+        source = _bars_dance(context)
+        bars = core.bars_to_dance(_markers(context), context.scene.frame_current)
+        if bars is None:
+            self.report({"ERROR"}, "No bar markers: dance the song again to get them")
+            return {"CANCELLED"}
+        try:
+            done = self.change(context, source, bars)
+        except ValueError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        self.report({"INFO"}, done)
+        return {"FINISHED"}
+
+
+class DANCE_OT_bars_again(_BarsOperator, bpy.types.Operator):
+    """Dance the bars between the selected bar markers (or the bar at the
+    current frame) again: new captured bars there, the others kept, the
+    joins blended anew; on the active armature, a character the dance was
+    transferred onto included"""
+
+    bl_idname = "pose.dance_bars_again"
+    bl_label = "Dance Bars Again"
+
+    def change(self, context, source, bars):
+        scene.redance(context, source, source[scene.PLAN_PROPERTY], again=bars)
+        return f"Bars {bars} danced again"
+
+
+class DANCE_OT_mirror_bar(_BarsOperator, bpy.types.Operator):
+    """Dance the bar at the current frame (or the first selected bar
+    marker's) as its mirror image: left and right exchanged, its travel and
+    turns mirrored; again to mirror it back"""
+
+    bl_idname = "pose.dance_mirror_bar"
+    bl_label = "Mirror Bar"
+
+    def change(self, context, source, bars):
+        bar = int(bars.split("-")[0])
+        scene.redance(context, source, core.mirrored_plan(source[scene.PLAN_PROPERTY], bar))
+        return f"Bar {bar} mirrored"
+
+
+classes = (DANCE_OT_import_song, DANCE_OT_transfer, DANCE_OT_bars_again, DANCE_OT_mirror_bar)

@@ -97,4 +97,39 @@ class VIEW3D_PT_dance(bpy.types.Panel):
         op.preset = settings.preset
 
 
-classes = (DanceSettings, VIEW3D_PT_dance)
+class VIEW3D_PT_dance_bars(bpy.types.Panel):
+    """The active dance's bars: each with the captured bar it dances, and
+    the buttons that dance some again or mirror one."""
+
+    bl_label = "Bars"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Dance"
+    bl_parent_id = "VIEW3D_PT_dance"
+
+    def draw(self, context):
+        from . import core, scene
+
+        layout = self.layout
+        source = scene.dance_source(context.active_object)
+        plan = source.get(scene.PLAN_PROPERTY) if source is not None else None
+        if plan is None:
+            layout.label(text="Select a dance's armature (not a loop)")
+            return
+        row = layout.row(align=True)
+        row.operator("pose.dance_bars_again", icon="FILE_REFRESH")
+        row.operator("pose.dance_mirror_bar", icon="MOD_MIRROR")
+        current = core.bars_to_dance(
+            [(m.name, m.frame, False) for m in context.scene.timeline_markers],
+            context.scene.frame_current,
+        )
+        column = layout.column(align=True)
+        for bar in core.plan_bars(dance2gltf, plan):
+            text = f"{bar['bar']}: {bar['source']} bar {bar['source_bar']}"
+            if bar["mirrored"]:
+                text += " (mirrored)"
+            icon = "PLAY" if str(bar["bar"]) == current else "BLANK1"
+            column.label(text=text, icon=icon)
+
+
+classes = (DanceSettings, VIEW3D_PT_dance, VIEW3D_PT_dance_bars)

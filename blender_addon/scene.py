@@ -15,6 +15,13 @@ SONG_PROPERTY = "dance2gltf_song"
 #: Custom property with how the armature's dance was made (``core.recipe``),
 #: so that Transfer Dance can ask the core for the same dance.
 RECIPE_PROPERTY = "dance2gltf_recipe"
+#: Custom property with the dance's plan (``Dance.plan``): its bars, which
+#: Dance Bars Again and Mirror Bar change.
+PLAN_PROPERTY = "dance2gltf_plan"
+#: Custom property of an armature a dance was transferred onto: the dance
+#: armature's name, and the bone-name preset used.
+TRANSFERRED_PROPERTY = "dance2gltf_transferred_from"
+PRESET_PROPERTY = "dance2gltf_preset"
 #: The dances made in this session, by recipe.
 _DANCES = {}
 #: The enum value of linear interpolation in ``Keyframe.interpolation``.
@@ -39,12 +46,7 @@ def add_dance(context, dance, add_mesh=True, recipe=None):
     armature keeps ``recipe`` (``core.recipe``), with which Transfer Dance
     asks the core for the dance again. Returns the armature object."""
     scene = context.scene
-    before = set(bpy.data.objects)
-    with tempfile.TemporaryDirectory(prefix="dance2gltf-") as folder:
-        path = os.path.join(folder, "dance.glb")
-        dance.save_gltf(path)
-        bpy.ops.import_scene.gltf(filepath=path, bone_heuristic="BLENDER")
-    new = [o for o in bpy.data.objects if o not in before]
+    new = _import(dance)
     armature = next(o for o in new if o.type == "ARMATURE")
     name = f"Dance {os.path.splitext(os.path.basename(dance.song))[0]}"
     armature.name = name
@@ -56,6 +58,7 @@ def add_dance(context, dance, add_mesh=True, recipe=None):
         for obj in new:
             if obj.type == "MESH":
                 bpy.data.objects.remove(obj)
+    set_plan(scene, armature, dance)
     fps = scene_fps(scene)
     scene.frame_start, scene.frame_end = core.frame_range(
         dance.frames, dance.fps, fps, looped=dance.loop is not None
@@ -63,6 +66,72 @@ def add_dance(context, dance, add_mesh=True, recipe=None):
     scene.frame_set(scene.frame_start)
     add_sound(scene, str(dance.song), core.sound_start_frame(dance.start, fps), name)
     return armature
+
+
+def _import(dance):
+    """Imports the dance through our glTF file and Blender's glTF importer;
+    returns the objects it made."""
+    before = set(bpy.data.objects)
+    with tempfile.TemporaryDirectory(prefix="dance2gltf-") as folder:
+        path = os.path.join(folder, "dance.glb")
+        dance.save_gltf(path)
+        bpy.ops.import_scene.gltf(filepath=path, bone_heuristic="BLENDER")
+    return [o for o in bpy.data.objects if o not in before]
+
+
+def set_plan(scene, armature, dance):
+    """Keeps the dance's plan on its armature and puts a timeline marker on
+    each bar's downbeat ("Bar 1", "Bar 2", ...; the bars' earlier markers
+    go), or takes them away for a dance without one."""
+    for marker in [m for m in scene.timeline_markers if core.marker_bar(m.name) is not None]:
+        scene.timeline_markers.remove(marker)
+    plan = dance.plan
+    if plan is None:
+        armature.pop(PLAN_PROPERTY, None)
+        return
+    armature[PLAN_PROPERTY] = plan
+    for name, frame in core.bar_markers(dance2gltf, plan, scene_fps(scene)):
+        # Unselected: a selection is the user's choice of bars.
+        scene.timeline_markers.new(name, frame=frame).select = False
+
+
+def dance_source(obj):
+    """The dance armature behind ``obj``: itself when it is one, the one
+    its dance was transferred from, or None."""
+    if obj is None or obj.type != "ARMATURE":
+        return None
+    if SONG_PROPERTY in obj:
+        return obj
+    source = bpy.data.objects.get(obj.get(TRANSFERRED_PROPERTY, ""))
+    return source if source is not None and SONG_PROPERTY in source else None
+
+
+def redance(context, armature, plan, again=None):
+    """Dances the plan ``plan`` again for the dance armature ``armature``
+    (the bars ``again`` names composed anew, ``core.dance_again``) and puts
+    the new dance on it: its action's keys, plan, markers and recipe; then
+    on every armature the dance was transferred onto. Raises ValueError
+    for a plan the core refuses."""
+    dance, recipe = core.dance_again(dance2gltf, armature[RECIPE_PROPERTY], plan, again)
+    new = _import(dance)
+    imported = next(o for o in new if o.type == "ARMATURE")
+    old = armature.animation_data.action
+    action = imported.animation_data.action
+    armature.animation_data.action = action
+    slots = getattr(action, "slots", None)
+    if slots:
+        armature.animation_data.action_slot = slots[0]
+    action.name = old.name
+    for obj in new:
+        bpy.data.objects.remove(obj)
+    armature[RECIPE_PROPERTY] = recipe
+    _DANCES[recipe] = dance
+    set_plan(context.scene, armature, dance)
+    for target in context.scene.objects:
+        if target.type == "ARMATURE" and target.get(TRANSFERRED_PROPERTY) == armature.name:
+            transfer(context, armature, target, target.get(PRESET_PROPERTY, "AUTO"))
+    context.scene.frame_set(context.scene.frame_current)
+    return dance
 
 
 def add_sound(scene, path, frame_start, name):
@@ -154,6 +223,8 @@ def transfer(context, source, target, preset):
     target.animation_data_create()
     action = bpy.data.actions.new(f"{target.name} {source.name}")
     target.animation_data.action = action
+    target[TRANSFERRED_PROPERTY] = source.name
+    target[PRESET_PROPERTY] = preset
     for bone in target.pose.bones:
         bone.rotation_mode = "QUATERNION"
         bone.matrix_basis.identity()

@@ -49,6 +49,7 @@ fn write_capture(dir: &Path, stem: &str, seq: &Sequence, armature: &Armature, cl
         audio_offset: seq.start_position as f64 / 25.0,
         contacts: None,
         root: None,
+        plan: None,
     };
     export::write(&dir.join(format!("{stem}.bvh")), armature, clip, &meta).unwrap();
     std::fs::copy(&seq.audio, dir.join(format!("{stem}.mp3"))).unwrap();

@@ -28,6 +28,7 @@ fn meta() -> Metadata {
         audio_offset: 2.25,
         contacts: None,
         root: None,
+        plan: None,
     }
 }
 

@@ -34,6 +34,7 @@ fn validator_reports_no_errors_and_no_warnings() {
                 audio_offset: 1.5,
                 contacts: Some(contacts),
                 root: None,
+                plan: None,
             };
             for ext in ["glb", "gltf"] {
                 let path = tmp.path().join(format!("{label}-{fps}.{ext}"));
@@ -87,6 +88,7 @@ fn validator_accepts_dataset_exports() {
         audio_offset: 0.0,
         contacts: Some(contacts),
         root: None,
+        plan: None,
     };
     for ext in ["glb", "gltf"] {
         let path = tmp.path().join(format!("w1.{ext}"));

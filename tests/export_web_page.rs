@@ -442,15 +442,21 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
     ];
     // For games: a loop, with a root bone and in place.
     for (name, options) in [
-        ("a loop with a root bone", Options {
-            loop_bars: Some(4),
-            travel: dance2gltf::retarget::travel::Travel::Root,
-            ..Options::default()
-        }),
-        ("a dance in place", Options {
-            travel: dance2gltf::retarget::travel::Travel::InPlace,
-            ..options.clone()
-        }),
+        (
+            "a loop with a root bone",
+            Options {
+                loop_bars: Some(4),
+                travel: dance2gltf::retarget::travel::Travel::Root,
+                ..Options::default()
+            },
+        ),
+        (
+            "a dance in place",
+            Options {
+                travel: dance2gltf::retarget::travel::Travel::InPlace,
+                ..options.clone()
+            },
+        ),
     ] {
         let game = dance_song(&song, &options, &mut |_| {}).unwrap();
         let path = dir.join(format!("{}.glb", name.replace(' ', "-")));
@@ -496,9 +502,22 @@ fn three_js_loads_every_kind_of_file_we_write_without_a_warning() {
             assert_eq!(clips.len(), own + 1, "{name}: {result}");
         }
         if name == "a loop with a root bone" {
-            assert_eq!(result["bones"], BONE_COUNT + 1, "{name}: the root is a bone");
-            assert_eq!(result["clips"][0]["tracks"], BONE_COUNT + 3, "{name}: {result}");
-            assert!(result["clips"][0]["name"].as_str().unwrap().ends_with("-loop"));
+            assert_eq!(
+                result["bones"],
+                BONE_COUNT + 1,
+                "{name}: the root is a bone"
+            );
+            assert_eq!(
+                result["clips"][0]["tracks"],
+                BONE_COUNT + 3,
+                "{name}: {result}"
+            );
+            assert!(
+                result["clips"][0]["name"]
+                    .as_str()
+                    .unwrap()
+                    .ends_with("-loop")
+            );
         }
     }
 }
@@ -620,27 +639,50 @@ fn a_loops_page_plays_it_round_and_round_with_its_music() {
     let first = pose_at(&dance, 0.0);
     for seek in [&seeks[0], &seeks[2]] {
         let off = bones_off(&dance, &seek["bones"], &first);
-        println!("at {} s the bones are within {:.4} mm of the first frame's", seek["t"], off * 1000.0);
-        assert!(off < 1e-3, "at {} s: {off} m from the first frame", seek["t"]);
+        println!(
+            "at {} s the bones are within {:.4} mm of the first frame's",
+            seek["t"],
+            off * 1000.0
+        );
+        assert!(
+            off < 1e-3,
+            "at {} s: {off} m from the first frame",
+            seek["t"]
+        );
     }
     // Played for three rounds and a bit: the music and the animation wrap
     // together, the pose at each wrap is the file's, and at every frame
     // the two clocks are within a frame of each other.
     let rounds = &result["rounds"];
     let wraps = rounds["wraps"].as_array().unwrap();
-    assert!(wraps.len() >= 3, "{} wraps in {} s", wraps.len(), 3.0 * seconds + 0.5);
+    assert!(
+        wraps.len() >= 3,
+        "{} wraps in {} s",
+        wraps.len(),
+        3.0 * seconds + 0.5
+    );
     for wrap in wraps {
         let t = wrap["animation"].as_f64().unwrap();
         assert!(t < 3.0 * frame, "the animation wrapped to {t} s");
         let off = bones_off(&dance, &wrap["bones"], &pose_at(&dance, t));
-        println!("wrapped to {t:.4} s (the song at {:.4} s): the bones within {:.4} mm", wrap["song"], off * 1000.0);
-        assert!(off < 1e-3, "at the wrap to {t} s: {off} m off the file's pose");
+        println!(
+            "wrapped to {t:.4} s (the song at {:.4} s): the bones within {:.4} mm",
+            wrap["song"],
+            off * 1000.0
+        );
+        assert!(
+            off < 1e-3,
+            "at the wrap to {t} s: {off} m off the file's pose"
+        );
     }
     let mut song_wraps = 0;
     let mut worst = 0.0f64;
     let mut previous = 0.0;
     for f in rounds["frames"].as_array().unwrap() {
-        let (song, animation) = (f["song"].as_f64().unwrap(), f["animation"].as_f64().unwrap());
+        let (song, animation) = (
+            f["song"].as_f64().unwrap(),
+            f["animation"].as_f64().unwrap(),
+        );
         if song < previous {
             song_wraps += 1;
         }
@@ -649,7 +691,13 @@ fn a_loops_page_plays_it_round_and_round_with_its_music() {
         let d = (song - animation).rem_euclid(seconds);
         worst = worst.max(d.min(seconds - d));
     }
-    println!("the music wrapped {song_wraps} times; the clocks at most {:.1} ms apart", worst * 1000.0);
+    println!(
+        "the music wrapped {song_wraps} times; the clocks at most {:.1} ms apart",
+        worst * 1000.0
+    );
     assert!(song_wraps >= 3, "the music wrapped {song_wraps} times");
-    assert!(worst <= frame, "the music and the animation {worst} s apart");
+    assert!(
+        worst <= frame,
+        "the music and the animation {worst} s apart"
+    );
 }

@@ -25,8 +25,15 @@ fn songs() -> Vec<(PathBuf, f64)> {
         0.0,
     )];
     for name in [
-        "DANCE_C_2", "DANCE_C_4", "DANCE_C_7", "DANCE_R_2", "DANCE_R_3", "DANCE_R_7", "DANCE_T_5",
-        "DANCE_W_1", "DANCE_W_10",
+        "DANCE_C_2",
+        "DANCE_C_4",
+        "DANCE_C_7",
+        "DANCE_R_2",
+        "DANCE_R_3",
+        "DANCE_R_7",
+        "DANCE_T_5",
+        "DANCE_W_1",
+        "DANCE_W_10",
     ] {
         out.push((common::dataset_song(name), 30.0));
     }
@@ -47,7 +54,9 @@ fn joints(dance: &Dance, clip: &Clip) -> Vec<Joints> {
     clip.poses
         .iter()
         .map(|pose| {
-            let at = dance.armature.marker_positions(&dance.armature.pose_globals(pose));
+            let at = dance
+                .armature
+                .marker_positions(&dance.armature.pose_globals(pose));
             std::array::from_fn(|j| (at[j] * 100.0).to_array())
         })
         .collect()
@@ -78,7 +87,9 @@ fn loops_have_no_seam_and_close_their_travel() {
         for bars in [4, 8] {
             let dance = looped(&song, start, bars);
             let name = match song.parent().and_then(|p| p.file_name()) {
-                Some(dir) if song.starts_with(common::dataset_dir()) => dir.to_string_lossy().into_owned(),
+                Some(dir) if song.starts_with(common::dataset_dir()) => {
+                    dir.to_string_lossy().into_owned()
+                }
                 _ => "demo".to_string(),
             };
             let name = format!("{name} {bars} bars");
@@ -111,9 +122,11 @@ fn loops_have_no_seam_and_close_their_travel() {
                 .filter(|&t| t > 0 && t < n)
                 .map(|t| step(&round[t - 1], &round[t]) / p95)
                 .fold(0.0, f64::max);
-            let worst_accel = acc(&round[n - 2], &round[n - 1], &round[0])
-                .max(acc(&round[n - 1], &round[0], &round[1]))
-                / p99;
+            let worst_accel = acc(&round[n - 2], &round[n - 1], &round[0]).max(acc(
+                &round[n - 1],
+                &round[0],
+                &round[1],
+            )) / p99;
             // Three rounds as the pipeline danced them: the middle one ends
             // where it began.
             let (rounds, _) = l.rounds();
@@ -144,35 +157,61 @@ fn loops_have_no_seam_and_close_their_travel() {
             if worst_step > 1.0 {
                 over_p95 += 1;
             }
-            failed.extend(checks.iter().filter(|c| !c.0).map(|c| format!("{name}: {}", c.1)));
+            failed.extend(
+                checks
+                    .iter()
+                    .filter(|c| !c.0)
+                    .map(|c| format!("{name}: {}", c.1)),
+            );
             // The music: the loop's bars, from its downbeat.
             let expected = (l.seconds * f64::from(SAMPLE_RATE)).round() as usize;
-            assert!(l.music.len().abs_diff(expected) <= 1, "{name}: music length");
+            assert!(
+                l.music.len().abs_diff(expected) <= 1,
+                "{name}: music length"
+            );
         }
     }
     println!("{}", report.join("\n"));
     assert!(failed.is_empty(), "{failed:#?}");
     // A seam is a join of two bars, as fast as the dance is at its
     // downbeats: at most one of the twenty a little over its p95.
-    assert!(over_p95 <= 1, "{over_p95} seams step more than their dance's p95");
+    assert!(
+        over_p95 <= 1,
+        "{over_p95} seams step more than their dance's p95"
+    );
 }
 
 #[test]
 fn a_loop_on_the_command_line_writes_its_bars_of_music_and_says_which() {
     let dir = tempfile::tempdir().unwrap();
     let song = common::dataset_song("DANCE_W_10");
-    let args = [song.to_str().unwrap(), "-o", "w.glb", "--loop", "4", "--start", "30", "--json"];
+    let args = [
+        song.to_str().unwrap(),
+        "-o",
+        "w.glb",
+        "--loop",
+        "4",
+        "--start",
+        "30",
+        "--json",
+    ];
     let (code, stdout, stderr) = common::run_cli(dir.path(), &args);
     assert_eq!(code, 0, "{stderr}");
     let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let l = &summary["loop"];
     assert_eq!(l["bars"], 4, "{summary}");
     let (start, seconds) = (l["start"].as_f64().unwrap(), l["seconds"].as_f64().unwrap());
-    assert!((start - 30.0).abs() < 2.5, "the loop starts at {start} s, not near 30 s");
+    assert!(
+        (start - 30.0).abs() < 2.5,
+        "the loop starts at {start} s, not near 30 s"
+    );
     // Four bars of the metre heard, at the tempo danced.
     let beats = summary["beats_per_bar"].as_f64().unwrap();
     let bar = beats * 60.0 / summary["dance_tempo"].as_f64().unwrap();
-    assert!((seconds / bar - 4.0).abs() < 0.2, "{seconds} s for 4 bars of {bar} s");
+    assert!(
+        (seconds / bar - 4.0).abs() < 0.2,
+        "{seconds} s for 4 bars of {bar} s"
+    );
     assert!(l["first_bar"].as_u64().unwrap() >= 1);
 
     // The music beside it: the song's samples from the loop's downbeat.
@@ -180,9 +219,16 @@ fn a_loop_on_the_command_line_writes_its_bars_of_music_and_says_which() {
     let mut reader = hound::WavReader::open(&wav).unwrap();
     assert_eq!(reader.spec().sample_rate, SAMPLE_RATE);
     assert_eq!(reader.spec().channels, 1);
-    let music: Vec<f32> = reader.samples::<i16>().map(|s| f32::from(s.unwrap()) / 32768.0).collect();
+    let music: Vec<f32> = reader
+        .samples::<i16>()
+        .map(|s| f32::from(s.unwrap()) / 32768.0)
+        .collect();
     let expected = (seconds * f64::from(SAMPLE_RATE)).round() as usize;
-    assert!(music.len().abs_diff(expected) <= 1, "{} samples, not {expected}", music.len());
+    assert!(
+        music.len().abs_diff(expected) <= 1,
+        "{} samples, not {expected}",
+        music.len()
+    );
     let whole = dance2gltf::audio::load(&song).unwrap().samples;
     let from = (start * f64::from(SAMPLE_RATE)).round() as usize;
     let same = music
@@ -194,7 +240,10 @@ fn a_loop_on_the_command_line_writes_its_bars_of_music_and_says_which() {
     // The clip is named for a loop, and lasts the loop.
     let read = common::read_gltf(&dir.path().join("w.glb"));
     let last = *read.times.last().unwrap();
-    assert!((f64::from(last) - seconds).abs() < 1e-3, "the clip lasts {last} s");
+    assert!(
+        (f64::from(last) - seconds).abs() < 1e-3,
+        "the clip lasts {last} s"
+    );
     let bytes = std::fs::read(dir.path().join("w.glb")).unwrap();
     let doc = gltf::Gltf::from_slice(&bytes).unwrap();
     let name = doc.animations().next().unwrap().name().unwrap().to_string();
@@ -202,10 +251,21 @@ fn a_loop_on_the_command_line_writes_its_bars_of_music_and_says_which() {
     assert!(name.contains("waltz"), "{name}");
 
     // The summary a person reads says it too.
-    let args = [song.to_str().unwrap(), "-o", "x.glb", "--loop", "4", "--start", "30"];
+    let args = [
+        song.to_str().unwrap(),
+        "-o",
+        "x.glb",
+        "--loop",
+        "4",
+        "--start",
+        "30",
+    ];
     let (code, stdout, stderr) = common::run_cli(dir.path(), &args);
     assert_eq!(code, 0, "{stderr}");
-    let said = format!("loop: 4 bars from bar {} (its downbeat at {start:.2} s in the song)", l["first_bar"]);
+    let said = format!(
+        "loop: 4 bars from bar {} (its downbeat at {start:.2} s in the song)",
+        l["first_bar"]
+    );
     assert!(stdout.contains(&said), "{stdout}");
 }
 
@@ -221,7 +281,10 @@ fn a_loop_that_cannot_be_made_is_one_line_and_writes_nothing() {
         (&[demo, "--loop", "32"], "longer than the song"),
         (&[demo, "--loop", "--engine", "model"], "choreo engine"),
         (&[demo, "--loop", "--clip-name", ""], "empty"),
-        (&[demo, "--loop", "-o", "x.bvh", "--root-motion", "root"], "root bone"),
+        (
+            &[demo, "--loop", "-o", "x.bvh", "--root-motion", "root"],
+            "root bone",
+        ),
     ];
     for (args, says) in cases {
         let dir = tempfile::tempdir().unwrap();

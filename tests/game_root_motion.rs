@@ -78,7 +78,11 @@ fn a_root_bone_carries_the_travel_and_every_bone_stays_where_it_was() {
     assert!(!hips.names.iter().any(|n| n == "Root"), "{:?}", hips.names);
     let r = node(&root, "Root");
     assert_eq!(root.parents[r], None, "the root is the top of the armature");
-    assert_eq!(root.parents[node(&root, "Hips")], Some(r), "the hips hang from the root");
+    assert_eq!(
+        root.parents[node(&root, "Hips")],
+        Some(r),
+        "the hips hang from the root"
+    );
     assert_eq!(hips.times, root.times);
 
     // Every bone's world position as with `hips`, within 1 mm.
@@ -92,7 +96,10 @@ fn a_root_bone_carries_the_travel_and_every_bone_stays_where_it_was() {
             worst = worst.max(x.distance(*y));
         }
     }
-    assert!(worst < 1e-3, "a bone moved {worst} m against --root-motion hips");
+    assert!(
+        worst < 1e-3,
+        "a bone moved {worst} m against --root-motion hips"
+    );
 
     // The root walks on the floor, along the hips' path: their horizontal
     // offset from it is the sway, on average near zero.
@@ -100,7 +107,11 @@ fn a_root_bone_carries_the_travel_and_every_bone_stays_where_it_was() {
     let mut offset = Vec3::ZERO;
     let (mut travel, mut sway) = (0.0f32, 0.0f32);
     for (k, at) in paths.iter().enumerate() {
-        assert!(at[0].y.abs() < 1e-4, "the root leaves the floor at key {k}: {}", at[0]);
+        assert!(
+            at[0].y.abs() < 1e-4,
+            "the root leaves the floor at key {k}: {}",
+            at[0]
+        );
         let d = horizontal(at[1] - at[0]);
         offset += d;
         sway = sway.max(d.length());
@@ -108,12 +119,23 @@ fn a_root_bone_carries_the_travel_and_every_bone_stays_where_it_was() {
     }
     let mean = offset / paths.len() as f32;
     eprintln!("the hips sit {mean} m off the root on average, {sway} m at most");
-    assert!(mean.length() < 0.02, "the hips sit {mean} m off the root on average");
+    assert!(
+        mean.length() < 0.02,
+        "the hips sit {mean} m off the root on average"
+    );
     assert!(sway < 0.5, "the hips stray {sway} m from the root");
-    assert!(travel > 0.1, "the root never travels ({travel} m): the travel stayed on the hips");
+    assert!(
+        travel > 0.1,
+        "the root never travels ({travel} m): the travel stayed on the hips"
+    );
     // Its heading turns with the dance's (it is animated, not at rest).
-    let turns = root.rotations[r].as_ref().expect("the root's rotation is animated");
-    let most = turns.iter().map(|q| q.angle_between(turns[0])).fold(0.0f32, f32::max);
+    let turns = root.rotations[r]
+        .as_ref()
+        .expect("the root's rotation is animated");
+    let most = turns
+        .iter()
+        .map(|q| q.angle_between(turns[0]))
+        .fold(0.0f32, f32::max);
     assert!(most > 0.05, "the root never turns ({most} rad)");
 
     let validator = common::validator_dir();
@@ -147,18 +169,35 @@ fn in_place(song: &Path, excerpt: &[&str]) {
     assert!(!still.names.iter().any(|n| n == "Root"));
 
     let range = |read: &ReadGltf| {
-        let path: Vec<Vec3> = worlds(read, &["Hips"]).into_iter().map(|p| horizontal(p[0])).collect();
-        let (lo, hi) = path.iter().fold((path[0], path[0]), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        let path: Vec<Vec3> = worlds(read, &["Hips"])
+            .into_iter()
+            .map(|p| horizontal(p[0]))
+            .collect();
+        let (lo, hi) = path
+            .iter()
+            .fold((path[0], path[0]), |(lo, hi), &p| (lo.min(p), hi.max(p)));
         (hi - lo).max_element()
     };
     let (danced, kept) = (range(&hips), range(&still));
-    eprintln!("{}: the hips range over {danced:.3} m as danced, {kept:.3} m in place", song.display());
+    eprintln!(
+        "{}: the hips range over {danced:.3} m as danced, {kept:.3} m in place",
+        song.display()
+    );
     assert!(kept < 0.15, "in place, the hips range over {kept} m");
-    assert!(danced > kept, "the dance travels {danced} m, in place {kept} m");
+    assert!(
+        danced > kept,
+        "the dance travels {danced} m, in place {kept} m"
+    );
 
     // The feet against the hips: each foot and toe in the hips' own frame
     // is where it was (the body is moved as one).
-    let parts = ["Hips", "LeftFoot", "RightFoot", "LeftToeBase", "RightToeBase"];
+    let parts = [
+        "Hips",
+        "LeftFoot",
+        "RightFoot",
+        "LeftToeBase",
+        "RightToeBase",
+    ];
     let frames = |read: &ReadGltf| -> Vec<Vec<Vec3>> {
         let h = node(read, "Hips");
         (0..read.times.len())
@@ -198,16 +237,27 @@ fn world_rotation(read: &ReadGltf, i: usize, k: usize) -> glam::Quat {
 #[test]
 fn a_loop_with_its_root_closes_on_the_floor() {
     let dir = tempfile::tempdir().unwrap();
-    let read = dance(dir.path(), "loop.glb", &["--loop", "4", "--root-motion", "root"]);
+    let read = dance(
+        dir.path(),
+        "loop.glb",
+        &["--loop", "4", "--root-motion", "root"],
+    );
     let path = worlds(&read, &["Root"]);
     let (first, last) = (path[0][0], path[path.len() - 1][0]);
     // The loop's last key is its first again: the root ends where it began
     // (a game adds each round's travel itself, and a loop travels none).
-    assert!(first.distance(last) < 0.01, "the root ends {} m from its start", first.distance(last));
+    assert!(
+        first.distance(last) < 0.01,
+        "the root ends {} m from its start",
+        first.distance(last)
+    );
     let r = node(&read, "Root");
     let turns = read.rotations[r].as_ref().unwrap();
     let turned = turns[0].angle_between(turns[turns.len() - 1]).to_degrees();
-    assert!(turned < 2.0, "the root ends turned {turned} deg from its start");
+    assert!(
+        turned < 2.0,
+        "the root ends turned {turned} deg from its start"
+    );
     assert!(dir.path().join("loop.wav").is_file());
 }
 
@@ -216,7 +266,13 @@ fn a_bvh_cannot_hold_a_root_and_nothing_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let song = demo();
     for args in [
-        vec![song.to_str().unwrap(), "-o", "x.bvh", "--root-motion", "root"],
+        vec![
+            song.to_str().unwrap(),
+            "-o",
+            "x.bvh",
+            "--root-motion",
+            "root",
+        ],
         vec![song.to_str().unwrap(), "--bvh", "--root-motion", "root"],
         vec![song.to_str().unwrap(), "--root-motion", "feet"],
     ] {
@@ -274,25 +330,40 @@ fn on_characters_the_root_bone_carries_the_travel_or_the_dance_stays_in_place() 
         let (hips, root, still) = (&worlds[0], &worlds[1], &worlds[2]);
         let nodes = hips[0].len();
         let moved: Vec<usize> = (0..nodes)
-            .filter(|&n| hips.iter().zip(root).any(|(a, b)| at(&a[n]).distance(at(&b[n])) > 1e-3))
+            .filter(|&n| {
+                hips.iter()
+                    .zip(root)
+                    .any(|(a, b)| at(&a[n]).distance(at(&b[n])) > 1e-3)
+            })
             .collect();
         let r = *moved
             .iter()
             .find(|&&n| !moved.iter().any(|&m| m != n && c.rig.is_ancestor(m, n)))
             .unwrap_or_else(|| panic!("{rig}: no root moved"));
         for &n in &moved {
-            assert!(c.rig.is_ancestor(r, n), "{rig}: node {n}, beside the root {r}, moved");
-            assert!(!c.humanoid.bones.contains(&Some(n)), "{rig}: the body's node {n} moved");
+            assert!(
+                c.rig.is_ancestor(r, n),
+                "{rig}: node {n}, beside the root {r}, moved"
+            );
+            assert!(
+                !c.humanoid.bones.contains(&Some(n)),
+                "{rig}: the body's node {n} moved"
+            );
         }
         assert!(c.rig.joints.contains(&r), "{rig}: node {r} is no joint");
-        assert!(c.rig.is_ancestor(r, hips_node) && r != hips_node, "{rig}: node {r} is not above the hips");
+        assert!(
+            c.rig.is_ancestor(r, hips_node) && r != hips_node,
+            "{rig}: node {r} is not above the hips"
+        );
         let up = c.humanoid.axes.y_axis;
         let floor = |v: Vec3| v - up * v.dot(up);
         // The hips against the root, in the root's frame, less where they
         // are at rest: the sway, as a share of the character's height,
         // under 2 cm on a dancer of 1.8 m.
         let rest_world = c.rig.world[r];
-        let rest_at = rest_world.inverse().transform_point3(c.rig.position(hips_node));
+        let rest_at = rest_world
+            .inverse()
+            .transform_point3(c.rig.position(hips_node));
         let (mut offset, mut travelled) = (Vec3::ZERO, 0.0f32);
         for frame in root {
             let against = frame[r].inverse().transform_point3(at(&frame[hips_node])) - rest_at;
@@ -300,26 +371,45 @@ fn on_characters_the_root_bone_carries_the_travel_or_the_dance_stays_in_place() 
             travelled = travelled.max(floor(at(&frame[r]) - at(&root[0][r])).length());
         }
         let mean = (offset / root.len() as f32).length() / c.humanoid.height;
-        assert!(mean < 0.02 / 1.8, "{rig}: the hips sit {mean} heights off the root on average");
+        assert!(
+            mean < 0.02 / 1.8,
+            "{rig}: the hips sit {mean} heights off the root on average"
+        );
         assert!(travelled > 0.01, "{rig}: the root never travels");
         // In place: the hips range over less than 15 cm on a dancer of
         // 1.8 m, and the feet are where they were against the hips.
         let path: Vec<Vec3> = still.iter().map(|f| floor(at(&f[hips_node]))).collect();
-        let range = path.iter().map(|p| p.distance(path[0])).fold(0.0f32, f32::max) / c.humanoid.height;
-        assert!(range < 0.15 / 1.8, "{rig}: in place, the hips range over {range} heights");
-        for side in [dance2gltf::skeleton::Bone::LeftFoot, dance2gltf::skeleton::Bone::RightFoot] {
+        let range = path
+            .iter()
+            .map(|p| p.distance(path[0]))
+            .fold(0.0f32, f32::max)
+            / c.humanoid.height;
+        assert!(
+            range < 0.15 / 1.8,
+            "{rig}: in place, the hips range over {range} heights"
+        );
+        for side in [
+            dance2gltf::skeleton::Bone::LeftFoot,
+            dance2gltf::skeleton::Bone::RightFoot,
+        ] {
             let foot = c.humanoid.bones[side.index()].unwrap();
             let worst = hips
                 .iter()
                 .zip(still)
                 .map(|(a, b)| {
-                    let against = |f: &[glam::Mat4]| f[hips_node].inverse().transform_point3(at(&f[foot]));
+                    let against =
+                        |f: &[glam::Mat4]| f[hips_node].inverse().transform_point3(at(&f[foot]));
                     against(a).distance(against(b))
                 })
                 .fold(0.0f32, f32::max);
-            assert!(worst < 1e-3, "{rig}: the {side:?} moved {worst} against the hips in place");
+            assert!(
+                worst < 1e-3,
+                "{rig}: the {side:?} moved {worst} against the hips in place"
+            );
         }
-        println!("{rig}: root node {r}, hips off it {mean:.4} heights on average, in place they range {range:.4} heights");
+        println!(
+            "{rig}: root node {r}, hips off it {mean:.4} heights on average, in place they range {range:.4} heights"
+        );
     }
     // Our mannequin's skeleton begins at its hips: no root to carry the
     // travel, which is said, and nothing written.

@@ -17,9 +17,9 @@
 use crate::features::Analysis;
 use crate::hearing::bars::Bars;
 use crate::model::Dancer;
+use crate::motion::Style;
 use crate::motion::root::{self, RootMotion};
 use crate::motion::target::{DIMS, POSE_DIMS, Target, root_motion};
-use crate::motion::Style;
 
 use super::slots::{Slot, Time};
 use super::{Ground, Library, LibraryError, Placed, Settings, Song, search, warp};
@@ -112,7 +112,11 @@ pub fn choreograph(
     let whole = slots.iter().filter(|s| within(s, frames)).count();
     let first = (0..=slots.len().saturating_sub(bars))
         .filter(|&k| k + bars <= slots.len() && fits(k))
-        .min_by(|&a, &b| (slots[a].start() - near).abs().total_cmp(&(slots[b].start() - near).abs()))
+        .min_by(|&a, &b| {
+            (slots[a].start() - near)
+                .abs()
+                .total_cmp(&(slots[b].start() - near).abs())
+        })
         .ok_or(CycleError::TooLong { bars, whole })?;
     let own = &slots[first..first + bars];
     let terms = ground.terms(library, song, own, settings);
@@ -169,7 +173,15 @@ pub fn for_song(
     near: f64,
 ) -> Result<Cycle, CycleError> {
     super::guided(library, dancer, analysis, bars, seed, |song| {
-        choreograph(library, dancer.style(), song, seed, settings, loop_bars, near)
+        choreograph(
+            library,
+            dancer.style(),
+            song,
+            seed,
+            settings,
+            loop_bars,
+            near,
+        )
     })?
 }
 
@@ -224,7 +236,10 @@ mod tests {
     fn loops_come_in_phrases() {
         assert!(check_bars(8).is_ok());
         let message = check_bars(3).unwrap_err().to_string();
-        assert_eq!(message, "a loop of 3 bars: a loop is 2, 4, 8, 16 or 32 bars");
+        assert_eq!(
+            message,
+            "a loop of 3 bars: a loop is 2, 4, 8, 16 or 32 bars"
+        );
         assert!(check_bars(0).is_err());
     }
 

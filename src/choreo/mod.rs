@@ -17,13 +17,15 @@
 //! - [`search`]: the cost terms and the beam search;
 //! - [`warp`]: units in the song's time, rendered frame by frame;
 //! - [`blend`]: inertialization at the joins;
-//! - [`cycle`]: a loop of whole bars that ends where it began.
+//! - [`cycle`]: a loop of whole bars that ends where it began;
+//! - [`plan`]: a dance's bars as a plan, danced as it is or in part anew.
 
 pub mod blend;
 pub mod cycle;
 pub mod file;
 pub mod graph;
 pub mod library;
+pub mod plan;
 pub mod search;
 pub mod slots;
 pub mod unit;
@@ -43,7 +45,6 @@ use crate::motion::target::Target;
 use graph::Graph;
 use search::SongMusic;
 use slots::{Time, cut};
-
 
 /// How a choreography is searched for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,6 +96,8 @@ pub struct Choreography {
     pub time: Time,
     /// Units of the style in the transition graph, and those pruned from it.
     pub graph_units: (usize, usize),
+    /// The dance's plan: its bars, each with its unit and the seed.
+    pub plan: Vec<plan::Bar>,
 }
 
 impl Choreography {
@@ -152,6 +155,35 @@ struct Ground {
     grid: slots::DanceGrid,
 }
 
+/// A style's units as the search sees them: their transition graph and
+/// each graph unit's times that land on the beats ([`Unit::anchors`]).
+struct StyleUnits {
+    graph: Graph,
+    anchors: Vec<Vec<f32>>,
+}
+
+impl StyleUnits {
+    fn new(
+        library: &Library,
+        style: Style,
+        settings: &Settings,
+    ) -> Result<StyleUnits, LibraryError> {
+        let graph = match settings.max_cost {
+            Some(max_cost) => Graph::build(library, style, max_cost),
+            None => Graph::for_style(library, style),
+        };
+        if graph.is_empty() {
+            return Err(library.no_style(style));
+        }
+        let anchors = graph
+            .units
+            .iter()
+            .map(|&u| library.units[u].anchors(settings.snap))
+            .collect();
+        Ok(StyleUnits { graph, anchors })
+    }
+}
+
 impl Ground {
     /// The graph of `style`'s units and the song's slots at their beat.
     fn new(
@@ -160,21 +192,10 @@ impl Ground {
         song: &Song<'_>,
         settings: &Settings,
     ) -> Result<Ground, LibraryError> {
-        let graph = match settings.max_cost {
-            Some(max_cost) => Graph::build(library, style, max_cost),
-            None => Graph::for_style(library, style),
-        };
-        if graph.is_empty() {
-            return Err(library.no_style(style));
-        }
+        let StyleUnits { graph, anchors } = StyleUnits::new(library, style, settings)?;
         let per_bar = library.beats_per_bar(style);
         let unit_beat = median_unit_beat(library, &graph);
         let grid = cut(song.bars, unit_beat, per_bar);
-        let anchors = graph
-            .units
-            .iter()
-            .map(|&u| library.units[u].anchors(settings.snap))
-            .collect();
         Ok(Ground {
             graph,
             anchors,
@@ -225,6 +246,21 @@ impl Ground {
             .collect()
     }
 
+    /// The plan of `path` on `slots`, each bar chosen with `seed`.
+    fn plan(
+        &self,
+        library: &Library,
+        path: &[usize],
+        slots: &[slots::Slot],
+        seed: u64,
+    ) -> Vec<plan::Bar> {
+        path.iter()
+            .zip(slots)
+            .enumerate()
+            .map(|(i, (&g, slot))| plan::Bar::new(library, i, slot, self.graph.units[g], seed))
+            .collect()
+    }
+
     /// What the choreography used of each graph unit of `path` on `slots`.
     fn placed(&self, library: &Library, path: &[usize], slots: &[slots::Slot]) -> Vec<Placed> {
         path.iter()
@@ -256,15 +292,13 @@ pub fn choreograph(
     let slots = &ground.grid.slots;
     let terms = ground.terms(library, song, slots, settings);
     let path = search::search(&ground.graph, &terms, &settings.weights, seed);
-    let targets = warp::render(
-        &ground.placements(library, &path, slots),
-        song.input.frames,
-    );
+    let targets = warp::render(&ground.placements(library, &path, slots), song.input.frames);
     Ok(Choreography {
         targets,
         placed: ground.placed(library, &path, slots),
         time: ground.grid.time,
         graph_units: (ground.graph.len(), ground.graph.pruned),
+        plan: ground.plan(library, &path, slots, seed),
     })
 }
 
@@ -307,6 +341,18 @@ fn guided<T>(
         code: &code,
     };
     Ok(compose(&song))
+}
+
+/// The slots a choreography of `style` fills along the song's `bars`.
+pub fn slots_for(
+    library: &Library,
+    style: Style,
+    bars: &Bars,
+    settings: &Settings,
+) -> Result<Vec<slots::Slot>, LibraryError> {
+    let units = StyleUnits::new(library, style, settings)?;
+    let unit_beat = median_unit_beat(library, &units.graph);
+    Ok(cut(bars, unit_beat, library.beats_per_bar(style)).slots)
 }
 
 /// The median beat (frames) of the graph's units.

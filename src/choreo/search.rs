@@ -180,6 +180,10 @@ pub struct Terms {
     pub feet: Vec<f64>,
     /// The rhythm term, per graph unit.
     pub rhythm: Vec<f64>,
+    /// How far the unit's travel and turn are from what the bar danced
+    /// before (bars danced again, [`super::plan::again`]), over its median;
+    /// empty for none.
+    pub travel: Vec<f64>,
 }
 
 /// Computes the terms of every graph unit in every slot, for the model's
@@ -220,9 +224,7 @@ pub fn terms(
                     0.0
                 },
             );
-            let s = stretch(&anchors[g], slot);
-            let over = if s > MAX_STRETCH { OVER_STRETCH } else { 0.0 };
-            stretch_term.push(s.ln() / MAX_STRETCH.ln() + over);
+            stretch_term.push(stretch_cost(&anchors[g], slot));
         }
     }
     // Each term in units of its median over the finite values.
@@ -247,11 +249,51 @@ pub fn terms(
         music,
         stretch: stretch_term,
         feet: feet_term(library, graph),
-        rhythm: graph
-            .units
-            .iter()
-            .map(|&u| 1.0 - library.units[u].marked(reach))
-            .collect(),
+        rhythm: rhythm_term(library, graph, reach),
+        travel: Vec::new(),
+    }
+}
+
+/// The stretch term of a unit with `anchors` on `slot`.
+fn stretch_cost(anchors: &[f32], slot: &Slot) -> f64 {
+    let s = stretch(anchors, slot);
+    let over = if s > MAX_STRETCH { OVER_STRETCH } else { 0.0 };
+    s.ln() / MAX_STRETCH.ln() + over
+}
+
+/// Per graph unit, the share of its beats it does not mark with a pause
+/// within `reach` beats.
+fn rhythm_term(library: &Library, graph: &Graph, reach: f64) -> Vec<f64> {
+    graph
+        .units
+        .iter()
+        .map(|&u| 1.0 - library.units[u].marked(reach))
+        .collect()
+}
+
+/// The terms that need no song: the stretch onto `slots`' beats, the feet
+/// and the rhythm; the model and music terms 0. What bars danced again
+/// from a plan are chosen by, with their joins ([`search_between`]).
+pub fn beat_terms(
+    library: &Library,
+    graph: &Graph,
+    anchors: &[Vec<f32>],
+    reach: f64,
+    slots: &[Slot],
+) -> Terms {
+    let n = graph.len();
+    let stretch = slots
+        .iter()
+        .flat_map(|slot| anchors.iter().map(move |a| stretch_cost(a, slot)))
+        .collect();
+    Terms {
+        units: n,
+        model: vec![0.0; slots.len() * n],
+        music: vec![0.0; slots.len() * n],
+        stretch,
+        feet: feet_term(library, graph),
+        rhythm: rhythm_term(library, graph, reach),
+        travel: Vec::new(),
     }
 }
 
@@ -335,6 +377,7 @@ fn unit_costs(terms: &Terms, weights: &CostWeights, seed: u64) -> Vec<f64> {
                 + weights.stretch * terms.stretch[k]
                 + weights.feet * terms.feet[g]
                 + weights.rhythm * terms.rhythm[g]
+                + terms.travel.get(k).copied().unwrap_or(0.0)
                 + if weights.noise > 0.0 {
                     normal.sample(&mut rng)
                 } else {
@@ -427,11 +470,14 @@ pub fn search_cycle(graph: &Graph, terms: &Terms, weights: &CostWeights, seed: u
     let mut best: Option<(f64, Vec<usize>)> = None;
     for g in 0..n {
         let layers = layers(graph, &costs, weights, slots, vec![starting(g, costs[g])]);
-        let closing = layers[slots - 1].iter().enumerate().filter_map(|(i, state)| {
-            let edge = graph.edges[state.unit].iter().find(|e| e.to == g)?;
-            let join = weights.transition * f64::from(edge.cost / graph.max_cost.max(1.0));
-            Some((state.cost + join, i))
-        });
+        let closing = layers[slots - 1]
+            .iter()
+            .enumerate()
+            .filter_map(|(i, state)| {
+                let edge = graph.edges[state.unit].iter().find(|e| e.to == g)?;
+                let join = weights.transition * f64::from(edge.cost / graph.max_cost.max(1.0));
+                Some((state.cost + join, i))
+            });
         if let Some((cost, at)) = closing.min_by(|a, b| a.0.total_cmp(&b.0))
             && best.as_ref().is_none_or(|b| cost < b.0)
         {
@@ -439,6 +485,100 @@ pub fn search_cycle(graph: &Graph, terms: &Terms, weights: &CostWeights, seed: u
         }
     }
     best.map(|b| b.1).unwrap_or_default()
+}
+
+/// What a run of slots searched between kept bars joins onto: the cost
+/// (cm per joint, [`super::graph::transition`]) of entering each graph unit
+/// from the bar before it and of leaving each for the bar after it
+/// (`None`: no bar there, or the feet differ), and the units to stay off.
+#[derive(Clone, Debug, Default)]
+pub struct Between {
+    /// Per graph unit, the cost of following the bar before the run.
+    pub entry: Option<Vec<Option<f32>>>,
+    /// Per graph unit, the cost of the bar after the run following it.
+    pub exit: Option<Vec<Option<f32>>>,
+    /// Graph units danced in the [`REUSE_SLOTS`] bars before the run,
+    /// oldest first, which count as danced for the reuse cost.
+    pub recent: Vec<usize>,
+    /// Graph units that cost the reuse cost in every slot of the run: those
+    /// of the bars after it within [`REUSE_SLOTS`].
+    pub avoid: Vec<usize>,
+    /// Per slot, the graph unit it danced before, which it may not dance
+    /// again (a bar danced again is danced otherwise).
+    pub was: Vec<Option<usize>>,
+}
+
+/// What a slot pays for dancing the unit it danced before: more than any
+/// path costs, so that only a slot with no other unit keeps it.
+const DANCED_BEFORE: f64 = 1e6;
+
+/// The cheapest path through the slots, as [`search`] finds one, between
+/// kept bars: the first unit pays its join from the bar before, the last
+/// its join into the bar after, as every other join is paid
+/// ([`Between`]). Where no unit joins (the feet differ from every unit's)
+/// the join is left free rather than the slots left empty.
+pub fn search_between(
+    graph: &Graph,
+    terms: &Terms,
+    weights: &CostWeights,
+    seed: u64,
+    between: &Between,
+) -> Vec<usize> {
+    let n = graph.len();
+    let slots = terms.model.len() / n.max(1);
+    if n == 0 || slots == 0 {
+        return Vec::new();
+    }
+    let join = |cost: f32| weights.transition * f64::from(cost / graph.max_cost.max(1.0));
+    let allowed = |costs: &Option<Vec<Option<f32>>>| -> Vec<Option<f64>> {
+        match costs {
+            None => vec![Some(0.0); n],
+            Some(c) if c.iter().all(Option::is_none) => vec![Some(0.0); n],
+            Some(c) => c.iter().map(|v| v.map(join)).collect(),
+        }
+    };
+    let (entry, exit) = (allowed(&between.entry), allowed(&between.exit));
+    let mut costs = unit_costs(terms, weights, seed);
+    for (k, cost) in costs.iter_mut().enumerate() {
+        if between.avoid.contains(&(k % n)) {
+            *cost += weights.reuse;
+        }
+        if between.was.get(k / n).copied().flatten() == Some(k % n) {
+            *cost += DANCED_BEFORE;
+        }
+    }
+    let first = (0..n)
+        .filter_map(|g| {
+            let mut state = starting(g, costs[g] + entry[g]?);
+            if between.recent.contains(&g) {
+                state.cost += weights.reuse;
+            }
+            let mut recent = between.recent.clone();
+            recent.push(g);
+            let drop = recent.len().saturating_sub(REUSE_SLOTS);
+            recent.drain(..drop);
+            state.recent = recent;
+            Some(state)
+        })
+        .collect();
+    let layers = layers(graph, &costs, weights, slots, first);
+    let last = &layers[slots - 1];
+    let end = last
+        .iter()
+        .enumerate()
+        .filter_map(|(i, state)| Some((state.cost + exit[state.unit]?, i)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        // No path's last unit joins the bar after: the cheapest path.
+        .or_else(|| {
+            last.iter()
+                .enumerate()
+                .map(|(i, state)| (state.cost, i))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+        });
+    match end {
+        Some((_, at)) => back_track(&layers, at),
+        None => Vec::new(),
+    }
 }
 
 /// The states one slot on from `layer`, at most one per graph unit (the
@@ -532,6 +672,7 @@ mod tests {
             stretch: vec![0.0; cells],
             feet: vec![0.0; n],
             rhythm: vec![0.0; n],
+            travel: Vec::new(),
         }
     }
 

@@ -54,6 +54,38 @@ impl Unit {
         self.beats.last().copied().unwrap_or(0.0) - self.beats.first().copied().unwrap_or(0.0)
     }
 
+    /// The unit danced as its mirror image: left and right exchanged, the
+    /// travel and the turns mirrored ([`crate::motion::target::mirrored`]),
+    /// the same beats and music.
+    pub fn mirrored(&self) -> Unit {
+        Unit {
+            frames: self
+                .frames
+                .iter()
+                .map(crate::motion::target::mirrored)
+                .collect(),
+            feet: self
+                .feet
+                .iter()
+                .map(|&[left, right]| [right, left])
+                .collect(),
+            ..self.clone()
+        }
+    }
+
+    /// The unit's turn (rad) and travel on the floor (cm, from the facing
+    /// at its downbeat) from its downbeat to the next
+    /// ([`crate::motion::root::travel`]).
+    pub fn travel(&self) -> (f64, glam::DVec3) {
+        let steps: Vec<_> = self
+            .frames
+            .iter()
+            .skip(1)
+            .map(crate::motion::target::root_motion)
+            .collect();
+        crate::motion::root::travel(&steps)
+    }
+
     /// The music of beat `k`.
     pub fn beat_music(&self, k: usize) -> &[f32] {
         &self.music[k * ACOUSTIC_DIMS..(k + 1) * ACOUSTIC_DIMS]

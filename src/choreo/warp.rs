@@ -98,6 +98,11 @@ const fn foot_channels() -> [[usize; 6]; 2] {
 /// frame: a quarter, so it catches up within the first third of a step.
 pub const FOOT_CATCH_UP: f32 = 0.25;
 
+/// How close (cm) a lifted foot's offset comes to the blend's before it is
+/// the blend's: a hundredth of a millimetre. A join's blend then ends, feet
+/// and all, and the frames after it are the unit's own.
+pub const FOOT_SETTLED_CM: f32 = 1e-3;
+
 /// Renders units placed on slots (in order, each slot starting where the
 /// previous ends) as `frames` target frames of the song from frame 0:
 /// each frame from the placement whose slot holds it, each join
@@ -108,17 +113,53 @@ pub const FOOT_CATCH_UP: f32 = 0.25;
 /// over the floor); a lifted one catches up with the blend
 /// ([`FOOT_CATCH_UP`]), so a foot's correction happens in the air.
 pub fn render(placements: &[Placement<'_>], frames: usize) -> Vec<Target> {
-    let mut out = Vec::with_capacity(frames);
-    let Some(&first) = placements.first() else {
-        return vec![[0.0; DIMS]; frames];
+    render_from(None, placements, 0, frames)
+}
+
+/// [`render`] over song frames `first..frames` only, the first placement
+/// joined onto `incoming` (the value and the velocity, per frame, of the
+/// motion it follows at frame `first`) as any two placements are joined;
+/// without `incoming` the first starts as it is.
+pub fn render_from(
+    incoming: Option<(Target, Target)>,
+    placements: &[Placement<'_>],
+    first: usize,
+    frames: usize,
+) -> Vec<Target> {
+    let mut out = Vec::with_capacity(frames.saturating_sub(first));
+    let Some(&start) = placements.first() else {
+        return vec![[0.0; DIMS]; frames.saturating_sub(first)];
     };
-    let mut current = first;
+    let mut current = start;
     // The current blend (its offset and first frame), and the offsets the
     // feet have.
     let mut blend: Option<(Offset, f64)> = None;
     let mut feet = [[0.0f32; 6]; 2];
+    let join = |from: Target,
+                from_velocity: Target,
+                current: &Placement<'_>,
+                t: f64,
+                feet: &mut [[f32; 6]; 2]| {
+        let to = warped(current, t);
+        let to_velocity = difference(&warped(current, t + 1.0), &to);
+        let offset = Offset::between(
+            (&from, &from_velocity),
+            (&to, &to_velocity),
+            &lengths(current, &from, &to),
+            beat_of(current.slot),
+        );
+        for (held, channels) in feet.iter_mut().zip(FEET) {
+            for (h, c) in held.iter_mut().zip(channels) {
+                *h = offset.value[c];
+            }
+        }
+        (offset, t)
+    };
+    if let Some((from, from_velocity)) = incoming {
+        blend = Some(join(from, from_velocity, &current, first as f64, &mut feet));
+    }
     let mut next = 1;
-    for t in 0..frames {
+    for t in first..frames {
         let t = t as f64;
         while next < placements.len() && current.slot.end() <= t {
             // A join: carry the motion so far on into the next unit.
@@ -127,38 +168,115 @@ pub fn render(placements: &[Placement<'_>], frames: usize) -> Vec<Target> {
             next += 1;
             let from = blended(&previous, &blend, &feet, t);
             let from_velocity = difference(&from, &blended(&previous, &blend, &feet, t - 1.0));
-            let to = warped(&current, t);
-            let to_velocity = difference(&warped(&current, t + 1.0), &to);
-            let slot = current.slot;
-            let beat = slot.beats.get(1).map_or(1.0, |b| b - slot.start());
-            let mut lengths = [blend_frames(pose_rms(&difference(&from, &to)), beat) as f32; DIMS];
-            for c in RATES {
-                lengths[c] = VELOCITY_FRAMES as f32;
-            }
-            let offset =
-                Offset::between((&from, &from_velocity), (&to, &to_velocity), &lengths, beat);
-            for (held, channels) in feet.iter_mut().zip(FEET) {
-                for (h, c) in held.iter_mut().zip(channels) {
-                    *h = offset.value[c];
-                }
-            }
-            blend = Some((offset, t));
+            blend = Some(join(from, from_velocity, &current, t, &mut feet));
         }
-        let (u, _) = unit_time(current.anchors, &current.slot.beats, t);
-        let planted = current.unit.feet_at(u);
+        let planted = planted_at(&current, t);
         if let Some((offset, t0)) = &blend {
             let ideal = offset.at(t - t0);
-            for (f, (held, channels)) in feet.iter_mut().zip(FEET).enumerate() {
-                if !planted[f] {
-                    for (h, c) in held.iter_mut().zip(channels) {
-                        *h += (ideal[c] - *h) * FOOT_CATCH_UP;
-                    }
-                }
-            }
+            catch_up(&mut feet, &ideal, planted);
         }
         out.push(blended(&current, &blend, &feet, t));
     }
     out
+}
+
+/// The blend lengths (frames) per channel at a join from `from` onto `to`
+/// in `placement`'s slot: the pose and the height over [`blend_frames`],
+/// the root's steps and turn over [`VELOCITY_FRAMES`].
+fn lengths(placement: &Placement<'_>, from: &Target, to: &Target) -> Target {
+    let mut lengths =
+        [blend_frames(pose_rms(&difference(from, to)), beat_of(placement.slot)) as f32; DIMS];
+    for c in RATES {
+        lengths[c] = VELOCITY_FRAMES as f32;
+    }
+    lengths
+}
+
+/// The first beat of a slot (frames): the step a blend dies out in.
+fn beat_of(slot: &Slot) -> f64 {
+    slot.beats.get(1).map_or(1.0, |b| b - slot.start())
+}
+
+/// Which feet the placed unit has planted at song frame `t`.
+fn planted_at(placement: &Placement<'_>, t: f64) -> [bool; 2] {
+    let (u, _) = unit_time(placement.anchors, &placement.slot.beats, t);
+    placement.unit.feet_at(u)
+}
+
+/// Moves each lifted foot's offsets towards the blend's `ideal` by
+/// [`FOOT_CATCH_UP`] (to it once within [`FOOT_SETTLED_CM`]); a planted
+/// foot keeps its own.
+fn catch_up(feet: &mut [[f32; 6]; 2], ideal: &Target, planted: [bool; 2]) {
+    for (f, (held, channels)) in feet.iter_mut().zip(FEET).enumerate() {
+        if !planted[f] {
+            for (h, c) in held.iter_mut().zip(channels) {
+                *h += (ideal[c] - *h) * FOOT_CATCH_UP;
+                if (ideal[c] - *h).abs() < FOOT_SETTLED_CM {
+                    *h = ideal[c];
+                }
+            }
+        }
+    }
+}
+
+/// Blends the end of rendered frames onto a motion that stays as it is:
+/// `frames` (song frames from `first`, through `at + 1`) are made to arrive
+/// at frame `at` with the value and velocity of `kept` (that motion's frame
+/// at `at` and its step to `at + 1`), the difference added before `at` and
+/// dying out backwards in time as a join's offset dies out forwards, the
+/// feet's part changing only while a foot is lifted (as at a join). From
+/// `at` on the frames are `kept`'s to use; those before are returned
+/// changed. `placements` are the units the frames were rendered from.
+pub fn reach(
+    placements: &[Placement<'_>],
+    frames: &mut [Target],
+    first: usize,
+    at: usize,
+    kept: (Target, Target),
+) {
+    let (Some(k), Some(last)) = (at.checked_sub(first), placements.last()) else {
+        return;
+    };
+    if k + 1 >= frames.len() {
+        return;
+    }
+    let (value, velocity) = (frames[k], difference(&frames[k + 1], &frames[k]));
+    // Backwards in time the velocities change sign: the offset's velocity
+    // is the rendered motion's less the kept one's.
+    let offset = Offset {
+        value: difference(&kept.0, &value),
+        velocity: difference(&velocity, &kept.1),
+        frames: lengths(last, &kept.0, &value).map(|f| f.max(1.0)),
+        beat: beat_of(last.slot).max(1.0),
+    };
+    let mut feet = [[0.0f32; 6]; 2];
+    for (held, channels) in feet.iter_mut().zip(FEET) {
+        for (h, c) in held.iter_mut().zip(channels) {
+            *h = offset.value[c];
+        }
+    }
+    let holding = |t: f64| {
+        placements
+            .iter()
+            .rev()
+            .find(|p| p.slot.start() <= t)
+            .unwrap_or(&placements[0])
+    };
+    for i in (0..k).rev() {
+        let t = (first + i) as f64;
+        let tau = (at - first - i) as f64;
+        let ideal = offset.at(tau);
+        catch_up(&mut feet, &ideal, planted_at(holding(t), t));
+        let mut o = ideal;
+        for (held, channels) in feet.iter().zip(FEET) {
+            for (&h, c) in held.iter().zip(channels) {
+                o[c] = h;
+            }
+        }
+        for (v, d) in frames[i].iter_mut().zip(o) {
+            *v += d;
+        }
+    }
 }
 
 /// A placed unit's frame at song frame `t` with the blend's offset added,

@@ -20,9 +20,10 @@ pub struct DanceChoices {
     #[arg(long, default_value = "auto")]
     pub style: String,
     /// Picks one of the dances to a song: the same seed gives the same
-    /// files.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// files (default 0; with --plan, the seed of the bars danced again,
+    /// by default one past the plan's largest).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Which engine makes the dance: choreo (bars of captured dances
     /// composed to the song's bars, guided by the model) or model (the
     /// LSTM-autoencoder's own dance).
@@ -61,7 +62,7 @@ impl DanceChoices {
     pub fn options(&self) -> anyhow::Result<Options> {
         Ok(Options {
             style: parse_style(&self.style)?,
-            seed: self.seed,
+            seed: self.seed.unwrap_or(0),
             fps: self.fps,
             engine: parse_engine(&self.engine)?,
             foot_lock: !self.no_foot_lock,

@@ -9,8 +9,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
 use super::choices::DanceChoices;
+use crate::choreo;
 use crate::export::{self, File, Format};
-use crate::pipeline::{Dance, Options, Stage};
+use crate::pipeline::{Dance, Engine, Options, Plan, Stage};
 
 /// Arguments of `dance2gltf SONG`.
 #[derive(Debug, clap::Args)]
@@ -55,6 +56,22 @@ pub struct Args {
     /// "-loop").
     #[arg(long, value_name = "NAME")]
     pub clip_name: Option<String>,
+    /// Write the dance's plan here (JSON): each bar's captured unit, its
+    /// beats, mirrored or not, its seed. Every .glb and .gltf carries it too.
+    #[arg(long, value_name = "PLAN.json")]
+    pub plan_out: Option<PathBuf>,
+    /// Dance this plan (a --plan-out file, edited or not, or a .glb/.gltf
+    /// we wrote, which carries its own): the same plan gives the same files.
+    /// It fixes the style and the part of the song danced.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["start", "duration"])]
+    pub plan: Option<PathBuf>,
+    /// With --plan: dance these bars again (as `17-20` or `3,9-12`, counted
+    /// from 1), the others kept, the joins on both sides blended anew.
+    #[arg(long, value_name = "BARS", requires = "plan")]
+    pub again: Option<String>,
+    /// With --plan: keep these bars and dance all the others again.
+    #[arg(long, value_name = "BARS", requires = "plan", conflicts_with = "again")]
+    pub keep: Option<String>,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     pub json: bool,
@@ -124,6 +141,10 @@ struct Summary<'a> {
     seed: u64,
     engine: &'a str,
     start: f64,
+    /// Bars in the dance's plan (null for a loop or the model's dance).
+    plan_bars: Option<usize>,
+    /// The bars of the plan danced again (from 1).
+    danced_again: &'a [usize],
     /// The loop, when the dance is one.
     #[serde(rename = "loop")]
     looped: Option<LoopSummary>,
@@ -143,12 +164,27 @@ struct LoopSummary {
 /// Runs the main job.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let song = args.song.clone().context("no song given")?;
+    let plan = match &args.plan {
+        Some(path) => Some(planned(path, args.again.as_deref(), args.keep.as_deref())?),
+        None => None,
+    };
     let options = Options {
         start: args.start,
         duration: args.duration,
         clip_name: args.clip_name.clone(),
+        seed: match (&plan, args.choices.seed) {
+            (_, Some(seed)) => seed,
+            (Some(plan), None) => choreo::plan::next_seed(&plan.bars),
+            (None, None) => 0,
+        },
+        plan,
         ..args.choices.options()?
     };
+    if args.plan_out.is_some() && (options.loop_bars.is_some() || options.engine == Engine::Model) {
+        bail!(
+            "a plan is the choreography's bars: --plan-out goes with neither --loop nor --engine model"
+        );
+    }
     let character = match &args.character {
         Some(path) => Some(crate::character::load(path)?),
         None => None,
@@ -158,7 +194,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .choices
         .loop_bars
         .and_then(|_| crate::pipeline::loop_music_path(&targets[0]));
-    for path in targets.iter().chain(&music) {
+    for path in targets.iter().chain(&music).chain(&args.plan_out) {
         if let Some(c) = &character {
             refuse_overwriting(path, &c.path)?;
         }
@@ -184,12 +220,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(music) = &music {
         files.extend(dance.loop_music(music)?);
     }
+    if let (Some(path), Some(plan)) = (&args.plan_out, &dance.plan) {
+        files.push(File {
+            path: path.clone(),
+            bytes: plan.to_json().into_bytes(),
+        });
+    }
     for file in &files {
         check_target(&file.path, &song, args.force)?;
     }
     export::write_files(&files)?;
     bar.finish_and_clear();
-    report(&args, &dance, &files)
+    let again: Vec<usize> = options
+        .plan
+        .iter()
+        .flat_map(|p| p.bars.iter().filter(|b| b.again).map(|b| b.bar))
+        .collect();
+    report(&args, &dance, &files, &again)
+}
+
+/// The plan at `path` with the bars `again` names (or all but those `keep`
+/// names) marked to be danced again.
+fn planned(path: &Path, again: Option<&str>, keep: Option<&str>) -> anyhow::Result<Plan> {
+    let plan = Plan::read(path)?;
+    plan.again(again, keep, ["--again", "--keep"])
+        .map_err(anyhow::Error::msg)
 }
 
 /// The files to write: OUT (or the song's name in the current folder) and,
@@ -269,7 +324,6 @@ fn output_paths(
     Ok(paths)
 }
 
-
 /// Refuses an output that is the song itself, sits in a folder that does
 /// not exist, or exists already (unless `force`).
 pub(super) fn check_target(path: &Path, song: &Path, force: bool) -> anyhow::Result<()> {
@@ -330,7 +384,7 @@ pub(super) fn draw_target(quiet: bool) -> ProgressDrawTarget {
 }
 
 /// Prints what was written: a summary, JSON, or nothing with `--quiet`.
-fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
+fn report(args: &Args, dance: &Dance, files: &[File], again: &[usize]) -> anyhow::Result<()> {
     let names: Vec<String> = files.iter().map(|f| f.path.display().to_string()).collect();
     if args.json {
         let summary = Summary {
@@ -353,6 +407,8 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             seed: dance.seed,
             engine: dance.engine.name(),
             start: args.start,
+            plan_bars: dance.plan.as_ref().map(|p| p.bars.len()),
+            danced_again: again,
             looped: dance.looped.as_ref().map(|l| LoopSummary {
                 bars: l.bars,
                 first_bar: l.first_bar,
@@ -379,6 +435,14 @@ fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
             println!(
                 "loop: {} bars from bar {} (its downbeat at {:.2} s in the song), {:.2} s",
                 l.bars, l.first_bar, l.start, l.seconds
+            );
+        }
+        if !again.is_empty() {
+            let numbers: Vec<String> = again.iter().map(usize::to_string).collect();
+            println!(
+                "danced again: bars {} (seed {})",
+                numbers.join(", "),
+                dance.seed
             );
         }
         println!("engine: {}", dance.engine.name());

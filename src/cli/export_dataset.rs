@@ -91,6 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         audio_offset: seq.start_position as f64 / motion::dataset::FPS,
         contacts,
         root: None,
+        plan: None,
     };
     export::write(&args.out, &armature, &clip, &meta)?;
     if let Some(path) = &args.joints_json {

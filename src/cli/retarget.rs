@@ -60,7 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &target.humanoid,
     );
     let name = played.name.as_deref().unwrap_or("dance");
-    let bytes = export::character::glb(&target.document, &clip, name)?;
+    let bytes = export::character::glb(&target.document, &clip, name, None)?;
     export::write_files(&[File {
         path: out.clone(),
         bytes,

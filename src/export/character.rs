@@ -23,8 +23,14 @@ fn pad(bytes: &mut Vec<u8>, align: usize, fill: u8) {
 }
 
 /// The character's document with `clip` added as an animation named
-/// `name`, as binary glTF (a `.glb`, or a `.vrm` for a VRM character).
-pub fn glb(doc: &Document, clip: &NodeClip, name: &str) -> Result<Vec<u8>, ExportError> {
+/// `name` (its extras carrying `plan`, when there is one), as binary glTF
+/// (a `.glb`, or a `.vrm` for a VRM character).
+pub fn glb(
+    doc: &Document,
+    clip: &NodeClip,
+    name: &str,
+    plan: Option<&Value>,
+) -> Result<Vec<u8>, ExportError> {
     if clip.frames == 0 {
         return Err(ExportError::Empty);
     }
@@ -137,11 +143,11 @@ pub fn glb(doc: &Document, clip: &NodeClip, name: &str) -> Result<Vec<u8>, Expor
         shift(s, "output");
     }
     append(&mut json, "accessors", accessors)?;
-    append(
-        &mut json,
-        "animations",
-        vec![json!({"name": name, "channels": channels, "samplers": samplers})],
-    )?;
+    let mut animation = json!({"name": name, "channels": channels, "samplers": samplers});
+    if let Some(plan) = plan {
+        animation["extras"] = json!({ "plan": plan });
+    }
+    append(&mut json, "animations", vec![animation])?;
     json["buffers"] = json!([{"byteLength": bin.len()}]);
     pack(&json, bin)
 }

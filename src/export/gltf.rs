@@ -243,8 +243,11 @@ pub fn document(
         Some(_) => b.root.push(gather_root()),
         None => json::Index::new(0),
     };
-    debug_assert!(meta.root.is_none() || top == root_node, "the root node is where the skin says");
-    let animation = gather_animation(&mut b, clip, meta, top);
+    debug_assert!(
+        meta.root.is_none() || top == root_node,
+        "the root node is where the skin says"
+    );
+    let animation = gather_animation(&mut b, clip, meta, top)?;
     b.root.push(animation);
     let scene = gather_scene(clip, meta, vec![top, mesh_node])?;
     let scene = b.root.push(scene);
@@ -383,7 +386,7 @@ fn gather_animation(
     clip: &Clip,
     meta: &Metadata,
     top: json::Index<json::Node>,
-) -> json::Animation {
+) -> Result<json::Animation, ExportError> {
     let times: Vec<f32> = (0..clip.poses.len())
         .map(|k| (k as f64 / clip.fps as f64) as f32)
         .collect();
@@ -432,20 +435,30 @@ fn gather_animation(
     if let Some(track) = &meta.root {
         let at: Vec<f32> = track.positions.iter().flat_map(|p| p.to_array()).collect();
         let out = b.accessor(Data::F32(&at), json::accessor::Type::Vec3, None, false);
-        channel(top.value() as u32, json::animation::Property::Translation, out);
-        let mut turns: Vec<glam::Quat> = (0..track.headings.len()).map(|i| track.rotation(i)).collect();
+        channel(
+            top.value() as u32,
+            json::animation::Property::Translation,
+            out,
+        );
+        let mut turns: Vec<glam::Quat> = (0..track.headings.len())
+            .map(|i| track.rotation(i))
+            .collect();
         crate::skeleton::short_way(&mut turns);
         let q: Vec<f32> = turns.iter().flat_map(|q| q.to_array()).collect();
         let out = b.accessor(Data::F32(&q), json::accessor::Type::Vec4, None, false);
         channel(top.value() as u32, json::animation::Property::Rotation, out);
     }
-    json::Animation {
+    let extras = match &meta.plan {
+        Some(plan) => raw_extras(&serde_json::json!({ "plan": plan }))?,
+        None => Default::default(),
+    };
+    Ok(json::Animation {
         extensions: None,
-        extras: Default::default(),
+        extras,
         channels,
         name: Some(meta.name.clone().unwrap_or_else(|| "Dance".to_string())),
         samplers,
-    }
+    })
 }
 
 /// The scene of `nodes`, its `extras` naming the dance, its song, style,

@@ -44,6 +44,9 @@ pub struct Metadata {
     /// a `Root` node above `Hips`; the clip then holds the hips relative to
     /// it).
     pub root: Option<Track>,
+    /// The dance's plan (its bars as the choreography chose them), which
+    /// glTF writes into the animation's extras (`"plan"`), so that a file says how it was made.
+    pub plan: Option<serde_json::Value>,
 }
 
 /// File formats the exporter writes.
@@ -179,7 +182,11 @@ pub fn render(
     };
     let format = Format::from_path(path)?;
     if meta.root.is_some() && matches!(format, Format::Bvh | Format::Vrma) {
-        let name = if format == Format::Bvh { "BVH" } else { "VRM Animation" };
+        let name = if format == Format::Bvh {
+            "BVH"
+        } else {
+            "VRM Animation"
+        };
         return Err(ExportError::NoRoot(path.to_path_buf(), name));
     }
     Ok(match format {

@@ -43,7 +43,8 @@ use crate::stats::median_gap;
 pub const MIN_BEATS: usize = 16;
 
 /// How the downbeat was chosen.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Downbeat {
     /// The phase where the cues ([`downbeat_phase`]) stand highest;
     /// `contrast` is how far, in their standard deviations.
@@ -58,7 +59,7 @@ pub enum Downbeat {
 }
 
 /// A song's bars on its beat grid.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bars {
     /// The beat grid (frames, fractional where carried on past the tracked
     /// beats; the first may be negative and the last past the song's end),

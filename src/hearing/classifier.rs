@@ -43,7 +43,7 @@ pub struct Classifier {
 }
 
 /// A style and how likely the classifier finds it.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Guess {
     /// The style.
     pub style: Style,

@@ -65,7 +65,8 @@ pub const FULL_CONFIDENCE_FRAMES: usize = 750;
 pub const SURE: f64 = 0.5;
 
 /// The beats a bar the metre can hear.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Kind {
     /// Three beats a bar (3/4, and 6/8 counted in its eighths' threes).
     Triple,
@@ -84,7 +85,7 @@ impl Kind {
 }
 
 /// A metre heard in a song.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Metre {
     /// Three or four beats a bar.
     pub kind: Kind,

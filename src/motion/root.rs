@@ -141,20 +141,50 @@ const CLOSE_STEP: f64 = 0.05;
 /// [`CLOSE_STEP`], for all), so the dancer's own pauses stay still and the
 /// travel is bent and shortened where the dancer moves anyway.
 pub fn close(round: &mut [RootMotion]) {
+    bend(round, 0.0, DVec3::ZERO, &|_| 1.0);
+}
+
+/// The turn (rad) and the floor travel (cm, x and z) of a run of frames,
+/// seen from the facing before its first (facing 0 there): what
+/// integrating them adds to where the dancer is.
+pub fn travel(run: &[RootMotion]) -> (f64, DVec3) {
+    let mut yaw = 0.0;
+    let mut travel = DVec3::ZERO;
+    for c in run {
+        yaw += f64::from(c.yaw_rate);
+        travel += DMat3::from_rotation_y(yaw)
+            * (DVec3::X * f64::from(c.sideways) + forward() * f64::from(c.forward));
+    }
+    (yaw, travel)
+}
+
+/// Bends a run of root-motion channels so that it turns by `turn` (rad) and
+/// travels by `travel` (cm, seen from the facing before its first frame,
+/// as [`travel`] measures it), in the way [`close`] closes a round to no
+/// turn and no travel: each frame takes a share of the correction in
+/// proportion to how far it turns or steps, times `weight` of the frame's
+/// index in the run (1 everywhere for [`close`]).
+pub fn bend(run: &mut [RootMotion], turn: f64, travel: DVec3, weight: &dyn Fn(usize) -> f64) {
+    let envelope = weight;
     let share = |values: &[f64], least: f64| -> Vec<f64> {
-        let total: f64 = values.iter().map(|v| v + least).sum();
-        values.iter().map(|v| (v + least) / total).collect()
+        let weighted: Vec<f64> = values
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (v + least) * envelope(k))
+            .collect();
+        let total: f64 = weighted.iter().sum();
+        weighted.iter().map(|w| w / total).collect()
     };
-    let turns: Vec<f64> = round.iter().map(|c| f64::from(c.yaw_rate)).collect();
-    let turned: f64 = turns.iter().sum();
+    let turns: Vec<f64> = run.iter().map(|c| f64::from(c.yaw_rate)).collect();
+    let extra: f64 = turns.iter().sum::<f64>() - turn;
     let sizes: Vec<f64> = turns.iter().map(|t| t.abs()).collect();
-    for (c, w) in round.iter_mut().zip(share(&sizes, CLOSE_TURN)) {
-        c.yaw_rate = (f64::from(c.yaw_rate) - turned * w) as f32;
+    for (c, w) in run.iter_mut().zip(share(&sizes, CLOSE_TURN)) {
+        c.yaw_rate = (f64::from(c.yaw_rate) - extra * w) as f32;
     }
     // The steps in the room, facing 0 before frame 0.
     let mut yaw = 0.0;
-    let mut facing = Vec::with_capacity(round.len());
-    let steps: Vec<DVec3> = round
+    let mut facing = Vec::with_capacity(run.len());
+    let steps: Vec<DVec3> = run
         .iter()
         .map(|c| {
             yaw += f64::from(c.yaw_rate);
@@ -163,15 +193,15 @@ pub fn close(round: &mut [RootMotion]) {
                 * (DVec3::X * f64::from(c.sideways) + forward() * f64::from(c.forward))
         })
         .collect();
-    let travel: DVec3 = steps.iter().sum();
+    let extra = steps.iter().sum::<DVec3>() - travel;
     let sizes: Vec<f64> = steps.iter().map(|s| s.length()).collect();
-    for (((c, step), w), yaw) in round
+    for (((c, step), w), yaw) in run
         .iter_mut()
         .zip(&steps)
         .zip(share(&sizes, CLOSE_STEP))
         .zip(facing)
     {
-        let local = DMat3::from_rotation_y(-yaw) * (*step - travel * w);
+        let local = DMat3::from_rotation_y(-yaw) * (*step - extra * w);
         c.forward = local.dot(forward()) as f32;
         c.sideways = local.x as f32;
     }

@@ -8,7 +8,7 @@ use super::dataset::Sequence;
 use super::facing::{self, Frame};
 use super::root::{self, RootMotion, Start, Trajectory};
 use super::spur;
-use crate::skeleton::joint::{HAND_DIRECTION_A, HAND_DIRECTION_B, JOINTS, NAMES};
+use crate::skeleton::joint::{HAND_DIRECTION_A, HAND_DIRECTION_B, JOINTS, MIRROR, NAMES};
 
 /// Number of pose features per frame (21 joints × 3).
 pub const POSE_DIMS: usize = JOINTS * 3;
@@ -112,6 +112,23 @@ pub fn root_motion(target: &Target) -> RootMotion {
     let mut a = [0.0; root::CHANNELS];
     a.copy_from_slice(&target[POSE_DIMS..]);
     RootMotion::from_array(a)
+}
+
+/// A target frame's mirror image: left and right exchanged (each joint
+/// takes its counterpart's position with its sideways axis, X, negated),
+/// the sideways steps and the turns reversed.
+pub fn mirrored(target: &Target) -> Target {
+    let mut out = *target;
+    for (j, &other) in MIRROR.iter().enumerate() {
+        out[3 * j] = -target[3 * other];
+        out[3 * j + 1] = target[3 * other + 1];
+        out[3 * j + 2] = target[3 * other + 2];
+    }
+    let mut root = root_motion(target);
+    root.sideways = -root.sideways;
+    root.yaw_rate = -root.yaw_rate;
+    out[POSE_DIMS..].copy_from_slice(&root.to_array());
+    out
 }
 
 /// Places facing-normalised, centred frames (of any number of points) in the

@@ -98,7 +98,8 @@ impl Loop {
 
     /// The loop's music as a 16-bit mono WAV file.
     pub fn wav(&self) -> Result<Vec<u8>, ExportError> {
-        self.encode_wav().map_err(|e| ExportError::Gltf(format!("the loop's music: {e}")))
+        self.encode_wav()
+            .map_err(|e| ExportError::Gltf(format!("the loop's music: {e}")))
     }
 
     fn encode_wav(&self) -> Result<Vec<u8>, hound::Error> {

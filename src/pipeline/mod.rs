@@ -14,10 +14,12 @@
 pub mod engine;
 pub mod looped;
 mod page;
+pub mod plan;
 pub mod session;
 
 pub use engine::Engine;
 pub use looped::Loop;
+pub use plan::Plan;
 pub use session::Session;
 
 use std::borrow::Cow;
@@ -33,12 +35,14 @@ use crate::features::{Analysis, FPS, SongError, analyze, analyze_file};
 use crate::hearing::bars::Bars;
 use crate::hearing::{self, Choice, Guess};
 use crate::model::ModelError;
-use crate::motion::{Style, target::world_joints};
+use crate::motion::Style;
+use crate::motion::root;
+use crate::motion::target::{POSE_DIMS, Target, place, pose, root_motion, world_joints};
 use crate::retarget::travel::{self, Travel};
 use crate::retarget::{
     Armature, Motion, RetargetError, armature::DANCER_HEIGHT, onto::NodeClip, plant_feet, solve,
 };
-use crate::skeleton::{Clip, JOINTS};
+use crate::skeleton::{Clip, JOINTS, Joints};
 
 /// What to make of a song.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,6 +72,10 @@ pub struct Options {
     pub clip_name: Option<String>,
     /// Where the travel goes: on the hips, a root bone or nowhere.
     pub travel: Travel,
+    /// Dance this plan ([`plan`]) rather than compose one: its bars marked
+    /// again composed anew with [`Options::seed`], the others as they are.
+    /// The plan fixes the style and the part of the song danced.
+    pub plan: Option<Plan>,
 }
 
 impl Default for Options {
@@ -85,6 +93,7 @@ impl Default for Options {
             loop_bars: None,
             clip_name: None,
             travel: Travel::Hips,
+            plan: None,
         }
     }
 }
@@ -146,6 +155,9 @@ pub enum DanceError {
     /// The loop could not be made.
     #[error(transparent)]
     Loop(#[from] choreo::cycle::CycleError),
+    /// The plan does not fit the song or the library.
+    #[error(transparent)]
+    Plan(#[from] choreo::plan::PlanError),
     /// The model and the unit library share no style to dance.
     #[error(
         "the model ({model}) and the unit library ({library}) have no style in common: build the library with this model"
@@ -206,6 +218,9 @@ pub struct Dance {
     /// Where the files put the travel ([`Dance::clip`] keeps it on the
     /// hips).
     pub travel: Travel,
+    /// The dance's plan (the choreography's bars; none for the model's own
+    /// dance and for loops).
+    pub plan: Option<Plan>,
 }
 
 impl Dance {
@@ -265,7 +280,12 @@ impl Dance {
         let clip = self
             .onto(&character.rig, &character.humanoid)
             .ok_or_else(|| ExportError::CharacterNoRoot(character.path.clone()))?;
-        export::character::glb(&character.document, &clip, self.animation_name())
+        export::character::glb(
+            &character.document,
+            &clip,
+            self.animation_name(),
+            self.meta.plan.as_ref(),
+        )
     }
 
     /// The dance on a character's rig, its humanoid found: the loop's round
@@ -280,7 +300,8 @@ impl Dance {
         // Onto the character as danced; then the travel taken off the body
         // as a whole, so that the feet held on its legs stay held.
         let onto = |clip: &Clip, contacts| {
-            let danced = crate::retarget::onto::retarget(&self.armature, clip, contacts, rig, humanoid);
+            let danced =
+                crate::retarget::onto::retarget(&self.armature, clip, contacts, rig, humanoid);
             match self.travel.smoothing() {
                 None => danced,
                 Some(smoothing) => {
@@ -346,6 +367,9 @@ fn dance_in(
     progress: &mut dyn FnMut(Stage),
 ) -> Result<Dance, DanceError> {
     check(options)?;
+    if let Some(plan) = &options.plan {
+        return dance_plan(session, path, options, plan, progress);
+    }
     progress(Stage::Listen);
     let (audio, analysis) = listen(path, options)?;
     if analysis.beats.is_empty() {
@@ -387,15 +411,16 @@ fn dance_in(
     let bars = count.bars(&analysis, beats_per_bar);
     progress(Stage::Synthesise);
     let dancer = session.dancer(choice.style)?;
-    let (targets, cycle) = match (options.engine, options.loop_bars) {
+    let (targets, cycle, bars_planned) = match (options.engine, options.loop_bars) {
         // check() refuses a loop of the model's own dance.
-        (Engine::Model, _) => (dancer.dance(&analysis, options.seed), None),
+        (Engine::Model, _) => (dancer.dance(&analysis, options.seed), None, None),
         (Engine::Choreo, None) => {
             progress(Stage::Choreograph);
             let library = session.library()?;
             let settings = Settings::default();
-            let dance = choreo::for_song(library, dancer, &analysis, &bars, options.seed, &settings)?;
-            (dance.targets, None)
+            let dance =
+                choreo::for_song(library, dancer, &analysis, &bars, options.seed, &settings)?;
+            (dance.targets, None, Some(dance.plan))
         }
         (Engine::Choreo, Some(loop_bars)) => {
             progress(Stage::Choreograph);
@@ -403,15 +428,335 @@ fn dance_in(
             let near = options.start * FPS;
             let settings = Settings::default();
             let cycle = choreo::cycle::for_song(
-                library, dancer, &analysis, &bars, options.seed, &settings, loop_bars, near,
+                library,
+                dancer,
+                &analysis,
+                &bars,
+                options.seed,
+                &settings,
+                loop_bars,
+                near,
             )?;
-            (choreo::cycle::played(&cycle.targets, choreo::cycle::ROUNDS), Some(cycle))
+            (
+                choreo::cycle::played(&cycle.targets, choreo::cycle::ROUNDS),
+                Some(cycle),
+                None,
+            )
         }
     };
+    let style = choice.style;
+    let heard = plan::Heard::of(&analysis, &count, bars, choice);
+    let plan = match bars_planned {
+        Some(bars) => Some(Plan {
+            format: plan::FORMAT.into(),
+            version: plan::VERSION,
+            song: song_mark(path, options, analysis.frames())?,
+            heard: heard.clone(),
+            style,
+            beats_per_bar,
+            bars,
+        }),
+        None => None,
+    };
+    let danced = Danced {
+        style,
+        heard,
+        targets,
+        cycle,
+        audio,
+        plan,
+        kept: None,
+    };
+    finish(path, options, danced, progress)
+}
+
+/// What the stages before retargeting made of a song.
+struct Danced {
+    style: Style,
+    heard: plan::Heard,
+    targets: Vec<Target>,
+    cycle: Option<choreo::cycle::Cycle>,
+    audio: Option<Audio>,
+    plan: Option<Plan>,
+    /// For bars danced again: the dance before, whose room and armature the
+    /// new dance keeps.
+    kept: Option<Vec<Target>>,
+}
+
+/// Dances `plan` to the song at `path`: the plan's bars as they are, those
+/// marked again composed anew with the options' seed.
+fn dance_plan(
+    session: &Session,
+    path: &Path,
+    options: &Options,
+    plan: &Plan,
+    progress: &mut dyn FnMut(Stage),
+) -> Result<Dance, DanceError> {
+    progress(Stage::Listen);
+    let library = session.library()?;
+    let settings = Settings::default();
+    choreo::plan::check(library, plan.style, plan.beats_per_bar, &plan.bars)?;
+    let sha256 = plan::fingerprint(path).map_err(|e| {
+        DanceError::Song(SongError::from(audio::AudioError::new(
+            path,
+            audio::AudioErrorKind::Io(e),
+        )))
+    })?;
+    let same = sha256 == plan.song.sha256;
+    let heard = if same {
+        plan.heard.clone()
+    } else {
+        hear_plan(path, plan)?
+    };
+    check_bars(library, plan, &heard, (!same).then_some(path))?;
+    progress(Stage::Choreograph);
+    let frames = plan.song.frames;
+    let kept = choreo::plan::render(library, &plan.bars, frames, &settings);
+    let bars = choreo::plan::again(library, plan.style, &plan.bars, &settings, options.seed)?;
+    let again = plan.bars.iter().any(|b| b.again);
+    let targets = if again {
+        let mut targets = choreo::plan::render_again(library, &plan.bars, &bars, &settings, &kept);
+        keep_the_room(&kept, &mut targets);
+        targets
+    } else {
+        kept.clone()
+    };
+    let song = plan::SongMark {
+        file: song_file_name(path),
+        sha256,
+        ..plan.song.clone()
+    };
+    let danced = Danced {
+        style: plan.style,
+        heard: heard.clone(),
+        targets,
+        cycle: None,
+        audio: None,
+        plan: Some(Plan {
+            song,
+            heard,
+            bars,
+            ..plan.clone()
+        }),
+        kept: again.then_some(kept),
+    };
+    let options = Options {
+        start: plan.song.start,
+        duration: plan.song.duration,
+        ..options.clone()
+    };
+    finish(path, &options, danced, progress)
+}
+
+/// What the song at `path` makes a dance hear, for a plan made for another
+/// file.
+fn hear_plan(path: &Path, plan: &Plan) -> Result<plan::Heard, DanceError> {
+    let options = Options {
+        start: plan.song.start,
+        duration: plan.song.duration,
+        style: Some(plan.style),
+        ..Options::default()
+    };
+    let (_, analysis) = listen(path, &options)?;
+    if analysis.beats.is_empty() {
+        return Err(DanceError::NoBeat(path.to_path_buf()));
+    }
+    let heard = hearing::metre::metre(&analysis);
+    let count = hearing::count::count(&analysis, heard, Some(plan.style));
+    let bars = count.bars(&analysis, plan.beats_per_bar);
+    Ok(plan::Heard::of(
+        &analysis,
+        &count,
+        bars,
+        Choice::asked(plan.style),
+    ))
+}
+
+/// Checks that the plan's bars are the song's as `heard` (its bars at the
+/// dance's beat): as many, each beat within half a frame.
+fn check_bars(
+    library: &choreo::Library,
+    plan: &Plan,
+    heard: &plan::Heard,
+    other_file: Option<&Path>,
+) -> Result<(), DanceError> {
+    let slots = choreo::slots_for(library, plan.style, &heard.bars, &Settings::default())?;
+    let misfit = |bar: usize, why: String| {
+        let why = match other_file {
+            Some(path) => format!("{} is not the plan's song: {why}", song_file_name(path)),
+            None => why,
+        };
+        DanceError::Plan(choreo::plan::PlanError::Bar { bar, why })
+    };
+    for (i, (slot, bar)) in slots.iter().zip(&plan.bars).enumerate() {
+        let off = slot
+            .beats
+            .iter()
+            .zip(&bar.beats)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if off > 0.5 {
+            return Err(misfit(
+                i + 1,
+                format!(
+                    "the song's bar {} is {:.2} s to {:.2} s, the plan's {:.2} s to {:.2} s",
+                    i + 1,
+                    slot.start() / FPS,
+                    slot.end() / FPS,
+                    bar.beats[0] / FPS,
+                    bar.beats[bar.beats.len() - 1] / FPS
+                ),
+            ));
+        }
+    }
+    if slots.len() != plan.bars.len() {
+        return Err(misfit(
+            slots.len().min(plan.bars.len()) + 1,
+            format!(
+                "the song has {} bars ({:.2} s), the plan {}",
+                slots.len(),
+                heard.duration,
+                plan.bars.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Bars danced again end where the dance before them did: over each run
+/// of frames where `targets` differ from `kept` (the bars danced again), the
+/// travel and the turns are bent ([`root::bend`]) so that they add up to
+/// what `kept`'s did there. The bend grows from nothing over
+/// [`BEND_EASE_FRAMES`] at each end, so the run joins the frames around it
+/// without a change of speed, and goes where the feet are off the floor
+/// ([`PLANTED_BEND`]), so a planted foot is not carried.
+fn keep_the_room(kept: &[Target], targets: &mut [Target]) {
+    let feet = crate::measure::feet::planted(&world_joints(targets, Default::default()));
+    for (first, last) in differing(kept, targets) {
+        // Frame `t`'s step and turn lead from `t - 1` to `t`: the run ends
+        // where frame `last` stands.
+        let old: Vec<_> = kept[first..=last].iter().map(root_motion).collect();
+        let (turn, path) = root::travel(&old);
+        let mut new: Vec<_> = targets[first..=last].iter().map(root_motion).collect();
+        let n = new.len();
+        let weight = |k: usize| {
+            let u = ((k + 1).min(n - k) as f64 / (BEND_EASE_FRAMES + 1) as f64).min(1.0);
+            let planted = feet[first + k].iter().filter(|&&p| p).count() as f64 / 2.0;
+            u * u * (3.0 - 2.0 * u) * (1.0 - PLANTED_BEND * planted)
+        };
+        // Twice: the second takes out what rounding the first to f32 left.
+        root::bend(&mut new, turn, path, &weight);
+        root::bend(&mut new, turn, path, &weight);
+        for (t, r) in targets[first..=last].iter_mut().zip(new) {
+            t[POSE_DIMS..].copy_from_slice(&r.to_array());
+        }
+    }
+}
+
+/// Frames over which the travel's bend for bars danced again grows from
+/// nothing at each end ([`root::bend`]): half a second.
+const BEND_EASE_FRAMES: usize = 12;
+
+/// How much less of the bend a frame takes with both feet planted (half as
+/// much less with one).
+const PLANTED_BEND: f64 = 0.9;
+
+/// The runs of frames (first, last) where `targets` differ from `kept`.
+fn differing(kept: &[Target], targets: &[Target]) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    for t in (0..kept.len().min(targets.len())).filter(|&t| kept[t] != targets[t]) {
+        match out.last_mut() {
+            Some(run) if run.1 + 1 == t => run.1 = t,
+            _ => out.push((t, t)),
+        }
+    }
+    out
+}
+
+/// The joints of `targets` in the room, a dance that differs from `kept`
+/// only in some runs of frames whose travel ends where `kept`'s did
+/// ([`keep_the_room`]): every other frame stands exactly where `kept`'s
+/// does.
+fn joints_keeping(kept: &[Target], targets: &[Target]) -> Vec<Joints> {
+    let path = |targets: &[Target]| {
+        root::integrate(
+            &targets.iter().map(root_motion).collect::<Vec<_>>(),
+            Default::default(),
+        )
+    };
+    let before = path(kept);
+    let mut after = path(targets);
+    for t in (0..kept.len().min(targets.len())).filter(|&t| kept[t] == targets[t]) {
+        after.center[t] = before.center[t];
+        after.yaw[t] = before.yaw[t];
+    }
+    let poses: Vec<_> = targets.iter().map(pose).collect();
+    place(&poses, &after)
+}
+
+/// The file name of the song at `path`, for messages and plans.
+fn song_file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    )
+}
+
+/// The plan's mark of the song at `path`, danced as `options` say over
+/// `frames` frames.
+fn song_mark(path: &Path, options: &Options, frames: usize) -> Result<plan::SongMark, DanceError> {
+    let sha256 = plan::fingerprint(path).map_err(|e| {
+        DanceError::Song(SongError::from(audio::AudioError::new(
+            path,
+            audio::AudioErrorKind::Io(e),
+        )))
+    })?;
+    Ok(plan::SongMark {
+        file: song_file_name(path),
+        sha256,
+        start: options.start,
+        duration: options.duration,
+        frames,
+    })
+}
+
+/// Retargets what was danced onto the fitted armature and gathers the
+/// dance: the room and the armature those of the dance kept when bars were
+/// danced again.
+fn finish(
+    path: &Path,
+    options: &Options,
+    danced: Danced,
+    progress: &mut dyn FnMut(Stage),
+) -> Result<Dance, DanceError> {
+    let Danced {
+        style,
+        heard,
+        targets,
+        cycle,
+        audio,
+        plan,
+        kept,
+    } = danced;
     progress(Stage::Retarget);
-    let joints = world_joints(&targets, Default::default());
-    let motion = Motion::from_body_joints(&joints, FPS as f32).facing_plus_z();
-    let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
+    let motion_of = |joints: &[Joints]| Motion::from_body_joints(joints, FPS as f32);
+    let (motion, armature) = match &kept {
+        None => {
+            let motion = motion_of(&world_joints(&targets, Default::default())).facing_plus_z();
+            let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
+            (motion, armature)
+        }
+        Some(kept) => {
+            // The dance before sets the room and the dancer's body.
+            let before = motion_of(&world_joints(kept, Default::default()));
+            let facing = before.facing();
+            let armature = Armature::fit(&before.placed(&facing), DANCER_HEIGHT)?;
+            (
+                motion_of(&joints_keeping(kept, &targets)).placed(&facing),
+                armature,
+            )
+        }
+    };
     let clip = solve(&armature, &motion)?;
     // A loop's round becomes a whole number of frames at the rate asked.
     let round = cycle
@@ -421,7 +766,8 @@ fn dance_in(
         (Some(c), Some(n)) => (FPS * n as f64 / c.targets.len() as f64) as f32,
         _ => options.fps as f32,
     };
-    let clip = export::resample::resample(&clip, fps).map_err(|e| DanceError::Options(e.to_string()))?;
+    let clip =
+        export::resample::resample(&clip, fps).map_err(|e| DanceError::Options(e.to_string()))?;
     let (clip, contacts) = if options.foot_lock {
         let (locked, contacts) = plant_feet(&armature, &clip);
         (locked, Some(contacts))
@@ -432,11 +778,7 @@ fn dance_in(
         (Some(c), Some(frames)) => Some(Loop {
             bars: c.placed.len(),
             first_bar: c.first_bar + 1,
-            downbeats: c
-                .placed
-                .iter()
-                .map(|p| (p.start - c.start) / FPS)
-                .collect(),
+            downbeats: c.placed.iter().map(|p| (p.start - c.start) / FPS).collect(),
             start: c.start / FPS,
             seconds: c.length / FPS,
             music: music_of(audio.as_ref(), c.start / FPS, c.length / FPS),
@@ -452,29 +794,30 @@ fn dance_in(
     };
     let name = match &options.clip_name {
         Some(name) => name.clone(),
-        None => clip_name(path, choice.style, looped.is_some()),
+        None => clip_name(path, style, looped.is_some()),
     };
     let meta = Metadata {
         name: Some(name),
         song: path.file_name().map(|s| s.to_string_lossy().into_owned()),
-        style: Some(choice.style.name().to_string()),
+        style: Some(style.name().to_string()),
         audio_offset: looped.as_ref().map_or(options.start, |l| l.start),
         contacts,
         root: None,
+        plan: plan.as_ref().map(Plan::to_value),
     };
     Ok(Dance {
         song: path.to_path_buf(),
-        duration: looped.as_ref().map_or(analysis.duration, |l| l.seconds),
-        tempo: analysis.tempo,
-        dance_tempo: count.tempo,
-        tempo_reason: count.reason.clone(),
-        metre: count.metre,
-        beats: analysis.beats.len(),
-        bars,
-        style: choice.style,
-        style_reason: choice.reason,
-        style_guesses: choice.guesses,
-        style_sure: choice.sure,
+        duration: looped.as_ref().map_or(heard.duration, |l| l.seconds),
+        tempo: heard.tempo,
+        dance_tempo: heard.dance_tempo,
+        tempo_reason: heard.tempo_reason,
+        metre: heard.metre,
+        beats: heard.beats,
+        bars: heard.bars,
+        style,
+        style_reason: heard.style_reason,
+        style_guesses: heard.style_guesses,
+        style_sure: heard.style_sure,
         seed: options.seed,
         engine: options.engine,
         armature,
@@ -482,6 +825,7 @@ fn dance_in(
         meta,
         looped,
         travel: options.travel,
+        plan,
     })
 }
 
@@ -490,7 +834,9 @@ fn dance_in(
 /// waltz", with `-loop` at the end of a loop's (game engines such as Godot
 /// loop an animation so named). No brackets: Godot's importer drops them.
 pub fn clip_name(path: &Path, style: Style, looped: bool) -> String {
-    let title = crate::audio::tags::read(path).title.filter(|t| !t.trim().is_empty());
+    let title = crate::audio::tags::read(path)
+        .title
+        .filter(|t| !t.trim().is_empty());
     let title = title.unwrap_or_else(|| {
         path.file_stem()
             .map_or_else(|| "dance".into(), |s| s.to_string_lossy().into_owned())
@@ -502,7 +848,8 @@ pub fn clip_name(path: &Path, style: Style, looped: bool) -> String {
 /// Where a loop's music goes beside the dance written to `main`: the same
 /// name with `.wav` (none for a page, which holds it).
 pub fn loop_music_path(main: &Path) -> Option<PathBuf> {
-    (export::Format::from_path(main).ok() != Some(export::Format::Html)).then(|| main.with_extension("wav"))
+    (export::Format::from_path(main).ok() != Some(export::Format::Html))
+        .then(|| main.with_extension("wav"))
 }
 
 /// The samples of `audio` over `seconds` from `start` (the song's, at
@@ -538,8 +885,31 @@ fn check(options: &Options) -> Result<(), DanceError> {
             "the duration ({d} s) must be a positive number of seconds"
         )));
     }
-    if options.clip_name.as_ref().is_some_and(|n| n.trim().is_empty()) {
-        return Err(DanceError::Options("the animation's name (--clip-name) is empty".into()));
+    if options
+        .clip_name
+        .as_ref()
+        .is_some_and(|n| n.trim().is_empty())
+    {
+        return Err(DanceError::Options(
+            "the animation's name (--clip-name) is empty".into(),
+        ));
+    }
+    if options.plan.is_some() {
+        let clash = if options.loop_bars.is_some() {
+            Some("a loop composes its own bars")
+        } else if options.engine == Engine::Model {
+            Some("a plan is danced from captured bars: use the choreo engine")
+        } else if options
+            .style
+            .is_some_and(|s| Some(s) != options.plan.as_ref().map(|p| p.style))
+        {
+            Some("the plan fixes the style")
+        } else {
+            None
+        };
+        if let Some(why) = clash {
+            return Err(DanceError::Options(format!("a dance from a plan: {why}")));
+        }
     }
     if let Some(bars) = options.loop_bars {
         choreo::cycle::check_bars(bars)?;

@@ -102,7 +102,11 @@ impl Dance {
                 self.meta.audio_offset,
             ),
         };
-        let within = |t: &f64| self.looped.as_ref().is_none_or(|l| (-1e-6..=l.seconds + 1e-6).contains(t));
+        let within = |t: &f64| {
+            self.looped
+                .as_ref()
+                .is_none_or(|l| (-1e-6..=l.seconds + 1e-6).contains(t))
+        };
         let info = Info {
             title: tags.title,
             artist: tags.artist,

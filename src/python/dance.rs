@@ -47,6 +47,31 @@ impl PyDance {
 
 #[pymethods]
 impl PyDance {
+    /// The dance's plan as JSON text (its bars, each with its captured
+    /// unit, source dance, beats, mirrored or not and seed, and what it
+    /// heard), as ``synthesize(plan=)`` takes it; None for a loop and the
+    /// model's own dance.
+    #[getter]
+    fn plan(&self) -> Option<String> {
+        self.dance.plan.as_ref().map(crate::pipeline::Plan::to_json)
+    }
+
+    /// Writes the dance's plan to ``path`` (JSON, as ``dance2gltf SONG
+    /// --plan-out`` writes it). Raises ValueError for a dance without one
+    /// (a loop, the model's own dance), OSError for a path it cannot write.
+    fn save_plan(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let Some(plan) = &self.dance.plan else {
+            return Err(PyValueError::new_err(
+                "this dance has no plan (a loop or the model's own dance)",
+            ));
+        };
+        let files = [export::File {
+            path,
+            bytes: plan.to_json().into_bytes(),
+        }];
+        run_detached(py, || export::write_files(&files).map_err(from_export))
+    }
+
     /// The 21 body joints per frame: a frames x 21 x 3 float32 array, metres.
     #[getter]
     fn joints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
@@ -303,12 +328,20 @@ impl PyDance {
     /// Raises ValueError when the dance is no loop or the path does not end
     /// in ``.wav``, OSError when the file cannot be written.
     fn save_loop_music(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")) {
-            return Err(PyValueError::new_err(format!("{}: a loop's music is a .wav", path.display())));
+        if !path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("wav"))
+        {
+            return Err(PyValueError::new_err(format!(
+                "{}: a loop's music is a .wav",
+                path.display()
+            )));
         }
         run_detached(py, || {
             let file = self.dance.loop_music(&path).map_err(from_export)?;
-            let file = file.ok_or_else(|| PyValueError::new_err("the dance is no loop (synthesize(..., loop=BARS))"))?;
+            let file = file.ok_or_else(|| {
+                PyValueError::new_err("the dance is no loop (synthesize(..., loop=BARS))")
+            })?;
             export::write_files(&[file]).map_err(from_export)
         })
     }

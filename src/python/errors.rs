@@ -61,9 +61,8 @@ pub fn from_dance(e: DanceError) -> PyErr {
         e @ (DanceError::Options(_)
         | DanceError::NoBeat(_)
         | DanceError::NoStyle { .. }
-        | DanceError::Loop(_)) => {
-            PyValueError::new_err(e.to_string())
-        }
+        | DanceError::Loop(_)
+        | DanceError::Plan(_)) => PyValueError::new_err(e.to_string()),
         DanceError::Model(e) => from_model(e),
         DanceError::Library(e) => from_library(e),
         e @ DanceError::Retarget(_) => internal(e),

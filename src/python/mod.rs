@@ -45,7 +45,7 @@ use crate::choreo::Library;
 use crate::features::{FPS, Matrix, analyze_file};
 use crate::model::ModelFile;
 use crate::motion::Style;
-use crate::pipeline::{Engine, Options, Session, Stage};
+use crate::pipeline::{Engine, Options, Plan, Session, Stage};
 use crate::retarget::travel::Travel;
 use dance::PyDance;
 use errors::{from_dance, from_library, from_model, from_song, run_detached};
@@ -66,6 +66,8 @@ fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .collect::<std::collections::BTreeMap<_, _>>(),
     )?;
     m.add("LOOP_BARS", crate::choreo::cycle::BARS.to_vec())?;
+    // A plan's beat times are frames of the danced music at this rate.
+    m.add("PLAN_FPS", crate::features::FPS)?;
     m.add("ROOT_MOTIONS", Travel::names())?;
     m.add(
         "ROOT_MOTION_DESCRIPTIONS",
@@ -76,6 +78,7 @@ fn dance2gltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rig::register(m)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(synthesize, m)?)?;
+    m.add_function(wrap_pyfunction!(read_plan, m)?)?;
     m.add_function(wrap_pyfunction!(styles, m)?)?;
     m.add_function(wrap_pyfunction!(batch::plan_batch, m)?)?;
     m.add("SUMMARY_COLUMNS", crate::batch::COLUMNS.to_vec())?;
@@ -140,17 +143,24 @@ fn analyze<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// ``clip_name`` names the animation (default: the song's title and style,
 /// ``-loop`` at the end of a loop's).
 ///
+/// Bar by bar: ``plan`` (JSON text, as ``Dance.plan`` or ``read_plan``
+/// gives it) dances that plan (the same plan gives the same dance; it fixes
+/// the style and the part of the song); ``again`` (bars as ``"17-20"`` or
+/// ``"3,9-12"``, from 1) dances those bars of it again, ``keep`` all but
+/// those; ``seed`` is then the seed of the bars danced again (default: one
+/// past the plan's largest; otherwise 0).
+///
 /// Raises FileNotFoundError for a missing file, OSError for an unreadable
 /// one, ValueError for audio that cannot be danced, a model or library
 /// that cannot be used, or bad options.
 #[pyfunction]
-#[pyo3(signature = (path, style = "auto", seed = 0, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true, model = None, library = None, r#loop = None, root_motion = "hips", clip_name = None))]
+#[pyo3(signature = (path, style = "auto", seed = None, fps = 25, start = 0.0, duration = None, progress = None, engine = "choreo", foot_lock = true, model = None, library = None, r#loop = None, root_motion = "hips", clip_name = None, plan = None, again = None, keep = None))]
 #[allow(clippy::too_many_arguments)]
 fn synthesize(
     py: Python<'_>,
     path: PathBuf,
     style: &str,
-    seed: i128,
+    seed: Option<i128>,
     fps: i64,
     start: f64,
     duration: Option<f64>,
@@ -162,11 +172,34 @@ fn synthesize(
     r#loop: Option<usize>,
     root_motion: &str,
     clip_name: Option<String>,
+    plan: Option<&str>,
+    again: Option<&str>,
+    keep: Option<&str>,
 ) -> PyResult<PyDance> {
+    if plan.is_none() && (again.is_some() || keep.is_some()) {
+        return Err(PyValueError::new_err(
+            "again and keep name bars of a plan: give plan too",
+        ));
+    }
+    let plan = plan
+        .map(|text| {
+            let value = serde_json::from_str(text)
+                .map_err(|e| PyValueError::new_err(format!("the plan is not JSON: {e}")))?;
+            let plan = Plan::from_value(value)
+                .map_err(|e| PyValueError::new_err(format!("not a dance plan: {e}")))?;
+            plan.again(again, keep, ["again=", "keep="])
+                .map_err(PyValueError::new_err)
+        })
+        .transpose()?;
+    let seed = match (seed, &plan) {
+        (Some(seed), _) => u64::try_from(seed)
+            .map_err(|_| PyValueError::new_err("seed must be an integer from 0 to 2**64 - 1"))?,
+        (None, Some(plan)) => crate::choreo::plan::next_seed(&plan.bars),
+        (None, None) => 0,
+    };
     let options = Options {
         style: parse_style(style)?,
-        seed: u64::try_from(seed)
-            .map_err(|_| PyValueError::new_err("seed must be an integer from 0 to 2**64 - 1"))?,
+        seed,
         fps: u32::try_from(fps)
             .map_err(|_| PyValueError::new_err("fps must be one of 24, 25, 30 or 60"))?,
         start,
@@ -186,6 +219,7 @@ fn synthesize(
             ))
         })?,
         clip_name,
+        plan,
     };
     let dance = run_detached(py, || {
         with_session(model.as_deref(), library.as_deref(), |session| {
@@ -199,6 +233,32 @@ fn synthesize(
         })
     })?;
     Ok(PyDance::new(dance))
+}
+
+/// The plan a file holds, as JSON text (what ``Dance.plan`` gives and
+/// ``synthesize(plan=)`` takes): a plan file (``dance2gltf SONG
+/// --plan-out``) or a ``.glb``/``.gltf`` we wrote, which carries its own.
+///
+/// Raises FileNotFoundError or OSError for a file that cannot be read,
+/// ValueError for one that holds no plan.
+#[pyfunction]
+fn read_plan(py: Python<'_>, path: PathBuf) -> PyResult<String> {
+    let plan = run_detached(py, || {
+        Plan::read(&path).map_err(|e| match &e {
+            crate::pipeline::plan::PlanFileError::Read { source, .. }
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())
+            }
+            crate::pipeline::plan::PlanFileError::Read { .. } => {
+                pyo3::exceptions::PyOSError::new_err(e.to_string())
+            }
+            crate::pipeline::plan::PlanFileError::NotAPlan { .. } => {
+                PyValueError::new_err(e.to_string())
+            }
+        })
+    })?;
+    Ok(plan.to_json())
 }
 
 /// The styles ``synthesize`` can dance with ``engine``: those of the model,

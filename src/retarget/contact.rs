@@ -189,17 +189,20 @@ impl Contacts {
     /// cut to them (a contact across either end is cut there).
     pub fn window(&self, frames: Range<usize>) -> Contacts {
         let within = |c: &Contact| {
-            let (a, b) = (c.frames.start.max(frames.start), c.frames.end.min(frames.end));
+            let (a, b) = (
+                c.frames.start.max(frames.start),
+                c.frames.end.min(frames.end),
+            );
             (a < b).then(|| Contact {
                 frames: a - frames.start..b - frames.start,
                 place: c.place,
             })
         };
         Contacts {
-            feet: self
-                .feet
-                .each_ref()
-                .map(|side| side.each_ref().map(|part| part.iter().filter_map(within).collect())),
+            feet: self.feet.each_ref().map(|side| {
+                side.each_ref()
+                    .map(|part| part.iter().filter_map(within).collect())
+            }),
             floor: self
                 .floor
                 .get(frames.start.min(self.floor.len())..frames.end.min(self.floor.len()))

@@ -108,8 +108,14 @@ impl Motion {
     /// Rotates the motion about +Y and shifts it on the floor so that in its
     /// first frame the dancer's pelvis is above the origin and faces +Z.
     pub fn facing_plus_z(&self) -> Motion {
+        self.placed(&self.facing())
+    }
+
+    /// The turn and shift that bring the first frame's pelvis above the
+    /// origin, facing +Z (none for a motion without frames).
+    pub fn facing(&self) -> Facing {
         let Some(first) = self.frames.first() else {
-            return self.clone();
+            return Facing::default();
         };
         let centre = (first[joint::WAIST_LEFT] + first[joint::WAIST_RIGHT]) * 0.5;
         let left = first[joint::WAIST_LEFT] - first[joint::WAIST_RIGHT];
@@ -120,18 +126,36 @@ impl Motion {
         } else {
             0.0
         };
-        let turn = glam::Quat::from_rotation_y(-yaw);
-        let shift = Vec3::new(centre.x, 0.0, centre.z);
+        Facing {
+            turn: glam::Quat::from_rotation_y(-yaw),
+            shift: Vec3::new(centre.x, 0.0, centre.z),
+        }
+    }
+
+    /// The motion shifted and turned by `facing` (as another motion's
+    /// [`Motion::facing`] found it, so that two motions that begin alike
+    /// stay in one room).
+    pub fn placed(&self, facing: &Facing) -> Motion {
         let frames = self
             .frames
             .iter()
-            .map(|f| std::array::from_fn(|i| turn * (f[i] - shift)))
+            .map(|f| std::array::from_fn(|i| facing.turn * (f[i] - facing.shift)))
             .collect();
         Motion {
             frames,
             fps: self.fps,
         }
     }
+}
+
+/// A turn about +Y after a shift on the floor: where [`Motion::facing_plus_z`]
+/// puts a motion.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Facing {
+    /// The turn, after the shift.
+    pub turn: glam::Quat,
+    /// Subtracted from every point first.
+    pub shift: Vec3,
 }
 
 /// What can go wrong while retargeting.

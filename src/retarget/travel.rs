@@ -77,8 +77,12 @@ impl Travel {
     pub fn description(self) -> &'static str {
         match self {
             Travel::Hips => "The travel on the hips, as danced",
-            Travel::Root => "A root bone at the floor carries the travel and the heading (root motion)",
-            Travel::InPlace => "The dance on the spot: the travel and the heading's drift taken out",
+            Travel::Root => {
+                "A root bone at the floor carries the travel and the heading (root motion)"
+            }
+            Travel::InPlace => {
+                "The dance on the spot: the travel and the heading's drift taken out"
+            }
         }
     }
 
@@ -155,7 +159,10 @@ fn wrap(a: f32) -> f32 {
 /// again), else over the frames there are near either end.
 fn smooth<T>(values: &[T], half: usize, looped: bool) -> Vec<T>
 where
-    T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f32, Output = T>,
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<f32, Output = T>,
 {
     let n = values.len();
     if n < 2 {
@@ -174,7 +181,9 @@ where
         let half = half.min(ring / 2) as isize;
         let mut out: Vec<T> = (0..ring as isize)
             .map(|i| {
-                let sum = (i - half..=i + half).map(at).fold(values[0] * 0.0, |a, b| a + b);
+                let sum = (i - half..=i + half)
+                    .map(at)
+                    .fold(values[0] * 0.0, |a, b| a + b);
                 sum * (1.0 / (2 * half + 1) as f32)
             })
             .collect();
@@ -254,11 +263,16 @@ pub fn without_on(
         .map(|i| {
             let undo = track.rotation(i).inverse();
             let turn = axes * undo * axes.inverse();
-            let shift = axes * ((undo * (hips_rest - track.positions[i]) - hips_rest) * clip.leg_ratio);
+            let shift =
+                axes * ((undo * (hips_rest - track.positions[i]) - hips_rest) * clip.leg_ratio);
             Mat4::from_rotation_translation(turn, centre - turn * centre + shift)
         })
         .collect();
-    let parent_world = |node: usize| rig.nodes[node].parent.map_or(Mat4::IDENTITY, |p| rig.world[p]);
+    let parent_world = |node: usize| {
+        rig.nodes[node]
+            .parent
+            .map_or(Mat4::IDENTITY, |p| rig.world[p])
+    };
     let mut out = clip.clone();
     // The mover, and the detached nodes that hang outside it (an IK rig's
     // feet): moved with the body, and by as much again against a root
@@ -266,7 +280,9 @@ pub fn without_on(
     // the root keeps its keys: the root's move does not reach it.
     let mut moved = vec![mover];
     for bone in &humanoid.detached {
-        let Some(node) = humanoid.bones[bone.index()] else { continue };
+        let Some(node) = humanoid.bones[bone.index()] else {
+            continue;
+        };
         let outside = !rig.is_ancestor(mover, node);
         let beside_root = root.is_some_and(|r| !rig.is_ancestor(r, node));
         if outside && !beside_root && !moved.contains(&node) {
@@ -284,7 +300,9 @@ pub fn without_on(
     if let Some(r) = root {
         let parent = parent_world(r);
         let rest = rig.world[r];
-        transform_keys(&mut out, rig, r, |i, _| parent.inverse() * moves[i].inverse() * rest);
+        transform_keys(&mut out, rig, r, |i, _| {
+            parent.inverse() * moves[i].inverse() * rest
+        });
     }
     out
 }
@@ -304,7 +322,8 @@ fn transform_keys(clip: &mut NodeClip, rig: &Rig, node: usize, f: impl Fn(usize,
     let translations = match clip.translations.iter().position(|(n, _)| *n == node) {
         Some(k) => k,
         None => {
-            clip.translations.push((node, vec![rest.translation; frames]));
+            clip.translations
+                .push((node, vec![rest.translation; frames]));
             clip.translations.len() - 1
         }
     };
@@ -347,7 +366,9 @@ mod tests {
             assert!(smoothed[k].z.abs() < 2e-3, "{k}: {}", smoothed[k].z);
         }
         // Round a loop that closes, the average is round the ring.
-        let ring: Vec<f32> = (0..=50).map(|k| (k as f32 / 50.0 * std::f32::consts::TAU).sin()).collect();
+        let ring: Vec<f32> = (0..=50)
+            .map(|k| (k as f32 / 50.0 * std::f32::consts::TAU).sin())
+            .collect();
         let s = smooth(&ring, 5, true);
         assert!((s[0] - s[50]).abs() < 1e-6);
         assert!(s[0].abs() < 1e-5);

@@ -70,6 +70,27 @@ pub const HAND_DIRECTION_A: usize = 21;
 /// Second extra point giving the direction of the hands.
 pub const HAND_DIRECTION_B: usize = 22;
 
+/// Each of the 21 joints' counterpart on the other side of the body (the
+/// head's sides, the arms and the legs exchanged; the waist is its own).
+pub const MIRROR: [usize; JOINTS] = mirror_table();
+
+const fn mirror_table() -> [usize; JOINTS] {
+    let mut out = [0; JOINTS];
+    let mut j = 0;
+    while j < JOINTS {
+        out[j] = match j {
+            HEAD_LEFT => HEAD_RIGHT,
+            HEAD_RIGHT => HEAD_LEFT,
+            WAIST => WAIST,
+            // Shoulder to toe, left then right, in the same order.
+            SHOULDER_LEFT..=TOE_LEFT => j + (SHOULDER_RIGHT - SHOULDER_LEFT),
+            _ => j - (SHOULDER_RIGHT - SHOULDER_LEFT),
+        };
+        j += 1;
+    }
+    out
+}
+
 /// Names of the 23 points, indexed like the skeletons.
 pub const NAMES: [&str; POINTS] = [
     "head-left",

@@ -243,3 +243,40 @@ def test_a_loop_for_games_and_where_its_travel_goes(d2g, song, tmp_path):
         d2g.synthesize(str(song), loop=3)
     with pytest.raises(ValueError, match="root_motion"):
         d2g.synthesize(str(song), root_motion="feet")
+
+
+def test_a_plan_bar_by_bar(d2g, song, dance, tmp_path):
+    import json
+
+    plan = json.loads(dance.plan)
+    assert plan["format"] == "dance2gltf plan" and plan["style"] == dance.style
+    bars = plan["bars"]
+    assert [b["bar"] for b in bars] == list(range(1, len(bars) + 1)) and len(bars) >= 3
+    # The same plan, the same dance; the .glb carries it.
+    again = d2g.synthesize(str(song), plan=dance.plan)
+    assert np.array_equal(again.joints, dance.joints) and again.plan == dance.plan
+    dance.save_gltf(str(tmp_path / "dance.glb"))
+    assert d2g.read_plan(str(tmp_path / "dance.glb")) == dance.plan
+    dance.save_plan(str(tmp_path / "plan.json"))
+    assert (tmp_path / "plan.json").read_text() == dance.plan
+    # Bar 2 danced again: a new unit there with the next seed, the others kept.
+    redanced = d2g.synthesize(str(song), plan=dance.plan, again="2")
+    new = json.loads(redanced.plan)["bars"]
+    assert new[1]["unit"] != bars[1]["unit"] and new[1]["seed"] == 1
+    assert [b for k, b in enumerate(new) if k != 1] == [b for k, b in enumerate(bars) if k != 1]
+    changed = np.abs(redanced.joints - dance.joints).max(axis=(1, 2)) > 1e-5
+    second = range(int(np.ceil(bars[1]["beats"][0])), int(np.ceil(bars[1]["beats"][-1])))
+    assert changed[list(second)].mean() > 0.5
+    kept = d2g.synthesize(str(song), plan=dance.plan, keep="1,3-%d" % len(bars), seed=1)
+    assert kept.plan == redanced.plan
+    with pytest.raises(ValueError, match="give plan too"):
+        d2g.synthesize(str(song), again="2")
+    with pytest.raises(ValueError, match="past the plan"):
+        d2g.synthesize(str(song), plan=dance.plan, again="%d" % (len(bars) + 1))
+    with pytest.raises(ValueError, match="not JSON"):
+        d2g.synthesize(str(song), plan="{")
+    with pytest.raises(ValueError, match="bar 2 of the plan: unit 99999"):
+        broken = dict(plan, bars=[dict(b, unit=99999) if b["bar"] == 2 else b for b in bars])
+        d2g.synthesize(str(song), plan=json.dumps(broken))
+    with pytest.raises(FileNotFoundError):
+        d2g.read_plan(str(tmp_path / "missing.json"))
