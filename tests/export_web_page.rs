@@ -701,3 +701,52 @@ fn a_loops_page_plays_it_round_and_round_with_its_music() {
         "the music and the animation {worst} s apart"
     );
 }
+
+#[test]
+fn a_plans_page_shows_its_bars_and_which_were_danced_again() {
+    let dir = common::scratch("web-plan");
+    let song = support::repo().join("assets/demo.ogg");
+    let dance = dance_song(&song, &Options::default(), &mut |_| {}).unwrap();
+    let mut plan = dance.plan.clone().expect("a plan");
+    dance2gltf::choreo::plan::mark_again(&mut plan.bars, 5..=6).unwrap();
+    let options = Options {
+        plan: Some(plan.clone()),
+        seed: 1,
+        ..Options::default()
+    };
+    let (again, page) = page_of(&song, &options, &dir, "again");
+    assert_eq!(again.redanced, [5, 6]);
+    // Inside bar 5, the strip marks it.
+    let in_fifth =
+        (plan.bars[4].beats[0] + plan.bars[4].beats[1]) / 2.0 / dance2gltf::features::FPS;
+    let report = run_plan(
+        &dir,
+        json!({"pages": [{
+            "name": "again",
+            "file": page,
+            "seek": [in_fifth],
+            "texts": ["#strip-legend", "#strip .on"],
+        }]}),
+    );
+    let result = &report["pages"][0];
+    assert_quiet("the plan's page", &result["log"]);
+    let kept = plan.bars.len() - 2;
+    assert_eq!(
+        result["texts"]["#strip-legend"],
+        format!("bars 5-6 danced again, {kept} kept")
+    );
+    assert_eq!(result["texts"]["#strip .on"], "5");
+    let bars = result["info"]["plan_bars"].as_array().unwrap();
+    assert_eq!(bars.len(), plan.bars.len());
+    let marked: Vec<u64> = bars
+        .iter()
+        .filter(|b| b["again"] == true)
+        .map(|b| b["bar"].as_u64().unwrap())
+        .collect();
+    assert_eq!(marked, [5, 6]);
+    println!(
+        "the strip: {} bars, {}",
+        bars.len(),
+        result["texts"]["#strip-legend"]
+    );
+}

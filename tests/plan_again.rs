@@ -1,4 +1,4 @@
-//! Bars danced again (`--again`): over three songs, dancing bars 9 to 12
+//! Bars danced again (`--again`): over seven songs, dancing bars 9 to 12
 //! again changes no frame outside them and the blends at their two joins
 //! (every joint within 0.01 mm elsewhere), changes the frames inside, joins
 //! them as smoothly as the dance's other joins (step and acceleration at the
@@ -19,13 +19,17 @@ use dance2gltf::skeleton::Joints;
 use dance2gltf::stats::quantile;
 use glam::Vec3;
 
-/// The demo tune and two dataset songs (none of the validation six), 60 s
+/// The demo tune and six dataset songs (none of the validation six), 60 s
 /// of each.
 fn songs() -> Vec<PathBuf> {
     vec![
         Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo.ogg"),
         common::dataset_song("DANCE_W_10"),
         common::dataset_song("DANCE_R_3"),
+        common::dataset_song("DANCE_C_7"),
+        common::dataset_song("DANCE_T_5"),
+        common::dataset_song("DANCE_W_1"),
+        common::dataset_song("DANCE_R_7"),
     ]
 }
 
@@ -172,12 +176,11 @@ fn bars_danced_again_change_only_there_and_join_smoothly() {
         let p95_accel = quantile(&mut accels, 0.95).unwrap();
         for at in [first_bar, end_bar] {
             let (step, accel) = at_join(&b, at);
+            let (was_step, was_accel) = at_join(&a, at);
             println!(
-                "  the join at frame {at:.0}: step {step:.2} cm (the dance's joins' p95 {p95_step:.2}), acceleration {accel:.2} (p95 {p95_accel:.2})"
+                "  the join at frame {at:.0}: step {step:.2} cm (the dance's joins' p95 {p95_step:.2}; before {was_step:.2}), acceleration {accel:.2} (p95 {p95_accel:.2}; before {was_accel:.2})"
             );
-            // The join out of the bars into the kept bar is up to 16 % over
-            // the p95 in acceleration (docs/plan.md): allowed 25 %.
-            if step > p95_step + 1e-3 || accel > 1.25 * p95_accel {
+            if step > p95_step + 1e-3 || accel > p95_accel + 1e-3 {
                 failed.push(format!(
                     "{name}: the join at {at} is rougher than the dance's joins"
                 ));

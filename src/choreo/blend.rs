@@ -61,6 +61,9 @@ pub struct Offset {
     pub frames: Target,
     /// The length of the blend's steps (frames): a beat.
     pub beat: f64,
+    /// Frames over which the velocity difference dies out
+    /// ([`VELOCITY_FRAMES`] at a join).
+    pub velocity_frames: f64,
 }
 
 impl Offset {
@@ -78,6 +81,7 @@ impl Offset {
             velocity: std::array::from_fn(|d| from.1[d] - to.1[d]),
             frames: frames.map(|f| f.max(1.0)),
             beat: beat.max(1.0),
+            velocity_frames: VELOCITY_FRAMES,
         }
     }
 
@@ -100,7 +104,7 @@ impl Offset {
             let u = tau / step - done;
             let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
             let value = (1.0 - (done + s) / steps).max(0.0);
-            let span = VELOCITY_FRAMES.min(frames);
+            let span = self.velocity_frames.min(frames);
             let v = (tau / span).min(1.0);
             let velocity = span * v * (1.0 - v).powi(3);
             (f64::from(self.value[d]) * value + f64::from(self.velocity[d]) * velocity) as f32

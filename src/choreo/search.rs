@@ -512,11 +512,16 @@ pub struct Between {
 /// path costs, so that only a slot with no other unit keeps it.
 const DANCED_BEFORE: f64 = 1e6;
 
+/// What a join onto a kept bar costs on top of its transition when it is
+/// past the graph's largest edge ([`search_between`]), as a unit stretched
+/// too far costs [`OVER_STRETCH`].
+pub const OUT_OF_GRAPH: f64 = OVER_STRETCH;
+
 /// The cheapest path through the slots, as [`search`] finds one, between
 /// kept bars: the first unit pays its join from the bar before, the last
 /// its join into the bar after, as every other join is paid
-/// ([`Between`]). Where no unit joins (the feet differ from every unit's)
-/// the join is left free rather than the slots left empty.
+/// ([`Between`]); a join no edge of the graph could be costs
+/// [`OUT_OF_GRAPH`] more.
 pub fn search_between(
     graph: &Graph,
     terms: &Terms,
@@ -529,15 +534,29 @@ pub fn search_between(
     if n == 0 || slots == 0 {
         return Vec::new();
     }
-    let join = |cost: f32| weights.transition * f64::from(cost / graph.max_cost.max(1.0));
-    let allowed = |costs: &Option<Vec<Option<f32>>>| -> Vec<Option<f64>> {
-        match costs {
-            None => vec![Some(0.0); n],
-            Some(c) if c.iter().all(Option::is_none) => vec![Some(0.0); n],
-            Some(c) => c.iter().map(|v| v.map(join)).collect(),
-        }
+    // A join costs its transition as an edge does; past the graph's
+    // largest edge it costs OUT_OF_GRAPH more, and with the feet unlike
+    // twice that: the search takes such a join only where nothing else
+    // joins (or only what the bars danced before).
+    let joined = |costs: &Option<Vec<Option<f32>>>| -> Vec<f64> {
+        let Some(c) = costs else {
+            return vec![0.0; n];
+        };
+        c.iter()
+            .map(|v| match v {
+                Some(v) => {
+                    let over = if *v > graph.max_cost {
+                        OUT_OF_GRAPH
+                    } else {
+                        0.0
+                    };
+                    weights.transition * f64::from(v / graph.max_cost.max(1.0)) + over
+                }
+                None => 2.0 * OUT_OF_GRAPH,
+            })
+            .collect()
     };
-    let (entry, exit) = (allowed(&between.entry), allowed(&between.exit));
+    let (entry, exit) = (joined(&between.entry), joined(&between.exit));
     let mut costs = unit_costs(terms, weights, seed);
     for (k, cost) in costs.iter_mut().enumerate() {
         if between.avoid.contains(&(k % n)) {
@@ -548,8 +567,8 @@ pub fn search_between(
         }
     }
     let first = (0..n)
-        .filter_map(|g| {
-            let mut state = starting(g, costs[g] + entry[g]?);
+        .map(|g| {
+            let mut state = starting(g, costs[g] + entry[g]);
             if between.recent.contains(&g) {
                 state.cost += weights.reuse;
             }
@@ -558,23 +577,15 @@ pub fn search_between(
             let drop = recent.len().saturating_sub(REUSE_SLOTS);
             recent.drain(..drop);
             state.recent = recent;
-            Some(state)
+            state
         })
         .collect();
     let layers = layers(graph, &costs, weights, slots, first);
-    let last = &layers[slots - 1];
-    let end = last
+    let end = layers[slots - 1]
         .iter()
         .enumerate()
-        .filter_map(|(i, state)| Some((state.cost + exit[state.unit]?, i)))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        // No path's last unit joins the bar after: the cheapest path.
-        .or_else(|| {
-            last.iter()
-                .enumerate()
-                .map(|(i, state)| (state.cost, i))
-                .min_by(|a, b| a.0.total_cmp(&b.0))
-        });
+        .map(|(i, state)| (state.cost + exit[state.unit], i))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
     match end {
         Some((_, at)) => back_track(&layers, at),
         None => Vec::new(),

@@ -219,12 +219,19 @@ fn catch_up(feet: &mut [[f32; 6]; 2], ideal: &Target, planted: [bool; 2]) {
     }
 }
 
+/// Frames over which [`reach`] takes out the velocity difference, and the
+/// root's steps and turn their difference: half a second, three times a
+/// join's [`VELOCITY_FRAMES`], since the kept motion cannot give way and
+/// the frames before it take the whole change.
+pub const REACH_FRAMES: f64 = 12.0;
+
 /// Blends the end of rendered frames onto a motion that stays as it is:
 /// `frames` (song frames from `first`, through `at + 1`) are made to arrive
 /// at frame `at` with the value and velocity of `kept` (that motion's frame
 /// at `at` and its step to `at + 1`), the difference added before `at` and
 /// dying out backwards in time as a join's offset dies out forwards, the
-/// feet's part changing only while a foot is lifted (as at a join). From
+/// feet's part changing only while a foot is lifted (as at a join), the
+/// velocity's and the root's part over [`REACH_FRAMES`]. From
 /// `at` on the frames are `kept`'s to use; those before are returned
 /// changed. `placements` are the units the frames were rendered from.
 pub fn reach(
@@ -246,8 +253,15 @@ pub fn reach(
     let offset = Offset {
         value: difference(&kept.0, &value),
         velocity: difference(&velocity, &kept.1),
-        frames: lengths(last, &kept.0, &value).map(|f| f.max(1.0)),
+        frames: {
+            let mut frames = lengths(last, &kept.0, &value);
+            for c in RATES {
+                frames[c] = REACH_FRAMES as f32;
+            }
+            frames.map(|f| f.max(1.0))
+        },
         beat: beat_of(last.slot).max(1.0),
+        velocity_frames: REACH_FRAMES,
     };
     let mut feet = [[0.0f32; 6]; 2];
     for (held, channels) in feet.iter_mut().zip(FEET) {

@@ -231,12 +231,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     export::write_files(&files)?;
     bar.finish_and_clear();
-    let again: Vec<usize> = options
-        .plan
-        .iter()
-        .flat_map(|p| p.bars.iter().filter(|b| b.again).map(|b| b.bar))
-        .collect();
-    report(&args, &dance, &files, &again)
+    report(&args, &dance, &files)
 }
 
 /// The plan at `path` with the bars `again` names (or all but those `keep`
@@ -384,7 +379,8 @@ pub(super) fn draw_target(quiet: bool) -> ProgressDrawTarget {
 }
 
 /// Prints what was written: a summary, JSON, or nothing with `--quiet`.
-fn report(args: &Args, dance: &Dance, files: &[File], again: &[usize]) -> anyhow::Result<()> {
+fn report(args: &Args, dance: &Dance, files: &[File]) -> anyhow::Result<()> {
+    let again = &dance.redanced;
     let names: Vec<String> = files.iter().map(|f| f.path.display().to_string()).collect();
     if args.json {
         let summary = Summary {

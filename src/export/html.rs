@@ -11,7 +11,8 @@
 //! song go in as escaped text, so a song's markup is shown, never run.
 //!
 //! The page plays any glTF with a skinned, animated character, not only the
-//! mannequin: see `page/page.js`. What it needs from the dance is in
+//! mannequin: see `page/base.js`, the first of the player's parts
+//! ([`PLAYER_PARTS`]). What it needs from the dance is in
 //! [`Info`]; [`page`] renders it.
 
 use std::fmt::Write as _;
@@ -27,8 +28,28 @@ use super::ExportError;
 const TEMPLATE: &str = include_str!("page/page.html");
 /// The page's style sheet.
 const STYLE: &str = include_str!("page/page.css");
-/// The page's script: the player.
-const PLAYER: &str = include_str!("page/page.js");
+/// The page's script, the player, in parts, one idea each (`page/base.js`
+/// says what each holds); [`player`] joins them into the one function the
+/// page runs.
+const PLAYER_PARTS: [&str; 9] = [
+    include_str!("page/base.js"),
+    include_str!("page/scene.js"),
+    include_str!("page/clock.js"),
+    include_str!("page/character.js"),
+    include_str!("page/player.js"),
+    include_str!("page/bars.js"),
+    include_str!("page/controls.js"),
+    include_str!("page/hook.js"),
+    include_str!("page/start.js"),
+];
+
+/// The page's own script: the BVH writer, then the player's parts in one
+/// function (their names stay out of the page's global scope).
+fn player() -> &'static str {
+    static PLAYER: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    // bvh.js's 'use strict' opens the script: all of it is strict.
+    PLAYER.get_or_init(|| format!("{BVH}\n(() => {{\n{}}})();\n", PLAYER_PARTS.concat()))
+}
 /// The page's BVH writer (the BVH download).
 const BVH: &str = include_str!("page/bvh.js");
 /// three.js with its GLTFLoader and OrbitControls, and three-vrm with its
@@ -134,6 +155,28 @@ pub struct Info {
     /// The dance is a loop and the song its music: the page plays the two
     /// round and round.
     pub looped: bool,
+    /// The dance's bars as its plan has them, which the page shows as a
+    /// strip (empty: none).
+    pub plan_bars: Vec<PlanBar>,
+}
+
+/// One bar of the dance on the page's strip.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanBar {
+    /// Its number, from 1.
+    pub bar: usize,
+    /// Its downbeat, seconds into the song file.
+    pub start: f64,
+    /// The next bar's downbeat, seconds into the song file.
+    pub end: f64,
+    /// The captured dance its unit comes from.
+    pub source: String,
+    /// The unit's bar in its source dance, from 1.
+    pub source_bar: usize,
+    /// Danced as its mirror image.
+    pub mirrored: bool,
+    /// Danced again in this dance (the other bars kept).
+    pub again: bool,
 }
 
 /// The page's parts.
@@ -182,7 +225,7 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
         "<script type=\"application/json\" id=\"d2g-info\">{}</script>",
         script_json(&info)
     );
-    let player = format!("{BVH}\n{PLAYER}");
+    let player = player();
     let title = page
         .info
         .title
@@ -194,7 +237,7 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
          img-src data: blob:; media-src data: blob:; connect-src data: blob:; \
          base-uri 'none'; form-action 'none'",
         script_hash(vendor()),
-        script_hash(&player)
+        script_hash(player)
     );
     let generator = format!("dance2gltf {}", env!("CARGO_PKG_VERSION"));
     Ok(fill(
@@ -211,7 +254,7 @@ pub fn page(page: &Page) -> Result<Vec<u8>, ExportError> {
                 &format!("three:\n{THREE_LICENCE}\nthree-vrm:\n{THREE_VRM_LICENCE}"),
             ),
             ("vendor", vendor()),
-            ("script", &player),
+            ("script", player),
         ],
     )
     .into_bytes())
@@ -321,7 +364,7 @@ mod tests {
 
     #[test]
     fn inlined_scripts_cannot_end_their_element() {
-        for (name, script) in [("vendor", vendor()), ("player", PLAYER), ("bvh", BVH)] {
+        for (name, script) in [("vendor", vendor()), ("player", player()), ("bvh", BVH)] {
             let lower = script.to_ascii_lowercase();
             assert!(!lower.contains("</script"), "{name} holds </script");
             assert!(!lower.contains("<!--"), "{name} holds <!--");
@@ -351,11 +394,11 @@ mod tests {
     #[test]
     fn the_policy_names_both_scripts_and_no_network() {
         let html = sample(&Info::default());
-        let player = format!("{BVH}\n{PLAYER}");
+        let player = player();
         let csp_at = html.find("Content-Security-Policy\" content=\"").unwrap();
         let csp = &html[csp_at..csp_at + html[csp_at..].find("\">").unwrap()];
         assert!(csp.contains(&script_hash(vendor())));
-        assert!(csp.contains(&script_hash(&player)));
+        assert!(csp.contains(&script_hash(player)));
         assert!(csp.contains("default-src 'none'"));
         assert!(!csp.contains("http"));
         // The scripts are in the page exactly as hashed.

@@ -9,7 +9,10 @@
 //! ([`crate::motion::target`]) and retargets it onto a fitted armature
 //! ([`crate::retarget`]), sampled at the chosen frame rate, its feet held
 //! where they stand unless [`Options::foot_lock`] is off. The result, a
-//! [`Dance`], renders to glTF or BVH with [`Dance::render`].
+//! [`Dance`], renders to glTF or BVH with [`Dance::render`]. Given a plan
+//! ([`Options::plan`], [`plan`]) it dances that instead, without listening to
+//! a song the plan knows, its bars marked again composed anew between the
+//! bars it keeps.
 
 pub mod engine;
 pub mod looped;
@@ -221,6 +224,9 @@ pub struct Dance {
     /// The dance's plan (the choreography's bars; none for the model's own
     /// dance and for loops).
     pub plan: Option<Plan>,
+    /// The bars of the plan danced again (from 1), when it was danced from
+    /// one with bars marked again.
+    pub redanced: Vec<usize>,
 }
 
 impl Dance {
@@ -826,6 +832,11 @@ fn finish(
         looped,
         travel: options.travel,
         plan,
+        redanced: options
+            .plan
+            .iter()
+            .flat_map(|p| p.bars.iter().filter(|b| b.again).map(|b| b.bar))
+            .collect(),
     })
 }
 

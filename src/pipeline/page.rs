@@ -74,6 +74,26 @@ impl Dance {
         vrma::vrma(&self.armature, &clip, &meta)
     }
 
+    /// The plan's bars for the page's strip, their times `shift` seconds
+    /// on (the song file's time at the dance's first frame).
+    fn plan_bars(&self, shift: f64) -> Vec<html::PlanBar> {
+        let Some(plan) = &self.plan else {
+            return Vec::new();
+        };
+        plan.bars
+            .iter()
+            .map(|b| html::PlanBar {
+                bar: b.bar,
+                start: shift + b.beats[0] / FPS,
+                end: shift + b.beats[b.beats.len() - 1] / FPS,
+                source: b.source.clone(),
+                source_bar: b.source_bar,
+                mirrored: b.mirrored,
+                again: self.redanced.contains(&b.bar),
+            })
+            .collect()
+    }
+
     /// The page for `path` of a model.
     fn page_of(
         &self,
@@ -131,6 +151,7 @@ impl Dance {
             clip,
             hips,
             looped: self.looped.is_some(),
+            plan_bars: self.plan_bars(shift),
         };
         let animation_name = format!("{stem}.vrma");
         let bytes = html::page(&html::Page {
