@@ -206,6 +206,10 @@ fn bad_plans_are_one_line_naming_the_bar_and_nothing_is_written() {
     past["bars"][3]["unit"] = 99_999.into();
     let mut short = plan.clone();
     short["bars"].as_array_mut().unwrap().truncate(bars - 2);
+    let mut long = plan.clone();
+    long["song"]["frames"] = 10_000_000_000_u64.into();
+    let mut long = plan.clone();
+    long["song"]["frames"] = 10_000_000_000_u64.into();
     let mut numbered = plan.clone();
     numbered["bars"].as_array_mut().unwrap().remove(4);
     std::fs::write(
@@ -232,6 +236,10 @@ fn bad_plans_are_one_line_naming_the_bar_and_nothing_is_written() {
         (
             vec![write_plan(d, "numbered.json", &numbered)],
             "bar 5 of the plan: it is numbered 6",
+        ),
+        (
+            vec![write_plan(d, "long.json", &long)],
+            "the plan's song has 10000000000 frames",
         ),
         (
             vec!["broken.json".into()],

@@ -515,8 +515,17 @@ fn dance_plan(
         hear_plan(path, plan)?
     };
     check_bars(library, plan, &heard, (!same).then_some(path))?;
-    progress(Stage::Choreograph);
     let frames = plan.song.frames;
+    // The bars cover the frames (the last bar ends at or past the song's
+    // end): a plan claiming more frames is not danced, nor allocated.
+    let end = plan.bars.last().map_or(0.0, |b| b.beats[b.beats.len() - 1]);
+    if frames == 0 || frames as f64 > end + 1.0 {
+        return Err(DanceError::Plan(choreo::plan::PlanError::Bar {
+            bar: plan.bars.len(),
+            why: format!("the plan's song has {frames} frames, its bars end at frame {end:.0}"),
+        }));
+    }
+    progress(Stage::Choreograph);
     let kept = choreo::plan::render(library, &plan.bars, frames, &settings);
     let bars = choreo::plan::again(library, plan.style, &plan.bars, &settings, options.seed)?;
     let again = plan.bars.iter().any(|b| b.again);
@@ -614,6 +623,15 @@ fn check_bars(
                 ),
             ));
         }
+    }
+    if other_file.is_some() && (heard.duration - plan.heard.duration).abs() > 1.0 / FPS {
+        return Err(misfit(
+            plan.bars.len(),
+            format!(
+                "the song is {:.2} s long, the plan's {:.2} s",
+                heard.duration, plan.heard.duration
+            ),
+        ));
     }
     if slots.len() != plan.bars.len() {
         return Err(misfit(
