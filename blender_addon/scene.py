@@ -121,7 +121,11 @@ def redance(context, armature, plan, again=None):
     slots = getattr(action, "slots", None)
     if slots:
         armature.animation_data.action_slot = slots[0]
-    action.name = old.name
+    # The new action takes the old one's place and name (undo brings the
+    # old one back).
+    name = old.name
+    bpy.data.actions.remove(old)
+    action.name = name
     for obj in new:
         bpy.data.objects.remove(obj)
     armature[RECIPE_PROPERTY] = recipe

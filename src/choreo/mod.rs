@@ -157,13 +157,16 @@ struct Ground {
 
 /// A style's units as the search sees them: their transition graph and
 /// each graph unit's times that land on the beats ([`Unit::anchors`]).
-struct StyleUnits {
+/// Made once for a plan, which checks its bars and dances some again with
+/// it.
+pub struct StyleUnits {
     graph: Graph,
     anchors: Vec<Vec<f32>>,
 }
 
 impl StyleUnits {
-    fn new(
+    /// The units of `style` in `library` under `settings`.
+    pub fn new(
         library: &Library,
         style: Style,
         settings: &Settings,
@@ -181,6 +184,17 @@ impl StyleUnits {
             .map(|&u| library.units[u].anchors(settings.snap))
             .collect();
         Ok(StyleUnits { graph, anchors })
+    }
+
+    /// The style.
+    pub fn style(&self) -> Style {
+        self.graph.style
+    }
+
+    /// The slots a choreography of the style fills along the song's `bars`.
+    pub fn slots(&self, library: &Library, bars: &Bars) -> Vec<slots::Slot> {
+        let unit_beat = median_unit_beat(library, &self.graph);
+        cut(bars, unit_beat, library.beats_per_bar(self.graph.style)).slots
     }
 }
 
@@ -341,18 +355,6 @@ fn guided<T>(
         code: &code,
     };
     Ok(compose(&song))
-}
-
-/// The slots a choreography of `style` fills along the song's `bars`.
-pub fn slots_for(
-    library: &Library,
-    style: Style,
-    bars: &Bars,
-    settings: &Settings,
-) -> Result<Vec<slots::Slot>, LibraryError> {
-    let units = StyleUnits::new(library, style, settings)?;
-    let unit_beat = median_unit_beat(library, &units.graph);
-    Ok(cut(bars, unit_beat, library.beats_per_bar(style)).slots)
 }
 
 /// The median beat (frames) of the graph's units.

@@ -21,7 +21,7 @@ use super::library::Library;
 use super::search::{self, Between, REUSE_SLOTS};
 use super::slots::Slot;
 use super::unit::Unit;
-use super::{LibraryError, Settings, StyleUnits, warp};
+use super::{Settings, StyleUnits, warp};
 
 /// One bar of a plan.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -99,9 +99,6 @@ pub enum PlanError {
     /// The plan has no bars.
     #[error("the plan has no bars")]
     Empty,
-    /// The library has no units of the style.
-    #[error(transparent)]
-    Library(#[from] LibraryError),
 }
 
 fn bar_error(bar: usize, why: impl Into<String>) -> PlanError {
@@ -297,20 +294,21 @@ fn runs(bars: &[Bar]) -> Vec<(usize, usize)> {
 /// module's introduction); the bars kept as they are.
 pub fn again(
     library: &Library,
-    style: Style,
+    units: &StyleUnits,
     bars: &[Bar],
     settings: &Settings,
     seed: u64,
 ) -> Result<Vec<Bar>, PlanError> {
     let mut out = bars.to_vec();
-    if !out.iter().any(|b| b.again) {
-        return Ok(out);
-    }
-    let StyleUnits { graph, anchors } = StyleUnits::new(library, style, settings)?;
+    let StyleUnits { graph, anchors } = units;
+    let style = units.style();
+    // A bar's unit in the graph, unless it is danced mirrored (the graph's
+    // units are not).
+    let in_graph = |b: &Bar| graph.units.iter().position(|&u| u == b.unit && !b.mirrored);
     for (i, j) in runs(bars) {
         let slots: Vec<Slot> = out[i..j].iter().map(Bar::slot).collect();
-        let mut terms = search::beat_terms(library, &graph, &anchors, settings.snap, &slots);
-        terms.travel = travel_term(library, &graph, &bars[i..j]);
+        let mut terms = search::beat_terms(library, graph, anchors, settings.snap, &slots);
+        terms.travel = travel_term(library, graph, &bars[i..j]);
         let joins = |from: &Unit| -> Vec<Option<f32>> {
             graph
                 .units
@@ -325,25 +323,22 @@ pub fn again(
                 .map(|&u| transition(&library.units[u], to))
                 .collect()
         };
-        let in_graph = |bars: &[Bar]| -> Vec<usize> {
-            bars.iter()
-                .filter(|b| !b.mirrored)
-                .filter_map(|b| graph.units.iter().position(|&u| u == b.unit))
-                .collect()
-        };
         let between = Between {
             entry: (i > 0).then(|| joins(&out[i - 1].danced(library))),
             exit: (j < out.len()).then(|| into(&out[j].danced(library))),
-            recent: in_graph(&out[i.saturating_sub(REUSE_SLOTS)..i]),
-            avoid: in_graph(&out[j..(j + REUSE_SLOTS).min(out.len())]),
-            was: out[i..j]
+            recent: out[i.saturating_sub(REUSE_SLOTS)..i]
                 .iter()
-                .map(|b| graph.units.iter().position(|&u| u == b.unit && !b.mirrored))
+                .filter_map(in_graph)
                 .collect(),
+            avoid: out[j..(j + REUSE_SLOTS).min(out.len())]
+                .iter()
+                .filter_map(in_graph)
+                .collect(),
+            was: out[i..j].iter().map(in_graph).collect(),
         };
         // Each run its own draw of the seed's noise.
         let run_seed = seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        let path = search::search_between(&graph, &terms, &settings.weights, run_seed, &between);
+        let path = search::search_between(graph, &terms, &settings.weights, run_seed, &between);
         if path.len() != j - i {
             return Err(bar_error(
                 i + 1,

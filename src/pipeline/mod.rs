@@ -502,19 +502,15 @@ fn dance_plan(
     let library = session.library()?;
     let settings = Settings::default();
     choreo::plan::check(library, plan.style, plan.beats_per_bar, &plan.bars)?;
-    let sha256 = plan::fingerprint(path).map_err(|e| {
-        DanceError::Song(SongError::from(audio::AudioError::new(
-            path,
-            audio::AudioErrorKind::Io(e),
-        )))
-    })?;
+    let units = choreo::StyleUnits::new(library, plan.style, &settings)?;
+    let sha256 = fingerprint(path)?;
     let same = sha256 == plan.song.sha256;
     let heard = if same {
         plan.heard.clone()
     } else {
         hear_plan(path, plan)?
     };
-    check_bars(library, plan, &heard, (!same).then_some(path))?;
+    check_bars(library, &units, plan, &heard, (!same).then_some(path))?;
     let frames = plan.song.frames;
     // The bars cover the frames (the last bar ends at or past the song's
     // end): a plan claiming more frames is not danced, nor allocated.
@@ -526,15 +522,17 @@ fn dance_plan(
         }));
     }
     progress(Stage::Choreograph);
-    let kept = choreo::plan::render(library, &plan.bars, frames, &settings);
-    let bars = choreo::plan::again(library, plan.style, &plan.bars, &settings, options.seed)?;
-    let again = plan.bars.iter().any(|b| b.again);
-    let targets = if again {
-        let mut targets = choreo::plan::render_again(library, &plan.bars, &bars, &settings, &kept);
-        keep_the_room(&kept, &mut targets);
-        targets
+    let danced = choreo::plan::render(library, &plan.bars, frames, &settings);
+    let bars = choreo::plan::again(library, &units, &plan.bars, &settings, options.seed)?;
+    // With bars danced again, the dance of the plan as it was is kept: the
+    // new bars are made from it and keep its room and armature.
+    let (targets, kept) = if plan.bars.iter().any(|b| b.again) {
+        let mut targets =
+            choreo::plan::render_again(library, &plan.bars, &bars, &settings, &danced);
+        keep_the_room(&danced, &mut targets);
+        (targets, Some(danced))
     } else {
-        kept.clone()
+        (danced, None)
     };
     let song = plan::SongMark {
         file: song_file_name(path),
@@ -553,7 +551,7 @@ fn dance_plan(
             bars,
             ..plan.clone()
         }),
-        kept: again.then_some(kept),
+        kept,
     };
     let options = Options {
         start: plan.song.start,
@@ -591,11 +589,12 @@ fn hear_plan(path: &Path, plan: &Plan) -> Result<plan::Heard, DanceError> {
 /// dance's beat): as many, each beat within half a frame.
 fn check_bars(
     library: &choreo::Library,
+    units: &choreo::StyleUnits,
     plan: &Plan,
     heard: &plan::Heard,
     other_file: Option<&Path>,
 ) -> Result<(), DanceError> {
-    let slots = choreo::slots_for(library, plan.style, &heard.bars, &Settings::default())?;
+    let slots = units.slots(library, &heard.bars);
     let misfit = |bar: usize, why: String| {
         let why = match other_file {
             Some(path) => format!("{} is not the plan's song: {why}", song_file_name(path)),
@@ -726,18 +725,23 @@ fn song_file_name(path: &Path) -> String {
     )
 }
 
-/// The plan's mark of the song at `path`, danced as `options` say over
-/// `frames` frames.
-fn song_mark(path: &Path, options: &Options, frames: usize) -> Result<plan::SongMark, DanceError> {
-    let sha256 = plan::fingerprint(path).map_err(|e| {
+/// The SHA-256 of the song file at `path` ([`plan::fingerprint`]), its
+/// read error the song's.
+fn fingerprint(path: &Path) -> Result<String, DanceError> {
+    plan::fingerprint(path).map_err(|e| {
         DanceError::Song(SongError::from(audio::AudioError::new(
             path,
             audio::AudioErrorKind::Io(e),
         )))
-    })?;
+    })
+}
+
+/// The plan's mark of the song at `path`, danced as `options` say over
+/// `frames` frames.
+fn song_mark(path: &Path, options: &Options, frames: usize) -> Result<plan::SongMark, DanceError> {
     Ok(plan::SongMark {
         file: song_file_name(path),
-        sha256,
+        sha256: fingerprint(path)?,
         start: options.start,
         duration: options.duration,
         frames,

@@ -137,7 +137,6 @@ impl Plan {
     /// The plan as the JSON file `--plan-out` writes: a field a line, the
     /// bars one a line (for editing by hand), what was heard last.
     pub fn to_json(&self) -> String {
-        let line = |value: &dyn erased::Json| value.json();
         let bars: Vec<String> = self
             .bars
             .iter()
@@ -246,17 +245,9 @@ impl Plan {
     }
 }
 
-/// One line of JSON of any of the plan's parts.
-mod erased {
-    pub trait Json {
-        fn json(&self) -> String;
-    }
-
-    impl<T: serde::Serialize> Json for T {
-        fn json(&self) -> String {
-            serde_json::to_string(self).unwrap_or_default()
-        }
-    }
+/// One line of JSON of a part of the plan.
+fn line<T: Serialize>(value: &T) -> String {
+    serde_json::to_string(value).unwrap_or_default()
 }
 
 /// Whether `path` names a glTF JSON file.
