@@ -566,20 +566,39 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
         "a VRM Animation without a mesh dances otherwise"
     );
 
-    // three-vrm's own sample (another tool's file: no upperChest; fingers,
-    // an expression and lookAt) plays on both VRM files and on the shared
-    // rigs, saying what it derived and what it left out; its bones move.
+    // Other tools' files play on both VRM files and on the shared rigs,
+    // saying what they derived and what they left out; their bones move:
+    // three-vrm's own sample (no upperChest; fingers, an expression and
+    // lookAt) and a scripted one without upperChest, shoulders or toes.
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/setup/three-vrm-test.vrma");
-    for character in &characters {
+    let scripted = dir.join("scripted.vrma");
+    rigs::scripted_vrma(&scripted, 4.0, 30.0);
+    let files = [
+        (
+            &sample,
+            "turned with the bone above them: Spine2\n",
+            "30 finger bones, expressions (happy), lookAt",
+        ),
+        (
+            &scripted,
+            "turned with the bone above them: Spine2, LeftShoulder, RightShoulder, LeftToeBase, RightToeBase\n",
+            "18 finger bones, expressions (blink, happy), lookAt",
+        ),
+    ];
+    for ((vrma, derived, left_out), character) in files
+        .iter()
+        .flat_map(|f| characters.iter().map(move |c| (f, c)))
+    {
         let c = character::load(character).unwrap();
         let out = dir.join(format!(
-            "sample-{}.{}",
+            "{}-{}.{}",
+            vrma.file_stem().unwrap().to_str().unwrap(),
             character.file_stem().unwrap().to_str().unwrap(),
             c.extension()
         ));
         let args = [
             "retarget",
-            sample.to_str().unwrap(),
+            vrma.to_str().unwrap(),
             "--character",
             character.to_str().unwrap(),
             "-o",
@@ -587,14 +606,8 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
         ];
         let (code, stdout, stderr) = common::run_cli(dir, &args);
         assert_eq!(code, 0, "{stderr}");
-        assert!(
-            stdout.contains("turned with the bone above them: Spine2"),
-            "{stdout}"
-        );
-        assert!(
-            stdout.contains("30 finger bones, expressions (happy), lookAt"),
-            "{stdout}"
-        );
+        assert!(stdout.contains(derived), "{stdout}");
+        assert!(stdout.contains(left_out), "{stdout}");
         let name = rigs::split_glb(&std::fs::read(&out).unwrap()).0["animations"]
             .as_array()
             .unwrap()
@@ -604,7 +617,7 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
             .unwrap()
             .to_string();
         let worlds = posed(&out, &name);
-        // Its one bone track turns the right upper arm.
+        // Both turn the right upper arm.
         let hand = c.humanoid.bones[Bone::RightForeArm.index()].unwrap();
         let moved = worlds
             .iter()
@@ -617,7 +630,8 @@ fn a_vrm_animation_read_back_dances_a_character_as_the_song_does() {
             .fold(0.0f32, f32::max);
         assert!(
             moved > 0.01 * c.humanoid.height,
-            "{}: the hand stays",
+            "{} on {}: the hand stays",
+            vrma.display(),
             character.display()
         );
     }

@@ -890,14 +890,17 @@ fn the_camera_starts_in_front_of_every_character() {
 
 #[test]
 fn another_tools_vrm_animations_play_as_three_vrm_plays_them() {
-    // A VRM Animation from elsewhere, three-vrm's own sample (no
-    // upperChest; fingers, an expression and lookAt, which we leave out),
-    // and ours, each on a VRM 1.0 avatar in a T-pose (our mannequin with a
+    // VRM Animations from elsewhere, three-vrm's own sample (no
+    // upperChest; fingers, an expression and lookAt, which we leave out)
+    // and a scripted one (no upperChest, shoulders or toes; fingers, two
+    // expressions and lookAt; its hips sway in place), and ours, each on a VRM 1.0 avatar in a T-pose (our mannequin with a
     // VRM table): `dance2gltf retarget` against three-vrm playing the same
     // file on the same avatar in Chromium, at the files' keys. The hips:
     // three-vrm scales their path by the hips' heights, we by the legs'
     // lengths (so that held feet stay held), which differ where the two
-    // bodies' proportions do; three-vrm's sample does not move them.
+    // bodies' proportions do, by the ratio times how far the hips go:
+    // three-vrm's sample does not move them, the scripted one sways them in
+    // place (within 1 cm asked), ours travels the floor (not asked).
     use dance2gltf::export::html::{self, Embed, Info, Page};
     use dance2gltf::retarget::{onto, played};
     let dir = common::scratch("web-vrma");
@@ -928,11 +931,14 @@ fn another_tools_vrm_animations_play_as_three_vrm_plays_them() {
     )
     .unwrap();
     export::write_files(&dance.render(&ours).unwrap()).unwrap();
+    let scripted = dir.join("scripted.vrma");
+    common::rigs::scripted_vrma(&scripted, 4.0, 30.0);
     let vrmas = [
         (
             "three-vrm's test.vrma",
             support::repo().join("tests/setup/three-vrm-test.vrma"),
         ),
+        ("a scripted VRMA", scripted.clone()),
         ("ours", ours.clone()),
     ];
 
@@ -948,6 +954,7 @@ fn another_tools_vrm_animations_play_as_three_vrm_plays_them() {
             p.contacts.as_ref(),
             &avatar.rig,
             &avatar.humanoid,
+            p.follow(),
         );
         let name = p.name.clone().unwrap_or_else(|| "dance".into());
         let out = dir.join(format!("danced-{k}.vrm"));
@@ -1038,20 +1045,28 @@ fn another_tools_vrm_animations_play_as_three_vrm_plays_them() {
             worst_deg <= 2.0,
             "{label}: a bone {worst_deg} deg from three-vrm's"
         );
-        if label.starts_with("three-vrm") {
+        if *label != "ours" {
             assert!(
                 worst_hips <= 0.01,
                 "{label}: the hips {worst_hips} m from three-vrm's"
             );
-            assert_eq!(derived, &[Bone::Spine2], "{label}");
             assert!(
                 left_out.iter().any(|n| n.contains("finger")),
                 "{left_out:?}"
             );
-            assert!(
-                left_out.iter().any(|n| n.contains("expressions (happy)")),
-                "{left_out:?}"
-            );
+            assert!(left_out.iter().any(|n| n.contains("happy")), "{left_out:?}");
         }
+        let optional: &[Bone] = match *label {
+            "ours" => &[],
+            "a scripted VRMA" => &[
+                Bone::Spine2,
+                Bone::LeftShoulder,
+                Bone::RightShoulder,
+                Bone::LeftToeBase,
+                Bone::RightToeBase,
+            ],
+            _ => &[Bone::Spine2],
+        };
+        assert_eq!(derived, optional, "{label}");
     }
 }

@@ -59,6 +59,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         played.contacts.as_ref(),
         &target.rig,
         &target.humanoid,
+        played.follow(),
     );
     let name = played.name.as_deref().unwrap_or("dance");
     let glb = export::character::glb(&target.document, &clip, name, None)?;

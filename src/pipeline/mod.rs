@@ -312,8 +312,14 @@ impl Dance {
         // Onto the character as danced; then the travel taken off the body
         // as a whole, so that the feet held on its legs stay held.
         let onto = |clip: &Clip, contacts| {
-            let danced =
-                crate::retarget::onto::retarget(&self.armature, clip, contacts, rig, humanoid);
+            let danced = crate::retarget::onto::retarget(
+                &self.armature,
+                clip,
+                contacts,
+                rig,
+                humanoid,
+                crate::retarget::onto::Follow::Directions,
+            );
             match self.travel.smoothing() {
                 None => danced,
                 Some(smoothing) => {

@@ -106,12 +106,35 @@ fn leg_length(at: impl Fn(Bone) -> Option<Vec3>) -> Option<f32> {
     Some(sum / 2.0)
 }
 
+/// How the dance's bones are carried onto the character's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Follow {
+    /// Each bone points where the dance's bone points, whatever the two
+    /// rests (a dance of ours: the character does what our dancer does).
+    Directions,
+    /// Where the two rests hold a bone within [`SAME_REST_DEG`] of each
+    /// other, the bone keeps the character's own rest shape and takes the
+    /// dance's turn since its rest, as VRM players turn a VRM Animation's
+    /// bones: both rests are T-poses, and a body's own knees a little bent
+    /// or shoulders a little raised are not part of the dance. Bones held
+    /// otherwise at rest (an A-pose character's arms) point as
+    /// [`Follow::Directions`] points them.
+    Turns,
+}
+
+/// Within how many degrees two rests hold a bone alike ([`Follow::Turns`]).
+pub const SAME_REST_DEG: f32 = 10.0;
+
 /// Per mapped bone: the character's rest segment direction and ours (both
 /// in the character's world), or `None` where the segment is degenerate.
 struct Segment {
     bone: Bone,
     node: usize,
     end: Option<Bone>,
+    /// Whether the bone keeps the character's rest shape and turns as ours
+    /// turns from our rest ([`OWN_SHAPE`], [`Follow::Turns`]), rather than
+    /// points where ours points.
+    keeps_shape: bool,
     /// The character's rest world rotation, swung so its segment points
     /// along ours at rest.
     aligned: Quat,
@@ -298,12 +321,14 @@ fn our_dir(globals: &[Transform; BONE_COUNT], axes: Quat, bone: Bone, end: Optio
 }
 
 /// The character's mapped nodes as segments: each one's rest swung to point
-/// along ours at rest (the hips and the feet keep their own, [`OWN_SHAPE`]).
+/// along ours at rest (the hips keep their own, and the bones that keep
+/// their shape, [`OWN_SHAPE`] and those `follow` keeps).
 fn segments(
     rig: &Rig,
     humanoid: &Humanoid,
     rest: &[Transform; BONE_COUNT],
     axes: Quat,
+    follow: Follow,
 ) -> Vec<Segment> {
     let node_of = |b: Bone| humanoid.bones[b.index()];
     let sizes = subtree_sizes(rig);
@@ -320,9 +345,12 @@ fn segments(
             let their = their_end
                 .and_then(|p| (p - rig.position(node)).try_normalize())
                 .unwrap_or(our);
+            let keeps_shape = OWN_SHAPE.contains(&bone)
+                || (follow == Follow::Turns
+                    && their.angle_between(our) <= SAME_REST_DEG.to_radians());
             // The hips keep their own rest orientation (the axes already say
-            // which way the body faces), and the feet their own shape.
-            let swing = if bone == Bone::Hips || OWN_SHAPE.contains(&bone) {
+            // which way the body faces).
+            let swing = if bone == Bone::Hips || keeps_shape {
                 Quat::IDENTITY
             } else {
                 Quat::from_rotation_arc(their, our)
@@ -331,6 +359,7 @@ fn segments(
                 bone,
                 node,
                 end,
+                keeps_shape,
                 aligned: swing * rig.rotation(node),
                 our_rest: axes * rest[bone.index()].rotation,
                 our_dir: our,
@@ -415,20 +444,21 @@ fn planted(contacts: Option<&Contacts>, frames: usize) -> [Vec<bool>; 2] {
     })
 }
 
-/// Puts `clip`, danced on `armature`, on a character's rig; with the
-/// dance's `contacts`, each ankle is held on the character's own leg while
-/// its heel stands.
+/// Puts `clip`, danced on `armature`, on a character's rig, its bones
+/// carried as `follow` says; with the dance's `contacts`, each ankle is held
+/// on the character's own leg while its heel stands.
 pub fn retarget(
     armature: &Armature,
     clip: &Clip,
     contacts: Option<&Contacts>,
     rig: &Rig,
     humanoid: &Humanoid,
+    follow: Follow,
 ) -> NodeClip {
     let axes = Quat::from_mat3(&humanoid.axes).normalize();
     let rest = armature.rest_globals();
     let node_of = |b: Bone| humanoid.bones[b.index()];
-    let segments = segments(rig, humanoid, &rest, axes);
+    let segments = segments(rig, humanoid, &rest, axes, follow);
     let mapped_of_node = |n: usize| segments.iter().position(|s| s.node == n);
     let leg_ratio = leg_ratio(rig, humanoid, &rest);
     let mover = humanoid.mover;
@@ -472,7 +502,7 @@ pub fn retarget(
                     let now = axes * globals[s.bone.index()].rotation;
                     let turn = now * s.our_rest.inverse();
                     let q = turn * s.aligned;
-                    if OWN_SHAPE.contains(&s.bone) {
+                    if s.keeps_shape {
                         return q.normalize();
                     }
                     let target = our_dir(&globals, axes, s.bone, s.end);

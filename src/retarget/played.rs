@@ -25,6 +25,7 @@ use serde_json::Value;
 use super::Armature;
 use super::armature::rest_frame;
 use super::contact::{Contact, Contacts};
+use super::onto::Follow;
 use crate::character::rig::rotation_of;
 use crate::character::vrm::Version;
 use crate::character::{Character, accessor};
@@ -51,6 +52,19 @@ pub struct Played {
     /// Our bones the file's table has no node for, derived from the ones
     /// it has.
     pub derived: Vec<Bone>,
+}
+
+impl Played {
+    /// How its bones are carried onto a character: a dance of ours (its
+    /// feet carry our contacts) points them where ours point, so that it
+    /// dances on a character as its song did; another tool's turns them as
+    /// VRM players do ([`Follow::Turns`]).
+    pub fn follow(&self) -> Follow {
+        match self.contacts {
+            Some(_) => Follow::Directions,
+            None => Follow::Turns,
+        }
+    }
 }
 
 /// The bones VRM's humanoid makes optional, which a file may leave out.

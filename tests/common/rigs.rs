@@ -216,3 +216,255 @@ pub fn posed(path: &Path, name: &str) -> Vec<Vec<Mat4>> {
         })
         .collect()
 }
+
+/// A VRM Animation as another tool scripts one: a T-pose body of its own
+/// (1.55 m, every node's rest rotation the identity, as the VRM Animation
+/// spec's T-pose allows) without `upperChest`, shoulders or toes, the
+/// upper arms hung from the chest; its bones swung by sines (legs stepping,
+/// arms swaying, spine twisting, fingers curling) and its hips swaying,
+/// bobbing and turning in place; a `happy` and a `blink` expression track
+/// and a lookAt track. `seconds` long at `fps`.
+pub fn scripted_vrma(out: &Path, seconds: f32, fps: f32) {
+    use std::f32::consts::TAU;
+    // (VRM bone, parent, rest offset from the parent in metres).
+    let mut body: Vec<(String, Option<String>, Vec3)> = vec![
+        ("hips".into(), None, Vec3::new(0.0, 0.88, 0.0)),
+        (
+            "spine".into(),
+            Some("hips".into()),
+            Vec3::new(0.0, 0.08, 0.0),
+        ),
+        (
+            "chest".into(),
+            Some("spine".into()),
+            Vec3::new(0.0, 0.14, 0.0),
+        ),
+        (
+            "neck".into(),
+            Some("chest".into()),
+            Vec3::new(0.0, 0.24, 0.0),
+        ),
+        (
+            "head".into(),
+            Some("neck".into()),
+            Vec3::new(0.0, 0.09, 0.0),
+        ),
+    ];
+    for (side, x) in [("left", 1.0f32), ("right", -1.0)] {
+        let limb = |name: &str| format!("{side}{name}");
+        let chain = [
+            ("UpperArm", "chest", Vec3::new(0.16 * x, 0.21, -0.01)),
+            ("LowerArm", "UpperArm", Vec3::new(0.26 * x, 0.0, 0.0)),
+            ("Hand", "LowerArm", Vec3::new(0.23 * x, 0.0, 0.0)),
+            ("ThumbMetacarpal", "Hand", Vec3::new(0.02 * x, -0.01, 0.03)),
+            (
+                "ThumbProximal",
+                "ThumbMetacarpal",
+                Vec3::new(0.03 * x, 0.0, 0.02),
+            ),
+            (
+                "ThumbDistal",
+                "ThumbProximal",
+                Vec3::new(0.025 * x, 0.0, 0.01),
+            ),
+            ("IndexProximal", "Hand", Vec3::new(0.08 * x, 0.0, 0.02)),
+            (
+                "IndexIntermediate",
+                "IndexProximal",
+                Vec3::new(0.035 * x, 0.0, 0.0),
+            ),
+            (
+                "IndexDistal",
+                "IndexIntermediate",
+                Vec3::new(0.025 * x, 0.0, 0.0),
+            ),
+            ("MiddleProximal", "Hand", Vec3::new(0.085 * x, 0.0, 0.0)),
+            (
+                "MiddleIntermediate",
+                "MiddleProximal",
+                Vec3::new(0.04 * x, 0.0, 0.0),
+            ),
+            (
+                "MiddleDistal",
+                "MiddleIntermediate",
+                Vec3::new(0.027 * x, 0.0, 0.0),
+            ),
+            ("UpperLeg", "hips", Vec3::new(0.085 * x, -0.06, 0.0)),
+            ("LowerLeg", "UpperLeg", Vec3::new(0.0, -0.375, 0.0)),
+            ("Foot", "LowerLeg", Vec3::new(0.0, -0.37, -0.01)),
+        ];
+        for (name, parent, offset) in chain {
+            let parent = if parent == "chest" || parent == "hips" {
+                parent.to_string()
+            } else {
+                limb(parent)
+            };
+            body.push((limb(name), Some(parent), offset));
+        }
+    }
+    let index = |name: &str| body.iter().position(|(n, _, _)| n == name).unwrap();
+
+    // Each bone's swing: degrees about x, y and z at `beats` per second,
+    // started `phase` of a round late; `bias` degrees about each axis.
+    let swing = |name: &str| -> ([f32; 3], [f32; 3], f32, f32) {
+        let side = if name.starts_with("left") { 1.0 } else { -1.0 };
+        let phase = if name.starts_with("left") { 0.0 } else { 0.5 };
+        let part = name.trim_start_matches("left").trim_start_matches("right");
+        match part {
+            "hips" => ([4.0, 20.0, 5.0], [0.0; 3], 0.5, 0.0),
+            "spine" => ([6.0, 10.0, 4.0], [0.0; 3], 1.0, 0.1),
+            "chest" => ([8.0, 12.0, 6.0], [0.0; 3], 1.0, 0.3),
+            "neck" => ([10.0, 15.0, 5.0], [0.0; 3], 1.0, 0.6),
+            "head" => ([12.0, 20.0, 8.0], [0.0; 3], 2.0, 0.2),
+            "UpperArm" => ([20.0, 25.0, 20.0], [0.0, 0.0, -55.0 * side], 1.0, phase),
+            "LowerArm" => (
+                [10.0, 25.0 * side, 0.0],
+                [0.0, -35.0 * side, 0.0],
+                2.0,
+                phase,
+            ),
+            "Hand" => ([15.0, 10.0, 20.0], [0.0; 3], 2.0, phase),
+            "UpperLeg" => ([25.0, 8.0, 6.0 * side], [-5.0, 0.0, 0.0], 1.0, phase),
+            "LowerLeg" => ([25.0, 0.0, 0.0], [25.0, 0.0, 0.0], 1.0, phase + 0.25),
+            "Foot" => ([15.0, 5.0, 0.0], [0.0; 3], 1.0, phase + 0.5),
+            // Fingers curl towards the palm.
+            _ => (
+                [0.0, 0.0, 30.0 * side],
+                [0.0, 0.0, -30.0 * side],
+                2.0,
+                phase,
+            ),
+        }
+    };
+
+    let frames = (seconds * fps).round() as usize;
+    let times: Vec<f32> = (0..frames).map(|k| k as f32 / fps).collect();
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let mut push = |values: &[f32], kind: &str, count: usize, bounds: bool| -> usize {
+        let view = json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": values.len() * 4});
+        bin.extend(values.iter().flat_map(|v| v.to_le_bytes()));
+        views.push(view);
+        let mut accessor = json!({"bufferView": views.len() - 1, "componentType": 5126,
+            "count": count, "type": kind});
+        if bounds {
+            let lo = values.iter().cloned().fold(f32::INFINITY, f32::min);
+            let hi = values.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+            accessor["min"] = json!([lo]);
+            accessor["max"] = json!([hi]);
+        }
+        accessors.push(accessor);
+        accessors.len() - 1
+    };
+    let input = push(&times, "SCALAR", frames, true);
+    let mut samplers = Vec::new();
+    let mut channels = Vec::new();
+    let mut channel = |node: usize, path: &str, output: usize| {
+        samplers.push(json!({"input": input, "output": output}));
+        channels
+            .push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": path}}));
+    };
+    for (k, (name, _, _)) in body.iter().enumerate() {
+        let (amplitude, bias, beats, phase) = swing(name);
+        let values: Vec<f32> = times
+            .iter()
+            .flat_map(|&t| {
+                let s = (TAU * (beats * t - phase)).sin();
+                let c = (TAU * (beats * t - phase)).cos();
+                let deg = |i: usize, wave: f32| (bias[i] + amplitude[i] * wave).to_radians();
+                Quat::from_euler(
+                    glam::EulerRot::YXZ,
+                    deg(1, c),
+                    deg(0, s),
+                    deg(2, s * c * 2.0),
+                )
+                .normalize()
+                .to_array()
+            })
+            .collect();
+        channel(k, "rotation", push(&values, "VEC4", frames, false));
+    }
+    let hips: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| {
+            let w = TAU * 0.5 * t;
+            [
+                0.06 * w.sin(),
+                0.88 - 0.02 * (1.0 - (2.0 * w).cos()),
+                0.05 * (w * 0.5).sin(),
+            ]
+        })
+        .collect();
+    channel(
+        index("hips"),
+        "translation",
+        push(&hips, "VEC3", frames, false),
+    );
+
+    // The nodes: the body, then the two expressions and the lookAt.
+    let mut nodes: Vec<Value> = body
+        .iter()
+        .map(|(name, _, offset)| json!({"name": name, "translation": offset.to_array()}))
+        .collect();
+    for (k, (_, parent, _)) in body.iter().enumerate() {
+        if let Some(p) = parent {
+            let p = index(p);
+            let children = nodes[p]
+                .as_object_mut()
+                .unwrap()
+                .entry("children")
+                .or_insert(json!([]));
+            children.as_array_mut().unwrap().push(json!(k));
+        }
+    }
+    let first_extra = nodes.len();
+    for (k, (name, beats)) in [("happy", 0.5f32), ("blink", 2.0)].into_iter().enumerate() {
+        nodes.push(json!({"name": name}));
+        let weights: Vec<f32> = times
+            .iter()
+            .flat_map(|&t| [0.5 - 0.5 * (TAU * beats * t).cos(), 0.0, 0.0])
+            .collect();
+        channel(
+            first_extra + k,
+            "translation",
+            push(&weights, "VEC3", frames, false),
+        );
+    }
+    nodes.push(json!({"name": "lookAt", "translation": [0.0, 1.45, 0.0]}));
+    let look: Vec<f32> = times
+        .iter()
+        .flat_map(|&t| {
+            Quat::from_rotation_y((20.0 * (TAU * 0.25 * t).sin()).to_radians()).to_array()
+        })
+        .collect();
+    channel(
+        first_extra + 2,
+        "rotation",
+        push(&look, "VEC4", frames, false),
+    );
+
+    let bones: serde_json::Map<String, Value> = body
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _, _))| (name.clone(), json!({"node": k})))
+        .collect();
+    let json = json!({
+        "asset": {"version": "2.0", "generator": "dance2gltf tests: a scripted VRM Animation"},
+        "scene": 0,
+        "scenes": [{"nodes": [0, first_extra, first_extra + 1, first_extra + 2]}],
+        "nodes": nodes,
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": views,
+        "accessors": accessors,
+        "animations": [{"name": "scripted", "samplers": samplers, "channels": channels}],
+        "extensionsUsed": ["VRMC_vrm_animation"],
+        "extensions": {"VRMC_vrm_animation": {
+            "specVersion": "1.0",
+            "humanoid": {"humanBones": bones},
+            "expressions": {"preset": {"happy": {"node": first_extra}, "blink": {"node": first_extra + 1}}},
+            "lookAt": {"node": first_extra + 2},
+        }},
+    });
+    std::fs::write(out, join_glb(&json, &bin)).unwrap();
+}
