@@ -307,8 +307,65 @@ fn eval_reports_both_engines_next_to_real() {
         assert!(report.contains(text), "report lacks {text:?}");
     }
 
+    // The real-or-generated test is a real test: the model's own dance
+    // (nothing like a dancer's) is told from the real one nearly always,
+    // real clips dealt into two random halves about as often as chance;
+    // real clips with white noise are called generated more often than
+    // clean ones, by both classifiers. The default engine's figures,
+    // printed.
+    let told = |set: &Value, who: &str| number(&set["detection"][who], "pooled");
+    for who in ["linear", "forest"] {
+        assert!(
+            told(model, who) >= 0.85,
+            "model, {who}: {}",
+            told(model, who)
+        );
+        let halves = told(real, who);
+        assert!(
+            (0.35..=0.65).contains(&halves),
+            "random halves, {who}: {halves}"
+        );
+    }
+    for set in [model, choreo] {
+        let noise = set["detection"]["noise"].as_array().unwrap();
+        for (who, n) in ["linear", "forest"].iter().zip(noise) {
+            assert!(
+                number(n, "noisy") > number(n, "clean"),
+                "{}, {who}: noise called generated less often: {n}",
+                set["name"]
+            );
+        }
+    }
+    let pooled = &across["methods"][engine]["real_or_generated"];
+    println!("choreo, real or generated at seeds 0 and 1: {pooled}");
+    for s in across["methods"][engine]["songs"].as_array().unwrap() {
+        println!(
+            "  {}: {}",
+            s["name"].as_str().unwrap(),
+            s["real_or_generated"]
+        );
+    }
+    for t in choreo["detection"]["tells"].as_array().unwrap() {
+        println!(
+            "  {}: real {:.4}, choreo {:.4}",
+            t["name"].as_str().unwrap(),
+            number(t, "real"),
+            number(t, "generated")
+        );
+    }
+    for text in [
+        "## Real or generated",
+        "| real (random halves) |",
+        "What gives the choreo engine's dances away",
+        "| heels planted, share of frames |",
+    ] {
+        assert!(report.contains(text), "report lacks {text:?}");
+    }
+
     let mut figures = vec!["bas.png".to_string(), "speed.png".to_string()];
     figures.extend(VALIDATION.iter().map(|n| format!("speed-{n}.png")));
+    // Contact sheets of three songs, each of its own style.
+    figures.extend(["DANCE_W_6", "DANCE_C_6", "DANCE_R_5"].map(|n| format!("sheet-{n}.png")));
     for f in figures {
         let bytes = std::fs::read(out.join(&f)).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f}");

@@ -24,9 +24,15 @@ use crate::motion::target::{Target, captured_joints, world_joints};
 use crate::motion::{DatasetError, Part, Sequence, Style, load_all};
 use crate::retarget::RetargetError;
 
+use super::ablation::CHOREO;
+use super::foot_lock::Exported;
 use super::quality::{MotionQuality, beat_rate};
+use super::real_or_generated::{
+    CLIP_FRAMES as TEST_CLIP_FRAMES, Detection, DetectionError, HOP_FRAMES, SongClips, detect,
+    random_halves,
+};
 use super::results::{
-    Composition, Curve, Distribution, Evaluation, MethodSong, SongQuality, Summary,
+    Composition, Curve, Distribution, Evaluation, MethodSong, Sheet, SongQuality, Summary,
 };
 use crate::measure::beats::{
     SMOOTH_FRAMES, bas_bailando, beat_profile, gaussian_smooth, mean_joint_speed,
@@ -34,10 +40,19 @@ use crate::measure::beats::{
 use crate::measure::feet::floor;
 use crate::measure::fid::{Normaliser, clips, diversity, frechet_distance, kinetic_features};
 use crate::measure::geometric::{Scale, geometric_features};
+use crate::measure::tells::Frames;
 use crate::skeleton::Joints;
 
 /// Length of the clips the feature distributions are made of: 10 s.
 pub const CLIP_FRAMES: usize = 250;
+
+/// Songs with a contact sheet (of the default engine's dance above the
+/// real one), each of another style.
+pub const SHEETS: usize = 3;
+
+/// The white noise's standard deviation in the real-or-generated test's
+/// control (m): 5 mm on every bone head, every frame.
+pub const NOISE_M: f32 = 0.005;
 
 /// Frames either side of a beat the beat profile spans.
 pub const PROFILE_RADIUS: usize = 6;
@@ -75,6 +90,9 @@ pub enum EvalError {
         /// What went wrong.
         source: LibraryError,
     },
+    /// The real-or-generated test could not run.
+    #[error(transparent)]
+    Detection(#[from] DetectionError),
     /// A dance could not be retargeted for the foot lock's measures.
     #[error("retargeting {dance}: {source}")]
     Retarget {
@@ -281,14 +299,15 @@ pub fn evaluate(
 
     progress("matching");
     let matching = matching(&validation, &order, &prepared, &danced, &mut scores.rows);
-    Ok(scores.summarise(
+    progress("real or generated");
+    scores.summarise(
         model_label,
         seed,
         methods,
         &distances,
         distribution,
         matching,
-    ))
+    )
 }
 
 /// The validation songs of the styles the model dances, in the split's
@@ -346,6 +365,14 @@ struct Scores {
     songs: usize,
     /// The model's training mean pose, held still: Eq. 10's baseline.
     mean_pose: Target,
+    /// Per method, each song's clips of the exported armature, real and
+    /// generated, for the real-or-generated test.
+    clips: Vec<Vec<SongClips>>,
+    /// Songs scored so far (each seeds its white noise).
+    songs_added: u64,
+    /// The contact sheets, and the styles they are of.
+    sheets: Vec<Sheet>,
+    sheet_styles: Vec<Style>,
 }
 
 impl Scores {
@@ -364,7 +391,17 @@ impl Scores {
             out_of_step_sum: 0.0,
             frames: 0,
             songs,
+            clips: vec![Vec::new(); methods],
+            songs_added: 0,
+            sheets: Vec::new(),
+            sheet_styles: Vec::new(),
         }
+    }
+
+    /// Whether the song gets a contact sheet: the first song of each style,
+    /// up to [`SHEETS`].
+    fn sheet_wanted(&self, p: &Prepared) -> bool {
+        self.sheets.len() < SHEETS && !self.sheet_styles.contains(&p.style)
     }
 
     /// Scores one validation song: its real dance and each method's.
@@ -384,19 +421,28 @@ impl Scores {
         self.frames += n;
         let mut method_rows = Vec::new();
         let mut method_curves = Vec::new();
+        let mut sheet = None;
         for (m, own) in danced.iter().enumerate() {
             let d = &own[&p.name];
             let eq10_cm = metric_per_frame(&d.targets, &p.targets);
             self.eq10_sums[m] += eq10_cm * n as f64;
             add_profile(&mut self.profiles[m], &d.poses, &p.beats, self.songs);
             method_curves.push(gaussian_smooth(&mean_joint_speed(&d.poses), SMOOTH_FRAMES));
-            let quality =
-                MotionQuality::of(&d.targets, &d.poses, &p.beats, p.style).map_err(|source| {
-                    EvalError::Retarget {
-                        dance: format!("{}'s dance of {}", methods[m].name, p.name),
-                        source,
-                    }
-                })?;
+            let exported = Exported::of_joints(&d.poses).map_err(|source| EvalError::Retarget {
+                dance: format!("{}'s dance of {}", methods[m].name, p.name),
+                source,
+            })?;
+            let quality = MotionQuality::of(&d.targets, &d.poses, &exported, &p.beats, p.style);
+            let heads = exported.heads();
+            if methods[m].name == CHOREO && self.sheet_wanted(p) {
+                sheet = Some((methods[m].name.clone(), heads.clone()));
+            }
+            self.clips[m].push(SongClips {
+                name: p.name.clone(),
+                real: Vec::new(),
+                generated: clips_of(heads),
+                noisy: Vec::new(),
+            });
             method_rows.push(MethodSong {
                 eq10_cm,
                 quality,
@@ -416,12 +462,31 @@ impl Scores {
             methods: method_curves,
             beats: p.beats.clone(),
         });
-        let real = MotionQuality::of(&p.targets, &p.real, &p.beats, p.style).map_err(|source| {
-            EvalError::Retarget {
-                dance: format!("the real dance of {}", p.name),
-                source,
-            }
+        let exported = Exported::of_joints(&p.real).map_err(|source| EvalError::Retarget {
+            dance: format!("the real dance of {}", p.name),
+            source,
         })?;
+        let real = MotionQuality::of(&p.targets, &p.real, &exported, &p.beats, p.style);
+        let heads = exported.heads();
+        if let Some((method, generated)) = sheet {
+            self.sheets.push(Sheet {
+                name: p.name.clone(),
+                method,
+                generated,
+                real: heads.clone(),
+            });
+            self.sheet_styles.push(p.style);
+        }
+        let (clean, noisy) = (
+            clips_of(heads.clone()),
+            clips_of(with_white_noise(heads, self.songs_added)),
+        );
+        self.songs_added += 1;
+        for own in &mut self.clips {
+            let song = own.last_mut().expect("the method's clips of this song");
+            song.real = clean.clone();
+            song.noisy = noisy.clone();
+        }
         self.rows.push(SongQuality {
             name: p.name.clone(),
             style: p.style.name().to_string(),
@@ -447,9 +512,21 @@ impl Scores {
         distances: &[Distances],
         distribution: Distribution,
         matching: MatchingTotals,
-    ) -> Evaluation {
+    ) -> Result<Evaluation, EvalError> {
         let frames = self.frames.max(1) as f64;
-        let summary = |name: &str, k: usize, eq10: f64, composition: Option<Composition>| {
+        let mut detections = Vec::new();
+        for own in &self.clips {
+            detections.push(detect(own, seed)?);
+        }
+        let halves = match self.clips.first() {
+            Some(own) => Some(random_halves(own, seed)?),
+            None => None,
+        };
+        let summary = |name: &str,
+                       k: usize,
+                       eq10: f64,
+                       composition: Option<Composition>,
+                       detection: Option<Detection>| {
             let quality = MotionQuality::mean(self.rows.iter().map(|r| {
                 if k < methods.len() {
                     &r.methods[k].quality
@@ -472,6 +549,7 @@ impl Scores {
                 matching_other_beats_per_min: m.other_beats_per_min,
                 beat_profile: self.profiles[k].clone(),
                 composition,
+                detection,
             }
         };
         let method_summaries = methods
@@ -486,11 +564,18 @@ impl Scores {
                         .collect();
                     Composition::of(&runs)
                 });
-                summary(&method.name, k, self.eq10_sums[k] / frames, composition)
+                let detection = Some(detections[k].clone());
+                summary(
+                    &method.name,
+                    k,
+                    self.eq10_sums[k] / frames,
+                    composition,
+                    detection,
+                )
             })
             .collect();
-        let real = summary("real", methods.len(), 0.0, None);
-        Evaluation {
+        let real = summary("real", methods.len(), 0.0, None, halves);
+        Ok(Evaluation {
             model: model_label.to_string(),
             seed,
             methods: method_summaries,
@@ -502,8 +587,37 @@ impl Scores {
             matching_pairs: matching.pairs,
             songs: self.rows,
             curves: self.curves,
+            sheets: self.sheets,
+        })
+    }
+}
+
+/// The real-or-generated test's clips of a dance's exported bone heads.
+fn clips_of(heads: Vec<crate::measure::tells::Heads>) -> Vec<Vec<f64>> {
+    Frames::new(heads, crate::features::FPS as f32).clips(TEST_CLIP_FRAMES, HOP_FRAMES)
+}
+
+/// Bone heads with white noise of [`NOISE_M`] added to every coordinate of
+/// every frame (seeded `seed`): the control a test of realism must call
+/// generated more often than the clean dance.
+fn with_white_noise(
+    mut heads: Vec<crate::measure::tells::Heads>,
+    seed: u64,
+) -> Vec<crate::measure::tells::Heads> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let normal = Normal::new(0.0f32, NOISE_M).expect("a positive spread");
+    for frame in &mut heads {
+        for head in frame.iter_mut() {
+            *head += glam::Vec3::new(
+                normal.sample(&mut rng),
+                normal.sample(&mut rng),
+                normal.sample(&mut rng),
+            );
         }
     }
+    heads
 }
 
 /// Adds a dance's beat profile, over `songs`, to `sum`.

@@ -15,6 +15,7 @@
 //!   unlocked.
 
 use crate::measure::feet::{FLOOR_QUANTILE, PLANTED_CM, SKATE_CM_S, Skating};
+use crate::measure::tells::Heads;
 use crate::retarget::{
     Armature, Contacts, Motion, RetargetError, armature::DANCER_HEIGHT, plant_feet, solve,
 };
@@ -61,15 +62,9 @@ impl FootLockQuality {
         }
     }
 
-    /// The measures of a dance given as world joints (cm, 25 fps, as the
-    /// evaluation has them), retargeted as `dance2gltf SONG` retargets a
-    /// dance: an armature fitted to it, solved, its feet locked.
-    pub fn of_joints(poses: &[Joints]) -> Result<Self, RetargetError> {
-        let motion = Motion::from_body_joints(poses, crate::features::FPS as f32).facing_plus_z();
-        let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
-        let free = solve(&armature, &motion)?;
-        let (locked, contacts) = plant_feet(&armature, &free);
-        Ok(Self::of(&armature, &free, &locked, &contacts))
+    /// The measures of a dance as exported.
+    pub fn of_exported(e: &Exported) -> Self {
+        Self::of(&e.armature, &e.free, &e.locked, &e.contacts)
     }
 
     /// The mean of each measure over several dances (zeros for none).
@@ -86,6 +81,47 @@ impl FootLockQuality {
             knee_p99_locked: m(|q| q.knee_p99_locked),
             below_p99_cm: m(|q| q.below_p99_cm),
         }
+    }
+}
+
+/// A dance as `dance2gltf SONG` exports it: an armature fitted to its world
+/// joints, the clip solved on it, and that clip with its feet locked to
+/// the contacts found in it.
+pub struct Exported {
+    /// The fitted armature.
+    pub armature: Armature,
+    /// The solved clip, its feet free.
+    pub free: Clip,
+    /// The clip with its feet locked.
+    pub locked: Clip,
+    /// The foot contacts found.
+    pub contacts: Contacts,
+}
+
+impl Exported {
+    /// A dance given as world joints (cm, 25 fps, as the evaluation has
+    /// them), retargeted as `dance2gltf SONG` retargets a dance.
+    pub fn of_joints(poses: &[Joints]) -> Result<Exported, RetargetError> {
+        let motion = Motion::from_body_joints(poses, crate::features::FPS as f32).facing_plus_z();
+        let armature = Armature::fit(&motion, DANCER_HEIGHT)?;
+        let free = solve(&armature, &motion)?;
+        let (locked, contacts) = plant_feet(&armature, &free);
+        Ok(Exported {
+            armature,
+            free,
+            locked,
+            contacts,
+        })
+    }
+
+    /// The locked clip's bone heads (m) at every frame: what a 3D tool
+    /// shows.
+    pub fn heads(&self) -> Vec<Heads> {
+        self.locked
+            .poses
+            .iter()
+            .map(|p| self.armature.pose_globals(p).map(|g| g.position))
+            .collect()
     }
 }
 

@@ -30,6 +30,8 @@ pub struct Figures {
     pub curves: Vec<(String, String)>,
     /// Seconds the speed-over-time figures show.
     pub curve_seconds: f64,
+    /// Per song with one: its name and its contact sheet.
+    pub sheets: Vec<(String, String)>,
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -314,6 +316,8 @@ pub fn render(
         }
     }
 
+    let _ = writeln!(md, "{}", real_or_generated(eval));
+
     let _ = writeln!(md, "## What the numbers say\n");
     for line in observations(eval) {
         let _ = writeln!(md, "- {line}");
@@ -408,6 +412,17 @@ pub fn render(
     );
     for (name, path) in &figures.curves {
         let _ = writeln!(md, "![{name}: joint speed and beats]({path})\n");
+    }
+    if !figures.sheets.is_empty() {
+        let _ = writeln!(
+            md,
+            "Contact sheets: the exported armature seen from the front of the room, the {CHOREO} \
+             engine's dance above the real one, from a third into the song, one figure a second, \
+             each centred on its hips; the grey line is the lowest any bone head goes.\n"
+        );
+    }
+    for (name, path) in &figures.sheets {
+        let _ = writeln!(md, "![{name}: contact sheet]({path})\n");
     }
 
     md.push_str(&definitions(eval));
@@ -589,6 +604,122 @@ fn armature_skating(s: &super::results::SongQuality) -> String {
         .join(" / ")
 }
 
+/// The across-seeds row of the real-or-generated test.
+const REAL_OR_GENERATED: &str = "real or generated, balanced accuracy";
+
+/// The real-or-generated section: each method's balanced accuracy (both
+/// classifiers, the worst song, the white-noise control), the default
+/// engine song by song, its heaviest features and its named tells.
+fn real_or_generated(eval: &Evaluation) -> String {
+    use super::real_or_generated::{C, CLIP_FRAMES, HOP_FRAMES, TREES};
+    let mut md = String::new();
+    let fps = crate::features::FPS;
+    let _ = writeln!(
+        md,
+        "## Real or generated
+
+         Can a classifier tell a method's dances from the real ones? Clips of {:.0} s ({:.0} s          apart) of the exported armature's bone heads (each bone's speed, acceleration and          jerk, its place against the hips, each foot part's planted share and sliding, the          travel), each song's clips scored by classifiers trained on the other songs' (leave          one song out): logistic regression (standardised, C = {C}) and a random forest          ({TREES} trees, seeded). Balanced accuracy: 0.5 where it cannot tell, 1.0 where it          always can; the report's figure is the better classifier's. The real row is the          control: each song's real clips dealt at random into two labelled halves. White          noise: how often real clips are called generated, clean and with {:.0} mm of white          noise on every bone head (a test noise could fool calls them generated less          often).
+",
+        CLIP_FRAMES as f64 / fps,
+        HOP_FRAMES as f64 / fps,
+        super::evaluate::NOISE_M * 1000.0
+    );
+    let _ = writeln!(
+        md,
+        "| method | linear | forest | worst song | real called generated, clean → noisy (linear; forest) | clips (real, generated) |
+|---|---:|---:|---|---|---|"
+    );
+    for s in eval.methods.iter().chain([&eval.real]) {
+        let Some(d) = &s.detection else { continue };
+        let worst = d
+            .per_song()
+            .iter()
+            .zip(&d.songs)
+            .max_by(|a, b| a.0.total_cmp(b.0))
+            .map(|(v, n)| format!("{v:.2} ({})", n.replace("DANCE_", "")))
+            .unwrap_or_default();
+        let noise = d.noise.map_or("n/a".to_string(), |(l, f)| {
+            format!(
+                "{:.0}% → {:.0}%; {:.0}% → {:.0}%",
+                l.clean * 100.0,
+                l.noisy * 100.0,
+                f.clean * 100.0,
+                f.noisy * 100.0
+            )
+        });
+        let name = if s.name == "real" {
+            "real (random halves)"
+        } else {
+            s.name.as_str()
+        };
+        let _ = writeln!(
+            md,
+            "| {name} | {:.3} | {:.3} | {worst} | {noise} | {}, {} |",
+            d.linear.pooled, d.forest.pooled, d.clips.0, d.clips.1
+        );
+    }
+    let Some(d) = eval
+        .methods
+        .iter()
+        .find(|m| m.name == CHOREO)
+        .and_then(|m| m.detection.as_ref())
+    else {
+        return md;
+    };
+    let _ = writeln!(
+        md,
+        "
+The {CHOREO} engine song by song (linear / forest):
+
+| song | linear | forest |
+|---|---:|---:|"
+    );
+    for (k, name) in d.songs.iter().enumerate() {
+        let _ = writeln!(
+            md,
+            "| {} | {:.3} | {:.3} |",
+            name.replace("DANCE_", ""),
+            d.linear.songs[k],
+            d.forest.songs[k]
+        );
+    }
+    let _ = writeln!(
+        md,
+        "
+What gives the {CHOREO} engine's dances away: the features that weigh most in the          linear classifier trained on every song (weight on the standardised feature; above 0          it speaks for real):
+
+| feature | weight | real | generated |
+|---|---:|---:|---:|"
+    );
+    for w in &d.weights {
+        let _ = writeln!(
+            md,
+            "| {} | {:+.3} | {:.4} | {:.4} |",
+            w.name, w.weight, w.real, w.generated
+        );
+    }
+    let _ = writeln!(
+        md,
+        "
+The named tells, over every clip:
+
+| tell | real | {CHOREO} | off real | asked |
+|---|---:|---:|---:|---|"
+    );
+    for t in &d.tells {
+        let _ = writeln!(
+            md,
+            "| {} | {:.4} | {:.4} | {:+.1}% | within {:.0}% |",
+            t.name,
+            t.real,
+            t.generated,
+            t.off() * 100.0,
+            t.within * 100.0
+        );
+    }
+    md
+}
+
 /// The mean of the finite values, `None` if any is missing.
 fn seeds_mean(values: &[Option<f64>]) -> Option<f64> {
     let all: Option<Vec<f64>> = values.iter().map(|v| v.filter(|x| x.is_finite())).collect();
@@ -675,7 +806,11 @@ fn seeds_rows(
 fn seeds_table(seeds: &Seeds) -> String {
     let mut md = seeds_head("method", &seeds.seeds);
     for m in &seeds.methods {
-        let fid = [("FID_k", m.fid_k.as_slice()), ("FID_g", m.fid_g.as_slice())];
+        let fid = [
+            ("FID_k", m.fid_k.as_slice()),
+            ("FID_g", m.fid_g.as_slice()),
+            (REAL_OR_GENERATED, m.real_or_generated.as_slice()),
+        ];
         seeds_rows(&mut md, &m.name, &m.at, &fid, seeds.matching_pairs);
     }
     md
@@ -689,7 +824,8 @@ fn seeds_songs_table(seeds: &Seeds, method: &str) -> Option<String> {
     let mut md = seeds_head("song", &seeds.seeds);
     for song in &m.songs {
         let name = song.name.replace("DANCE_", "");
-        seeds_rows(&mut md, &name, &song.at, &[], song.matching_pairs);
+        let extra = [(REAL_OR_GENERATED, song.real_or_generated.as_slice())];
+        seeds_rows(&mut md, &name, &song.at, &extra, song.matching_pairs);
     }
     Some(md)
 }

@@ -18,6 +18,7 @@ pub mod foot_lock;
 pub mod markdown;
 pub mod plot;
 pub mod quality;
+pub mod real_or_generated;
 pub mod report;
 pub mod results;
 pub mod seeds;

@@ -1,5 +1,6 @@
-//! The report's figures as PNG bytes: grouped bars per song, and a song's
-//! joint speed over time with the music's beats marked. Drawn with plotters'
+//! The report's figures as PNG bytes: grouped bars per song, a song's
+//! joint speed over time with the music's beats marked, and contact sheets
+//! of stick figures, a generated dance above the real one. Drawn with plotters'
 //! bitmap backend; text uses the bundled DejaVu Sans Mono through ab_glyph,
 //! so no system font is needed.
 
@@ -9,6 +10,8 @@ use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
 use crate::features::FPS;
+use crate::measure::tells::Heads;
+use crate::skeleton::Bone;
 
 /// The typeface of every label.
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
@@ -203,6 +206,69 @@ pub fn speed_over_time(
     })
 }
 
+/// A contact sheet: one row of stick figures a dance (the generated one
+/// above the real one), at `frames` of each, seen from the front of the
+/// room (+Z towards the camera, X to the right), each figure centred on its
+/// hips, all at one scale; the feet's floor as a grey line.
+pub fn contact_sheet(
+    name: &str,
+    title: &str,
+    rows: &[(&str, &[Heads])],
+    frames: &[usize],
+) -> Result<Vec<u8>, PlotError> {
+    const CELL: (u32, u32) = (150, 230);
+    let width = 40 + CELL.0 * frames.len().max(1) as u32;
+    let height = 40 + (CELL.1 + 24) * rows.len().max(1) as u32;
+    png(name, (width, height), |root| {
+        let e = |e: &dyn std::fmt::Display| e.to_string();
+        root.titled(title, (FAMILY, 18)).map_err(|x| e(&x))?;
+        let body = root.margin(34, 6, 20, 20);
+        let bands = body.split_evenly((rows.len().max(1), 1));
+        for (k, (band, &(who, heads))) in bands.iter().zip(rows).enumerate() {
+            let colour = COLOURS[(k + 1) % COLOURS.len()];
+            let (label, cells) = band.split_vertically(22);
+            label
+                .draw(&Text::new(who.to_string(), (0, 2), (FAMILY, 15)))
+                .map_err(|x| e(&x))?;
+            let floor = heads
+                .iter()
+                .flat_map(|h| h.iter().map(|p| p.y))
+                .fold(f32::INFINITY, f32::min);
+            for (cell, &f) in cells
+                .split_evenly((1, frames.len().max(1)))
+                .iter()
+                .zip(frames)
+            {
+                let Some(h) = heads.get(f) else { continue };
+                let hips = h[Bone::Hips.index()];
+                let mut chart = ChartBuilder::on(cell)
+                    .margin(4)
+                    .build_cartesian_2d(-0.9f32..0.9, floor - 0.05..floor + 2.05)
+                    .map_err(|x| e(&x))?;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(-0.9, floor), (0.9, floor)],
+                        BEAT.stroke_width(1),
+                    )))
+                    .map_err(|x| e(&x))?;
+                let bones = Bone::ALL.into_iter().filter_map(|b| {
+                    let p = b.parent()?;
+                    let (a, z) = (h[p.index()], h[b.index()]);
+                    Some(PathElement::new(
+                        vec![(a.x - hips.x, a.y), (z.x - hips.x, z.y)],
+                        colour.stroke_width(3),
+                    ))
+                });
+                chart.draw_series(bones).map_err(|x| e(&x))?;
+                let t = f as f64 / FPS;
+                cell.draw(&Text::new(format!("{t:.1} s"), (4, 4), (FAMILY, 12)))
+                    .map_err(|x| e(&x))?;
+            }
+        }
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,6 +286,17 @@ mod tests {
         let speed: Vec<f64> = (0..100).map(|t| (t as f64 / 5.0).sin().abs()).collect();
         let curves = [("real", speed.as_slice()), ("m", speed.as_slice())];
         let bytes = speed_over_time("s.png", "A", &curves, &[10, 20], 3.0).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let standing: Vec<Heads> = (0..30)
+            .map(|k| {
+                std::array::from_fn(|b| glam::Vec3::new(0.01 * b as f32, 0.07 * b as f32, k as f32))
+            })
+            .collect();
+        let rows = [
+            ("generated", standing.as_slice()),
+            ("real", standing.as_slice()),
+        ];
+        let bytes = contact_sheet("c.png", "A", &rows, &[0, 10, 20]).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
     }
 }

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::foot_lock::FootLockQuality;
+use super::foot_lock::{Exported, FootLockQuality};
 use crate::measure::beats::{bas_bailando, bas_fact, kinematic_beats, speed_at_beats};
 use crate::measure::body::{bone_variation, jerk};
 use crate::measure::feet::{lodge_skating, pfc, skating};
@@ -12,7 +12,6 @@ use crate::measure::timing::bar_lock;
 use crate::model::metric::joint_speed;
 use crate::motion::Style;
 use crate::motion::target::Target;
-use crate::retarget::RetargetError;
 use crate::skeleton::Joints;
 
 /// PFC is reported × 10⁴, as EDGE does.
@@ -57,17 +56,18 @@ pub struct MotionQuality {
 
 impl MotionQuality {
     /// The measures of a dance in `style`: its target frames (for the joint
-    /// speed), its world joints and the music beats as frames of the dance.
-    /// Fails when the dance cannot be retargeted (for the foot lock).
+    /// speed), its world joints, the same dance as exported, and the music
+    /// beats as frames of the dance.
     pub fn of(
         targets: &[Target],
         poses: &[Joints],
+        exported: &Exported,
         beats: &[usize],
         style: Style,
-    ) -> Result<MotionQuality, RetargetError> {
+    ) -> MotionQuality {
         let skate = skating(poses);
         let bones = bone_variation(poses);
-        Ok(MotionQuality {
+        MotionQuality {
             joint_speed_cm_s: joint_speed(targets),
             kinematic_beats_per_min: beat_rate(poses),
             bas_bailando: bas_bailando(poses, beats),
@@ -81,8 +81,8 @@ impl MotionQuality {
             bone_std_cm: bones.std_cm,
             bone_cv_percent: bones.cv_percent,
             jerk_m_s3: jerk(poses),
-            foot_lock: FootLockQuality::of_joints(poses)?,
-        })
+            foot_lock: FootLockQuality::of_exported(exported),
+        }
     }
 
     /// The mean of each measure over several dances (zeros for none).

@@ -13,6 +13,12 @@ use super::seeds::Seeds;
 /// Seconds of each song the speed-over-time figures show.
 pub const CURVE_SECONDS: f64 = 20.0;
 
+/// Stick figures a row of a contact sheet, from a third into the song.
+pub const SHEET_FIGURES: usize = 8;
+
+/// Frames from one figure of a contact sheet to the next: 1 s.
+pub const SHEET_STEP: usize = 25;
+
 /// One number of a dance's quality, as the per-song bar charts plot it.
 type Measure = fn(&MotionQuality) -> f64;
 
@@ -86,6 +92,25 @@ pub fn render(
         files.push((layout.figures.join(&file), png));
         curves.push((c.name.clone(), file));
     }
+    let mut sheets = Vec::new();
+    for sheet in &eval.sheets {
+        let file = format!("sheet-{}.png", sheet.name);
+        let start = sheet.real.len().min(sheet.generated.len()) / 3;
+        let frames: Vec<usize> = (0..SHEET_FIGURES).map(|k| start + k * SHEET_STEP).collect();
+        let title = format!(
+            "{}: {} (above) and the real dance (below), every {:.0} s",
+            sheet.name,
+            sheet.method,
+            SHEET_STEP as f64 / crate::features::FPS
+        );
+        let rows = [
+            (sheet.method.as_str(), sheet.generated.as_slice()),
+            ("real", sheet.real.as_slice()),
+        ];
+        let png = plot::contact_sheet(&file, &title, &rows, &frames)?;
+        files.push((layout.figures.join(&file), png));
+        sheets.push((sheet.name.clone(), file));
+    }
     let report_dir = match layout.report.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -99,6 +124,10 @@ pub fn render(
             .map(|(name, file)| (name, link(&folder, &file)))
             .collect(),
         curve_seconds: CURVE_SECONDS,
+        sheets: sheets
+            .into_iter()
+            .map(|(name, file)| (name, link(&folder, &file)))
+            .collect(),
     };
     let report = markdown::render(eval, &figures, command, about, seeds);
     files.push((layout.report.to_path_buf(), report.into_bytes()));

@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use super::quality::MotionQuality;
+use super::real_or_generated::Detection;
 use crate::stats::median;
 
 /// How a method danced one song.
@@ -104,6 +105,9 @@ pub struct Summary {
     pub beat_profile: Vec<f64>,
     /// For a choreography, how it composes.
     pub composition: Option<Composition>,
+    /// The real-or-generated test of the method's dances against the real
+    /// ones; for the real dances, the control of random halves.
+    pub detection: Option<Detection>,
 }
 
 /// What the feature distributions were measured on.
@@ -162,6 +166,23 @@ pub struct Evaluation {
     /// Speed curves for the plots.
     #[serde(skip)]
     pub curves: Vec<Curve>,
+    /// The contact sheets' dances (not in the JSON).
+    #[serde(skip)]
+    pub sheets: Vec<Sheet>,
+}
+
+/// One song's contact sheet: the exported armature's bone heads of a
+/// method's dance and of the real one (not in the JSON).
+#[derive(Clone, Debug)]
+pub struct Sheet {
+    /// Sequence name.
+    pub name: String,
+    /// The method shown.
+    pub method: String,
+    /// Its dance's bone heads (m), per frame.
+    pub generated: Vec<crate::measure::tells::Heads>,
+    /// The real dance's.
+    pub real: Vec<crate::measure::tells::Heads>,
 }
 
 impl Evaluation {

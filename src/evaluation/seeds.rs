@@ -54,6 +54,9 @@ pub struct MethodSeeds {
     pub fid_k: Vec<Option<f64>>,
     /// FID_g at each seed.
     pub fid_g: Vec<Option<f64>>,
+    /// The real-or-generated test's balanced accuracy (the better
+    /// classifier's, pooled over the songs) at each seed.
+    pub real_or_generated: Vec<Option<f64>>,
     /// Each validation song, in the evaluations' order.
     pub songs: Vec<SongSeeds>,
 }
@@ -69,6 +72,9 @@ pub struct SongSeeds {
     /// Its pairs in each seed's matching experiment (the other songs of its
     /// style).
     pub matching_pairs: usize,
+    /// The real-or-generated test's balanced accuracy on the song's clips
+    /// (the better classifier's) at each seed.
+    pub real_or_generated: Vec<Option<f64>>,
 }
 
 /// The methods of evaluations made at several seeds.
@@ -114,6 +120,10 @@ pub fn across(evals: &[Evaluation]) -> Option<Seeds> {
             ),
             fid_k: evals.iter().map(|e| e.methods[k].fid_k).collect(),
             fid_g: evals.iter().map(|e| e.methods[k].fid_g).collect(),
+            real_or_generated: evals
+                .iter()
+                .map(|e| e.methods[k].detection.as_ref().map(|d| d.pooled()))
+                .collect(),
             songs: (0..songs.len())
                 .map(|i| SongSeeds {
                     name: songs[i].to_string(),
@@ -123,6 +133,14 @@ pub fn across(evals: &[Evaluation]) -> Option<Seeds> {
                         |e| e.songs[i].methods[k].matching_wins,
                     ),
                     matching_pairs: first.songs[i].matching_others,
+                    real_or_generated: evals
+                        .iter()
+                        .map(|e| {
+                            let d = e.methods[k].detection.as_ref()?;
+                            let at = d.songs.iter().position(|n| n == songs[i])?;
+                            d.per_song().get(at).copied()
+                        })
+                        .collect(),
                 })
                 .collect(),
         })

@@ -13,7 +13,9 @@
 //!   EDGE's physical foot contact score;
 //! - [`body`]: bone-length variation and jerk;
 //! - [`timing`]: bar lock, the dance's events in the music's bars;
-//! - [`period`]: the dancers' own bar, read from the motion alone.
+//! - [`period`]: the dancers' own bar, read from the motion alone;
+//! - [`tells`]: what a viewer tells a dance by, per clip of the exported
+//!   armature (the real-or-generated test's features).
 //!
 //! The stages use them (the unit library measures its bars, the foot
 //! contacts stand on [`feet::floor`]); the evaluation
@@ -26,4 +28,5 @@ pub mod feet;
 pub mod fid;
 pub mod geometric;
 pub mod period;
+pub mod tells;
 pub mod timing;
