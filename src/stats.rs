@@ -1,6 +1,6 @@
 //! Order statistics, one convention each, for every stage: the median, the
-//! upper median and the nearest-rank quantile; and where between its samples
-//! a sampled curve peaks.
+//! upper median and the nearest-rank quantile; the mean and spread; and
+//! where between its samples a sampled curve peaks.
 //!
 //! They sort the slice they are given in place (callers pass a scratch
 //! copy), order by `total_cmp` and return `None` for no values; callers
@@ -22,6 +22,17 @@ impl Sample for f64 {
     fn order(&self, other: &Self) -> std::cmp::Ordering {
         self.total_cmp(other)
     }
+}
+
+/// The mean and the (population) standard deviation; zeros for no values.
+pub fn mean_and_spread(values: &[f64]) -> (f64, f64) {
+    if values.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    (mean, var.sqrt())
 }
 
 /// The median: the middle value, or for an even count the mean of the two

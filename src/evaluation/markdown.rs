@@ -616,18 +616,27 @@ fn real_or_generated(eval: &Evaluation) -> String {
     let fps = crate::features::FPS;
     let _ = writeln!(
         md,
-        "## Real or generated
-
-         Can a classifier tell a method's dances from the real ones? Clips of {:.0} s ({:.0} s          apart) of the exported armature's bone heads (each bone's speed, acceleration and          jerk, its place against the hips, each foot part's planted share and sliding, the          travel), each song's clips scored by classifiers trained on the other songs' (leave          one song out): logistic regression (standardised, C = {C}) and a random forest          ({TREES} trees, seeded). Balanced accuracy: 0.5 where it cannot tell, 1.0 where it          always can; the report's figure is the better classifier's. The real row is the          control: each song's real clips dealt at random into two labelled halves. White          noise: how often real clips are called generated, clean and with {:.0} mm of white          noise on every bone head (a test noise could fool calls them generated less          often).
-",
+        "## Real or generated\n\n\
+         Can a classifier tell a method's dances from the real ones? Clips of {:.0} s ({:.0} s \
+         apart) of the exported armature's bone heads (each bone's speed, acceleration and \
+         jerk, its place against the hips, each foot part's planted share and sliding, the \
+         travel), each song's clips scored by classifiers trained on the other songs' (leave \
+         one song out): logistic regression (standardised, C = {C}) and a random forest \
+         ({TREES} trees, seeded). Both also learn the training songs' real clips with white \
+         noise as generated. Balanced accuracy: 0.5 where it cannot tell, 1.0 where it \
+         always can; the report's figure is the better classifier's. The real row is the \
+         control: each song's real clips dealt at random into two labelled halves. White \
+         noise: how often the held-out song's real clips are called generated, clean and \
+         with {:.0} mm of white noise on every bone head (a dance must not pass by \
+         shaking).\n",
         CLIP_FRAMES as f64 / fps,
         HOP_FRAMES as f64 / fps,
         super::evaluate::NOISE_M * 1000.0
     );
     let _ = writeln!(
         md,
-        "| method | linear | forest | worst song | real called generated, clean → noisy (linear; forest) | clips (real, generated) |
-|---|---:|---:|---|---|---|"
+        "| method | linear | forest | worst song | real called generated, clean → noisy \
+         (linear; forest) | clips (real, generated) |\n|---|---:|---:|---|---|---|"
     );
     for s in eval.methods.iter().chain([&eval.real]) {
         let Some(d) = &s.detection else { continue };
@@ -668,11 +677,8 @@ fn real_or_generated(eval: &Evaluation) -> String {
     };
     let _ = writeln!(
         md,
-        "
-The {CHOREO} engine song by song (linear / forest):
-
-| song | linear | forest |
-|---|---:|---:|"
+        "\nThe {CHOREO} engine song by song (linear / forest):\n\n| song | linear | forest |\n\
+         |---|---:|---:|"
     );
     for (k, name) in d.songs.iter().enumerate() {
         let _ = writeln!(
@@ -685,11 +691,9 @@ The {CHOREO} engine song by song (linear / forest):
     }
     let _ = writeln!(
         md,
-        "
-What gives the {CHOREO} engine's dances away: the features that weigh most in the          linear classifier trained on every song (weight on the standardised feature; above 0          it speaks for real):
-
-| feature | weight | real | generated |
-|---|---:|---:|---:|"
+        "\nWhat gives the {CHOREO} engine's dances away: the features that weigh most in the \
+         linear classifier trained on every song (weight on the standardised feature; above 0 \
+         it speaks for real):\n\n| feature | weight | real | generated |\n|---|---:|---:|---:|"
     );
     for w in &d.weights {
         let _ = writeln!(
@@ -700,11 +704,8 @@ What gives the {CHOREO} engine's dances away: the features that weigh most in th
     }
     let _ = writeln!(
         md,
-        "
-The named tells, over every clip:
-
-| tell | real | {CHOREO} | off real | asked |
-|---|---:|---:|---:|---|"
+        "\nThe named tells, over every clip:\n\n| tell | real | {CHOREO} | off real | asked |\n\
+         |---|---:|---:|---:|---|"
     );
     for t in &d.tells {
         let _ = writeln!(

@@ -23,6 +23,7 @@ use smartcore::linalg::basic::matrix::DenseMatrix;
 use smartcore::linear::logistic_regression::{LogisticRegression, LogisticRegressionParameters};
 
 use crate::measure::tells::{Tell, feature_names};
+use crate::stats::mean_and_spread;
 
 /// Frames of a clip: 10 s at 25 fps.
 pub const CLIP_FRAMES: usize = 250;
@@ -215,12 +216,10 @@ impl Calls {
 /// not vary, so that it standardises to 0).
 fn standardiser(rows: &[&Vec<f64>]) -> Vec<(f64, f64)> {
     let p = rows.first().map_or(0, |r| r.len());
-    let n = rows.len().max(1) as f64;
     (0..p)
         .map(|j| {
-            let mean = rows.iter().map(|r| r[j]).sum::<f64>() / n;
-            let var = rows.iter().map(|r| (r[j] - mean).powi(2)).sum::<f64>() / n;
-            let sd = var.sqrt();
+            let column: Vec<f64> = rows.iter().map(|r| r[j]).collect();
+            let (mean, sd) = mean_and_spread(&column);
             (mean, if sd > 1e-12 { sd } else { 1.0 })
         })
         .collect()

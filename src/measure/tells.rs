@@ -16,7 +16,7 @@ use glam::{Quat, Vec3};
 
 use super::feet::{FLOOR_QUANTILE, PLANTED_CM};
 use crate::skeleton::{BONE_COUNT, Bone, FootPart, Side};
-use crate::stats::quantile;
+use crate::stats::{mean_and_spread, quantile};
 
 /// One frame's bone heads (m).
 pub type Heads = [Vec3; BONE_COUNT];
@@ -128,10 +128,10 @@ impl Frames {
                     f64::from(d.length()) * fps * fps * fps
                 })
                 .collect();
-            let (mean, spread) = mean_spread(&speed);
+            let (mean, spread) = mean_and_spread(&speed);
             out.push(mean);
             out.push(spread);
-            out.push(mean_spread(&accel).0);
+            out.push(mean_and_spread(&accel).0);
             out.push(quantile(&mut jerk, 0.95).unwrap_or(0.0));
         }
         for b in limbs() {
@@ -140,12 +140,12 @@ impl Frames {
                 let along: Vec<f64> = (first..last)
                     .map(|f| f64::from(self.against[f][b][axis]))
                     .collect();
-                out.push(mean_spread(&along).1);
+                out.push(mean_and_spread(&along).1);
             }
             let speed: Vec<f64> = (first + 1..last)
                 .map(|f| f64::from(self.against[f][b].distance(self.against[f - 1][b])) * fps)
                 .collect();
-            out.push(mean_spread(&speed).0);
+            out.push(mean_and_spread(&speed).0);
         }
         let planted_m = (PLANTED_CM / 100.0) as f32;
         // Where each foot part stands in this clip, heel then toe (a
@@ -170,7 +170,7 @@ impl Frames {
                     f64::from(d.x.hypot(d.z)) * fps
                 })
                 .collect();
-            out.push(mean_spread(&slides).0);
+            out.push(mean_and_spread(&slides).0);
         }
         let hips = Bone::Hips.index();
         let travel: Vec<f64> = (first + 1..last)
@@ -179,9 +179,9 @@ impl Frames {
                 f64::from(d.x.hypot(d.z)) * fps
             })
             .collect();
-        out.push(mean_spread(&travel).0);
+        out.push(mean_and_spread(&travel).0);
         let height: Vec<f64> = (first..last).map(|f| f64::from(at(f, hips).y)).collect();
-        out.push(mean_spread(&height).1);
+        out.push(mean_and_spread(&height).1);
         let turning: Vec<f64> = (first + 1..last)
             .map(|f| {
                 let d = self.heading[f] - self.heading[f - 1];
@@ -190,7 +190,7 @@ impl Frames {
                 f64::from(d.abs().to_degrees()) * fps
             })
             .collect();
-        out.push(mean_spread(&turning).0);
+        out.push(mean_and_spread(&turning).0);
         out
     }
 
@@ -212,17 +212,6 @@ fn heading_of(h: &Heads) -> f32 {
     let side = h[Bone::LeftUpLeg.index()] - h[Bone::RightUpLeg.index()];
     let forward = side.cross(Vec3::Y);
     forward.x.atan2(forward.z)
-}
-
-/// Mean and standard deviation (zeros for none).
-fn mean_spread(values: &[f64]) -> (f64, f64) {
-    if values.is_empty() {
-        return (0.0, 0.0);
-    }
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    (mean, var.sqrt())
 }
 
 /// A named tell: a mean over features of several bones, which the report
