@@ -365,11 +365,11 @@ struct Scores {
     songs: usize,
     /// The model's training mean pose, held still: Eq. 10's baseline.
     mean_pose: Target,
-    /// Per method, each song's clips of the exported armature, real and
-    /// generated, for the real-or-generated test.
-    clips: Vec<Vec<SongClips>>,
-    /// Songs scored so far (each seeds its white noise).
-    songs_added: u64,
+    /// Per method, each song's clips of the exported armature, for the
+    /// real-or-generated test.
+    generated: Vec<Vec<Vec<Vec<f64>>>>,
+    /// Each song's real clips, clean and with white noise.
+    real_clips: Vec<RealClips>,
     /// The contact sheets, and the styles they are of.
     sheets: Vec<Sheet>,
     sheet_styles: Vec<Style>,
@@ -391,8 +391,8 @@ impl Scores {
             out_of_step_sum: 0.0,
             frames: 0,
             songs,
-            clips: vec![Vec::new(); methods],
-            songs_added: 0,
+            generated: vec![Vec::new(); methods],
+            real_clips: Vec::new(),
             sheets: Vec::new(),
             sheet_styles: Vec::new(),
         }
@@ -437,12 +437,7 @@ impl Scores {
             if methods[m].name == CHOREO && self.sheet_wanted(p) {
                 sheet = Some((methods[m].name.clone(), heads.clone()));
             }
-            self.clips[m].push(SongClips {
-                name: p.name.clone(),
-                real: Vec::new(),
-                generated: clips_of(heads),
-                noisy: Vec::new(),
-            });
+            self.generated[m].push(clips_of(heads));
             method_rows.push(MethodSong {
                 eq10_cm,
                 quality,
@@ -477,16 +472,12 @@ impl Scores {
             });
             self.sheet_styles.push(p.style);
         }
-        let (clean, noisy) = (
-            clips_of(heads.clone()),
-            clips_of(with_white_noise(heads, self.songs_added)),
-        );
-        self.songs_added += 1;
-        for own in &mut self.clips {
-            let song = own.last_mut().expect("the method's clips of this song");
-            song.real = clean.clone();
-            song.noisy = noisy.clone();
-        }
+        let noise_seed = self.real_clips.len() as u64;
+        self.real_clips.push(RealClips {
+            name: p.name.clone(),
+            clean: clips_of(heads.clone()),
+            noisy: clips_of(with_white_noise(heads, noise_seed)),
+        });
         self.rows.push(SongQuality {
             name: p.name.clone(),
             style: p.style.name().to_string(),
@@ -514,14 +505,32 @@ impl Scores {
         matching: MatchingTotals,
     ) -> Result<Evaluation, EvalError> {
         let frames = self.frames.max(1) as f64;
-        let mut detections = Vec::new();
-        for own in &self.clips {
-            detections.push(detect(own, seed)?);
-        }
-        let halves = match self.clips.first() {
-            Some(own) => Some(random_halves(own, seed)?),
-            None => None,
+        let labelled = |generated: &[Vec<Vec<f64>>]| -> Vec<SongClips> {
+            self.real_clips
+                .iter()
+                .zip(generated)
+                .map(|(r, g)| SongClips {
+                    name: r.name.clone(),
+                    real: r.clean.clone(),
+                    generated: g.clone(),
+                    noisy: r.noisy.clone(),
+                })
+                .collect()
         };
+        let mut detections = Vec::new();
+        for generated in &self.generated {
+            detections.push(detect(&labelled(generated), seed)?);
+        }
+        let real_only: Vec<SongClips> = self
+            .real_clips
+            .iter()
+            .map(|r| SongClips {
+                name: r.name.clone(),
+                real: r.clean.clone(),
+                ..SongClips::default()
+            })
+            .collect();
+        let halves = Some(random_halves(&real_only, seed)?);
         let summary = |name: &str,
                        k: usize,
                        eq10: f64,
@@ -590,6 +599,13 @@ impl Scores {
             sheets: self.sheets,
         })
     }
+}
+
+/// A song's real clips for the real-or-generated test.
+struct RealClips {
+    name: String,
+    clean: Vec<Vec<f64>>,
+    noisy: Vec<Vec<f64>>,
 }
 
 /// The real-or-generated test's clips of a dance's exported bone heads.

@@ -37,7 +37,11 @@ fn foot_parts() -> [(Side, FootPart); 4] {
     ]
 }
 
-/// The name of each feature [`clip_features`] gives, in its order.
+/// Features a clip has: four a bone, four a limb against the hips, two a
+/// foot part, three of the hips' travel.
+pub const FEATURES: usize = 4 * BONE_COUNT + 4 * (BONE_COUNT - 1) + 2 * 4 + 3;
+
+/// The name of each feature [`Frames::clip_features`] gives, in its order.
 pub fn feature_names() -> Vec<String> {
     let mut names = Vec::new();
     for b in Bone::ALL {
@@ -112,7 +116,7 @@ impl Frames {
         let (first, last) = (range.start, range.end.min(self.len()));
         let fps = self.fps;
         let at = |f: usize, b: usize| self.heads[f][b];
-        let mut out = Vec::with_capacity(feature_names().len());
+        let mut out = Vec::with_capacity(FEATURES);
         for b in 0..BONE_COUNT {
             let speed: Vec<f64> = (first + 1..last)
                 .map(|f| f64::from(at(f, b).distance(at(f - 1, b))) * fps)
@@ -356,7 +360,8 @@ mod tests {
     #[test]
     fn a_feature_a_name() {
         let frames = Frames::new(vec![body(Vec3::ZERO, 0.0, 0.0); 10], 25.0);
-        assert_eq!(frames.clip_features(0..10).len(), feature_names().len());
+        assert_eq!(frames.clip_features(0..10).len(), FEATURES);
+        assert_eq!(feature_names().len(), FEATURES);
         for tell in Tell::ALL {
             assert!(!tell.features().is_empty(), "{}", tell.name);
         }

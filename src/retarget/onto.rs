@@ -136,7 +136,7 @@ struct Segment {
     /// points where ours points.
     keeps_shape: bool,
     /// The character's rest world rotation, swung so its segment points
-    /// along ours at rest.
+    /// along ours at rest (unswung where the bone keeps its shape).
     aligned: Quat,
     /// Our rest world rotation in the character's axes.
     our_rest: Quat,
