@@ -682,9 +682,29 @@ fn a_loops_page_plays_it_round_and_round_with_its_music() {
         wraps.len(),
         3.0 * seconds + 0.5
     );
+    // Each wrap goes round to the start: from the frame drawn before it to
+    // the one after, the animation advanced as far as the music did (in real
+    // time the two frames may be far apart on a busy machine).
+    let frames = rounds["frames"].as_array().unwrap();
+    let clocks = |f: &Value| {
+        (
+            f["song"].as_f64().unwrap(),
+            f["animation"].as_f64().unwrap(),
+        )
+    };
+    for pair in frames.windows(2) {
+        let ((s0, a0), (s1, a1)) = (clocks(&pair[0]), clocks(&pair[1]));
+        if a1 < a0 {
+            let advanced = (seconds - a0) + a1;
+            let song_advanced = (s1 - s0).rem_euclid(seconds);
+            assert!(
+                (advanced - song_advanced).abs() <= frame,
+                "the animation went from {a0} s round to {a1} s as the music went {song_advanced} s"
+            );
+        }
+    }
     for wrap in wraps {
         let t = wrap["animation"].as_f64().unwrap();
-        assert!(t < 3.0 * frame, "the animation wrapped to {t} s");
         let off = bones_off(&dance, &wrap["bones"], &pose_at(&dance, t));
         println!(
             "wrapped to {t:.4} s (the song at {:.4} s): the bones within {:.4} mm",
