@@ -694,7 +694,8 @@ fn a_loops_page_plays_it_round_and_round_with_its_music() {
     };
     for pair in frames.windows(2) {
         let ((s0, a0), (s1, a1)) = (clocks(&pair[0]), clocks(&pair[1]));
-        if a1 < a0 {
+        // A wrap, not a clock's rounding near the start.
+        if a0 - a1 > seconds / 2.0 {
             let advanced = (seconds - a0) + a1;
             let song_advanced = (s1 - s0).rem_euclid(seconds);
             assert!(
